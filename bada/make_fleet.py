@@ -1,0 +1,942 @@
+"""Generate the viz_sim open fleet: BADA 3 syntax OPF/APF files from OpenAP data.
+
+Run from the repository root with ``python bada/make_fleet.py`` (needs the optional
+``fleet`` extra, i.e. ``openap``; ``pybada`` is used for the self-check if installed).
+
+The files written here are *not* EUROCONTROL BADA data.  Every coefficient is derived
+from OpenAP's open data (GPL-3.0) with the mapping rules and assumptions documented in
+the module constants below and in ``bada/README.md``.  The output is deterministic:
+reruns produce byte-identical files (the only date is the fixed ``FLEET_DATE``).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import warnings
+from dataclasses import dataclass, field
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+import openap
+from openap import prop
+from scipy.optimize import least_squares
+
+warnings.simplefilter("ignore")  # after import: OpenAP warns on every synonym look-up
+
+OUT_DIR = Path(__file__).resolve().parent
+OPENAP_VERSION = version("openap")
+FLEET_DATE = "Dec 13 2026"  # fixed data date (no run timestamps -> byte-identical reruns)
+
+# ----------------------------------------------------------------------------------
+# Type list: every OpenAP aircraft with its own aircraft file that resolves to a
+# drag polar, an engine, a fuel model and a WRAP kinematic model (directly or via
+# OpenAP's own synonym tables).  Excluded: C550 and GLF6 (business jets whose WRAP
+# speed schedule would come from the E190 and exceed their MMO; GLF6 has no VMO).
+# ----------------------------------------------------------------------------------
+TYPES = [
+    "A19N", "A20N", "A21N", "A318", "A319", "A320", "A321", "A332", "A333", "A343",
+    "A359", "A388", "B37M", "B38M", "B39M", "B3XM", "B734", "B737", "B738", "B739",
+    "B744", "B748", "B752", "B763", "B772", "B773", "B77W", "B788", "B789", "CRJ9",
+    "E145", "E170", "E190", "E195", "E75L",
+]  # fmt: skip
+
+# Close synonyms (ICAO codes without an OpenAP aircraft file) -> our model.
+SYNONYMS = {
+    "B733": ("BOEING", "737-300", "B734"),
+    "B735": ("BOEING", "737-500", "B734"),
+    "B762": ("BOEING", "767-200", "B763"),
+    "B77L": ("BOEING", "777-200LR", "B77W"),
+    "E290": ("EMBRAER", "E190-E2", "E190"),
+    "CRJ2": ("BOMBARDIER", "CRJ-200", "E145"),
+    "SU95": ("SUKHOI", "Superjet 100-95", "E170"),
+}
+
+# ------------------------------- constants ----------------------------------------
+G0 = 9.80665
+R_AIR = 287.05287
+RHO0 = 1.225
+P0 = 101325.0
+T0 = 288.15
+KT = 0.514444
+FT = 0.3048
+FPM = FT / 60.0
+
+# ------------------------------- mapping rules ------------------------------------
+REF_MASS_FRACTION = 0.60  # m_ref = OEW + 0.60 (MTOW - OEW)
+MIN_MASS_FACTOR = 1.00  # m_min = 1.00 OEW (an aircraft cannot be lighter than OEW)
+PAYLOAD_FACTOR = 0.85  # m_payload = 0.85 (MLW - OEW)  (~ MZFW - OEW)
+VMO_SANITY_KT = 400.0  # OpenAP VMO above this is treated as a data error ...
+VMO_FALLBACK_KT = 360.0  # ... and replaced by this value (B788/B789 list 515 kt)
+CLMAX = {"CR": 1.45, "IC": 1.85, "TO": 2.10, "AP": 2.40, "LD": 2.80}
+FLAP_DEG = {"CR": 0.0, "IC": 5.0, "TO": 10.0, "AP": 20.0, "LD": 35.0}
+DCD0 = {"CR": 0.0, "IC": 0.004, "TO": 0.010, "AP": 0.018, "LD": 0.055}
+CONFIG_NAME = {"CR": "Clean", "IC": "Flap05", "TO": "Flap10", "AP": "Flap20", "LD": "Flap35"}
+CTC4 = 10.0  # K, flat-rating temperature offset (OpenAP has no temperature derating)
+CTC5 = 0.0070  # 1/K, thrust lapse with effective temperature
+CT_DES_APP = 0.15  # approach descent thrust / max climb (mean of the DUMMY jets)
+CT_DES_LD = 0.35  # landing descent thrust / max climb (mean of the DUMMY jets)
+CL_BUFFET_AT_MMO = 0.80  # buffet: Clbo = CLmax_CR, k = (Clbo - 0.80) / MMO
+CEILING_ROC_FPM = 300.0  # BADA jet max altitude criterion (ROCD at max climb thrust)
+CF2_BOUNDS_KT = (100.0, 3000.0)  # Cf2 fit bounds (DUMMY jets: 880-1005 kt)
+HP_DES_GRID_FT = 500.0  # Hp_des: grid search minimising the two-level descent fit error
+GT_DELTA_K = 20.0  # Gt from max altitude at Ctc4 and Ctc4 + 20 K
+MACH_MARGIN = 0.02  # schedule Mach <= MMO - 0.02
+CAS_MARGIN_KT = 10.0  # schedule CAS <= VMO - 10 kt
+CAS_LIMIT_FL100 = 250.0  # climb/descent CAS below FL100
+HEAVY_MTOW_KG = 136000.0  # ICAO wake: H if MTOW >= 136 t, else M (A388 written as H)
+ROCD_BOUNDS = {2: (1500.0, 3500.0), 4: (1000.0, 3500.0)}  # FL100, 290 kt check, ft/min
+
+
+# ------------------------------- ISA (pressure altitude) --------------------------
+def isa(hp_ft: np.ndarray | float, dT: float = 0.0) -> tuple:
+    """Return (p [Pa], rho [kg/m3], T [K]) at pressure altitude ``hp_ft`` and ISA+dT."""
+    h = np.asarray(hp_ft, dtype=float) * FT
+    t_isa = np.where(h < 11000.0, T0 - 0.0065 * h, 216.65)
+    p11 = P0 * (216.65 / T0) ** 5.25588
+    p = np.where(h < 11000.0, P0 * (t_isa / T0) ** 5.25588, p11 * np.exp(-G0 * (h - 11000.0) / (R_AIR * 216.65)))
+    temp = t_isa + dT
+    return p, p / (R_AIR * temp), temp
+
+
+def cas2tas(cas_kt, hp_ft, dT: float = 0.0):
+    """CAS (kt) -> TAS (kt), compressible (BADA formula)."""
+    p, rho, _ = isa(hp_ft, dT)
+    mu = 0.4 / 1.4
+    v = np.asarray(cas_kt) * KT
+    inner = (1.0 + mu / 2.0 * RHO0 / P0 * v**2) ** (1.0 / mu) - 1.0
+    tas = np.sqrt(2.0 / mu * p / rho * ((1.0 + P0 / p * inner) ** mu - 1.0))
+    return tas / KT
+
+
+def mach2tas(mach, hp_ft, dT: float = 0.0):
+    """Mach -> TAS (kt)."""
+    _, _, temp = isa(hp_ft, dT)
+    return mach * np.sqrt(1.4 * R_AIR * temp) / KT
+
+
+def crossover_ft(cas_kt: float, mach: float) -> float:
+    """Altitude (ft) where the CAS and the Mach give the same TAS (ISA)."""
+    grid = np.arange(0.0, 50001.0, 10.0)
+    diff = cas2tas(cas_kt, grid) - mach2tas(mach, grid)
+    return float(grid[np.argmax(diff >= 0.0)]) if np.any(diff >= 0.0) else 50000.0
+
+
+def schedule_tas(hp_ft, cas_kt: float, mach: float):
+    """TAS (kt) on a CAS/Mach schedule with the 250 kt limit below FL100."""
+    hp = np.asarray(hp_ft, dtype=float)
+    cas = np.where(hp < 10000.0, min(cas_kt, CAS_LIMIT_FL100), cas_kt)
+    return np.minimum(cas2tas(cas, hp), mach2tas(mach, hp))
+
+
+# ------------------------------- BADA model formulas ------------------------------
+def bada_tmax(ct, hp_ft, dT: float = 0.0):
+    """BADA 3 jet max climb thrust (N) incl. the temperature correction."""
+    hp = np.asarray(hp_ft, dtype=float)
+    t_isa = ct[0] * (1.0 - hp / ct[1] + ct[2] * hp**2)
+    corr = np.clip(ct[4] * (dT - ct[3]), 0.0, 0.4)
+    return t_isa * (1.0 - corr)
+
+
+def rocd_fpm(m: float, S: float, cd0: float, cd2: float, thrust, tas_kt, hp_ft, dT=0.0):
+    """Total-energy ROCD (ft/min) with energy share factor 1."""
+    _, rho, _ = isa(hp_ft, dT)
+    v = np.asarray(tas_kt) * KT
+    q_s = 0.5 * rho * v**2 * S
+    cl = m * G0 / q_s
+    drag = q_s * (cd0 + cd2 * cl**2)
+    return (thrust - drag) * v / (m * G0) / FPM
+
+
+# ------------------------------- data containers ----------------------------------
+@dataclass
+class FitStats:
+    """Relative error statistics of one fit (percent)."""
+
+    rms: float
+    max: float
+
+    def __str__(self) -> str:
+        return f"{self.rms:5.1f}/{self.max:5.1f}"
+
+
+def stats(model, target) -> FitStats:
+    """RMS and max absolute relative error in percent."""
+    rel = (np.asarray(model) - np.asarray(target)) / np.asarray(target)
+    return FitStats(100.0 * float(np.sqrt(np.mean(rel**2))), 100.0 * float(np.max(np.abs(rel))))
+
+
+@dataclass
+class Model:
+    """All values written to one OPF/APF pair."""
+
+    icao: str
+    name: str
+    manufacturer: str
+    engine: str
+    n_eng: int
+    wtc: str
+    mass: dict
+    vmo: float
+    mmo: float
+    max_alt: float
+    hmax: float
+    gw: float
+    gt: float
+    S: float
+    clbo: float
+    kbuf: float
+    configs: dict  # phase -> (name, vstall, cd0, cd2)
+    cd0_gear: float
+    ct: list
+    ct_des: list  # low, high, hp_des, app, ld
+    v_des: float
+    m_des: float
+    cf: list
+    cf_des: list
+    cf_cr: float
+    ground: list  # TOL, LDL, span, length
+    apf: dict  # climb/cruise/descent speeds
+    notes: list = field(default_factory=list)
+    fits: dict = field(default_factory=dict)
+    wrap_src: str = ""
+    polar_src: str = ""
+
+    @property
+    def stem(self) -> str:
+        """Six-character file stem, e.g. A320__."""
+        return self.icao.ljust(6, "_")
+
+
+# ------------------------------- OpenAP -> BADA mapping ---------------------------
+def wrap_default(wrap, var: str) -> float:
+    """Default (most likely) value of a WRAP variable."""
+    return float(wrap._get_var(var)["default"])
+
+
+def derive_masses(ac: dict) -> dict:
+    """Reference/min/max mass and max payload (kg) from OpenAP limits."""
+    oew, mtow, mlw = float(ac["oew"]), float(ac["mtow"]), float(ac["mlw"])
+    return {
+        "ref": oew + REF_MASS_FRACTION * (mtow - oew),
+        "min": MIN_MASS_FACTOR * oew,
+        "max": mtow,
+        "payload": PAYLOAD_FACTOR * (mlw - oew),
+    }
+
+
+def derive_speeds(wrap, vmo: float, mmo: float, notes: list) -> dict:
+    """APF speed schedule (kt CAS / Mach) from WRAP defaults, capped by VMO/MMO."""
+
+    def cas(var):
+        v = wrap_default(wrap, var) / KT
+        if v > vmo - CAS_MARGIN_KT:
+            notes.append(f"{var} {v:.0f} kt capped to VMO-{CAS_MARGIN_KT:.0f}")
+            v = vmo - CAS_MARGIN_KT
+        return float(round(v))
+
+    def mach(var):
+        m = wrap_default(wrap, var)
+        if m > mmo - MACH_MARGIN:
+            notes.append(f"{var} {m:.2f} capped to MMO-{MACH_MARGIN}")
+            m = mmo - MACH_MARGIN
+        return round(m, 2)
+
+    v_cl, v_cr, v_des = cas("cl_v_cas_const"), cas("cr_v_cas_mean"), cas("de_v_cas_const")
+    return {
+        "cl": (v_cl, v_cl, mach("cl_v_mach_const")),
+        "cr": (min(CAS_LIMIT_FL100, v_cr), v_cr, mach("cr_v_mach_mean")),
+        "des": (mach("de_v_mach_const"), v_des, v_des),  # Mdes, Vdes2 (hi), Vdes1 (lo)
+    }
+
+
+def fit_climb_thrust(thrust, wrap, speeds, ceiling_ft):
+    """Fit Ctc1..3 to OpenAP climb thrust along the climb schedule (ISA)."""
+    v_cl, _, m_cl = speeds["cl"]
+    hp = np.arange(0.0, ceiling_ft + 1.0, 500.0)
+    tas = schedule_tas(hp, v_cl, m_cl)
+    h_cas = wrap_default(wrap, "cl_h_cas_const") * 1000.0 / FT
+    h_x = crossover_ft(v_cl, m_cl)
+    roc = np.where(
+        hp < h_cas,
+        wrap_default(wrap, "cl_vs_avg_pre_cas"),
+        np.where(hp < h_x, wrap_default(wrap, "cl_vs_avg_cas_const"), wrap_default(wrap, "cl_vs_avg_mach_const")),
+    ) / FPM
+    target = np.asarray(thrust.climb(tas=tas, alt=hp, roc=roc), dtype=float)
+    t0 = target[0]
+
+    def resid(x):
+        ct = [x[0] * t0, x[1] * 1e4, x[2] * 1e-10, 0.0, 0.0]
+        return bada_tmax(ct, hp) / target - 1.0
+
+    sol = least_squares(resid, [1.0, 5.0, 1.0], bounds=([0.1, 1.0, -50.0], [10.0, 100.0, 50.0]))
+    ct = [sol.x[0] * t0, sol.x[1] * 1e4, sol.x[2] * 1e-10, CTC4, CTC5]
+    return ct, stats(bada_tmax(ct, hp), target), (hp, tas, roc, target)
+
+
+def fit_descent_thrust(thrust, ct, speeds, ceiling_ft):
+    """Ctdes_low/high: relative least-squares ratios of OpenAP idle thrust to the fitted
+    BADA max climb thrust below/above Hp_des, along the descent schedule (ISA).
+
+    Hp_des rule: the altitude (500 ft grid, 5000 ft .. ceiling - 5000 ft) that minimises
+    the total squared relative error of the two-level fit.
+    """
+    m_des, v_des, _ = speeds["des"]
+    hp = np.arange(0.0, ceiling_ft + 1.0, 500.0)
+    tas = schedule_tas(hp, v_des, m_des)
+    idle = np.asarray(thrust.descent_idle(tas=tas, alt=hp), dtype=float)
+    r = bada_tmax(ct, hp) / idle  # model/target for a unit coefficient
+
+    def level(sel):
+        c = float(np.sum(r[sel]) / np.sum(r[sel] ** 2))
+        return c, float(np.sum((c * r[sel] - 1.0) ** 2))
+
+    best = None
+    for h in np.arange(5000.0, ceiling_ft - 5000.0 + 1.0, HP_DES_GRID_FT):
+        err = level(hp <= h)[1] + level(hp > h)[1]
+        if best is None or err < best[0]:
+            best = (err, float(h))
+    hp_des = best[1]
+    out = {}
+    for key, sel in (("low", hp <= hp_des), ("high", hp > hp_des)):
+        c = level(sel)[0]
+        out[key] = (c, stats(c * bada_tmax(ct, hp[sel]), idle[sel]))
+    return out, hp_des, (hp, tas, idle)
+
+
+def fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes):
+    """Cf1/Cf2 on the climb, Cfcr on cruise, Cf3/Cf4 on idle (OpenAP FuelFlow)."""
+    _, tas, _, t_cl = climb_data
+    ff_cl = np.asarray(fuel.at_thrust(t_cl), dtype=float) * 60.0  # kg/min
+    eta_t = ff_cl / (t_cl / 1000.0)
+
+    def resid_eta(x):
+        return x[0] * (1.0 + tas / (x[1] * 1000.0)) / eta_t - 1.0
+
+    sol = least_squares(resid_eta, [0.6, 1.0], bounds=([0.01, CF2_BOUNDS_KT[0] / 1000.0],
+                                                       [5.0, CF2_BOUNDS_KT[1] / 1000.0]))
+    cf1, cf2 = float(sol.x[0]), float(sol.x[1] * 1000.0)
+    st_cl = stats(cf1 * (1.0 + tas / cf2) * t_cl / 1000.0, ff_cl)
+
+    # cruise: WRAP cruise altitudes, cruise Mach, three masses, thrust = drag
+    m_cr = speeds["cr"][2]
+    h_lo, h_hi = (wrap_default(wrap, v) * 1000.0 / FT for v in ("cr_h_init", "cr_h_max"))
+    h_cr = np.linspace(min(h_lo, h_hi) - 2000.0, max(h_lo, h_hi), 6)
+    oew, mtow = masses["min"], masses["max"]
+    ff_o, ff_b = [], []
+    for m in (masses["ref"], oew + 0.3 * (mtow - oew), oew + 0.8 * (mtow - oew)):
+        v = mach2tas(m_cr, h_cr)
+        d = np.asarray(drag.clean(mass=m, tas=v, alt=h_cr), dtype=float)
+        ff_o.append(np.asarray(fuel.at_thrust(d), dtype=float) * 60.0)
+        ff_b.append(cf1 * (1.0 + v / cf2) * d / 1000.0)
+    ff_o, ff_b = np.concatenate(ff_o), np.concatenate(ff_b)
+    cfcr = float(np.sum(ff_o * ff_b) / np.sum(ff_b**2))
+    st_cr = stats(cfcr * ff_b, ff_o)
+
+    # idle: OpenAP fuel flow at OpenAP idle thrust along the descent schedule
+    hp_d, _, idle = descent_data
+    ff_idle = np.asarray(fuel.at_thrust(idle), dtype=float) * 60.0
+
+    def resid_idle(x):
+        return x[0] * (1.0 - hp_d / (x[1] * 1e4)) / ff_idle - 1.0
+
+    sol = least_squares(resid_idle, [ff_idle[0], 10.0], bounds=([1e-3, 1.0], [1e3, 1e3]))
+    cf3, cf4 = float(sol.x[0]), float(sol.x[1] * 1e4)
+    st_id = stats(cf3 * (1.0 - hp_d / cf4), ff_idle)
+    if not CF2_BOUNDS_KT[0] * 1.001 < cf2 < CF2_BOUNDS_KT[1] * 0.999:
+        notes.append(f"Cf2 at its bound {cf2:.0f} kt (OpenAP TSFC ~flat in TAS)")
+    return [cf1, cf2], [cf3, cf4], cfcr, {"ff_cl": st_cl, "ff_cr": st_cr, "ff_idle": st_id}
+
+
+def max_altitude_ft(m, S, cd0, cd2, ct, cruise, dT, top_ft):
+    """Highest Hp (<= top) up to which ROCD >= 300 ft/min holds at max climb thrust on
+    the cruise CAS/Mach schedule ``cruise`` = (Vcr1, Vcr2, Mcr); energy share factor 1."""
+    hp = np.arange(10000.0, top_ft + 1.0, 50.0)
+    cas, mach = cruise[1], cruise[2]
+    tas = np.minimum(cas2tas(cas, hp, dT), mach2tas(mach, hp, dT))
+    roc = rocd_fpm(m, S, cd0, cd2, bada_tmax(ct, hp, dT), tas, hp, dT)
+    below = np.nonzero(roc < CEILING_ROC_FPM)[0]
+    if below.size == 0:
+        return float(top_ft)
+    return float(hp[max(below[0] - 1, 0)])
+
+
+def derive_configs(ac: dict, polar: dict, m_ref: float) -> dict:
+    """Five BADA configurations: stall speed from CLmax, CD0 += stated increments,
+    CD2 from OpenAP's flap span-efficiency rule (Obert) at the stated flap angles."""
+    S, span = float(ac["wing"]["area"]), float(ac["wing"]["span"])
+    cd0, k = float(polar["clean"]["cd0"]), float(polar["clean"]["k"])
+    ar = span**2 / S
+    de_per_deg = 0.0046 if ac["engine"]["mount"] == "rear" else 0.0026
+    out = {}
+    for ph in ("CR", "IC", "TO", "AP", "LD"):
+        vs = math.sqrt(2.0 * m_ref * G0 / (RHO0 * S * CLMAX[ph])) / KT
+        cd2 = 1.0 / (1.0 / k + math.pi * ar * de_per_deg * FLAP_DEG[ph])
+        out[ph] = (CONFIG_NAME[ph], vs, cd0 + DCD0[ph], cd2)
+    return out
+
+
+def build_model(icao: str) -> Model:
+    """Map one OpenAP type onto a BADA 3 model and run all fits."""
+    code = icao.lower()
+    notes: list[str] = []
+    ac = prop.aircraft(code)
+    drag = openap.Drag(code, use_synonym=True)
+    thrust = openap.Thrust(code)
+    fuel = openap.FuelFlow(code, use_synonym=True)
+    wrap = openap.WRAP(code)
+    polar_src = _polar_source(code)
+
+    vmo = float(ac["vmo"])
+    if vmo > VMO_SANITY_KT:
+        notes.append(f"OpenAP VMO {vmo:.0f} kt implausible -> {VMO_FALLBACK_KT:.0f} kt")
+        vmo = VMO_FALLBACK_KT
+    mmo = float(ac["mmo"])
+    max_alt = round(float(ac["ceiling"]) / FT, -2)
+    masses = derive_masses(ac)
+    S = float(ac["wing"]["area"])
+    configs = derive_configs(ac, drag.polar, masses["ref"])
+    speeds = derive_speeds(wrap, vmo, mmo, notes)
+
+    ct, st_ct, climb_data = fit_climb_thrust(thrust, wrap, speeds, max_alt)
+    des, hp_des, descent_data = fit_descent_thrust(thrust, ct, speeds, max_alt)
+    cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes)
+
+    _, _, cd0_cr, cd2_cr = configs["CR"]
+    top = max_alt + 8000.0
+    cr = speeds["cr"]
+    h_mtow = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, 0.0, top)
+    h_ref = max_altitude_ft(masses["ref"], S, cd0_cr, cd2_cr, ct, cr, 0.0, top)
+    h_hot = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, CTC4 + GT_DELTA_K, top)
+    h_c4 = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, CTC4, top)
+    # WRAP floors (observed cruise altitudes): OpenAP's climb thrust is anchored at the
+    # engine's cruise thrust, so the thrust-limited altitude at MTOW can be very low.
+    floor_mtow = float(wrap._get_var("cr_h_init")["minimum"]) * 1000.0 / FT
+    floor_ref = wrap_default(wrap, "cr_h_max") * 1000.0 / FT
+    if h_mtow < floor_mtow:
+        notes.append(f"Hmax floor: thrust-limited {h_mtow:.0f} ft < WRAP {floor_mtow:.0f} ft")
+    h_mtow = round(min(max(h_mtow, floor_mtow), max_alt), -1)
+    h_ref = min(max(h_ref, floor_ref, h_mtow), max_alt)
+    hmax = h_mtow
+    gw = max(0.0, (h_ref - h_mtow) / (masses["max"] - masses["ref"]))
+    gt = min(0.0, (h_hot - h_c4) / GT_DELTA_K)
+
+    clbo = CLMAX["CR"]
+    wtc = "H" if ac["mtow"] >= HEAVY_MTOW_KG else "M"
+    name = str(ac["aircraft"])
+    manufacturer = name.split()[0].upper()
+    tol = wrap_default(wrap, "to_d_tof") * 1000.0
+    ldl = wrap_default(wrap, "ld_d_brk") * 1000.0
+    return Model(
+        icao=icao, name=name, manufacturer=manufacturer, engine=str(ac["engine"]["default"]),
+        n_eng=int(ac["engine"]["number"]), wtc=wtc, mass=masses, vmo=vmo, mmo=mmo,
+        max_alt=max_alt, hmax=hmax, gw=gw, gt=gt, S=S, clbo=clbo,
+        kbuf=(clbo - CL_BUFFET_AT_MMO) / mmo, configs=configs,
+        cd0_gear=float(drag.polar["gears"]), ct=ct,
+        ct_des=[des["low"][0], des["high"][0], hp_des, CT_DES_APP, CT_DES_LD],
+        v_des=speeds["des"][1], m_des=speeds["des"][0], cf=cf, cf_des=cf_des, cf_cr=cf_cr,
+        ground=[tol, ldl, float(ac["wing"]["span"]), float(ac["fuselage"]["length"])],
+        apf=speeds, notes=notes, wrap_src=wrap.ac.upper(), polar_src=polar_src,
+        fits={"thr_cl": st_ct, "des_lo": des["low"][1], "des_hi": des["high"][1], **st_ff},
+    )
+
+
+def _polar_source(code: str) -> str:
+    """OpenAP drag-polar file used for ``code`` (itself or its synonym)."""
+    base = Path(openap.__file__).parent / "data" / "dragpolar"
+    if (base / f"{code}.yml").exists():
+        return code.upper()
+    syn = dict(line.split(",") for line in (base / "_synonym.csv").read_text().split()[1:])
+    return syn[code].upper()
+
+
+# ------------------------------- BADA text formatting -----------------------------
+def efmt(value: float) -> str:
+    """BADA E-format: ``.58000E+02``; negatives keep 4 digits: ``-.3885E+02``."""
+    if value == 0.0:
+        return ".00000E+00"
+    nd = 4 if value < 0 else 5
+    mant, exp = f"{abs(value):.{nd - 1}E}".split("E")
+    return ("-" if value < 0 else "") + "." + mant.replace(".", "") + f"E{int(exp) + 1:+03d}"
+
+
+def line(text: str, width: int) -> str:
+    """Pad ``text`` to ``width`` columns and close it with ``/``."""
+    if len(text) > width:
+        raise ValueError(f"line too long ({len(text)} > {width}): {text!r}")
+    return text.ljust(width) + "/"
+
+
+def cd_fields(prefix: str, values, prefix_width: int = 4) -> str:
+    """A CD line: prefix padded to ``prefix_width`` then 13-column E-format fields."""
+    return line(prefix.ljust(prefix_width) + "".join(f"{efmt(v):>13}" for v in values), 70)
+
+
+def provenance(m: Model | None, width: int) -> list[str]:
+    """CC provenance lines common to every generated file."""
+    lines = [
+        "CC  viz_sim open fleet - generated by bada/make_fleet.py from",
+        f"CC  OpenAP {OPENAP_VERSION} data (GPL-3.0). This file: GPL-3.0-or-later.",
+        "CC  NOT EUROCONTROL BADA data: BADA 3 syntax only, all values",
+        "CC  derived from open data with the rules in bada/README.md.",
+        f"CC  Data date: {FLEET_DATE}",
+        f"CC  m_ref=OEW+{REF_MASS_FRACTION}(MTOW-OEW) m_min={MIN_MASS_FACTOR}OEW",
+        f"CC  max payload={PAYLOAD_FACTOR}(MLW-OEW)",
+        f"CC  CLmax CR/IC/TO/AP/LD={'/'.join(f'{v:.2f}' for v in CLMAX.values())}",
+        "CC  clean polar: OpenAP; thrust/fuel: least-squares fits to OpenAP",
+        "CC  Thrust/FuelFlow along WRAP speed schedules (ISA)",
+    ]
+    if m is not None:
+        lines.append(f"CC  OpenAP sources: aircraft {m.icao} polar {m.polar_src} WRAP {m.wrap_src}")
+    return [line(t, width) for t in lines]
+
+
+def opf_text(m: Model) -> str:
+    """Render the OPF file (BADA 3 layout, 70 columns + '/')."""
+    ms = m.mass
+    c = m.configs
+    title = f"CCCCCCCCCCCCCCCCCCCCCCCCCCCCCC {m.stem}.OPF CCCCCCCCCCCCCCCCCCCCCCCCCCCC/"
+    out = [
+        title,
+        line("CC", 70),
+        line("CC               AIRCRAFT PERFORMANCE OPERATIONAL FILE", 70),
+        line("CC", 70),
+        line("CC", 70),
+        line(f"CC      File_name: {m.stem}.OPF", 70),
+        line("CC", 70),
+        line(f"CC      Creation_date: {FLEET_DATE}", 70),
+        line("CC", 70),
+        line(f"CC      Modification_date: {FLEET_DATE}", 70),
+        line("CC", 70),
+        line("CC      viz_sim open fleet model (NOT EUROCONTROL BADA data)", 70),
+        line("CC", 70),
+        # pyBADA reads the engine name from "with ... engines" on this 14th line
+        line(f"CC      Model: {m.name} with {m.engine} engines", 70),
+        *provenance(m, 70),
+        line("CC", 70),
+        "CC====== Actype " + "=" * 54 + "/",
+        line(f"CD   {m.stem}         {m.n_eng} engines    Jet                       {m.wtc}", 70),
+        line(f"CC  {m.name} with {m.engine} engines".ljust(56) + "wake", 70),
+        line("CC", 70),
+        "CC====== Mass (t) " + "=" * 52 + "/",
+        line("CC    reference      minimum      maximum     max payload  mass grad", 70),
+        cd_fields("CD", [ms["ref"] / 1000, ms["min"] / 1000, ms["max"] / 1000, ms["payload"] / 1000, m.gw]),
+        "CC====== Flight envelope " + "=" * 45 + "/",
+        line("CC     VMO(KCAS)       MMO        Max.Alt       Hmax       temp grad", 70),
+        cd_fields("CD", [m.vmo, m.mmo, m.max_alt, m.hmax, m.gt]),
+        "CC====== Aerodynamics " + "=" * 48 + "/",
+        line("CC Wing Area and Buffet coefficients (SIM)", 70),
+        line("CCndrst Surf(m2)     Clbo(M=0)       k          CM16", 70),
+        cd_fields("CD 5", [m.S, m.clbo, m.kbuf, 0.0]),
+        line("CC   Configuration characteristics", 70),
+        line("CC n Phase  Name    Vstall(KCAS)    CD0          CD2        unused", 70),
+    ]
+    for i, ph in enumerate(("CR", "IC", "TO", "AP", "LD"), start=1):
+        name, vs, cd0, cd2 = c[ph]
+        out.append(cd_fields(f"CD {i} {ph}   {name}", [vs, cd0, cd2, 0.0], 17))
+    out += [
+        line("CC   Spoiler", 70),
+        line("CD 1      RET", 70),
+        cd_fields("CD 2      EXT", [0.0, 0.0], 43),
+        line("CC   Gear", 70),
+        line("CD 1      UP", 70),
+        cd_fields("CD 2      DOWN", [m.cd0_gear, 0.0, 0.0], 30),
+        line("CC   Brakes", 70),
+        line("CD 1      OFF", 70),
+        cd_fields("CD 2      ON", [0.0, 0.0], 43),
+        "CC====== Engine Thrust " + "=" * 47 + "/",
+        line("CC         Max climb thrust coefficients (SIM)", 70),
+        cd_fields("CD", m.ct),
+        line("CC     Desc(low)    Desc(high)   Desc level   Desc(app)     Desc(ld)", 70),
+        cd_fields("CD", m.ct_des),
+        line("CC     Desc CAS     Desc Mach     unused       unused       unused", 70),
+        cd_fields("CD", [m.v_des, m.m_des, 0.0, 0.0, 0.0]),
+        "CC====== Fuel Consumption " + "=" * 44 + "/",
+        line("CC   Thrust Specific Fuel Consumption Coefficients", 70),
+        cd_fields("CD", m.cf),
+        line("CC   Descent Fuel Flow Coefficients", 70),
+        cd_fields("CD", m.cf_des),
+        line("CC   Cruise Corr.    unused       unused       unused       unused", 70),
+        cd_fields("CD", [m.cf_cr, 0.0, 0.0, 0.0, 0.0]),
+        "CC====== Ground " + "=" * 54 + "/",
+        line("CC        TOL          LDL        span         length       unused", 70),
+        cd_fields("CD", m.ground + [0.0]),
+        "CC" + "=" * 68 + "/",
+        line("FI", 70),
+    ]
+    return "\n".join(out) + "\n"
+
+
+def apf_row(band: str, m: Model) -> str:
+    """One LO/AV/HI speed-schedule line of the APF."""
+    vcl1, vcl2, mcl = m.apf["cl"]
+    vcr1, vcr2, mcr = m.apf["cr"]
+    mdes, vdes2, vdes1 = m.apf["des"]
+
+    def mm(x):
+        return round(x * 100)
+
+    text = (
+        f"CD    100              {band}  {vcl1:3.0f} {vcl2:3.0f} {mm(mcl):2d}          "
+        f"{vcr1:3.0f} {vcr2:3.0f} {mm(mcr):2d}  {mm(mdes):2d} {vdes2:3.0f} {vdes1:3.0f}"
+        f"            0   0   0  {m.stem}"
+    )
+    return line(text, 99)
+
+
+def apf_text(m: Model) -> str:
+    """Render the APF file (BADA 3 layout, 99 columns + '/')."""
+    sep = "CC===:=======:=======::==::===:===:==:====:==::===:===:==::==:===:===:====:==::===:===:===::======:/"
+    lo, hi = m.mass["min"] / 1000, m.mass["max"] / 1000
+    out = [
+        "C" * 44 + f" {m.stem}.APF " + "C" * 43 + "/",
+        line("CC", 99),
+        line("CC                 AIRLINES PROCEDURES FILE", 99),
+        line("CC", 99),
+        line(f"CC      File_name: {m.stem}.APF", 99),
+        line("CC", 99),
+        line(f"CC      Creation_date: {FLEET_DATE}", 99),
+        line("CC", 99),
+        line(f"CC      Modification_date: {FLEET_DATE}", 99),
+        line("CC", 99),
+        *provenance(m, 99),
+        line("CC  Speeds: WRAP defaults (climb CAS/Mach, mean cruise CAS/Mach, descent Mach/CAS);"
+             " LO=AV=HI", 99),
+        line("CC", 99),
+        line(f"CC   LO= {lo:06.2f} to ---.--  /  AV= ---.-- to ---.--  /  HI= ---.-- to {hi:06.2f}", 99),
+        line("CC", 99),
+        "CC" + "=" * 97 + "/",
+        line("CC  COM CO    Company name ------climb-------  --cruise--  -----descent------  --approach-  model-", 99),
+        line("CC                    mass  lo  hi              lo  hi         hi  lo            (unused)", 99),
+        line("CC    version engines  ma  cas cas mc xxxx xx  cas cas mc  mc cas cas xxxx xx  xxx xxx xxx  opf___", 99),
+        sep,
+        line("CD  *** **    Default Company", 99),
+        apf_row("LO", m),
+        apf_row("AV", m),
+        apf_row("HI", m),
+        sep,
+        "CC" + "/" * 45 + "THE END" + "/" * 45,
+    ]
+    return "\n".join(out) + "\n"
+
+
+def synonym_text(models: list[Model]) -> str:
+    """Render SYNONYM.NEW: '*' native models, '-' close synonyms (ICAO codes)."""
+    rows = []
+    for m in models:
+        model = m.name.split(" ", 1)[1] if " " in m.name else m.name
+        rows.append((m.icao, "*", m.manufacturer, model[:24], m.stem))
+    stems = {m.icao: m.stem for m in models}
+    for code, (manu, model, target) in SYNONYMS.items():
+        rows.append((code, "-", manu, model, stems[target]))
+    out = [
+        "C" * 42 + " SYNONYM.NEW " + "C" * 15 + "/",
+        line("CC", 70),
+        line("CC                BADA SYNONYM FILE", 70),
+        line("CC", 70),
+        line("CC", 70),
+        line("CC      File_name: SYNONYM.NEW", 70),
+        line("CC", 70),
+        line(f"CC      Creation_date: {FLEET_DATE}", 70),
+        line("CC", 70),
+        line(f"CC      Modification_date: {FLEET_DATE}", 70),
+        line("CC", 70),
+        *provenance(None, 70),
+        line("CC  '*' = own model file, '-' = close synonym using another model", 70),
+        line("CC", 70),
+        "CC====== Aircraft List " + "=" * 47 + "/",
+        line("CC", 70),
+        line("CC   A/C    MANUFACTURER        NAME OR MODEL             FILE   ICAO", 70),
+        line("CC   CODE", 70),
+        line("CC", 70),
+    ]
+    for code, mark, manu, model, stem in sorted(rows):
+        out.append(line(f"CD {mark} {code:<7}{manu:<20}{model:<25}{stem}  Y", 70))
+    out += ["CC " + "=" * 67 + "/", line("FI", 70)]
+    return "\n".join(out) + "\n"
+
+
+# BADA 3 user manual standard global parameters: (comment, name, flight, engine, phase, value)
+GPF_ROWS = [
+    ("max. long. acc.  [fps2]", "acc_long_max", "civ", "jet,turbo,piston", "to,ic,cl,cr,des,hold,app,lnd", 2.0),
+    ("max. norm. acc.  [fps2]", "acc_norm_max", "civ", "jet,turbo,piston", "to,ic,cl,cr,des,hold,app,lnd", 5.0),
+    ("nom. bank angle  [deg]", "ang_bank_nom", "civ", "jet,turbo,piston", "to,lnd", 15.0),
+    ("nom. bank angle  [deg]", "ang_bank_nom", "civ", "jet,turbo,piston", "ic,cl,cr,des,hold,app", 30.0),
+    ("nom. bank angle  [deg]", "ang_bank_nom", "mil", "jet,turbo,piston", "to,ic,cl,cr,des,hold,app,lnd", 50.0),
+    ("max. bank angle  [deg]", "ang_bank_max", "civ", "jet,turbo,piston", "to,lnd", 25.0),
+    ("max. bank angle  [deg]", "ang_bank_max", "civ", "jet,turbo,piston", "hold", 35.0),
+    ("max. bank angle  [deg]", "ang_bank_max", "civ", "jet,turbo,piston", "ic,cl,cr,des,app", 45.0),
+    ("max. bank angle  [deg]", "ang_bank_max", "mil", "jet,turbo,piston", "to,ic,cl,cr,des,hold,app,lnd", 70.0),
+    ("exp. desc. fact. [-]", "C_des_exp", "civ,mil", "jet,turbo,piston", "des", 1.6),
+    ("to thrust factor [-]", "C_th_to", "mil,civ", "jet,turbo,piston", "to", 1.2),
+    ("cr thrust factor [-]", "C_th_cr", "mil,civ", "jet,turbo,piston", "cr", 0.95),
+    ("max alt for to  [ft]", "H_max_to", "mil,civ", "jet,turbo,piston", "to", 400.0),
+    ("max alt for ic  [ft]", "H_max_ic", "mil,civ", "jet,turbo,piston", "ic", 2000.0),
+    ("max alt for app  [ft]", "H_max_app", "mil,civ", "jet,turbo,piston", "app", 8000.0),
+    ("max alt for ld  [ft]", "H_max_ld", "mil,civ", "jet,turbo,piston", "lnd", 3000.0),
+    ("min speed coef.  [-]", "C_v_min", "mil,civ", "jet,turbo,piston", "cr,ic,cl,des,hold,app,lnd", 1.3),
+    ("min speed coef.  [-]", "C_v_min_to", "mil,civ", "jet,turbo,piston", "to", 1.2),
+    ("spd incr FL < 15 [KCAS]", "V_cl_1", "mil,civ", "jet", "cl", 5.0),
+    ("spd incr FL < 30 [KCAS]", "V_cl_2", "mil,civ", "jet", "cl", 10.0),
+    ("spd incr FL < 40 [KCAS]", "V_cl_3", "mil,civ", "jet", "cl", 30.0),
+    ("spd incr FL < 50 [KCAS]", "V_cl_4", "mil,civ", "jet", "cl", 60.0),
+    ("spd incr FL < 60 [KCAS]", "V_cl_5", "mil,civ", "jet", "cl", 80.0),
+    ("spd incr FL < 5  [KCAS]", "V_cl_6", "mil,civ", "turbo,piston", "cl", 20.0),
+    ("spd incr FL < 10 [KCAS]", "V_cl_7", "mil,civ", "turbo,piston", "cl", 30.0),
+    ("spd incr FL < 15 [KCAS]", "V_cl_8", "mil,civ", "turbo,piston", "cl", 35.0),
+    ("spd incr FL < 10 [KCAS]", "V_des_1", "mil,civ", "jet,turbo", "des", 5.0),
+    ("spd incr FL < 15 [KCAS]", "V_des_2", "mil,civ", "jet,turbo", "des", 10.0),
+    ("spd incr FL < 20 [KCAS]", "V_des_3", "mil,civ", "jet,turbo", "des", 20.0),
+    ("spd incr FL < 30 [KCAS]", "V_des_4", "mil,civ", "jet,turbo", "des", 50.0),
+    ("spd incr FL < 5  [KCAS]", "V_des_5", "mil,civ", "piston", "des", 5.0),
+    ("spd incr FL < 10 [KCAS]", "V_des_6", "mil,civ", "piston", "des", 10.0),
+    ("spd incr FL < 15 [KCAS]", "V_des_7", "mil,civ", "piston", "des", 20.0),
+    ("hold. spd FL < 140 [KCAS]", "V_hold_1", "mil,civ", "jet,turbo,piston", "hold", 230.0),
+    ("hold. spd FL < 200 [KCAS]", "V_hold_2", "mil,civ", "jet,turbo,piston", "hold", 240.0),
+    ("hold. spd FL < 340 [KCAS]", "V_hold_3", "mil,civ", "jet,turbo,piston", "hold", 265.0),
+    ("hold. spd FL > 340 [M]", "V_hold_4", "mil,civ", "jet,turbo,piston", "hold", 0.83),
+    ("backtrack spd    [KCAS]", "V_backtrack", "mil,civ", "jet,turbo,piston", "gnd", 35.0),
+    ("taxi spd         [KCAS]", "V_taxi", "mil,civ", "jet,turbo,piston", "gnd", 15.0),
+    ("apron spd        [KCAS]", "V_apron", "mil,civ", "jet,turbo,piston", "gnd", 10.0),
+    ("gate spd         [KCAS]", "V_gate", "mil,civ", "jet,turbo,piston", "gnd", 5.0),
+    ("Piston pow. red. [-]", "C_red_piston", "mil,civ", "piston", "ic,cl", 0.0),
+    ("Turbo pow. red.  [-]", "C_red_turbo", "mil,civ", "turbo", "ic,cl", 0.25),
+    ("Jet power red.   [-]", "C_red_jet", "mil,civ", "jet", "ic,cl", 0.15),
+]
+
+
+def gpf_row(name: str, flight: str, engine: str, phase: str, value: float) -> str:
+    """One CD row of BADA.GPF (85 columns + '/')."""
+    return f"CD {name:<16}{flight:<8}{engine:<17}{phase:<30}{efmt(value):>10} /"
+
+
+def gpf_text() -> str:
+    """Render BADA.GPF with the standard BADA 3 global parameter values."""
+    out = [
+        "C" * 44 + " BADA.GPF " + "C" * 31 + "/",
+        line("CC", 85),
+        line("CC                             GLOBAL PARAMETERS FILE", 85),
+        line("CC", 85),
+        line("CC", 85),
+        line("CC      File_name: BADA.GPF", 85),
+        line("CC", 85),
+        line(f"CC      Creation_date: {FLEET_DATE}", 85),
+        line("CC", 85),
+        line(f"CC      Modification_date: {FLEET_DATE}", 85),
+        line("CC", 85),
+        line("CC  viz_sim open fleet - written by bada/make_fleet.py (GPL-3.0-or-later).", 85),
+        line("CC  Standard BADA 3 global parameter values as published in the BADA 3 user", 85),
+        line("CC  manual; this file itself is not EUROCONTROL data.", 85),
+        line("CC", 85),
+        "CC======== Class " + "=" * 68 + "/",
+        line("CC", 85),
+        line("CC Flight = civ,mil", 85),
+        line("CC Engine = jet,turbo,piston", 85),
+        line("CC Phase  = to,ic,cl,cr,des,hold,app,lnd,gnd", 85),
+        line("CC", 85),
+        "CC======== Parameters List " + "=" * 58 + "/",
+        line("CC", 85),
+        line("CC Name             Unit", 85),
+        line("CC Parameter       Flight  Engine           Phase                        Value", 85),
+        line("CC", 85),
+    ]
+    for comment, *row in GPF_ROWS:
+        out += [line(f"CC {comment}", 85), gpf_row(*row)]
+    out += ["FI" + "=" * 83 + "/", "CC" + "/" * 30 + "  THE END  " + "/" * 43]
+    return "\n".join(out) + "\n"
+
+
+# ------------------------------- self-checks --------------------------------------
+DUMMY_NAMES = ["J2M___", "J2H___", "J4H___", "BZJT__", "TP2M__", "GA____"]
+
+
+def dummy_dir() -> Path | None:
+    """pyBADA's DUMMY BADA 3 directory, if pyBADA is installed."""
+    try:
+        import pyBADA
+    except ImportError:
+        return None
+    d = Path(pyBADA.__file__).parent / "aircraft" / "BADA3" / "DUMMY"
+    return d if d.is_dir() else None
+
+
+def check_layout_against_dummy(ddir: Path) -> None:
+    """Re-render the DUMMY J2M model and GPF rows from their parsed values; all CD
+    (data) lines must match the DUMMY files byte for byte."""
+    from pyBADA.bada3 import Parser
+
+    o = Parser.parseOPF(str(ddir), "J2M___").iloc[0]
+    a = Parser.parseAPF(str(ddir), "J2M___").iloc[0]
+    ms = o["mass"]
+    names = {"CR": "Clean", "IC": "Flap01", "TO": "Flap05", "AP": "Flap15", "LD": "Flap30"}
+    m = Model(
+        icao="J2M", name="Medium twin jet", manufacturer="", engine="XXX", n_eng=2, wtc="M",
+        mass={"ref": ms["reference"], "min": ms["minimum"], "max": ms["maximum"], "payload": ms["max payload"]},
+        vmo=o["VMO"], mmo=o["MMO"], max_alt=o["hmo"], hmax=o["Hmax"], gw=o["massGrad"], gt=o["tempGrad"],
+        S=o["S"], clbo=o["Clbo"], kbuf=o["k"],
+        configs={p: (names[p], o["Vstall"][p], o["CD0"][p], o["CD2"][p]) for p in names},
+        cd0_gear=o["CD0"]["GEAR_DOWN"], ct=o["Ct"],
+        ct_des=[o["CTdeslow"], o["CTdeshigh"], o["HpDes"], o["CTdesapp"], o["CTdesld"]],
+        v_des=280.0, m_des=0.76, cf=o["Cf"], cf_des=o["CfDes"], cf_cr=o["CfCrz"],
+        ground=[o["TOL"], o["LDL"], o["span"], o["length"]],
+        apf={"cl": (a["V1"]["cl"] / KT, a["V2"]["cl"] / KT, a["M"]["cl"]),
+             "cr": (a["V1"]["cr"] / KT, a["V2"]["cr"] / KT, a["M"]["cr"]),
+             "des": (a["M"]["des"], a["V2"]["des"] / KT, a["V1"]["des"] / KT)},
+    )
+    pairs = [
+        (opf_text(m), (ddir / "J2M___.OPF").read_text(encoding="latin-1")),
+        (apf_text(m), (ddir / "J2M___.APF").read_text(encoding="latin-1")),
+        (gpf_text(), (ddir / "BADA.GPF").read_text(encoding="latin-1")),
+    ]
+    for ours, theirs in pairs:
+        cd_ours = [s for s in ours.splitlines() if s.startswith(("CD", "CC===", "CC====", "FI"))]
+        cd_theirs = [s for s in theirs.splitlines() if s.startswith(("CD", "CC===", "CC====", "FI"))]
+        if cd_ours != cd_theirs:
+            for x, y in zip(cd_ours, cd_theirs):
+                if x != y:
+                    print(f"  ours  : {x!r}\n  DUMMY : {y!r}")
+            raise SystemExit("layout check against DUMMY failed")
+    print("layout: re-rendered DUMMY J2M OPF/APF and GPF data lines match byte for byte")
+
+
+def dummy_ratios(ddir: Path) -> None:
+    """Print the DUMMY models' configuration ratios (cross-check of the assumptions)."""
+    from pyBADA.bada3 import Parser
+
+    print("\nDUMMY cross-check: CD0_x/CD0_CR, CD0_gear/CD0_CR, Vstall_x/Vstall_CR, CLmax_x, m_ref rule")
+    for n in DUMMY_NAMES[:3]:
+        o = Parser.parseOPF(str(ddir), n).iloc[0]
+        cd0, vs, ms = o["CD0"], o["Vstall"], o["mass"]
+        cl = {p: 2 * ms["reference"] * G0 / (RHO0 * o["S"] * (vs[p] * KT) ** 2) for p in CLMAX}
+        frac = (ms["reference"] - ms["minimum"]) / (ms["maximum"] - ms["minimum"])
+        print(f"  {n}: CD0 " + " ".join(f"{p}={cd0[p] / cd0['CR']:.2f}" for p in CLMAX)
+              + f" gear={cd0['GEAR_DOWN'] / cd0['CR']:.2f} | Vs " + " ".join(f"{vs[p] / vs['CR']:.3f}" for p in CLMAX)
+              + " | CLmax " + " ".join(f"{cl[p]:.2f}" for p in CLMAX)
+              + f" | (mref-mmin)/(mmax-mmin)={frac:.2f} Ctdes app/ld={o['CTdesapp']:.3f}/{o['CTdesld']:.3f}")
+
+
+def self_check(models: list[Model]) -> None:
+    """Parse every file with pyBADA (and viz_sim's parser if present); ROCD sanity."""
+    try:
+        from pyBADA.bada3 import Parser
+    except ImportError:
+        Parser = None
+        print("pyBADA not installed: parser self-check skipped")
+    ok = True
+    if Parser is not None:
+        syn = Parser.readSynonym(str(OUT_DIR))
+        gpf = Parser.readGPF(str(OUT_DIR))
+        assert len(gpf) == len(GPF_ROWS), "GPF row count"
+        for m in models:
+            o = Parser.parseOPF(str(OUT_DIR), m.stem).iloc[0]
+            a = Parser.parseAPF(str(OUT_DIR), m.stem).iloc[0]
+            checks = [
+                syn.get(m.icao) == m.stem,
+                o["ICAO"] == m.icao,
+                o["engines"] == m.engine,
+                o["numberOfEngines"] == m.n_eng,
+                abs(o["MREF"] - m.mass["ref"]) < 0.01 * m.mass["ref"],
+                abs(o["Ct"][0] - m.ct[0]) < 1e-3 * m.ct[0],
+                abs(a["M"]["cl"] - m.apf["cl"][2]) < 1e-9,
+                set(o["HLids"]) == set(CLMAX),
+            ]
+            if not all(checks):
+                ok = False
+                print(f"  pyBADA check FAILED for {m.stem}: {checks}")
+        for code, (_, _, target) in SYNONYMS.items():
+            ok &= syn.get(code) == target.ljust(6, "_")
+        print(f"pyBADA: parsed {len(models)} OPF + {len(models)} APF, SYNONYM.NEW "
+              f"({len(syn)} entries), BADA.GPF ({len(gpf)} rows): {'OK' if ok else 'FAILED'}")
+    try:
+        sys.path.insert(0, str(OUT_DIR.parent))
+        from viz_sim.performance.bada3 import load_bada_dir
+    except ImportError as exc:
+        print(f"viz_sim.performance.bada3.load_bada_dir not available ({exc}): skipped")
+    else:
+        loaded = load_bada_dir(str(OUT_DIR))
+        codes = [m.icao for m in models] + list(SYNONYMS)
+        resolved = [loaded.resolve(code) for code in codes]
+        ok &= len(loaded.models) == len(models) and len(resolved) == len(codes)
+        print(f"viz_sim load_bada_dir: {len(loaded.models)} models, {len(loaded.synonyms)} "
+              f"synonyms, resolved {len(resolved)} codes: {'OK' if ok else 'FAILED'}")
+
+    print("\nROCD sanity: FL100, 290 KCAS, m_ref, ISA, max climb thrust, clean polar")
+    print(f"{'type':5} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
+    for m in models:
+        tas = float(cas2tas(290.0, 10000.0))
+        _, rho, _ = isa(10000.0)
+        _, _, cd0, cd2 = m.configs["CR"]
+        thrust = float(bada_tmax(m.ct, 10000.0))
+        v = tas * KT
+        cl = 2 * m.mass["ref"] * G0 / (rho * v**2 * m.S)
+        drag = 0.5 * rho * v**2 * m.S * (cd0 + cd2 * cl**2)
+        roc = float(rocd_fpm(m.mass["ref"], m.S, cd0, cd2, thrust, tas, 10000.0))
+        lo, hi = ROCD_BOUNDS[m.n_eng]
+        flag = "" if lo <= roc <= hi else f"OUTLIER (expected {lo:.0f}-{hi:.0f})"
+        print(f"{m.icao:5} {tas:7.1f} {thrust / 1e3:7.1f} {drag / 1e3:7.1f} {cl:5.2f} {roc:9.0f}  {flag}")
+    if not ok:
+        raise SystemExit("self-check failed")
+
+
+def print_fit_table(models: list[Model]) -> None:
+    """Table of fit errors: relative RMS / max error in percent per type."""
+    print("\nFit errors, relative RMS / max in % (thr_cl: Ctc1-3 vs OpenAP climb thrust;")
+    print("des_lo/hi: Ctdes*Tmax vs OpenAP idle thrust; ff_cl: Cf1/Cf2 climb fuel flow;")
+    print("ff_cr: Cfcr*nominal vs OpenAP cruise fuel flow; ff_idle: Cf3/Cf4 vs OpenAP idle)")
+    keys = ["thr_cl", "des_lo", "des_hi", "ff_cl", "ff_cr", "ff_idle"]
+    print(f"| {'type':4} | " + " | ".join(f"{k:>11}" for k in keys) + " | polar | WRAP | notes")
+    print("|------|" + "|".join("-" * 13 for _ in keys) + "|-------|------|------")
+    for m in models:
+        print(f"| {m.icao:4} | " + " | ".join(f"{m.fits[k]!s:>11}" for k in keys)
+              + f" | {m.polar_src:5} | {m.wrap_src:4} | {'; '.join(m.notes)}")
+
+
+def print_model_table(models: list[Model]) -> None:
+    """Key generated values per type."""
+    print(f"\n{'type':5} {'mref t':>7} {'S m2':>6} {'CD0':>6} {'CD2':>6} {'Vs CR/LD kt':>12} "
+          f"{'Ctc1 kN':>8} {'Ctc2':>7} {'Ctc3':>10} {'Hp_des':>7} {'Hmax':>6} {'Gw':>6} {'Gt':>7} "
+          f"{'Cf1':>6} {'Cf2':>6} {'Cf3':>6} {'Cf4':>7} {'Cfcr':>5}  APF cl/cr/des")
+    for m in models:
+        c = m.configs
+        print(f"{m.icao:5} {m.mass['ref'] / 1e3:7.1f} {m.S:6.1f} {c['CR'][2]:6.3f} {c['CR'][3]:6.3f} "
+              f"{c['CR'][1]:5.0f}/{c['LD'][1]:5.0f} {m.ct[0] / 1e3:8.1f} {m.ct[1]:7.0f} {m.ct[2]:10.3e} "
+              f"{m.ct_des[2]:7.0f} {m.hmax:6.0f} {m.gw:6.3f} {m.gt:7.1f} {m.cf[0]:6.3f} {m.cf[1]:6.0f} "
+              f"{m.cf_des[0]:6.2f} {m.cf_des[1]:7.0f} {m.cf_cr:5.3f}  "
+              f"{m.apf['cl'][1]:.0f}/M{m.apf['cl'][2]:.2f} {m.apf['cr'][1]:.0f}/M{m.apf['cr'][2]:.2f} "
+              f"M{m.apf['des'][0]:.2f}/{m.apf['des'][1]:.0f}")
+
+
+def print_own_ratios(models: list[Model]) -> None:
+    """Our configuration ratios, for comparison with the DUMMY cross-check."""
+    print("\nOurs: CD0_x/CD0_CR, gear/CD0_CR, CD2_LD/CD2_CR (Vstall ratios are fixed by CLmax: "
+          + " ".join(f"{p}={math.sqrt(CLMAX['CR'] / CLMAX[p]):.3f}" for p in CLMAX) + ")")
+    for m in models:
+        c = m.configs
+        cd0 = c["CR"][2]
+        print(f"  {m.icao}: " + " ".join(f"{p}={c[p][2] / cd0:.2f}" for p in CLMAX)
+              + f" gear={m.cd0_gear / cd0:.2f} CD2_LD/CR={c['LD'][3] / c['CR'][3]:.2f}")
+
+
+def main() -> None:
+    """Build every model, write all files, print tables, self-check."""
+    ddir = dummy_dir()
+    if ddir is not None:
+        check_layout_against_dummy(ddir)
+    models = [build_model(t) for t in TYPES]
+    for m in models:
+        (OUT_DIR / f"{m.stem}.OPF").write_text(opf_text(m), encoding="latin-1")
+        (OUT_DIR / f"{m.stem}.APF").write_text(apf_text(m), encoding="latin-1")
+    (OUT_DIR / "SYNONYM.NEW").write_text(synonym_text(models), encoding="latin-1")
+    (OUT_DIR / "BADA.GPF").write_text(gpf_text(), encoding="latin-1")
+    print(f"wrote {len(models)} OPF/APF pairs, SYNONYM.NEW, BADA.GPF to {OUT_DIR}")
+    print_fit_table(models)
+    print_model_table(models)
+    if ddir is not None:
+        dummy_ratios(ddir)
+    print_own_ratios(models)
+    self_check(models)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,117 @@
+"""The ``viz-sim aircraft`` and ``viz-sim profile`` commands, including their error paths."""
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from viz_sim.cli import PROFILE_COLUMNS, main
+
+pytest.importorskip("pyBADA")
+DUMMY = str(resources.files("pyBADA") / "aircraft/BADA3/DUMMY")
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_aircraft_json_lists_models_and_synonyms(capsys):
+    code, out, _ = run(capsys, "aircraft", "--bada-dir", DUMMY, "--json")
+    assert code == 0
+    rows = json.loads(out)
+    assert {"code", "file", "engine", "wake", "mass_ref_kg", "source"} <= set(rows[0])
+    by_code = {r["code"]: r for r in rows}
+    assert by_code["J2M___"]["mass_ref_kg"] == 58000.0
+    assert by_code["A320"]["source"] == "synonym of J2M___"
+    assert by_code["J2M___"]["source"] == "user BADA"
+
+
+def test_aircraft_default_is_the_open_fleet(capsys):
+    code, out, _ = run(capsys, "aircraft", "--json")
+    assert code == 0
+    rows = json.loads(out)
+    models = [r for r in rows if r["source"] == "open fleet"]
+    assert len(models) >= 25
+    assert all(r["engine"] == "Jet" for r in models)
+
+
+def test_profile_csv_and_png(tmp_path, capsys):
+    csv_path, png_path = tmp_path / "p.csv", tmp_path / "p.png"
+    code, out, err = run(capsys, "profile", "A320", "--phase", "climb", "--ias", "200",
+                         "--bada-dir", DUMMY, "--csv", str(csv_path), "--png", str(png_path))
+    assert code == 0, err
+    with open(csv_path) as fh:
+        rows = list(csv.reader(fh))
+    assert tuple(rows[0]) == PROFILE_COLUMNS
+    data = np.array([[float(x) for x in r[:9]] for r in rows[1:]])
+    assert data[0, 1] == 0.0 and data[-1, 1] == pytest.approx(37000, abs=1)  # 0 ft to ceiling
+    assert np.all(np.diff(data[:, 0]) == 1.0)  # dt = 1 s
+    assert np.allclose(data[:, 4], 200.0)  # constant IAS
+    assert {r[9] for r in rows[1:]} == {"TO", "IC", "CR"}
+    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_profile_descent_schedule(tmp_path, capsys):
+    csv_path = tmp_path / "d.csv"
+    code, _, err = run(capsys, "profile", "J2M", "--phase", "descent", "--schedule",
+                       "--bada-dir", DUMMY, "--csv", str(csv_path), "--dt-isa", "10")
+    assert code == 0, err
+    with open(csv_path) as fh:
+        rows = list(csv.DictReader(fh))
+    alt = np.array([float(r["alt_ft"]) for r in rows])
+    assert alt[-1] == 0.0 and alt[0] > 30000
+    assert {"AP", "LD"} <= {r["config"] for r in rows}
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["profile", "A32O", "--phase", "climb"], "closest known"),
+        (["profile", "A320", "--phase", "climb", "--mass", "1"], "mass"),
+        (["profile", "A320", "--phase", "climb", "--ias", "200", "--schedule"], "--ias"),
+        (["profile", "A320", "--phase", "hover"], "hover"),
+        (["aircraft", "--bada-dir", "/nonexistent/dir"], "/nonexistent/dir"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, args, needle):
+    code, out, err = run(capsys, *args, *(["--bada-dir", DUMMY] if args[0] == "profile" else []))
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err
+    assert len([line for line in err.splitlines() if line.strip()]) <= 3
+
+
+def test_corrupt_bada_file_names_file_line_field(tmp_path, capsys):
+    bad = tmp_path / "bada"
+    shutil.copytree(DUMMY, bad, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
+    opf = bad / "J2M___.OPF"
+    text = opf.read_text(encoding="latin-1").replace(".13899E+06", ".1389XE+06")
+    opf.write_text(text, encoding="latin-1")
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if ".1389XE+06" in s)
+    code, _, err = run(capsys, "profile", "A320", "--phase", "climb", "--bada-dir", str(bad))
+    assert code == 2
+    assert f"{opf}:{line}:" in err and "Ctc1" in err
+
+
+def test_failed_run_leaves_no_partial_output(tmp_path, capsys):
+    csv_path = tmp_path / "x.csv"
+    code, _, _ = run(capsys, "profile", "A320", "--phase", "climb", "--mass", "1",
+                     "--bada-dir", DUMMY, "--csv", str(csv_path))
+    assert code == 2 and not csv_path.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_console_script_exit_code():
+    exe = shutil.which("viz-sim")
+    cmd = [exe] if exe else [sys.executable, "-m", "viz_sim.cli"]
+    res = subprocess.run([*cmd, "profile", "NOPE", "--phase", "climb"], capture_output=True,
+                         text=True)
+    assert res.returncode == 2
+    assert "unknown aircraft type" in res.stderr and "Traceback" not in res.stderr

@@ -1,0 +1,132 @@
+"""The ``viz-sim`` command line: parse, call the library, report. Units at this edge are aviation
+units (ft, kt, ft/min); errors are one line on stderr and exit code 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+
+import click
+
+from . import units
+from .errors import VizSimError
+
+BADA_DIR = click.option(
+    "--bada-dir",
+    type=click.Path(file_okay=False, dir_okay=True),
+    envvar="VIZ_SIM_BADA_DIR",
+    default=None,
+    help="BADA 3 directory (OPF/APF/GPF/SYNONYM.NEW); default: $VIZ_SIM_BADA_DIR or the open fleet.",
+)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="viz-sim")
+def cli() -> None:
+    """viz-sim: fly mixed fleets of airliners (hybrid kinematic/BADA model) and replay them."""
+
+
+@cli.command("aircraft")
+@BADA_DIR
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
+def aircraft_cmd(bada_dir, as_json) -> None:
+    """List the aircraft types of a BADA 3 directory."""
+    from .performance.bada3 import load_bada_dir
+
+    bada = load_bada_dir(bada_dir)
+    rows = []
+    for code, stem, source in bada.codes():
+        m = bada.models[stem]
+        rows.append(dict(code=code, file=m.file, engine=m.engine_type, wake=m.wake,
+                         mass_ref_kg=m.mass_ref_kg, source=source))
+    if as_json:
+        click.echo(json.dumps(rows, indent=1))
+        return
+    click.echo(f"{'code':<8}{'engine':<11}{'wake':<6}{'mass_ref_kg':>12}  {'source':<22}file")
+    for r in rows:
+        click.echo(f"{r['code']:<8}{r['engine']:<11}{r['wake']:<6}{r['mass_ref_kg']:>12.0f}  "
+                   f"{r['source']:<22}{r['file']}")
+
+
+PROFILE_COLUMNS = ("t_s", "alt_ft", "vv_fpm", "av_fpm_s", "cas_kt", "tas_kt", "mach", "thrust_n",
+                   "drag_n", "config")
+
+
+@cli.command("profile")
+@click.argument("type_code", metavar="TYPE")
+@click.option("--phase", type=click.Choice(["climb", "descent"]), required=True)
+@click.option("--ias", "ias_kt", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Hold this IAS (kt) all the way, as the paper's 200 kt.")
+@click.option("--schedule", is_flag=True, help="Follow the APF speed schedule (the default).")
+@click.option("--dt-isa", "dt_isa", type=float, default=0.0, show_default=True,
+              help="ISA temperature deviation, K.")
+@click.option("--mass", "mass_kg", type=float, default=None, help="Mass, kg (default: reference).")
+@click.option("--tas-model", type=click.Choice(["bada", "paper"]), default="bada",
+              show_default=True)
+@BADA_DIR
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None)
+@click.option("--png", "png_path", type=click.Path(dir_okay=False), default=None)
+def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, bada_dir, csv_path,
+                png_path) -> None:
+    """Integrate one aircraft's climb (0 ft to ceiling) or descent (ceiling to 0 ft) at dt = 1 s."""
+    from .performance.bada3 import load_bada_dir
+    from .performance.coefficients import GlobalValues
+    from .performance.profile import fly_profile
+
+    if ias_kt is not None and schedule:
+        raise VizSimError("give either --ias or --schedule, not both", field="--ias")
+    bada = load_bada_dir(bada_dir)
+    model = bada.resolve(type_code)
+    glob = GlobalValues.from_gpf(bada.gpf)
+    prof = fly_profile(model, glob, phase, None if ias_kt is None else ias_kt * units.KT,
+                       dt_isa=dt_isa, mass=mass_kg, tas_model=tas_model)
+    cols = (prof.t, units.m_to_ft(prof.h), units.ms_to_fpm(prof.vv), units.ms2_to_fpm_s(prof.av),
+            units.ms_to_kt(prof.cas), units.ms_to_kt(prof.tas), prof.mach, prof.thrust, prof.drag)
+    if csv_path:
+        from .atomic import atomic_text
+
+        with atomic_text(csv_path) as fh:
+            w = csv.writer(fh)
+            w.writerow(PROFILE_COLUMNS)
+            for i in range(len(prof.t)):
+                w.writerow([f"{c[i]:.6g}" for c in cols] + [prof.config[i]])
+    if png_path:
+        from .plots import profile_figure
+
+        speed = f"IAS {ias_kt:g} kt" if ias_kt is not None else "APF schedule"
+        profile_figure(prof, f"{type_code} ({model.code}) {phase}, {speed}, dT_ISA {dt_isa:+g} K, "
+                       f"tas_model={tas_model}", png_path)
+    vv_fpm = cols[2]
+    click.echo(
+        f"{type_code} ({model.code}) {phase}: {prof.t[-1]:.0f} s, {cols[1][0]:.0f} -> "
+        f"{cols[1][-1]:.0f} ft (ceiling {units.m_to_ft(prof.ceiling):.0f} ft), Vv "
+        f"{vv_fpm.min():.0f}..{vv_fpm.max():.0f} ft/min, mean {vv_fpm.mean():.0f} ft/min"
+    )
+
+
+def main(argv=None) -> int:
+    """Entry point: one-line errors, exit code 2 on bad input, no tracebacks."""
+    try:
+        cli.main(args=argv, prog_name="viz-sim", standalone_mode=False)
+    except VizSimError as exc:
+        click.echo(f"viz-sim: error: {exc}", err=True)
+        return 2
+    except click.exceptions.Abort:
+        click.echo("viz-sim: aborted", err=True)
+        return 130
+    except click.ClickException as exc:
+        exc.show()
+        return 2 if exc.exit_code in (1, 2) else exc.exit_code
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+def run() -> None:
+    """Console-script wrapper of :func:`main`."""
+    sys.exit(main())
