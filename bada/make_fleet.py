@@ -85,7 +85,8 @@ GT_DELTA_K = 20.0  # Gt from max altitude at Ctc4 and Ctc4 + 20 K
 MACH_MARGIN = 0.02  # schedule Mach <= MMO - 0.02
 CAS_MARGIN_KT = 10.0  # schedule CAS <= VMO - 10 kt
 CAS_LIMIT_FL100 = 250.0  # climb/descent CAS below FL100
-HEAVY_MTOW_KG = 136000.0  # ICAO wake: H if MTOW >= 136 t, else M (A388 written as H)
+HEAVY_MTOW_KG = 136000.0  # ICAO wake: H if MTOW >= 136 t, else M
+SUPER_TYPES = {"A388"}  # ICAO wake category J (super)
 ROCD_BOUNDS = {2: (1500.0, 3500.0), 4: (1000.0, 3500.0)}  # FL100, 290 kt check, ft/min
 
 
@@ -423,7 +424,7 @@ def build_model(icao: str) -> Model:
     gt = min(0.0, (h_hot - h_c4) / GT_DELTA_K)
 
     clbo = CLMAX["CR"]
-    wtc = "H" if ac["mtow"] >= HEAVY_MTOW_KG else "M"
+    wtc = "J" if code.upper() in SUPER_TYPES else ("H" if ac["mtow"] >= HEAVY_MTOW_KG else "M")
     name = str(ac["aircraft"])
     manufacturer = name.split()[0].upper()
     tol = wrap_default(wrap, "to_d_tof") * 1000.0
@@ -793,7 +794,7 @@ def check_layout_against_dummy(ddir: Path) -> None:
         cd_ours = [s for s in ours.splitlines() if s.startswith(("CD", "CC===", "CC====", "FI"))]
         cd_theirs = [s for s in theirs.splitlines() if s.startswith(("CD", "CC===", "CC====", "FI"))]
         if cd_ours != cd_theirs:
-            for x, y in zip(cd_ours, cd_theirs):
+            for x, y in zip(cd_ours, cd_theirs, strict=False):
                 if x != y:
                     print(f"  ours  : {x!r}\n  DUMMY : {y!r}")
             raise SystemExit("layout check against DUMMY failed")

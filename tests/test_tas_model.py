@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from viz_sim import airspeed, atmosphere as atm, tas_model as tm
+from viz_sim import airspeed
+from viz_sim import atmosphere as atm
+from viz_sim import tas_model as tm
 from viz_sim.units import KT
 
 

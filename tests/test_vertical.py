@@ -94,7 +94,8 @@ def test_mach_hold_av_matches_difference(dummy):
     h = np.array([9000.0, 12000.0])
     m = np.full(2, 150000.0)
     held = np.ones(2, bool)
-    vv = lambda x: vertical(c, glob, CLIMB, x, np.full(2, 0.8), held, m).vv  # noqa: E731
+    def vv(x):
+        return vertical(c, glob, CLIMB, x, np.full(2, 0.8), held, m).vv
     v = vertical(c, glob, CLIMB, h, np.full(2, 0.8), held, m)
     assert np.allclose(v.av, v.vv * (vv(h + 0.5) - vv(h - 0.5)), rtol=1e-6)
 
@@ -192,7 +193,7 @@ def ptf_cases():
         masses, rows = read_ptf(DUMMY / f"{stem}.PTF")
         for fl, climb, descent in rows:
             if len(climb) >= 4:
-                for mass, rocd in zip(masses, climb[1:4]):
+                for mass, rocd in zip(masses, climb[1:4], strict=True):
                     if float(rocd) > 0:  # PTF prints 0 where the aircraft cannot climb
                         yield stem, "climb", fl, mass, float(climb[0]), float(rocd)
             if len(descent) >= 2:

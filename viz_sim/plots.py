@@ -5,10 +5,10 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from . import units  # noqa: E402
-from .atomic import atomic_path  # noqa: E402
+from . import units
+from .atomic import atomic_path
 
 
 def profile_figure(profile, title: str, target) -> None:

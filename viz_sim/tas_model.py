@@ -115,7 +115,7 @@ def cas_hold(cas, h, dt_isa=0.0, tas_model="bada"):
     below = h < atm.tropopause(dt_isa)
     lo = _cas_hold_paper_troposphere(cas, np.minimum(h, atm.tropopause(dt_isa)), dt_isa)
     hi = _cas_hold_paper_stratosphere(cas, h, dt_isa)
-    return tuple(np.where(below, a, b) for a, b in zip(lo, hi))
+    return tuple(np.where(below, a, b) for a, b in zip(lo, hi, strict=True))
 
 
 def mach_hold(mach, h, dt_isa=0.0):
@@ -134,4 +134,4 @@ def tas_hold(speed, mach_held, h, dt_isa=0.0, tas_model="bada"):
     speed = np.asarray(speed, dtype=float)
     c = cas_hold(np.where(mach_held, 100.0, speed), h, dt_isa, tas_model)
     m = mach_hold(np.where(mach_held, speed, 0.0), h, dt_isa)
-    return tuple(np.where(mach_held, b, a) for a, b in zip(c, m))
+    return tuple(np.where(mach_held, b, a) for a, b in zip(c, m, strict=True))

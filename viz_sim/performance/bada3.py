@@ -144,7 +144,7 @@ class _Reader:
                     missing = next(n for k, n in enumerate(full) if k not in slots)
             raise self.error(f"expected {len(full)} numbers ({named}), found {len(tokens)}", line,
                              missing)
-        values = [self.number(t, line, n) for t, n in zip(tokens, full, strict=True)]
+        values = [self.number(t, line, n) for t, n in zip(tokens, full, strict=False)]
         return values[: len(names)]
 
     def check(self, ok: bool, message: str, line: int, field: str) -> None:

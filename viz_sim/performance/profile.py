@@ -96,7 +96,7 @@ def fly_profile(
             h = max(h + vv * dt + 0.5 * av * dt * dt, 0.0)
     else:
         raise VizSimError(f"{model.code}: no {phase} end within {MAX_STEPS} steps", field="phase")
-    cols = list(zip(*rows))
+    cols = list(zip(*rows, strict=True))
     arr = [np.asarray(c, dtype=float) for c in cols[:9]]
     config = np.asarray([CONFIG_NAMES[c] for c in cols[9]])
     return Profile(*arr, config=config, ceiling=ceiling)

@@ -21,7 +21,7 @@ KT250 = 250.0 * units.KT
 def _steps(h, edges_ft, speeds, above):
     """Piecewise-constant speed: speeds[i] below edges_ft[i], ``above`` past the last edge."""
     out = above
-    for edge, v in zip(reversed(edges_ft), reversed(speeds)):
+    for edge, v in zip(reversed(edges_ft), reversed(speeds), strict=True):
         out = np.where(h < edge * _FT, v, out)
     return out
 
@@ -79,4 +79,4 @@ def scheduled_speed(coef: Coefficients, glob: GlobalValues, phase, h, mass):
     return np.where(mach_held, mach, cas), mach_held
 
 
-__all__ = ["scheduled_speed", "climb_cas", "descent_cas", "cruise_cas", "CLIMB", "CRUISE", "DESCENT"]
+__all__ = ["CLIMB", "CRUISE", "DESCENT", "climb_cas", "cruise_cas", "descent_cas", "scheduled_speed"]

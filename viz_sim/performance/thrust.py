@@ -61,4 +61,4 @@ def reduced_climb_power(coef: Coefficients, h, mass, h_ceiling):
     return np.where(np.asarray(h) < 0.8 * h_ceiling, red, 1.0)
 
 
-__all__ = ["CR", "max_climb", "descent_ratio", "reduced_climb_power", "temperature_factor"]
+__all__ = ["CR", "descent_ratio", "max_climb", "reduced_climb_power", "temperature_factor"]
