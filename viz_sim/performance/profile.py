@@ -51,52 +51,87 @@ def fly_profile(
     mass: float | None = None,
     tas_model: str = "bada",
     dt: float = 1.0,
-    v_min_fpm: float = 0.0,
+    v_min_fpm: float = 300.0,
 ) -> Profile:
-    """Integrate a climb from 0 to the ceiling, or a descent from the ceiling to 0 (pressure altitude).
+    """One aircraft's profile: :func:`fly_profiles` with a single model."""
+    return fly_profiles([model], glob, phase, ias, dt_isa, [mass], tas_model, dt, v_min_fpm)[0]
 
-    ``ias`` (m/s) holds a constant IAS (= CAS); None follows the APF schedule. The climb ends at the
-    ceiling (BADA 3.5-4 maximum altitude for the mass and dT_ISA) or where Vv falls to ``v_min_fpm``.
+
+def fly_profiles(
+    models: list[AircraftModel],
+    glob: GlobalValues,
+    phase: str,
+    ias: float | None = None,
+    dt_isa: float = 0.0,
+    masses: list[float | None] | None = None,
+    tas_model: str = "bada",
+    dt: float = 1.0,
+    v_min_fpm: float = 300.0,
+) -> list[Profile]:
+    """Integrate climbs from 0 to the ceiling, or descents from the ceiling to 0, all aircraft at once.
+
+    ``ias`` (m/s) holds a constant IAS (= CAS); None follows the APF schedule. A climb ends at the
+    ceiling (BADA 3.5-4 maximum altitude for the mass and dT_ISA) or where Vv has fallen to
+    ``v_min_fpm``: thrust-limited, Vv only approaches zero asymptotically, and 300 ft/min is BADA's
+    residual rate of climb that defines a jet's maximum altitude. Each step is one
+    vectorised call over the aircraft still flying.
     """
     check_model(tas_model)
     if phase not in ("climb", "descent"):
         raise VizSimError(f"expected 'climb' or 'descent', got {phase!r}", field="phase")
-    coef = gather([model], glob)
-    m = np.array([model.mass_ref_kg if mass is None else float(mass)])
-    if not (model.mass_min_kg <= m[0] <= model.mass_max_kg):
-        raise VizSimError(
-            f"expected a mass between {model.mass_min_kg:.0f} and {model.mass_max_kg:.0f} kg for "
-            f"{model.code}, got {m[0]:.0f}",
-            field="mass",
-        )
-    ceiling = float(max_altitude(coef, m, dt_isa)[0])
-    ph = np.array([CLIMB if phase == "climb" else DESCENT])
-    h = 0.0 if phase == "climb" else ceiling
-    rows = []
+    n = len(models)
+    masses = [None] * n if masses is None else list(masses)
+    m = np.array([mod.mass_ref_kg if x is None else float(x) for mod, x in zip(models, masses, strict=True)])
+    for mod, x in zip(models, m, strict=True):
+        if not (mod.mass_min_kg <= x <= mod.mass_max_kg):
+            raise VizSimError(
+                f"expected a mass between {mod.mass_min_kg:.0f} and {mod.mass_max_kg:.0f} kg for "
+                f"{mod.code}, got {x:.0f}",
+                field="mass",
+            )
+    coef = gather(list(models), glob)
+    ceiling = max_altitude(coef, m, dt_isa)
+    ph = np.full(n, CLIMB if phase == "climb" else DESCENT)
+    h = np.zeros(n) if phase == "climb" else ceiling.copy()
+    flying = np.ones(n, bool)
+    out = {k: np.full((MAX_STEPS, n), np.nan) for k in ("h", "vv", "av", "cas", "tas", "mach",
+                                                         "thrust", "drag", "config")}
+    steps = np.zeros(n, dtype=int)
     for i in range(MAX_STEPS):
         if ias is None:
-            speed, held = scheduled_speed(coef, glob, ph, np.array([h]), m)
+            speed, held = scheduled_speed(coef, glob, ph, h, m)
         else:
-            speed, held = np.array([ias]), np.array([False])
-        v = vertical(coef, glob, ph, np.array([h]), speed, held, m, dt_isa, tas_model)
-        vv, av = float(v.vv[0]), float(v.av[0])
-        rows.append((i * dt, h, vv, av, v.cas[0], v.tas[0], v.mach[0], v.thrust[0], v.drag[0],
-                     int(v.config[0])))
+            speed, held = np.full(n, float(ias)), np.zeros(n, bool)
+        v = vertical(coef, glob, ph, h, speed, held, m, dt_isa, tas_model)
+        for k, val in (("h", h), ("vv", v.vv), ("av", v.av), ("cas", v.cas), ("tas", v.tas),
+                       ("mach", v.mach), ("thrust", v.thrust), ("drag", v.drag),
+                       ("config", v.config)):
+            out[k][i, flying] = val[flying]
+        steps[flying] = i + 1
         if phase == "climb":
-            if h >= ceiling or vv <= v_min_fpm * units.FPM:
-                break
-            h = min(h + vv * dt + 0.5 * av * dt * dt, ceiling)
+            flying &= (h < ceiling) & (v.vv > v_min_fpm * units.FPM)
+            h_next = np.minimum(h + v.vv * dt + 0.5 * v.av * dt * dt, ceiling)
         else:
-            if h <= 0.0:
-                break
-            if vv >= 0.0:
-                raise VizSimError(
-                    f"{model.code} cannot descend at {h:.0f} m (Vv = {vv:.2f} m/s)", field="phase"
-                )
-            h = max(h + vv * dt + 0.5 * av * dt * dt, 0.0)
+            stuck = flying & (h > 0.0) & (v.vv >= 0.0)
+            if stuck.any():
+                j = int(np.argmax(stuck))
+                raise VizSimError(f"{models[j].code} cannot descend at {h[j]:.0f} m "
+                                  f"(Vv = {v.vv[j]:.2f} m/s)", field="phase")
+            flying &= h > 0.0
+            h_next = np.maximum(h + v.vv * dt + 0.5 * v.av * dt * dt, 0.0)
+        if not flying.any():
+            break
+        h = np.where(flying, h_next, h)
     else:
-        raise VizSimError(f"{model.code}: no {phase} end within {MAX_STEPS} steps", field="phase")
-    cols = list(zip(*rows, strict=True))
-    arr = [np.asarray(c, dtype=float) for c in cols[:9]]
-    config = np.asarray([CONFIG_NAMES[c] for c in cols[9]])
-    return Profile(*arr, config=config, ceiling=ceiling)
+        j = int(np.argmax(flying))
+        raise VizSimError(f"{models[j].code}: no {phase} end within {MAX_STEPS} steps", field="phase")
+    profiles = []
+    for j in range(n):
+        k = steps[j]
+        col = {key: out[key][:k, j] for key in out}
+        profiles.append(Profile(
+            t=np.arange(k) * dt, h=col["h"], vv=col["vv"], av=col["av"], cas=col["cas"],
+            tas=col["tas"], mach=col["mach"], thrust=col["thrust"], drag=col["drag"],
+            config=np.asarray(CONFIG_NAMES)[col["config"].astype(int)], ceiling=float(ceiling[j]),
+        ))
+    return profiles
