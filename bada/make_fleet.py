@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 import openap
 from openap import prop
-from scipy.optimize import least_squares
+from scipy import stats as sps
+from scipy.optimize import brentq, least_squares
 
 warnings.simplefilter("ignore")  # after import: OpenAP warns on every synonym look-up
 
@@ -88,6 +89,17 @@ CAS_LIMIT_FL100 = 250.0  # climb/descent CAS below FL100
 HEAVY_MTOW_KG = 136000.0  # ICAO wake: H if MTOW >= 136 t, else M
 SUPER_TYPES = {"A388"}  # ICAO wake category J (super)
 ROCD_BOUNDS = {2: (1500.0, 3500.0), 4: (1000.0, 3500.0)}  # FL100, 290 kt check, ft/min
+# Climb-thrust calibration: Ctc1 *= k, 1 <= k <= K_MAX, the smallest k for which, with the BADA
+# total-energy ROCD (m_ref, ISA, clean, climb schedule, reduced climb power, ESF),
+#  (a) ROCD >= CALIB_ROC_FPM all the way up to WRAP's mean initial cruise altitude h_cal
+#      (`cr_h_init` distribution mean, capped at MaxAlt), and
+#  (b) the mean ROCD (altitude gained / time) from WRAP's Mach-climb start `cl_h_mach_const`
+#      to h_cal is at least WRAP's *minimum* observed Mach-segment climb rate
+#      (`cl_vs_avg_mach_const` minimum, ~ 5th percentile): no slower than the slowest
+#      observed aircraft.
+CALIB_ROC_FPM = 300.0
+CALIB_K_MAX = 1.35
+CALIB_GRID_FT = 100.0
 
 
 # ------------------------------- ISA (pressure altitude) --------------------------
@@ -150,6 +162,78 @@ def rocd_fpm(m: float, S: float, cd0: float, cd2: float, thrust, tas_kt, hp_ft, 
     return (thrust - drag) * v / (m * G0) / FPM
 
 
+def climb_rocd_terms(m: float, S: float, cd0: float, cd2: float, hp_ft, cas_kt: float, mach: float):
+    """TAS (kt), drag (N), energy share factor and V/(m g) (m/s per N) on the climb schedule
+    (CAS below the crossover, 250 kt below FL100, Mach above), ISA, clean polar.
+
+    The energy share factor is f = (1 + V dV/dh / g)^-1 with dV/dh at the held CAS or Mach
+    (forward difference: at the tropopause itself the isothermal side applies, as in viz_sim),
+    i.e. BADA's ESF; in ISA viz_sim's ``vertical`` uses exactly this."""
+    hp = np.asarray(hp_ft, dtype=float)
+    h_x = crossover_ft(cas_kt, mach)
+    cas = np.where(hp < 10000.0, min(cas_kt, CAS_LIMIT_FL100), cas_kt)
+    mach_held = hp >= h_x
+
+    def tas_held(h):
+        return np.where(mach_held, mach2tas(mach, h), cas2tas(cas, h))
+
+    dh = 0.1  # ft
+    tas = tas_held(hp)
+    v = tas * KT
+    dv_dh = (tas_held(hp + dh) - tas) * KT / (dh * FT)
+    esf = 1.0 / (1.0 + v * dv_dh / G0)
+    _, rho, _ = isa(hp)
+    q_s = 0.5 * rho * v**2 * S
+    cl = m * G0 / q_s
+    drag = q_s * (cd0 + cd2 * cl**2)
+    return tas, drag, esf, v / (m * G0)
+
+
+def reduced_power(masses: dict, hp_ft, h_ceiling_ft: float, c_red: float):
+    """BADA reduced climb power at m_ref: 1 - C_red (m_max - m)/(m_max - m_min) below 0.8 h_max."""
+    red = 1.0 - c_red * (masses["max"] - masses["ref"]) / (masses["max"] - masses["min"])
+    return np.where(np.asarray(hp_ft) < 0.8 * h_ceiling_ft, red, 1.0)
+
+
+def climb_rocd_fpm(ct, masses, S, cd0, cd2, cl_speeds, hp_ft, h_ceiling_ft, c_red):
+    """BADA total-energy ROCD (ft/min) at m_ref on the climb schedule (ISA, clean, max climb
+    thrust): C_pow (T - D) V/(m g) ESF -- the formula viz_sim's ``vertical`` evaluates."""
+    _, drag, esf, v_mg = climb_rocd_terms(masses["ref"], S, cd0, cd2, hp_ft, cl_speeds[1], cl_speeds[2])
+    c_pow = reduced_power(masses, hp_ft, h_ceiling_ft, c_red)
+    return c_pow * (bada_tmax(ct, hp_ft) - drag) * v_mg * esf / FPM
+
+
+def _calib_grid(lo_ft: float, hi_ft: float, step_ft: float, cl_speeds, h_ceiling_ft: float):
+    """Altitude grid lo..hi plus the points just below each ROCD discontinuity (FL100 speed
+    limit, CAS/Mach crossover, end of the reduced-power band), where ROCD has a local minimum."""
+    edges = [10000.0, crossover_ft(cl_speeds[1], cl_speeds[2]), 0.8 * h_ceiling_ft]
+    extra = [e - 1.0 for e in edges if lo_ft + 1.0 < e <= hi_ft + 1.0]
+    return np.unique(np.concatenate([np.arange(lo_ft, hi_ft, step_ft), [hi_ft], extra]))
+
+
+def required_k(ct, masses, S, cd0, cd2, cl_speeds, h_target_ft, h_ceiling_ft, c_red, seg) -> tuple:
+    """Ctc1 factors asked for by criteria (a) and (b) (see CALIB_*), for the fitted ``ct``.
+
+    (a) ROCD is linear in the factor at each altitude: the largest per-altitude factor that
+    gives CALIB_ROC_FPM from 0 ft up to ``h_target_ft``.  (b) ``seg`` = (h_start_ft, rate_fpm):
+    the factor whose time-mean ROCD from h_start to h_target equals rate (root search)."""
+    hp = _calib_grid(0.0, h_target_ft, CALIB_GRID_FT, cl_speeds, h_ceiling_ft)
+    _, drag, esf, v_mg = climb_rocd_terms(masses["ref"], S, cd0, cd2, hp, cl_speeds[1], cl_speeds[2])
+    c_pow = reduced_power(masses, hp, h_ceiling_ft, c_red)
+    k_a = float(np.max((CALIB_ROC_FPM * FPM / (c_pow * esf * v_mg) + drag) / bada_tmax(ct, hp)))
+
+    h0 = min(seg[0], h_target_ft - 2000.0)
+    hs = _calib_grid(h0, h_target_ft, 50.0, cl_speeds, h_ceiling_ft)
+
+    def mean_rate(k):
+        roc = climb_rocd_fpm([k * ct[0], *ct[1:]], masses, S, cd0, cd2, cl_speeds, hs, h_ceiling_ft, c_red)
+        return (hs[-1] - hs[0]) / np.trapezoid(1.0 / roc, hs)
+
+    lo = k_a  # ROCD >= 300 ft/min on the whole segment: the mean is defined
+    k_b = lo if mean_rate(lo) >= seg[1] else float(brentq(lambda k: mean_rate(k) - seg[1], lo, 5.0, xtol=1e-5))
+    return k_a, k_b
+
+
 # ------------------------------- data containers ----------------------------------
 @dataclass
 class FitStats:
@@ -201,6 +285,11 @@ class Model:
     apf: dict  # climb/cruise/descent speeds
     notes: list = field(default_factory=list)
     fits: dict = field(default_factory=dict)
+    k_thrust: float = 1.0  # Ctc1 calibration factor (1 = the plain fit to OpenAP)
+    h_target: float = 0.0  # ft, calibration altitude (WRAP mean initial cruise altitude)
+    k_needed: float = 1.0  # uncapped factor the criteria asked for
+    k_parts: tuple = (1.0, 1.0)  # factors asked for by criterion (a) and (b)
+    calib_seg: tuple = (0.0, 0.0)  # criterion (b): Mach-segment start (ft), WRAP min rate (ft/min)
     wrap_src: str = ""
     polar_src: str = ""
 
@@ -214,6 +303,17 @@ class Model:
 def wrap_default(wrap, var: str) -> float:
     """Default (most likely) value of a WRAP variable."""
     return float(wrap._get_var(var)["default"])
+
+
+def wrap_mean(wrap, var: str) -> float:
+    """Mean of WRAP's fitted statistical model of a variable (scipy.stats, WRAP's parameters)."""
+    v = wrap._get_var(var)
+    return float(getattr(sps, v["statmodel"])(*v["statmodel_params"]).mean())
+
+
+def gpf_value(name: str) -> float:
+    """The value of one BADA.GPF parameter (first row of that name)."""
+    return next(row[-1] for row in GPF_ROWS if row[1] == name)
 
 
 def derive_masses(ac: dict) -> dict:
@@ -363,6 +463,33 @@ def max_altitude_ft(m, S, cd0, cd2, ct, cruise, dT, top_ft):
     return float(hp[max(below[0] - 1, 0)])
 
 
+def derive_envelope(masses, S, cd0, cd2, ct, speeds, wrap, max_alt):
+    """Hmax, G_w, G_t from the (calibrated) max climb thrust; returns (hmax, gw, gt, notes).
+
+    Hmax = thrust-limited altitude at MTOW (ISA), raised to WRAP's lowest initial cruise
+    altitude if lower; h(m_ref) is raised to WRAP's default maximum cruise altitude."""
+    notes = []
+    top = max_alt + 8000.0
+    cr = speeds["cr"]
+    h_mtow = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, 0.0, top)
+    h_ref = max_altitude_ft(masses["ref"], S, cd0, cd2, ct, cr, 0.0, top)
+    h_hot = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, CTC4 + GT_DELTA_K, top)
+    h_c4 = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, CTC4, top)
+    # WRAP floors (observed cruise altitudes): OpenAP's climb thrust is anchored at the
+    # engine's cruise thrust, so the thrust-limited altitude at MTOW can be very low.
+    floor_mtow = float(wrap._get_var("cr_h_init")["minimum"]) * 1000.0 / FT
+    floor_ref = wrap_default(wrap, "cr_h_max") * 1000.0 / FT
+    if h_mtow < floor_mtow:
+        notes.append(f"Hmax floor: thrust-limited {h_mtow:.0f} ft < WRAP {floor_mtow:.0f} ft")
+    if min(h_ref, max_alt) < min(floor_ref, max_alt):
+        notes.append(f"h(m_ref) floor: thrust-limited {h_ref:.0f} ft < WRAP {floor_ref:.0f} ft")
+    h_mtow = round(min(max(h_mtow, floor_mtow), max_alt), -1)
+    h_ref = min(max(h_ref, floor_ref, h_mtow), max_alt)
+    gw = max(0.0, (h_ref - h_mtow) / (masses["max"] - masses["ref"]))
+    gt = min(0.0, (h_hot - h_c4) / GT_DELTA_K)
+    return h_mtow, gw, gt, notes
+
+
 def derive_configs(ac: dict, polar: dict, m_ref: float) -> dict:
     """Five BADA configurations: stall speed from CLmax, CD0 += stated increments,
     CD2 from OpenAP's flap span-efficiency rule (Obert) at the stated flap angles."""
@@ -400,28 +527,35 @@ def build_model(icao: str) -> Model:
     configs = derive_configs(ac, drag.polar, masses["ref"])
     speeds = derive_speeds(wrap, vmo, mmo, notes)
 
-    ct, st_ct, climb_data = fit_climb_thrust(thrust, wrap, speeds, max_alt)
+    ct_fit, st_ct, climb_data = fit_climb_thrust(thrust, wrap, speeds, max_alt)
+    _, _, cd0_cr, cd2_cr = configs["CR"]
+
+    # Calibration (see CALIB_*): the smallest k >= 1 for which the aircraft at m_ref climbs at
+    # >= 300 ft/min up to WRAP's mean initial cruise altitude.  The reduced-power band
+    # (0.8 h_max) depends on the envelope, which depends on k: iterate (k only grows).
+    c_red = gpf_value("C_red_jet")
+    h_target = min(wrap_mean(wrap, "cr_h_init") * 1000.0 / FT, max_alt)
+    seg = (wrap_default(wrap, "cl_h_mach_const") * 1000.0 / FT,
+           float(wrap._get_var("cl_vs_avg_mach_const")["minimum"]) / FPM)
+    k = 1.0
+    for _ in range(20):
+        ct = [k * ct_fit[0], *ct_fit[1:]]
+        hmax, gw, gt, env_notes = derive_envelope(masses, S, cd0_cr, cd2_cr, ct, speeds, wrap, max_alt)
+        h_ceil_ref = min(max_alt, hmax + gw * (masses["max"] - masses["ref"]))
+        k_a, k_b = required_k(ct_fit, masses, S, cd0_cr, cd2_cr, speeds["cl"], h_target, h_ceil_ref, c_red, seg)
+        k_req = max(k_a, k_b)
+        k_new = min(max(k, math.ceil(k_req * 1000.0) / 1000.0), CALIB_K_MAX)
+        if k_new == k:
+            break
+        k = k_new
+    else:
+        raise SystemExit(f"{icao}: climb-thrust calibration did not converge")
+    notes += env_notes
+    if k_req > CALIB_K_MAX:
+        notes.append(f"calibration k capped at {CALIB_K_MAX} (needs {k_req:.3f})")
+
     des, hp_des, descent_data = fit_descent_thrust(thrust, ct, speeds, max_alt)
     cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes)
-
-    _, _, cd0_cr, cd2_cr = configs["CR"]
-    top = max_alt + 8000.0
-    cr = speeds["cr"]
-    h_mtow = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, 0.0, top)
-    h_ref = max_altitude_ft(masses["ref"], S, cd0_cr, cd2_cr, ct, cr, 0.0, top)
-    h_hot = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, CTC4 + GT_DELTA_K, top)
-    h_c4 = max_altitude_ft(masses["max"], S, cd0_cr, cd2_cr, ct, cr, CTC4, top)
-    # WRAP floors (observed cruise altitudes): OpenAP's climb thrust is anchored at the
-    # engine's cruise thrust, so the thrust-limited altitude at MTOW can be very low.
-    floor_mtow = float(wrap._get_var("cr_h_init")["minimum"]) * 1000.0 / FT
-    floor_ref = wrap_default(wrap, "cr_h_max") * 1000.0 / FT
-    if h_mtow < floor_mtow:
-        notes.append(f"Hmax floor: thrust-limited {h_mtow:.0f} ft < WRAP {floor_mtow:.0f} ft")
-    h_mtow = round(min(max(h_mtow, floor_mtow), max_alt), -1)
-    h_ref = min(max(h_ref, floor_ref, h_mtow), max_alt)
-    hmax = h_mtow
-    gw = max(0.0, (h_ref - h_mtow) / (masses["max"] - masses["ref"]))
-    gt = min(0.0, (h_hot - h_c4) / GT_DELTA_K)
 
     clbo = CLMAX["CR"]
     wtc = "J" if code.upper() in SUPER_TYPES else ("H" if ac["mtow"] >= HEAVY_MTOW_KG else "M")
@@ -440,6 +574,7 @@ def build_model(icao: str) -> Model:
         ground=[tol, ldl, float(ac["wing"]["span"]), float(ac["fuselage"]["length"])],
         apf=speeds, notes=notes, wrap_src=wrap.ac.upper(), polar_src=polar_src,
         fits={"thr_cl": st_ct, "des_lo": des["low"][1], "des_hi": des["high"][1], **st_ff},
+        k_thrust=k, h_target=h_target, k_needed=k_req, k_parts=(k_a, k_b), calib_seg=seg,
     )
 
 
@@ -490,6 +625,7 @@ def provenance(m: Model | None, width: int) -> list[str]:
     ]
     if m is not None:
         lines.append(f"CC  OpenAP sources: aircraft {m.icao} polar {m.polar_src} WRAP {m.wrap_src}")
+        lines.append(f"CC  Ctc1 = {m.k_thrust:.3f} x fit (climb-rate calibration, README)")
     return [line(t, width) for t in lines]
 
 
@@ -861,9 +997,10 @@ def self_check(models: list[Model]) -> None:
         ok &= len(loaded.models) == len(models) and len(resolved) == len(codes)
         print(f"viz_sim load_bada_dir: {len(loaded.models)} models, {len(loaded.synonyms)} "
               f"synonyms, resolved {len(resolved)} codes: {'OK' if ok else 'FAILED'}")
+        ok &= check_calibration_with_viz_sim(models, loaded)
 
-    print("\nROCD sanity: FL100, 290 KCAS, m_ref, ISA, max climb thrust, clean polar")
-    print(f"{'type':5} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
+    print("\nROCD sanity: FL100, 290 KCAS, m_ref, ISA, max climb thrust (calibrated), clean polar")
+    print(f"{'type':5} {'k':>6} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
     for m in models:
         tas = float(cas2tas(290.0, 10000.0))
         _, rho, _ = isa(10000.0)
@@ -875,22 +1012,80 @@ def self_check(models: list[Model]) -> None:
         roc = float(rocd_fpm(m.mass["ref"], m.S, cd0, cd2, thrust, tas, 10000.0))
         lo, hi = ROCD_BOUNDS[m.n_eng]
         flag = "" if lo <= roc <= hi else f"OUTLIER (expected {lo:.0f}-{hi:.0f})"
-        print(f"{m.icao:5} {tas:7.1f} {thrust / 1e3:7.1f} {drag / 1e3:7.1f} {cl:5.2f} {roc:9.0f}  {flag}")
+        ok &= not flag
+        print(f"{m.icao:5} {m.k_thrust:6.3f} {tas:7.1f} {thrust / 1e3:7.1f} {drag / 1e3:7.1f} {cl:5.2f} "
+              f"{roc:9.0f}  {flag}")
     if not ok:
         raise SystemExit("self-check failed")
 
 
+def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
+    """Cross-check the script's ROCD against viz_sim's ``vertical`` at every type's calibration
+    altitude, then fly viz_sim's climb profile at m_ref (ISA) and report the reached altitude."""
+    from viz_sim.performance.coefficients import GlobalValues, gather
+    from viz_sim.performance.configuration import CLIMB, max_altitude
+    from viz_sim.performance.profile import fly_profiles
+    from viz_sim.performance.schedule import scheduled_speed
+    from viz_sim.performance.vertical import vertical
+
+    glob = GlobalValues.from_gpf(loaded.gpf)
+    ams = [loaded.models[m.stem] for m in models]
+    coef = gather(ams, glob)
+    mass = np.array([m.mass["ref"] for m in models])
+    h = np.array([m.h_target for m in models]) * FT
+    ph = np.full(len(models), CLIMB)
+    speed, held = scheduled_speed(coef, glob, ph, h, mass)
+    vv = vertical(coef, glob, ph, h, speed, held, mass).vv / FPM
+    ceil = max_altitude(coef, mass) / FT
+    c_red = gpf_value("C_red_jet")
+    ours = np.array([
+        float(climb_rocd_fpm(m.ct, m.mass, m.S, m.configs["CR"][2], m.configs["CR"][3], m.apf["cl"],
+                             m.h_target, c, c_red))
+        for m, c in zip(models, ceil, strict=True)
+    ])
+    dev = float(np.max(np.abs(vv - ours)))
+    ok = dev < 5.0
+    for m, a, b in zip(models, ours, vv, strict=True):
+        if abs(a - b) >= 5.0:
+            print(f"  {m.icao}: script {a:.0f} ft/min, viz_sim {b:.0f} ft/min at {m.h_target:.0f} ft")
+    print(f"\nROCD at the calibration altitude, script vs viz_sim vertical(): max |diff| {dev:.2f} ft/min: "
+          f"{'OK' if ok else 'FAILED'}")
+    profs = fly_profiles(ams, glob, "climb")
+    print("Climb-thrust calibration (m_ref, ISA, climb schedule). k(a): ROCD >= 300 ft/min up to h_cal;")
+    print("k(b): mean ROCD from h_M (WRAP Mach-climb start) to h_cal >= WRAP minimum Mach-segment rate;")
+    print("reached / mean Vv / Vv0 from viz_sim fly_profiles (climb from 0 ft); ROCD@FL100 at 290 KCAS")
+    print(f"{'type':5} {'k':>6} {'k(a)':>6} {'k(b)':>6} {'h_cal ft':>8} {'ROCD@h_cal':>10} {'h_M ft':>7} "
+          f"{'WRAP min':>8} {'mean h_M-h_cal':>14} {'ROCD@FL100':>10} {'reached ft':>10} {'ceiling ft':>10} "
+          f"{'Vv0 fpm':>7} {'mean Vv':>7}")
+    c_red = gpf_value("C_red_jet")
+    for m, p, r, c in zip(models, profs, vv, ceil, strict=True):
+        reached = p.h[-1] / FT
+        ok &= reached >= min(p.ceiling / FT, m.h_target) - 100.0 or m.k_needed > CALIB_K_MAX
+        _, _, cd0, cd2 = m.configs["CR"]
+        h0 = min(m.calib_seg[0], m.h_target - 2000.0)
+        hs = _calib_grid(h0, m.h_target, 50.0, m.apf["cl"], c)
+        roc = climb_rocd_fpm(m.ct, m.mass, m.S, cd0, cd2, m.apf["cl"], hs, c, c_red)
+        seg_mean = (hs[-1] - hs[0]) / np.trapezoid(1.0 / roc, hs)
+        roc100 = float(rocd_fpm(m.mass["ref"], m.S, cd0, cd2, float(bada_tmax(m.ct, 10000.0)),
+                                float(cas2tas(290.0, 10000.0)), 10000.0))
+        print(f"{m.icao:5} {m.k_thrust:6.3f} {m.k_parts[0]:6.3f} {m.k_parts[1]:6.3f} {m.h_target:8.0f} {r:10.0f} "
+              f"{h0:7.0f} {m.calib_seg[1]:8.0f} {seg_mean:14.0f} {roc100:10.0f} {reached:10.0f} "
+              f"{p.ceiling / FT:10.0f} {p.vv[0] / FPM:7.0f} {np.mean(p.vv) / FPM:7.0f}")
+    return ok
+
+
 def print_fit_table(models: list[Model]) -> None:
     """Table of fit errors: relative RMS / max error in percent per type."""
-    print("\nFit errors, relative RMS / max in % (thr_cl: Ctc1-3 vs OpenAP climb thrust;")
-    print("des_lo/hi: Ctdes*Tmax vs OpenAP idle thrust; ff_cl: Cf1/Cf2 climb fuel flow;")
-    print("ff_cr: Cfcr*nominal vs OpenAP cruise fuel flow; ff_idle: Cf3/Cf4 vs OpenAP idle)")
+    print("\nFit errors, relative RMS / max in % (thr_cl: uncalibrated Ctc1-3 fit vs OpenAP climb")
+    print("thrust, the files hold Ctc1 x k; des_lo/hi: Ctdes*Tmax(calibrated) vs OpenAP idle thrust;")
+    print("ff_cl: Cf1/Cf2 climb fuel flow; ff_cr: Cfcr*nominal vs OpenAP cruise fuel flow;")
+    print("ff_idle: Cf3/Cf4 vs OpenAP idle)")
     keys = ["thr_cl", "des_lo", "des_hi", "ff_cl", "ff_cr", "ff_idle"]
-    print(f"| {'type':4} | " + " | ".join(f"{k:>11}" for k in keys) + " | polar | WRAP | notes")
-    print("|------|" + "|".join("-" * 13 for _ in keys) + "|-------|------|------")
+    print(f"| {'type':4} | " + " | ".join(f"{k:>11}" for k in keys) + " |     k | polar | WRAP | notes")
+    print("|------|" + "|".join("-" * 13 for _ in keys) + "|-------|-------|------|------")
     for m in models:
         print(f"| {m.icao:4} | " + " | ".join(f"{m.fits[k]!s:>11}" for k in keys)
-              + f" | {m.polar_src:5} | {m.wrap_src:4} | {'; '.join(m.notes)}")
+              + f" | {m.k_thrust:5.3f} | {m.polar_src:5} | {m.wrap_src:4} | {'; '.join(m.notes)}")
 
 
 def print_model_table(models: list[Model]) -> None:

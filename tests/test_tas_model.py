@@ -74,3 +74,15 @@ def test_paper_constants():
     assert n == pytest.approx(2.129, abs=2e-3)
     assert n * (n + 1) == pytest.approx(6.662, rel=1e-3)
     assert tm.EQ6_EXPONENT == pytest.approx(4.25864, rel=1e-3)
+
+
+@pytest.mark.parametrize("model", tm.TAS_MODELS)
+@pytest.mark.parametrize("dt_isa", [-10.0, 0.0, 15.0])
+def test_tas_per_cas_matches_finite_difference(model, dt_isa):
+    h = heights(dt_isa)
+    cas = 140.0
+    got = tm.tas_per_cas(cas, h, dt_isa, model)
+    step = 1e-3
+    want = (tm.cas_hold(cas + step, h, dt_isa, model)[0]
+            - tm.cas_hold(cas - step, h, dt_isa, model)[0]) / (2 * step)
+    assert np.allclose(got, want, rtol=1e-7)

@@ -85,10 +85,8 @@ def _cas_hold_paper_stratosphere(cas, h, dt_isa):
     misprint for 1/mu).
     """
     mu = atm.MU
-    h_trop = atm.tropopause(dt_isa)
     b = atm.G0 / (atm.R_AIR * atm.T_TROP)
-    p_trop = atm.pressure(h_trop)
-    a_ebh = atm.P0_ISA / (p_trop * np.exp(-b * (h - h_trop)))  # A e^{bh}
+    a_ebh = _paper_pressure_ratio(h, dt_isa)
     a1 = 2.0 / mu * atm.R_AIR * atm.T_TROP
     b1 = airspeed.impact_pressure_ratio(cas)
     w = 1.0 + b1 * a_ebh
@@ -103,6 +101,13 @@ def _cas_hold_paper_stratosphere(cas, h, dt_isa):
         + mu * np.power(w, mu - 1.0) * b1 * a_ebh * b * b
     )
     return v, dv, e + f  # Eq. A-8
+
+
+def _paper_pressure_ratio(h, dt_isa):
+    """P_ISA / P = A e^{bh} of the paper's stratosphere, P = P_trop exp(-b (h - h_trop))."""
+    h_trop = atm.tropopause(dt_isa)
+    b = atm.G0 / (atm.R_AIR * atm.T_TROP)
+    return atm.P0_ISA / (atm.pressure(h_trop) * np.exp(-b * (h - h_trop)))
 
 
 def cas_hold(cas, h, dt_isa=0.0, tas_model="bada"):
@@ -135,3 +140,33 @@ def tas_hold(speed, mach_held, h, dt_isa=0.0, tas_model="bada"):
     c = cas_hold(np.where(mach_held, 100.0, speed), h, dt_isa, tas_model)
     m = mach_hold(np.where(mach_held, speed, 0.0), h, dt_isa)
     return tuple(np.where(mach_held, b, a) for a, b in zip(c, m, strict=True))
+
+
+def tas_per_cas(cas, h, dt_isa=0.0, tas_model="bada"):
+    """dV_TAS/dV_CAS at fixed altitude: how a change of the held CAS changes TAS.
+
+    Used to split the energy when the aircraft accelerates along its path. ``bada``: the derivative
+    of BADA 3.1-23 (c = qc/p0 and u = 1 + c p0/p as in :func:`_cas_hold_bada`); ``paper``: V/V_CAS
+    below the tropopause (Eq. 6 is linear in V_CAS), the exact derivative above (Eq. 7 = Eq. A-4).
+    """
+    check_model(tas_model)
+    cas = np.asarray(cas, dtype=float)
+    mu = atm.MU
+    k = 0.5 * mu * atm.RHO0_ISA / atm.P0_ISA
+    base = 1.0 + k * cas * cas
+    c = np.power(base, 1.0 / mu) - 1.0
+    dc = np.power(base, 1.0 / mu - 1.0) * 2.0 * k * cas / mu
+    pt = atm.P0_ISA / atm.pressure(h)
+    u = 1.0 + c * pt
+    w = 2.0 * atm.R_AIR / mu * atm.temperature(h, dt_isa) * (np.power(u, mu) - 1.0)
+    dw = 2.0 * atm.R_AIR / mu * atm.temperature(h, dt_isa) * mu * np.power(u, mu - 1.0) * pt * dc
+    exact = dw / (2.0 * np.sqrt(w))
+    if tas_model == "bada":
+        return exact
+    # paper: Eq. 6 is linear in V_CAS; Eq. 7 with b1 = c and A e^{bh} from its own pressure law
+    v = cas_hold(cas, h, dt_isa, "paper")[0]
+    w = 1.0 + c * _paper_pressure_ratio(h, dt_isa)
+    a1 = 2.0 / mu * atm.R_AIR * atm.T_TROP
+    strat = np.sqrt(a1) * 0.5 * mu * np.power(w, mu - 1.0) * _paper_pressure_ratio(h, dt_isa) * dc \
+        / np.sqrt(np.power(w, mu) - 1.0)
+    return np.where(np.asarray(h) < atm.tropopause(dt_isa), v / cas, strat)
