@@ -51,7 +51,9 @@ def test_profile_csv_and_png(tmp_path, capsys):
         rows = list(csv.reader(fh))
     assert tuple(rows[0]) == PROFILE_COLUMNS
     data = np.array([[float(x) for x in r[:9]] for r in rows[1:]])
-    assert data[0, 1] == 0.0 and data[-1, 1] == pytest.approx(37000, abs=1)  # 0 ft to ceiling
+    assert data[0, 1] == 0.0 and data[-1, 1] > 36000  # 0 ft to the ceiling (37,000 ft) ...
+    assert data[-1, 1] == pytest.approx(37000, abs=1) or data[-1, 2] <= 300  # ... or 300 ft/min
+    assert np.all(data[:-1, 2] > 300)
     assert np.all(np.diff(data[:, 0]) == 1.0)  # dt = 1 s
     assert np.allclose(data[:, 4], 200.0)  # constant IAS
     assert {r[9] for r in rows[1:]} == {"TO", "IC", "CR"}
