@@ -105,6 +105,45 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
     )
 
 
+@cli.command("schema")
+def schema_cmd() -> None:
+    """Print the documented scenario schema (Markdown)."""
+    from .scenario import schema_text
+
+    click.echo(schema_text())
+
+
+@cli.command("validate")
+@click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
+@BADA_DIR
+def validate_cmd(scenario_file, bada_dir) -> None:
+    """Check a scenario file (and its aircraft types) without running it."""
+    from .scenario.loader import load_scenario_with_bada
+
+    scn, bada = load_scenario_with_bada(scenario_file, bada_dir)
+    types = sorted({f.type for f in scn.flights})
+    click.echo(f"{scenario_file}: ok: '{scn.name}', {len(scn.flights)} flights "
+               f"({', '.join(types)}), {scn.duration_s:g} s at dt {scn.dt_s:g} s, BADA {bada.path}")
+
+
+@cli.command("run")
+@click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Folder for trajectories.parquet, alerts.csv and summary.json.")
+@click.option("--every", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Record every K-th step.")
+@BADA_DIR
+@click.option("--progress/--no-progress", default=True, show_default=True)
+def run_cmd(scenario_file, out_dir, every, bada_dir, progress) -> None:
+    """Fly a scenario and write its trajectories, separation alerts and summary."""
+    from .simulate import run_scenario
+
+    code = run_scenario(scenario_file, out_dir, every=every, bada_dir=bada_dir, progress=progress,
+                        echo=click.echo)
+    if code:
+        sys.exit(code)
+
+
 def main(argv=None) -> int:
     """Entry point: one-line errors, exit code 2 on bad input, no tracebacks."""
     try:
@@ -120,6 +159,8 @@ def main(argv=None) -> int:
         return 2 if exc.exit_code in (1, 2) else exc.exit_code
     except click.exceptions.Exit as exc:
         return exc.exit_code
+    except SystemExit as exc:
+        return int(exc.code or 0)
     return 0
 
 

@@ -1,0 +1,263 @@
+name: Arrival stream onto EGLL 27L (mixed fleet)
+# 20 arrivals, one every 75 s, from three entry fixes 28-30 NM out: BADA descent to 4,000 ft,
+# a route onto the extended centreline (CL20, CL12), then cleared for the approach: the kinematic
+# glide that lands each one on the threshold. Terminal radar separation: 3 NM / 1,000 ft.
+start: 2026-06-01T08:00:00Z
+duration_s: 1800
+dt_s: 1
+origin: {lat_deg: 51.4700, lon_deg: -0.4543}
+separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 90}
+seed: 1
+runways:
+  27L:
+    threshold: {lat_deg: 51.4648, lon_deg: -0.4341}
+    elevation_ft: 78
+    course_mag_deg: 268.65
+    glide_deg: 3
+fixes:
+  CL12: {lat_deg: 51.46541, lon_deg: -0.11329}
+  CL20: {lat_deg: 51.46533, lon_deg: 0.10059}
+  ENE30: {lat_deg: 51.7517, lon_deg: 0.22463}
+  E28: {lat_deg: 51.46486, lon_deg: 0.31447}
+  ESE30: {lat_deg: 51.17852, lon_deg: 0.22119}
+flights:
+  - callsign: ARR01
+    type: A320
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.35
+    spawn_s: 0
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 264, approach: 27L}
+  - callsign: ARR02
+    type: B738
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.38
+    spawn_s: 75
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 208, approach: 27L}
+  - callsign: ARR03
+    type: E190
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.41
+    spawn_s: 150
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 414, approach: 27L}
+  - callsign: ARR04
+    type: A332
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.44
+    spawn_s: 225
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 489, approach: 27L}
+  - callsign: ARR05
+    type: B772
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.47
+    spawn_s: 300
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 433, approach: 27L}
+  - callsign: ARR06
+    type: A321
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.50
+    spawn_s: 375
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 639, approach: 27L}
+  - callsign: ARR07
+    type: B744
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.53
+    spawn_s: 450
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 714, approach: 27L}
+  - callsign: ARR08
+    type: E75L
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.35
+    spawn_s: 525
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 658, approach: 27L}
+  - callsign: ARR09
+    type: A319
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.38
+    spawn_s: 600
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 864, approach: 27L}
+  - callsign: ARR10
+    type: B763
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.41
+    spawn_s: 675
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 939, approach: 27L}
+  - callsign: ARR11
+    type: A320
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.44
+    spawn_s: 750
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 883, approach: 27L}
+  - callsign: ARR12
+    type: B738
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.47
+    spawn_s: 825
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1089, approach: 27L}
+  - callsign: ARR13
+    type: E190
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.50
+    spawn_s: 900
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1164, approach: 27L}
+  - callsign: ARR14
+    type: A332
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.53
+    spawn_s: 975
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1108, approach: 27L}
+  - callsign: ARR15
+    type: B772
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.35
+    spawn_s: 1050
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1314, approach: 27L}
+  - callsign: ARR16
+    type: A321
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.38
+    spawn_s: 1125
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1389, approach: 27L}
+  - callsign: ARR17
+    type: B744
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.41
+    spawn_s: 1200
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1333, approach: 27L}
+  - callsign: ARR18
+    type: E75L
+    phase: descent
+    position: {fix: ESE30, alt_ft: 11000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.44
+    spawn_s: 1275
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1539, approach: 27L}
+  - callsign: ARR19
+    type: A319
+    phase: descent
+    position: {fix: ENE30, alt_ft: 10000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.47
+    spawn_s: 1350
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1614, approach: 27L}
+  - callsign: ARR20
+    type: B763
+    phase: descent
+    position: {fix: E28, alt_ft: 9000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.50
+    spawn_s: 1425
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1558, approach: 27L}

@@ -1,0 +1,1 @@
+"""Kinematics: position on the WGS-84 ellipsoid, magnetic declination, and the lateral/vertical laws."""

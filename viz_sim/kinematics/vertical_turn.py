@@ -1,0 +1,30 @@
+"""The paper's vertical-velocity turning code (Eq. 11-12) and the altitude update.
+
+A commanded Vv is reached by commanding a vertical acceleration of the right sign and magnitude
+``av_cmd`` (Eq. 11: V(t) = a_v t + V_v); when the remaining difference can be absorbed within one
+step the acceleration is reduced so the target is met exactly (the paper's "rollout"). The altitude
+changes by Eq. 12: dh = a_v dt^2 / 2 + V_v dt.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def vertical_turn(vv, vv_cmd, av_mag, dt):
+    """Vertical acceleration that moves Vv toward its command without overshoot (Eq. 11)."""
+    diff = vv_cmd - vv
+    return np.clip(diff / dt, -av_mag, av_mag)
+
+
+def altitude_step(h, vv, av, dt):
+    """Eq. 12: the altitude after dt at constant vertical acceleration, and Vv(dt) by Eq. 11."""
+    return h + vv * dt + 0.5 * av * dt * dt, vv + av * dt
+
+
+def level_off_vv(h, h_target, vv, av_mag):
+    """Commanded Vv for capturing a cleared altitude: the largest |Vv| from which a vertical
+    roll-out at av_mag still stops at the target (|Vv| <= sqrt(2 av |dh|)), never reversing."""
+    dh = h_target - h
+    limit = np.sqrt(2.0 * av_mag * np.abs(dh))
+    return np.sign(dh) * np.minimum(np.abs(vv), limit)

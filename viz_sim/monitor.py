@@ -1,0 +1,59 @@
+"""Separation monitoring as the run goes: losses of separation and predicted conflicts every step,
+turned into events, plus the closest approach per replication. Consumes states; changes nothing."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import separation as sep
+from .kinematics.geodesy import ecef
+
+#: Pairs are searched within this multiple of the horizontal minimum, to track the closest approach
+#: per replication even when it never gets below the minimum.
+PROXIMITY_FACTOR = 3.0
+
+
+def ground_ecef(lat, lon, track, gs):
+    """ECEF ground position (h = 0) and horizontal ground velocity vector of each aircraft."""
+    x, y, z = ecef(lat, lon, 0.0)
+    vn, ve = gs * np.cos(track), gs * np.sin(track)
+    sl, cl, sp, cp = np.sin(lon), np.cos(lon), np.sin(lat), np.cos(lat)
+    return x, y, z, -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
+
+
+class SeparationMonitor:
+    """Observe each state; read :attr:`events` (a numpy record array) after :meth:`finish`."""
+
+    def __init__(self, separation, rep, ac_id, n_reps, predict=True):
+        self.h_sep = separation.horizontal_m
+        self.v_sep = separation.vertical_m
+        self.lookahead = separation.lookahead_s
+        self.rep = np.asarray(rep)
+        self.ids = np.asarray(ac_id)
+        self.predict = predict
+        self.tracker = sep.EventTracker()
+        self.min_h = np.full(n_reps, np.inf)  # closest horizontal approach within the vertical min.
+        self.min_v = np.full(n_reps, np.inf)  # closest vertical approach within the horizontal min.
+        self.t_last = 0.0
+
+    def observe(self, state) -> None:
+        active = state.active
+        x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs)
+        i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active,
+                                  PROXIMITY_FACTOR * self.h_sep, self.v_sep)
+        if i.size:
+            np.minimum.at(self.min_h, self.rep[i], dh)
+        los = dh < self.h_sep
+        li, lj = i[los], j[los]
+        if li.size:
+            np.minimum.at(self.min_v, self.rep[li], dv[los])
+        self.tracker.update(state.t, li, lj, dh[los], dv[los], "los", ids=self.ids)
+        if self.predict:
+            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep,
+                                                 active, self.h_sep, self.v_sep, self.lookahead)
+            self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
+        self.t_last = state.t
+
+    def finish(self):
+        self.tracker.close_all(self.t_last)
+        return self.tracker.events()

@@ -1,0 +1,71 @@
+"""The run loop: apply due commands, show the state to the observers, step; repeat.
+
+Observers (``on_state`` callables: trajectory writers, recorders) only read the states.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import commands
+from .build import Simulation
+from .monitor import SeparationMonitor
+from .stepper import step
+
+
+@dataclass
+class RunResult:
+    state: object
+    events: np.ndarray  # separation events (see separation.EVENT_DTYPE)
+    min_h_m: np.ndarray  # per replication
+    min_v_m: np.ndarray
+    steps: int
+    aircraft_steps: int  # active aircraft advanced, summed over steps
+    wall_s: float
+    sim_s: float
+    interrupted: bool = False
+
+
+def n_steps(sim: Simulation) -> int:
+    return int(round(sim.scenario.duration_s / sim.config.dt))
+
+
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True) -> RunResult:
+    """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
+
+    A KeyboardInterrupt stops the loop cleanly: the result holds what was simulated, marked
+    ``interrupted`` so the caller can finish its outputs and report it.
+    """
+    monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
+                                sim.n_reps, predict) if separation else None
+    state, table, dt = sim.state, sim.commands, sim.config.dt
+    total = n_steps(sim)
+    t0 = time.perf_counter()
+    ac_steps = 0
+    k = 0
+    interrupted = False
+    try:
+        state = commands.apply(state, table, -np.inf, 0.0)
+        for k in range(total + 1):
+            state = state.replace(spawned=state.spawned | (sim.setup.spawn_t <= state.t + 1e-9))
+            if monitor is not None:
+                monitor.observe(state)
+            for obs in observers:
+                obs(state)
+            if k == total:
+                break
+            ac_steps += int(np.count_nonzero(state.active))
+            state = step(state, sim.setup, sim.config)
+            state = commands.apply(state, table, state.t - dt, state.t)
+            if progress is not None:
+                progress.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+    wall = time.perf_counter() - t0
+    events = monitor.finish() if monitor is not None else np.zeros(0)
+    return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
+                     monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,
+                     state.t, interrupted)

@@ -1,0 +1,186 @@
+"""Typed, frozen scenario objects, all in SI units.
+
+The YAML edge uses aviation units (ft, kt, ft/min, NM, degrees); :mod:`viz_sim.scenario.loader`
+converts them with :mod:`viz_sim.units` at load time. Field names carry their unit: ``_m`` metres,
+``_ms`` m/s, ``_ms2`` m/s^2, ``_rad`` radians, ``_rad_s`` rad/s, ``_s`` seconds, ``_kg``, ``_k``
+kelvin; latitudes and longitudes stay in degrees (``_deg``, WGS-84). Headings and courses called
+``_mag_`` are magnetic (converted to true by the simulator with the magnetic model at
+:attr:`Scenario.start`); ``_true_`` ones are true.
+
+The documented schema (SCHEMA.md) is returned by :func:`schema_text`.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+PHASES = ("climb", "cruise", "descent", "approach")
+VERTICAL_MODELS = ("bada", "kinematic")
+TAS_MODELS = ("bada", "paper")
+#: Command kinds, one per command (``alt`` may also carry ``vv_ms``).
+COMMAND_KINDS = ("heading", "ias", "alt", "vv", "direct_to", "approach")
+
+
+@dataclass(frozen=True)
+class GeoPoint:
+    lat_deg: float
+    lon_deg: float
+
+
+@dataclass(frozen=True)
+class Wind:
+    """A uniform wind. ``direction_true_rad`` is where it blows FROM (meteorological), true."""
+
+    direction_true_rad: float
+    speed_ms: float
+
+
+@dataclass(frozen=True)
+class Separation:
+    horizontal_m: float
+    vertical_m: float
+    lookahead_s: float
+
+
+@dataclass(frozen=True)
+class Runway:
+    name: str
+    threshold: GeoPoint
+    elevation_m: float
+    course_mag_rad: float
+    glide_rad: float
+    line: int
+
+
+@dataclass(frozen=True)
+class Fix:
+    name: str
+    lat_deg: float
+    lon_deg: float
+    line: int
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A route point; ``fix`` is the fix name when given by name (coordinates already resolved)."""
+
+    lat_deg: float
+    lon_deg: float
+    fix: str | None
+    alt_m: float | None
+    ias_ms: float | None
+    line: int
+
+
+@dataclass(frozen=True)
+class Command:
+    """A time-tagged ATC command. Exactly the fields of its ``kind`` are set, the rest are None:
+
+    heading -> heading_mag_rad; ias -> ias_ms; alt -> alt_m (and vv_ms if given together);
+    vv -> vv_ms; direct_to -> fix; approach -> runway.
+    """
+
+    t_s: float
+    kind: str
+    heading_mag_rad: float | None = None
+    ias_ms: float | None = None
+    alt_m: float | None = None
+    vv_ms: float | None = None
+    fix: str | None = None
+    runway: str | None = None
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Flight:
+    """One aircraft. Written flights and those expanded from ``fleet`` (``generated=True``) alike.
+
+    Exactly one of ``heading_mag_rad`` (written flights, fleet heading ranges) and
+    ``heading_true_rad`` (fleet ``toward``/``approach``: initial great-circle bearing) is set.
+    ``ias_ms`` is None only for ``ias_kt: schedule`` when no BADA directory was given to the loader
+    (then: the BADA AV-mass schedule for the phase at the spawn altitude). ``mass_kg`` is always set
+    when a BADA directory was given (from ``mass_fraction`` or the reference mass).
+    ``bank_nom_rad`` None means the BADA GPF nominal bank angle.
+    """
+
+    callsign: str
+    type: str  # ICAO code as written (upper-cased)
+    bada_code: str | None  # model stem (e.g. "A320__") when a BADA directory was given
+    phase: str  # one of PHASES
+    lat_deg: float
+    lon_deg: float
+    position_fix: str | None  # the fix name when the position was given as {fix: NAME}
+    alt_m: float
+    heading_mag_rad: float | None
+    heading_true_rad: float | None
+    ias_ms: float | None
+    mass_kg: float | None
+    mass_fraction: float | None
+    spawn_s: float
+    route: tuple[Waypoint, ...]
+    cleared_alt_m: float | None
+    commands: tuple[Command, ...]  # sorted by t_s (stable)
+    bank_nom_rad: float | None
+    roll_rate_rad_s: float
+    av_cmd_ms2: float
+    generated: bool
+    line: int  # line of the flight's mapping (or of ``fleet:`` for generated ones)
+
+
+@dataclass(frozen=True)
+class Region:
+    lat_min_deg: float
+    lat_max_deg: float
+    lon_min_deg: float
+    lon_max_deg: float
+
+
+@dataclass(frozen=True)
+class FleetSpec:
+    """The ``fleet`` block as written (SI); :func:`viz_sim.scenario.fleet.expand_fleet` expands it."""
+
+    count: int
+    mix: tuple[tuple[str, float], ...]  # (type, fraction) in file order
+    spawn_window_s: tuple[float, float]
+    region: Region | None
+    entry_fixes: tuple[str, ...]
+    alt_range_m: tuple[float, float]
+    phase: str
+    ias_range_ms: tuple[float, float] | None  # None: BADA schedule
+    heading_range_mag_rad: tuple[float, float] | None
+    toward: str | None  # fix name
+    approach: str | None  # runway name
+    route: tuple[str, ...]
+    mass_fraction_range: tuple[float, float] | None  # None: reference mass
+    callsign_prefix: str
+    seed: int
+    line: int
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    file: str
+    start: datetime  # timezone-aware, UTC
+    duration_s: float
+    dt_s: float
+    origin: GeoPoint
+    dt_isa_k: float
+    wind: Wind | None
+    separation: Separation
+    vertical_model: str
+    tas_model: str
+    bada_dir: Path | None  # absolute (resolved against the scenario file's folder)
+    seed: int
+    runways: dict[str, Runway]
+    fixes: dict[str, Fix]
+    flights: tuple[Flight, ...]  # written flights in file order, then generated ones by spawn time
+    fleet: FleetSpec | None
+
+
+def schema_text() -> str:
+    """The documented scenario schema (SCHEMA.md, shipped as package data)."""
+    return importlib.resources.files("viz_sim.scenario").joinpath("SCHEMA.md").read_text("utf-8")

@@ -1,0 +1,800 @@
+"""Losses of separation, predicted conflicts and the events they make, for a whole Monte Carlo batch.
+
+All replications of a batch live in one flat array of aircraft; ``rep`` says which replication each
+aircraft belongs to, and aircraft interact only within their own replication. Only ``active``
+aircraft (spawned and not yet landed) take part.
+
+Geometry. ``x, y, z`` are the ECEF coordinates (m) of each aircraft's *ground* position (on the
+ellipsoid, h = 0) and ``alt`` its pressure altitude (m). The horizontal distance of two aircraft is
+the chord between their ground positions, which over 5-100 NM equals the arc length to better than
+1e-6 relative; the vertical distance is ``|alt_i - alt_j|``. Both comparisons are strict (``<``),
+and each threshold is reduced by :data:`TOL_M` (1 micrometre) so that aircraft exactly one
+separation minimum apart -- two flight levels 1,000 ft apart, say, whose altitudes
+``FL * 100 * FT`` differ by 304.79999999999995 m after rounding -- are not counted.
+
+Pair search. Uniform spatial hashing on the ECEF coordinates: integer cell indices
+``floor(x / cell)`` (and y, z) are combined with the replication into one int64 key per aircraft,
+the aircraft are sorted by key, and each aircraft is compared only with the aircraft of its own cell
+and of the 13 "forward" neighbour cells (the other 13 of the 26 neighbours see it as their forward
+neighbour), so each candidate pair is examined once. Cost O(N log N) for bounded density, never an
+N x N matrix. The inner loops run in numba (``@njit(cache=True)``) when numba is importable; a
+vectorised numpy implementation of the same algorithm is used otherwise (same results, slower).
+
+* :func:`losses` -- pairs currently closer than both minima (cell size = ``h_sep_m``).
+* :func:`predicted` -- pairs whose straight-line extrapolation violates both minima simultaneously
+  within ``[0, lookahead_s]`` (cell size = ``h_sep_m + 2 v_max lookahead_s``).
+* :class:`EventTracker` -- turns each step's pairs into events (start, end, minimum distances).
+
+Run ``python -m viz_sim.separation`` for a timing benchmark.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:  # numba is optional: the numpy path gives identical results, only slower
+    from numba import njit
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only without numba
+    HAVE_NUMBA = False
+
+    def njit(*args, **kwargs):
+        def wrap(f):
+            return f
+
+        return wrap
+
+
+#: Tolerance (m) subtracted from both separation minima before the strict comparison.
+TOL_M = 1e-6
+
+#: Pair-key packing of :class:`EventTracker`: ``key = min_id << 31 | max_id``; ids must be < 2**31.
+_ID_BITS = 31
+
+_EMPTY_I = np.empty(0, dtype=np.int64)
+_EMPTY_F = np.empty(0, dtype=np.float64)
+
+
+# ----------------------------------------------------------------------------------------------
+# Spatial hashing
+# ----------------------------------------------------------------------------------------------
+
+
+def _hash(x, y, z, rep, active, cell):
+    """Sort the active aircraft by spatial-hash key.
+
+    Returns ``(idx, keys, nz, nyz)``: ``idx`` the original indices of the active aircraft in key
+    order, ``keys`` their sorted int64 keys, and the key strides of one y and one x cell. Cell
+    indices are offset by one inside a padded box, so ``key + dx * nyz + dy * nz + dz`` is the key
+    of the neighbour cell (dx, dy, dz) in {-1, 0, 1}^3 and never aliases another cell or replication.
+    """
+    if not cell > 0 or not np.isfinite(cell):
+        raise ValueError(f"cell size must be positive and finite, got {cell}")
+    idx = np.flatnonzero(active)
+    if idx.size == 0:
+        return idx, _EMPTY_I, 1, 1
+    inv = 1.0 / cell
+    c = np.empty((3, idx.size), dtype=np.int64)
+    for k, coord in enumerate((x, y, z)):
+        v = np.asarray(coord, dtype=np.float64)[idx]
+        if not np.all(np.isfinite(v)):
+            raise ValueError("non-finite position of an active aircraft")
+        c[k] = np.floor(v * inv)
+    lo = c.min(axis=1)
+    span = c.max(axis=1) - lo + 3  # one padding cell on each side
+    r = np.asarray(rep, dtype=np.int64)[idx]
+    r0 = r.min()
+    nrep = int(r.max() - r0) + 1
+    nx, ny, nz = (int(s) for s in span)
+    if float(nrep) * nx * ny * nz >= 2.0**62:
+        raise ValueError("spatial-hash key space exceeds int64; use a larger cell or fewer replications")
+    keys = (((r - r0) * nx + (c[0] - lo[0] + 1)) * ny + (c[1] - lo[1] + 1)) * nz + (c[2] - lo[2] + 1)
+    order = np.argsort(keys)  # order within a cell is irrelevant: outputs are sorted by (i, j)
+    return idx[order], keys[order], nz, ny * nz
+
+
+def _forward_offsets(nz, nyz):
+    """Key ranges ``[k + lo, k + hi]`` of the 13 forward neighbour cells, as 4 contiguous runs.
+
+    (0, 0, +1) is handled with the own cell; (0, +1, -1..1) and (+1, -1..1, -1..1) are runs of three
+    consecutive keys each.
+    """
+    base = [nz, nyz - nz, nyz, nyz + nz]
+    return np.array([[b - 1, b + 1] for b in base], dtype=np.int64)
+
+
+@njit(cache=True)
+def _cell_ranges(ks, offs):
+    """Cells and candidate ranges of sorted keys ``ks``, by a linear merge (no binary search).
+
+    Returns ``(cstart, st, en)``: cell ``c`` holds sorted positions ``cstart[c]:cstart[c + 1]``; its
+    aircraft at position ``a`` must be compared with positions ``a + 1 : en[c, 0]`` (rest of the own
+    cell and cell (0, 0, +1)) and ``st[c, r] : en[c, r]`` for the four forward runs r = 1..4. Keys
+    grow with the cell, so every range boundary only moves forward: O(N) in all.
+    """
+    n = ks.shape[0]
+    ncell = 0
+    for p in range(n):
+        if p == 0 or ks[p] != ks[p - 1]:
+            ncell += 1
+    cstart = np.empty(ncell + 1, dtype=np.int64)
+    st = np.empty((ncell, 5), dtype=np.int64)
+    en = np.empty((ncell, 5), dtype=np.int64)
+    ptr = np.zeros(9, dtype=np.int64)  # boundary pointers: own run end, then (start, end) x 4
+    c = 0
+    for p in range(n):
+        if p > 0 and ks[p] == ks[p - 1]:
+            continue
+        k = ks[p]
+        cstart[c] = p
+        while ptr[0] < n and ks[ptr[0]] < k + 2:
+            ptr[0] += 1
+        st[c, 0] = p
+        en[c, 0] = ptr[0]
+        for r in range(4):
+            lo = k + offs[r, 0]
+            hi = k + offs[r, 1] + 1
+            i0 = 1 + 2 * r
+            while ptr[i0] < n and ks[ptr[i0]] < lo:
+                ptr[i0] += 1
+            if ptr[i0 + 1] < ptr[i0]:
+                ptr[i0 + 1] = ptr[i0]
+            while ptr[i0 + 1] < n and ks[ptr[i0 + 1]] < hi:
+                ptr[i0 + 1] += 1
+            st[c, r + 1] = ptr[i0]
+            en[c, r + 1] = ptr[i0 + 1]
+        c += 1
+    cstart[ncell] = n
+    return cstart, st, en
+
+
+@njit(cache=True)
+def _grow(a, n):
+    b = np.empty(max(2 * a.shape[0], 16), dtype=a.dtype)
+    b[:n] = a[:n]
+    return b
+
+
+@njit(cache=True)
+def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v):
+    """Loss pairs among aircraft sorted by key; returns sorted positions (a, b) and d2, dv."""
+    n = ks.shape[0]
+    cap = max(64, n)
+    oa = np.empty(cap, dtype=np.int64)
+    ob = np.empty(cap, dtype=np.int64)
+    od2 = np.empty(cap, dtype=np.float64)
+    odv = np.empty(cap, dtype=np.float64)
+    cnt = 0
+    cstart, st, en = _cell_ranges(ks, offs)
+    for c in range(cstart.shape[0] - 1):
+        p = cstart[c]
+        q = cstart[c + 1]
+        for a in range(p, q):
+            xa = xs[a]
+            ya = ys[a]
+            za = zs[a]
+            ha = alts[a]
+            for r in range(5):
+                for b in range(a + 1 if r == 0 else st[c, r], en[c, r]):
+                    dv = abs(alts[b] - ha)
+                    if dv >= v:
+                        continue
+                    dx = xs[b] - xa
+                    dy = ys[b] - ya
+                    dz = zs[b] - za
+                    d2 = dx * dx + dy * dy + dz * dz
+                    if d2 >= h2:
+                        continue
+                    if cnt == oa.shape[0]:
+                        oa = _grow(oa, cnt)
+                        ob = _grow(ob, cnt)
+                        od2 = _grow(od2, cnt)
+                        odv = _grow(odv, cnt)
+                    oa[cnt] = a
+                    ob[cnt] = b
+                    od2[cnt] = d2
+                    odv[cnt] = dv
+                    cnt += 1
+    return oa[:cnt], ob[:cnt], od2[:cnt], odv[:cnt]
+
+
+@njit(cache=True, inline="always")
+def _conflict(dpx, dpy, dpz, dvx, dvy, dvz, dz, dvv, h2, v, T, exclude_los):
+    """Predicted-conflict test of one pair: returns (hit, t_cpa, d_h^2, d_v) (see :func:`predicted`)."""
+    inf = np.inf
+    if abs(dz) >= v + abs(dvv) * T:  # cheap necessary condition, no division
+        return False, 0.0, 0.0, 0.0
+    # vertical interval |dz + dvv t| < v
+    if dvv == 0.0:
+        if abs(dz) >= v:
+            return False, 0.0, 0.0, 0.0
+        s1 = -inf
+        s2 = inf
+    else:
+        s1 = (-v - dz) / dvv
+        s2 = (v - dz) / dvv
+        if dvv < 0.0:
+            s1, s2 = s2, s1
+        if s2 <= 0.0 or s1 >= T:
+            return False, 0.0, 0.0, 0.0
+    # horizontal interval |dp + dv t|^2 < h^2
+    d2 = dpx * dpx + dpy * dpy + dpz * dpz
+    if exclude_los and d2 < h2 and abs(dz) < v:
+        return False, 0.0, 0.0, 0.0
+    a = dvx * dvx + dvy * dvy + dvz * dvz
+    b = dpx * dvx + dpy * dvy + dpz * dvz
+    c = d2 - h2
+    if a == 0.0:
+        if c >= 0.0:
+            return False, 0.0, 0.0, 0.0
+        t1 = -inf
+        t2 = inf
+    else:
+        if c >= 0.0 and b >= 0.0:  # outside and not closing
+            return False, 0.0, 0.0, 0.0
+        disc = b * b - a * c
+        if disc <= 0.0:
+            return False, 0.0, 0.0, 0.0
+        sq = np.sqrt(disc)
+        qq = -(b + sq) if b >= 0.0 else -(b - sq)  # numerically stable roots qq/a and c/qq
+        t1 = qq / a
+        t2 = c / qq
+        if t1 > t2:
+            t1, t2 = t2, t1
+    lo = max(t1, s1)
+    hi = min(t2, s2)
+    if not (lo < hi and lo < T and hi > 0.0):
+        return False, 0.0, 0.0, 0.0
+    lo = max(lo, 0.0)
+    hi = min(hi, T)
+    if a == 0.0:
+        t = lo
+    else:
+        t = min(max(-b / a, lo), hi)
+    ex = dpx + dvx * t
+    ey = dpy + dvy * t
+    ez = dpz + dvz * t
+    return True, t, ex * ex + ey * ey + ez * ez, abs(dz + dvv * t)
+
+
+@njit(cache=True)
+def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, exclude_los):
+    """Predicted conflicts among aircraft sorted by key; returns positions (a, b), t, d_h^2, d_v."""
+    n = ks.shape[0]
+    cap = max(64, n)
+    oa = np.empty(cap, dtype=np.int64)
+    ob = np.empty(cap, dtype=np.int64)
+    ot = np.empty(cap, dtype=np.float64)
+    od2 = np.empty(cap, dtype=np.float64)
+    odv = np.empty(cap, dtype=np.float64)
+    cnt = 0
+    cstart, st, en = _cell_ranges(ks, offs)
+    for c in range(cstart.shape[0] - 1):
+        p = cstart[c]
+        q = cstart[c + 1]
+        for a in range(p, q):
+            for r in range(5):
+                for b in range(a + 1 if r == 0 else st[c, r], en[c, r]):
+                    hit, t, d2, dv = _conflict(
+                        xs[b] - xs[a],
+                        ys[b] - ys[a],
+                        zs[b] - zs[a],
+                        vxs[b] - vxs[a],
+                        vys[b] - vys[a],
+                        vzs[b] - vzs[a],
+                        alts[b] - alts[a],
+                        vvs[b] - vvs[a],
+                        h2,
+                        v,
+                        T,
+                        exclude_los,
+                    )
+                    if not hit:
+                        continue
+                    if cnt == oa.shape[0]:
+                        oa = _grow(oa, cnt)
+                        ob = _grow(ob, cnt)
+                        ot = _grow(ot, cnt)
+                        od2 = _grow(od2, cnt)
+                        odv = _grow(odv, cnt)
+                    oa[cnt] = a
+                    ob[cnt] = b
+                    ot[cnt] = t
+                    od2[cnt] = d2
+                    odv[cnt] = dv
+                    cnt += 1
+    return oa[:cnt], ob[:cnt], ot[:cnt], od2[:cnt], odv[:cnt]
+
+
+# ----------------------------------------------------------------------------------------------
+# numpy fallback: the same candidate pairs, generated in vectorised chunks
+# ----------------------------------------------------------------------------------------------
+
+_CHUNK = 1 << 20  # candidate pairs per chunk of the numpy path
+
+
+def _candidate_chunks(ks, offs):
+    """Yield arrays ``(a, b)`` of sorted positions of all candidate pairs (a < b), in chunks."""
+    n = ks.shape[0]
+    if n < 2:
+        return
+    pos = np.arange(n, dtype=np.int64)
+    starts = [pos + 1]
+    ends = [np.searchsorted(ks, ks + 2, side="left")]
+    for lo, hi in offs:
+        starts.append(np.searchsorted(ks, ks + lo, side="left"))
+        ends.append(np.searchsorted(ks, ks + hi + 1, side="left"))
+    s = np.stack(starts, axis=1).ravel()
+    length = np.maximum(np.stack(ends, axis=1).ravel() - s, 0)
+    owner = np.repeat(pos, len(starts))
+    keep = length > 0
+    s, length, owner = s[keep], length[keep], owner[keep]
+    if s.size == 0:
+        return
+    csum = np.cumsum(length)
+    first = 0
+    while first < s.size:
+        base = csum[first] - length[first]
+        last = int(np.searchsorted(csum, base + _CHUNK, side="right"))
+        last = max(last, first + 1)
+        ln = length[first:last]
+        tot = int(ln.sum())
+        a = np.repeat(owner[first:last], ln)
+        run0 = np.cumsum(ln) - ln
+        b = np.repeat(s[first:last] - run0, ln) + np.arange(tot, dtype=np.int64)
+        yield a, b
+        first = last
+
+
+def _losses_numpy(ks, xs, ys, zs, alts, offs, h2, v):
+    out = [], [], [], []
+    for a, b in _candidate_chunks(ks, offs):
+        dv = np.abs(alts[b] - alts[a])
+        m = dv < v
+        a, b, dv = a[m], b[m], dv[m]
+        dx = xs[b] - xs[a]
+        dy = ys[b] - ys[a]
+        dz = zs[b] - zs[a]
+        d2 = dx * dx + dy * dy + dz * dz
+        m = d2 < h2
+        for lst, arr in zip(out, (a[m], b[m], d2[m], dv[m]), strict=True):
+            lst.append(arr)
+    return tuple(
+        np.concatenate(lst) if lst else np.empty(0, dt)
+        for lst, dt in zip(out, (np.int64, np.int64, float, float), strict=True)
+    )
+
+
+def _predicted_numpy(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, exclude_los):
+    out = [], [], [], [], []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for a, b in _candidate_chunks(ks, offs):
+            dz = alts[b] - alts[a]
+            dvv = vvs[b] - vvs[a]
+            s1 = np.where(dvv == 0.0, np.where(np.abs(dz) < v, -np.inf, np.nan), (-v - dz) / dvv)
+            s2 = np.where(dvv == 0.0, np.where(np.abs(dz) < v, np.inf, np.nan), (v - dz) / dvv)
+            s1, s2 = np.minimum(s1, s2), np.maximum(s1, s2)  # nan propagates: no vertical interval
+            m = (s2 > 0.0) & (s1 < T)
+            a, b, dz, dvv, s1, s2 = a[m], b[m], dz[m], dvv[m], s1[m], s2[m]
+            dp = np.stack((xs[b] - xs[a], ys[b] - ys[a], zs[b] - zs[a]))
+            dvel = np.stack((vxs[b] - vxs[a], vys[b] - vys[a], vzs[b] - vzs[a]))
+            d2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
+            qa = dvel[0] * dvel[0] + dvel[1] * dvel[1] + dvel[2] * dvel[2]
+            qb = dp[0] * dvel[0] + dp[1] * dvel[1] + dp[2] * dvel[2]
+            c = d2 - h2
+            disc = qb * qb - qa * c
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            qq = np.where(qb >= 0.0, -(qb + sq), -(qb - sq))
+            r1, r2 = qq / qa, c / qq
+            t1 = np.where(qa == 0.0, np.where(c < 0.0, -np.inf, np.nan), np.minimum(r1, r2))
+            t2 = np.where(qa == 0.0, np.where(c < 0.0, np.inf, np.nan), np.maximum(r1, r2))
+            bad = (qa != 0.0) & ((disc <= 0.0) | ((c >= 0.0) & (qb >= 0.0)))
+            if exclude_los:
+                bad |= (d2 < h2) & (np.abs(dz) < v)
+            lo = np.maximum(t1, s1)
+            hi = np.minimum(t2, s2)
+            m = ~bad & (lo < hi) & (lo < T) & (hi > 0.0)
+            a, b, dp, dvel, dz, dvv, qa, qb = a[m], b[m], dp[:, m], dvel[:, m], dz[m], dvv[m], qa[m], qb[m]
+            lo = np.maximum(lo[m], 0.0)
+            hi = np.minimum(hi[m], T)
+            t = np.where(qa == 0.0, lo, np.clip(-qb / qa, lo, hi))
+            e = dp + dvel * t
+            for lst, arr in zip(
+                out, (a, b, t, e[0] * e[0] + e[1] * e[1] + e[2] * e[2], np.abs(dz + dvv * t)), strict=True
+            ):
+                lst.append(arr)
+    return tuple(
+        np.concatenate(lst) if lst else np.empty(0, dt)
+        for lst, dt in zip(out, (np.int64, np.int64, float, float, float), strict=True)
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# Public API
+# ----------------------------------------------------------------------------------------------
+
+
+def _order_pairs(idx, a, b, *cols):
+    """Map sorted positions to original indices, i < j, rows sorted by (i, j)."""
+    ia = idx[a]
+    ib = idx[b]
+    i = np.minimum(ia, ib)
+    j = np.maximum(ia, ib)
+    order = np.lexsort((j, i))
+    return (i[order], j[order], *(c[order] for c in cols))
+
+
+def _use_numba(backend):
+    if backend is None:
+        return HAVE_NUMBA
+    if backend == "numba":
+        if not HAVE_NUMBA:
+            raise ImportError("numba is not installed")
+        return True
+    if backend == "numpy":
+        return False
+    raise ValueError(f"backend must be None, 'numba' or 'numpy', got {backend!r}")
+
+
+def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None):
+    """All current losses of separation.
+
+    Parameters
+    ----------
+    x, y, z : (N,) float arrays, ECEF metres of each aircraft's ground position (h = 0).
+    alt : (N,) float array, pressure altitude (m).
+    rep : (N,) int array, replication index; only aircraft of the same replication interact.
+    active : (N,) bool array; inactive aircraft are ignored.
+    h_sep_m, v_sep_m : horizontal and vertical minima (m).
+    backend : None (numba if installed, else numpy), ``"numba"`` or ``"numpy"``.
+
+    Returns
+    -------
+    i, j : (M,) int64 indices into the input arrays, ``i < j``, rows sorted by (i, j). Every pair of
+        active aircraft of the same replication with chord distance < ``h_sep_m - TOL_M`` and
+        ``|alt_i - alt_j| < v_sep_m - TOL_M`` appears exactly once.
+    d_h, d_v : (M,) float64 horizontal (chord) and vertical distances (m).
+    """
+    h = float(h_sep_m) - TOL_M
+    v = float(v_sep_m) - TOL_M
+    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m))
+    if idx.size < 2 or h <= 0.0 or v <= 0.0:
+        return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
+    cols = [np.ascontiguousarray(np.asarray(c, dtype=np.float64)[idx]) for c in (x, y, z, alt)]
+    offs = _forward_offsets(nz, nyz)
+    kernel = _losses_kernel if _use_numba(backend) else _losses_numpy
+    a, b, d2, dv = kernel(ks, *cols, offs, h * h, v)
+    i, j, d2, dv = _order_pairs(idx, a, b, d2, dv)
+    return i, j, np.sqrt(d2), dv
+
+
+def predicted(
+    x,
+    y,
+    z,
+    vx,
+    vy,
+    vz,
+    alt,
+    vv,
+    rep,
+    active,
+    h_sep_m,
+    v_sep_m,
+    lookahead_s,
+    v_max=None,
+    *,
+    exclude_los=True,
+    backend=None,
+):
+    """Predicted conflicts: pairs that will violate both minima at once within the look-ahead.
+
+    Each aircraft is extrapolated on a straight line: ground position ``p + vel t`` in ECEF (``vel``
+    is the horizontal ground velocity, tangent to the surface) and altitude ``alt + vv t``. For each
+    pair, with relative position dp, velocity dv, altitude difference dz and vertical-rate difference
+    dvv, the open time intervals where ``|dp + dv t| < h`` (roots of the quadratic) and where
+    ``|dz + dvv t| < v`` are intersected with ``[0, lookahead_s]``; a non-empty intersection is a
+    predicted conflict. Reported for it: ``t_cpa``, the time of minimum horizontal distance within
+    the intersection (``-(dp.dv)/|dv|^2`` clamped to it; its start if dv = 0), and the horizontal
+    and vertical distances at ``t_cpa``. (``h``, ``v`` are the minima less :data:`TOL_M`.)
+
+    Parameters
+    ----------
+    x, y, z, alt, rep, active, h_sep_m, v_sep_m : as for :func:`losses`.
+    vx, vy, vz : (N,) float arrays, horizontal ground velocity as ECEF components (m/s).
+    vv : (N,) float array, vertical rate (m/s, positive up).
+    lookahead_s : look-ahead horizon (s), >= 0.
+    v_max : the fleet's maximum ground speed (m/s), which sets the hash cell size
+        ``h_sep_m + 2 v_max lookahead_s``. None -> the maximum over the active aircraft. If an active
+        aircraft is faster than ``v_max``, its speed is used instead, so no conflict is ever missed.
+    exclude_los : if True (default), pairs in loss of separation now (exactly the pairs
+        :func:`losses` returns) are left out.
+    backend : as for :func:`losses`.
+
+    Returns
+    -------
+    i, j : (M,) int64 indices, ``i < j``, rows sorted by (i, j).
+    t_cpa, d_h_cpa, d_v_cpa : (M,) float64 (s, m, m).
+    """
+    T = float(lookahead_s)
+    if not T >= 0.0:
+        raise ValueError(f"lookahead_s must be >= 0, got {lookahead_s}")
+    h = float(h_sep_m) - TOL_M
+    v = float(v_sep_m) - TOL_M
+    act = np.flatnonzero(active)
+    vel = [np.asarray(c, dtype=np.float64) for c in (vx, vy, vz)]
+    if act.size:
+        vmax_now = float(np.sqrt(vel[0][act] ** 2 + vel[1][act] ** 2 + vel[2][act] ** 2).max())
+    else:
+        vmax_now = 0.0
+    vmax = vmax_now if v_max is None else max(float(v_max), vmax_now)
+    if not np.isfinite(vmax):
+        raise ValueError("non-finite velocity of an active aircraft")
+    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m) + 2.0 * vmax * T)
+    if idx.size < 2 or h <= 0.0 or v <= 0.0:
+        return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
+    cols = [np.ascontiguousarray(np.asarray(c, dtype=np.float64)[idx]) for c in (x, y, z, *vel, alt, vv)]
+    offs = _forward_offsets(nz, nyz)
+    kernel = _predicted_kernel if _use_numba(backend) else _predicted_numpy
+    a, b, t, d2, dv = kernel(ks, *cols, offs, h * h, v, T, bool(exclude_los))
+    i, j, t, d2, dv = _order_pairs(idx, a, b, t, d2, dv)
+    return i, j, t, np.sqrt(d2), dv
+
+
+# ----------------------------------------------------------------------------------------------
+# Events
+# ----------------------------------------------------------------------------------------------
+
+EVENT_KINDS = ("los", "predicted")
+
+#: Record layout of :meth:`EventTracker.events`.
+EVENT_DTYPE = np.dtype(
+    [
+        ("kind", "U9"),
+        ("a", np.int64),
+        ("b", np.int64),
+        ("start_s", np.float64),
+        ("end_s", np.float64),
+        ("min_h_m", np.float64),
+        ("min_v_m", np.float64),
+        ("t_min_s", np.float64),
+        ("censored", np.bool_),
+    ]
+)
+
+
+def _empty_open():
+    return {
+        "key": _EMPTY_I,
+        "start": _EMPTY_F,
+        "last": _EMPTY_F,
+        "min_h": _EMPTY_F,
+        "min_v": _EMPTY_F,
+        "t_min": _EMPTY_F,
+    }
+
+
+class EventTracker:
+    """Turn the pairs found at each time step into events.
+
+    Call :meth:`update` once per step *for each kind* (``"los"`` and ``"predicted"``), with empty
+    arrays when there are no pairs: a pair's event stays open while the pair is reported at every
+    call and closes at the first call that does not report it. Then call :meth:`close_all` at the
+    end of the run and read :meth:`events`.
+
+    Pairs are identified by the global aircraft ids ``(min(id), max(id))``, packed into one int64
+    key (ids must lie in ``[0, 2**31)``). Per event:
+
+    * ``start_s``: time of the first step the pair was present;
+    * ``end_s``: time of the *last* step it was present (not the first absent step), so an event
+      seen at a single step has ``end_s == start_s``;
+    * ``min_h_m``, ``min_v_m``: minima over the event's steps of the reported horizontal and vertical
+      distances (each minimised on its own); ``t_min_s``: the step time at which ``min_h_m`` was
+      reported (the first, on ties). For ``"predicted"`` events the distances are the predicted
+      CPA distances passed in, and ``t_min_s`` is the time of the step, not of the CPA;
+    * ``censored``: True if the event was still open at :meth:`close_all` (end of run).
+
+    All bookkeeping is vectorised (sorted int64 keys, ``np.searchsorted``); there is no Python loop
+    over pairs.
+    """
+
+    def __init__(self):
+        self._open = {k: _empty_open() for k in EVENT_KINDS}
+        self._last_t = {k: -np.inf for k in EVENT_KINDS}
+        self._closed = []
+
+    def n_open(self, kind=None):
+        """Number of open events (of one kind, or of all)."""
+        kinds = EVENT_KINDS if kind is None else (self._check_kind(kind),)
+        return sum(self._open[k]["key"].size for k in kinds)
+
+    @staticmethod
+    def _check_kind(kind):
+        if kind not in EVENT_KINDS:
+            raise ValueError(f"kind must be one of {EVENT_KINDS}, got {kind!r}")
+        return kind
+
+    def update(self, t, i, j, d_h, d_v, kind, ids=None):
+        """Consume the pairs of one step.
+
+        Parameters
+        ----------
+        t : step time (s); must not decrease between calls of the same kind.
+        i, j : (M,) int arrays, aircraft ids of the pairs (any order within a pair). With ``ids``
+            given, ``i`` and ``j`` are indices into ``ids`` (as returned by :func:`losses`).
+        d_h, d_v : (M,) horizontal and vertical distances (m) of the pairs at this step.
+        kind : ``"los"`` or ``"predicted"``.
+        ids : optional (N,) int array mapping aircraft index -> global id.
+        """
+        kind = self._check_kind(kind)
+        t = float(t)
+        if t < self._last_t[kind]:
+            raise ValueError(f"time went backwards for {kind!r}: {t} < {self._last_t[kind]}")
+        self._last_t[kind] = t
+        i = np.asarray(i, dtype=np.int64)
+        j = np.asarray(j, dtype=np.int64)
+        if ids is not None:
+            ids = np.asarray(ids, dtype=np.int64)
+            i, j = ids[i], ids[j]
+        d_h = np.asarray(d_h, dtype=np.float64)
+        d_v = np.asarray(d_v, dtype=np.float64)
+        a = np.minimum(i, j)
+        b = np.maximum(i, j)
+        if a.size and (a.min() < 0 or b.max() >= 1 << _ID_BITS):
+            raise ValueError(f"aircraft ids must lie in [0, 2**{_ID_BITS})")
+        key = (a << _ID_BITS) | b
+        # sort; on duplicate keys keep the smallest distances
+        order = np.lexsort((d_h, key))
+        key, d_h, d_v = key[order], d_h[order], d_v[order]
+        if key.size > 1:
+            first = np.concatenate(([True], key[1:] != key[:-1]))
+            if not first.all():
+                starts = np.flatnonzero(first)
+                d_v = np.minimum.reduceat(d_v, starts)
+                key, d_h = key[first], d_h[first]
+
+        o = self._open[kind]
+        ok = o["key"]
+        pos = np.searchsorted(ok, key)
+        found = np.zeros(key.size, dtype=bool)
+        if ok.size:
+            inside = pos < ok.size
+            found[inside] = ok[pos[inside]] == key[inside]
+        fp = pos[found]
+        present = np.zeros(ok.size, dtype=bool)
+        present[fp] = True
+
+        # continue the events still present
+        dh_f, dv_f = d_h[found], d_v[found]
+        better = dh_f < o["min_h"][fp]
+        o["min_h"][fp[better]] = dh_f[better]
+        o["t_min"][fp[better]] = t
+        o["min_v"][fp] = np.minimum(o["min_v"][fp], dv_f)
+        o["last"][fp] = t
+
+        # close the events whose pair is absent
+        if not present.all():
+            self._emit(kind, {k: arr[~present] for k, arr in o.items()}, censored=False)
+
+        # open new events and merge (both parts sorted by key; keys disjoint)
+        new = ~found
+        nn = int(new.sum())
+        tt = np.full(nn, t)
+        merged = {
+            "key": np.concatenate((ok[present], key[new])),
+            "start": np.concatenate((o["start"][present], tt)),
+            "last": np.concatenate((o["last"][present], tt)),
+            "min_h": np.concatenate((o["min_h"][present], d_h[new])),
+            "min_v": np.concatenate((o["min_v"][present], d_v[new])),
+            "t_min": np.concatenate((o["t_min"][present], tt)),
+        }
+        if nn and present.any():
+            order = np.argsort(merged["key"], kind="stable")
+            merged = {k: arr[order] for k, arr in merged.items()}
+        self._open[kind] = merged
+
+    def _emit(self, kind, o, censored):
+        n = o["key"].size
+        if n == 0:
+            return
+        rec = np.empty(n, dtype=EVENT_DTYPE)
+        rec["kind"] = kind
+        rec["a"] = o["key"] >> _ID_BITS
+        rec["b"] = o["key"] & ((1 << _ID_BITS) - 1)
+        rec["start_s"] = o["start"]
+        rec["end_s"] = o["last"]
+        rec["min_h_m"] = o["min_h"]
+        rec["min_v_m"] = o["min_v"]
+        rec["t_min_s"] = o["t_min"]
+        rec["censored"] = censored
+        self._closed.append(rec)
+
+    def close_all(self, t):
+        """End of run at time ``t``: close every open event (``end_s`` = its last step, censored)."""
+        t = float(t)
+        for kind in EVENT_KINDS:
+            if t < self._last_t[kind]:
+                raise ValueError(f"close_all time {t} precedes the last {kind!r} update {self._last_t[kind]}")
+            self._emit(kind, self._open[kind], censored=True)
+            self._open[kind] = _empty_open()
+
+    def events(self):
+        """All closed events as a structured array (:data:`EVENT_DTYPE`), sorted by (start_s, kind, a, b).
+
+        Fields: kind, a, b (ids, a < b), start_s, end_s, min_h_m, min_v_m, t_min_s, censored. Use
+        ``ev["a"]`` etc. for the struct-of-arrays view. Events still open are not included.
+        """
+        if not self._closed:
+            return np.empty(0, dtype=EVENT_DTYPE)
+        ev = np.concatenate(self._closed)
+        order = np.lexsort((ev["b"], ev["a"], ev["kind"], ev["start_s"]))
+        ev = ev[order]
+        self._closed = [ev]
+        return ev.copy()
+
+
+# ----------------------------------------------------------------------------------------------
+# Benchmark
+# ----------------------------------------------------------------------------------------------
+
+
+def _random_fleet(n, region_nm=400.0, n_rep=1, seed=0, lat0=45.0, lon0=5.0):
+    """Random aircraft over a square region (for the benchmark): ECEF ground positions, tangent velocities."""
+    from .units import DEG, FT, KT, NM
+
+    rng = np.random.default_rng(seed)
+    a_wgs, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    half = 0.5 * region_nm * NM
+    east = rng.uniform(-half, half, n)
+    north = rng.uniform(-half, half, n)
+    lat = lat0 * DEG + north / 6371e3
+    lon = lon0 * DEG + east / (6371e3 * np.cos(lat0 * DEG))
+    nrad = a_wgs / np.sqrt(1.0 - e2 * np.sin(lat) ** 2)
+    x = nrad * np.cos(lat) * np.cos(lon)
+    y = nrad * np.cos(lat) * np.sin(lon)
+    z = nrad * (1.0 - e2) * np.sin(lat)
+    e_hat = np.stack((-np.sin(lon), np.cos(lon), np.zeros(n)))
+    n_hat = np.stack((-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)))
+    speed = rng.uniform(150.0, 250.0, n)
+    hdg = rng.uniform(0.0, 2.0 * np.pi, n)
+    vel = speed * (np.sin(hdg) * e_hat + np.cos(hdg) * n_hat)
+    alt = rng.uniform(0.0, 41000.0 * FT, n)
+    vv = rng.choice([-10.0, 0.0, 0.0, 10.0], n)
+    rep = rng.integers(0, n_rep, n)
+    active = rng.random(n) < 0.95
+    return x, y, z, vel[0], vel[1], vel[2], alt, vv, rep, active, 480.0 * KT
+
+
+def _bench():  # pragma: no cover - manual benchmark
+    import time
+
+    from .units import FT, NM
+
+    def best(f, reps):
+        ts = []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            out = f()
+            ts.append(time.perf_counter() - t0)
+        return min(ts), out
+
+    print(f"numba: {HAVE_NUMBA}; region 400 NM square, h_sep 5 NM, v_sep 1000 ft, lookahead 120 s")
+    for n, n_rep in ((1_000, 1), (5_000, 1), (10_000, 1), (10_000, 10), (100_000, 1), (100_000, 100)):
+        x, y, z, vx, vy, vz, alt, vv, rep, act, vmax = _random_fleet(n, n_rep=n_rep)
+        args_l = (x, y, z, alt, rep, act, 5 * NM, 1000 * FT)
+        args_p = (x, y, z, vx, vy, vz, alt, vv, rep, act, 5 * NM, 1000 * FT, 120.0, vmax)
+        losses(*args_l)
+        predicted(*args_p)
+        reps = 20 if n <= 10_000 else 2
+        tl, out_l = best(lambda a=args_l: losses(*a), reps)
+        tp, out_p = best(lambda a=args_p: predicted(*a), reps)
+        print(
+            f"N={n:>7,} in {n_rep:>3} rep(s): losses {tl * 1e3:8.3f} ms ({out_l[0].size} pairs)   "
+            f"predicted {tp * 1e3:8.3f} ms ({out_p[0].size} pairs)"
+        )
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _bench()

@@ -1,0 +1,100 @@
+"""The ``run`` job: load, build, fly with the sinks attached, write the outputs atomically."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import units
+from .build import build
+from .errors import VizSimError
+from .run import n_steps, run
+from .scenario.loader import load_scenario_with_bada
+from .sinks.tables import TrajectoryWriter, alert_rows, write_alerts, write_json
+from .state import LANDED
+
+
+def progress_bar(total: int, enabled: bool, desc: str, unit: str = "step"):
+    """A tqdm bar on stderr (rate and ETA), or None."""
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
+                mininterval=0.5, smoothing=0.1)
+
+
+def summary(sim, result, alerts, build_s) -> dict:
+    """Counts, minimum separations and speed, as plain JSON types (aviation units)."""
+    st = result.state
+    los = [a for a in alerts if a[1] == "los"]
+    pred = [a for a in alerts if a[1] == "predicted"]
+    landed = int(np.count_nonzero(st.phase == LANDED))
+    min_h = float(np.min(result.min_h_m)) if np.isfinite(result.min_h_m).any() else None
+    return {
+        "scenario": sim.scenario.name,
+        "file": str(sim.scenario.file),
+        "flights": sim.n_per_rep,
+        "replications": sim.n_reps,
+        "duration_s": sim.scenario.duration_s,
+        "dt_s": sim.config.dt,
+        "simulated_s": result.sim_s,
+        "interrupted": result.interrupted,
+        "losses_of_separation": len(los),
+        "predicted_conflicts": len(pred),
+        "min_separation": {
+            "horizontal_nm_within_vertical_minimum":
+                None if min_h is None else min_h / units.NM,
+            "in_loss_min_h_nm": min((a[6] for a in los), default=None),
+            "in_loss_min_v_ft": min((a[7] for a in los), default=None),
+        },
+        "landed": landed,
+        "steps": result.steps,
+        "aircraft_steps": result.aircraft_steps,
+        "wall_s": round(result.wall_s, 4),
+        "build_s": round(build_s, 4),
+        "aircraft_steps_per_s": round(result.aircraft_steps / max(result.wall_s, 1e-9), 1),
+    }
+
+
+def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=print) -> int:
+    """Run one scenario; returns the exit code (0, or 130 if interrupted)."""
+    t0 = time.perf_counter()
+    scn, bada = load_scenario_with_bada(path, bada_dir)
+    sim = build(scn, bada)
+    build_s = time.perf_counter() - t0
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise VizSimError(f"cannot create the output folder: {exc.strerror}", file=str(out),
+                          field="--out") from exc
+    if not os.access(out, os.W_OK):
+        raise VizSimError("the output folder is not writable", file=str(out), field="--out")
+    writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every)
+    bar = progress_bar(n_steps(sim), progress, Path(path).name)
+    try:
+        result = run(sim, observers=[writer], progress=bar)
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    writer.close()
+    alerts = alert_rows(result.events, sim)
+    write_alerts(out / "alerts.csv", alerts)
+    summ = summary(sim, result, alerts, build_s)
+    write_json(out / "summary.json", summ)
+    echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
+         f"{result.wall_s:.2f} s ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
+         f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
+         f"predicted conflicts, {summ['landed']} landed -> {out}/")
+    if result.interrupted:
+        echo("interrupted: the outputs hold what was simulated (summary.json: interrupted=true)")
+        return 130
+    return 0

@@ -1,0 +1,1 @@
+"""Sinks: consume states and results, write files. The simulation core never imports these."""

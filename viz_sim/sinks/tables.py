@@ -1,0 +1,140 @@
+"""Trajectory Parquet, alerts CSV and summary JSON, each written whole or not at all."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .. import units
+from ..atomic import atomic_path, atomic_text
+from ..state import LANDED, PHASE_NAMES, VSRC_NAMES
+
+TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
+                      "hdg_mag_deg", "hdg_true_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
+                      "vv_fpm", "av_fpm_s", "phase", "vertical_source")
+ALERT_COLUMNS = ("run", "kind", "callsign_a", "callsign_b", "start_s", "end_s", "min_h_nm",
+                 "min_v_ft", "t_min_s")
+
+
+class TrajectoryWriter:
+    """Rows of the spawned aircraft every ``every`` steps (and each aircraft's landing row),
+    streamed to Parquet in row groups so memory stays bounded; renamed into place on close."""
+
+    def __init__(self, path, sim, every: int = 1, rows_per_group: int = 500_000):
+        self.path, self.every, self.rows_per_group = path, max(int(every), 1), rows_per_group
+        self.sim = sim
+        n = sim.n_per_rep
+        self.local = sim.setup.ac_id % n
+        self.callsigns = pa.array(sim.callsigns)
+        self.types = pa.array(sim.types)
+        self.phase_names = pa.array(PHASE_NAMES)
+        self.vsrc_names = pa.array(VSRC_NAMES)
+        self.landed_done = np.zeros(len(sim.setup), bool)
+        self.k = 0
+        self.buf: list[dict] = []
+        self.n_buf = 0
+        self.rows = 0
+        self._ctx = atomic_path(path, suffix=".parquet")
+        self._tmp = self._ctx.__enter__()
+        self._writer = None
+
+    def __call__(self, state) -> None:
+        landed_now = (state.phase == LANDED) & ~self.landed_done
+        self.landed_done |= landed_now
+        if self.k % self.every == 0 or landed_now.any():
+            sel = (state.spawned & (state.phase != LANDED)) | landed_now
+            if self.k % self.every != 0:
+                sel = landed_now
+            idx = np.flatnonzero(sel)
+            if idx.size:
+                self._add(state, idx)
+        self.k += 1
+
+    def _add(self, s, idx) -> None:
+        cols = {
+            "run": self.sim.setup.rep[idx].astype(np.int32),
+            "t_s": np.full(idx.size, s.t),
+            "callsign": self.local[idx].astype(np.int32),
+            "type": self.local[idx].astype(np.int32),
+            "lat_deg": np.degrees(s.lat[idx]), "lon_deg": np.degrees(s.lon[idx]),
+            "alt_ft": units.m_to_ft(s.h[idx]).astype(np.float32),
+            "hdg_mag_deg": np.degrees(s.hdg_mag[idx]).astype(np.float32),
+            "hdg_true_deg": np.degrees(s.hdg_true[idx]).astype(np.float32),
+            "ias_kt": units.ms_to_kt(s.ias[idx]).astype(np.float32),
+            "tas_kt": units.ms_to_kt(s.tas[idx]).astype(np.float32),
+            "gs_kt": units.ms_to_kt(s.gs[idx]).astype(np.float32),
+            "bank_deg": np.degrees(s.bank[idx]).astype(np.float32),
+            "vv_fpm": units.ms_to_fpm(s.vv[idx]).astype(np.float32),
+            "av_fpm_s": units.ms2_to_fpm_s(s.av[idx]).astype(np.float32),
+            "phase": s.phase[idx].astype(np.int32),
+            "vertical_source": s.vsrc[idx].astype(np.int32),
+        }
+        self.buf.append(cols)
+        self.n_buf += idx.size
+        if self.n_buf >= self.rows_per_group:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self.buf:
+            return
+        cat = {k: np.concatenate([b[k] for b in self.buf]) for k in TRAJECTORY_COLUMNS}
+        arrays = []
+        for k in TRAJECTORY_COLUMNS:
+            if k in ("callsign", "type", "phase", "vertical_source"):
+                names = {"callsign": self.callsigns, "type": self.types, "phase": self.phase_names,
+                         "vertical_source": self.vsrc_names}[k]
+                arrays.append(pa.DictionaryArray.from_arrays(pa.array(cat[k]), names))
+            else:
+                arrays.append(pa.array(cat[k]))
+        table = pa.Table.from_arrays(arrays, names=list(TRAJECTORY_COLUMNS))
+        if self._writer is None:
+            self._writer = pq.ParquetWriter(str(self._tmp), table.schema, compression="zstd")
+        self._writer.write_table(table)
+        self.rows += table.num_rows
+        self.buf, self.n_buf = [], 0
+
+    def close(self) -> None:
+        """Write what is buffered and move the file into place."""
+        self._flush()
+        if self._writer is None:  # no rows at all: still a valid, empty table
+            schema = pa.schema([(k, pa.float64()) for k in TRAJECTORY_COLUMNS])
+            self._writer = pq.ParquetWriter(str(self._tmp), schema)
+        self._writer.close()
+        self._ctx.__exit__(None, None, None)
+
+    def abort(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+        self._ctx.__exit__(RuntimeError, RuntimeError("aborted"), None)
+
+
+def alert_rows(events, sim):
+    """Events as rows of ``alerts.csv`` (aviation units), sorted by run, start time, pair."""
+    n = sim.n_per_rep
+    rows = []
+    for e in events:
+        a, b = int(e["a"]), int(e["b"])
+        rows.append((a // n, str(e["kind"]), sim.callsigns[a % n], sim.callsigns[b % n],
+                     float(e["start_s"]), float(e["end_s"]), float(e["min_h_m"]) / units.NM,
+                     float(e["min_v_m"]) / units.FT, float(e["t_min_s"])))
+    rows.sort(key=lambda r: (r[0], r[4], r[1], r[2], r[3]))
+    return rows
+
+
+def write_alerts(path, rows) -> None:
+    with atomic_text(path) as fh:
+        w = csv.writer(fh)
+        w.writerow(ALERT_COLUMNS)
+        for r in rows:
+            w.writerow([r[0], r[1], r[2], r[3], f"{r[4]:g}", f"{r[5]:g}", f"{r[6]:.4f}",
+                        f"{r[7]:.1f}", f"{r[8]:g}"])
+
+
+def write_json(path, obj) -> None:
+    with atomic_text(path, newline="\n") as fh:
+        json.dump(obj, fh, indent=2, sort_keys=False)
+        fh.write("\n")
