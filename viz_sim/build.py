@@ -202,7 +202,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
     state = FleetState(
         t=0.0, lat=tile(lat), lon=tile(lon), h=tile(h), hdg_mag=tile(hdg), ias=tile(ias), bank=z.copy(),
         roll_rate=z.copy(), vv=z.copy(), av=z.copy(), phase=tile(phase).astype(np.int8), vsrc=vsrc,
-        config=np.zeros(N, np.int8), spawned=np.zeros(N, bool),
+        config=np.zeros(N, np.int8), spawned=tile([f.spawn_s for f in flights]) <= 1e-9,
         bank_cmd=z.copy(), hdg_cmd=tile(hdg), vv_cmd=z.copy(), vv_cmd_set=np.zeros(N, bool),
         alt_cmd=tile(alt_cmd), spd_cmd=np.full(N, np.nan), spd_cmd_mach=np.zeros(N, bool),
         lat_mode=tile(lat_mode), wp_next=tile(wp_first) + wp_shift, wp_end=tile(wp_route_end) + wp_shift,
@@ -243,7 +243,7 @@ def initialise(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetSt
     ias = state.ias
     if np.isnan(ias).any():
         sched, _ = gd.speed_target(state.replace(ias=np.where(np.isnan(ias), 1e9, ias)), setup,
-                                   cfg.glob, state.h)
+                                   cfg.glob, state.h, cfg.dt_isa)
         ias = np.where(np.isnan(ias), sched, ias)
     tas = tm.cas_hold(ias, state.h, cfg.dt_isa, cfg.tas_model)[0]
     phase_perf = np.minimum(state.phase, DESCENT)

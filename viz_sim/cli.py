@@ -144,6 +144,28 @@ def run_cmd(scenario_file, out_dir, every, bada_dir, progress) -> None:
         sys.exit(code)
 
 
+@cli.command("bench")
+@click.option("--n", "ns", default="100,1000,5000,10000", show_default=True,
+              help="Comma-separated fleet sizes.")
+@click.option("--sim-s", type=click.FloatRange(min=1), default=3600.0, show_default=True)
+@click.option("--backend", type=click.Choice(["numba", "numpy"]), default="numba",
+              show_default=True, help="The compiled kernel or the numpy reference stepper.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
+def bench_cmd(ns, sim_s, backend, as_json) -> None:
+    """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
+    from .bench import bench
+
+    try:
+        sizes = [int(x) for x in ns.split(",") if x.strip()]
+    except ValueError as exc:
+        raise VizSimError(f"expected comma-separated integers, got {ns!r}", field="--n") from exc
+    if not sizes or min(sizes) < 1:
+        raise VizSimError(f"expected positive fleet sizes, got {ns!r}", field="--n")
+    rows = bench(sizes, sim_s, backend, echo=click.echo, as_json=as_json)
+    if as_json:
+        click.echo(json.dumps(rows))
+
+
 def main(argv=None) -> int:
     """Entry point: one-line errors, exit code 2 on bad input, no tracebacks."""
     try:

@@ -81,7 +81,7 @@ def approach_geometry(state, setup):
     return -along, xte, track
 
 
-def speed_target(state, setup, glob, h_agl_app):
+def speed_target(state, setup, glob, h_agl_app, dt_isa=0.0):
     """Target CAS (m/s) per aircraft: a command, else the BADA/APF schedule for the phase.
 
     Approach flies BADA's descent schedule by height above the threshold (its low-altitude
@@ -90,11 +90,11 @@ def speed_target(state, setup, glob, h_agl_app):
     coef = setup.coef
     phase_for_schedule = np.where(state.phase == APPROACH, DESCENT, np.minimum(state.phase, 2))
     sched, held = scheduled_speed(coef, glob, phase_for_schedule, state.h, setup.mass)
-    sched_cas = np.where(held, airspeed.mach_to_cas(sched, state.h, 0.0), sched)
+    sched_cas = np.where(held, airspeed.mach_to_cas(sched, state.h, dt_isa), sched)
     app_cas = descent_cas(coef, glob, h_agl_app, setup.mass)
     target = np.where(state.phase == APPROACH, np.minimum(state.ias, app_cas), sched_cas)
     cmd = np.isfinite(state.spd_cmd)
-    cmd_cas = np.where(state.spd_cmd_mach, airspeed.mach_to_cas(state.spd_cmd, state.h, 0.0),
+    cmd_cas = np.where(state.spd_cmd_mach, airspeed.mach_to_cas(state.spd_cmd, state.h, dt_isa),
                        state.spd_cmd)
     target = np.where(cmd, cmd_cas, target)
     return np.minimum(target, coef.vmo), held & ~cmd

@@ -8,6 +8,9 @@ import numpy as np
 from . import separation as sep
 from .kinematics.geodesy import ecef
 
+#: Predicted conflicts (and the closest-approach search) run every PROBE_S seconds of simulated
+#: time, like a ground conflict probe on each radar update; losses of separation every step.
+PROBE_S = 4.0
 #: Pairs are searched within this multiple of the horizontal minimum, to track the closest approach
 #: per replication even when it never gets below the minimum.
 PROXIMITY_FACTOR = 3.0
@@ -24,7 +27,7 @@ def ground_ecef(lat, lon, track, gs):
 class SeparationMonitor:
     """Observe each state; read :attr:`events` (a numpy record array) after :meth:`finish`."""
 
-    def __init__(self, separation, rep, ac_id, n_reps, predict=True):
+    def __init__(self, separation, rep, ac_id, n_reps, predict=True, probe_s=PROBE_S):
         self.h_sep = separation.horizontal_m
         self.v_sep = separation.vertical_m
         self.lookahead = separation.lookahead_s
@@ -35,20 +38,32 @@ class SeparationMonitor:
         self.min_h = np.full(n_reps, np.inf)  # closest horizontal approach within the vertical min.
         self.min_v = np.full(n_reps, np.inf)  # closest vertical approach within the horizontal min.
         self.t_last = 0.0
+        self.probe_s = float(probe_s)
+        self.next_probe = -np.inf
 
-    def observe(self, state) -> None:
+    def observe(self, state, ground=None) -> None:
+        """Check one state. ``ground``: its (x, y, z, vx, vy, vz) from :func:`ground_ecef`, if
+        the stepper already has them."""
         active = state.active
-        x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs)
-        i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active,
-                                  PROXIMITY_FACTOR * self.h_sep, self.v_sep)
+        x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs) \
+            if ground is None else ground
+        probe = state.t + 1e-9 >= self.next_probe
+        if probe:
+            self.next_probe = state.t + self.probe_s
+            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active,
+                                      PROXIMITY_FACTOR * self.h_sep, self.v_sep)
+            if i.size:
+                np.minimum.at(self.min_h, self.rep[i], dh)
+            los = dh < self.h_sep
+            i, j, dh, dv = i[los], j[los], dh[los], dv[los]
+        else:
+            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active, self.h_sep, self.v_sep)
+            if i.size:
+                np.minimum.at(self.min_h, self.rep[i], dh)
         if i.size:
-            np.minimum.at(self.min_h, self.rep[i], dh)
-        los = dh < self.h_sep
-        li, lj = i[los], j[los]
-        if li.size:
-            np.minimum.at(self.min_v, self.rep[li], dv[los])
-        self.tracker.update(state.t, li, lj, dh[los], dv[los], "los", ids=self.ids)
-        if self.predict:
+            np.minimum.at(self.min_v, self.rep[i], dv)
+        self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
+        if self.predict and probe:
             pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep,
                                                  active, self.h_sep, self.v_sep, self.lookahead)
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)

@@ -33,7 +33,19 @@ def n_steps(sim: Simulation) -> int:
     return int(round(sim.scenario.duration_s / sim.config.dt))
 
 
-def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True) -> RunResult:
+def stepper_for(sim: Simulation, backend: str = "numba"):
+    """The step function: the compiled kernel (default) or the numpy reference."""
+    if backend == "numba":
+        from .kernel import CompiledStep
+
+        return CompiledStep(sim.setup, sim.config)
+    if backend != "numpy":
+        raise ValueError(f"backend must be 'numba' or 'numpy', got {backend!r}")
+    return lambda s: step(s, sim.setup, sim.config)
+
+
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True,
+        backend: str = "numba") -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
 
     A KeyboardInterrupt stops the loop cleanly: the result holds what was simulated, marked
@@ -42,6 +54,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
                                 sim.n_reps, predict) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
+    advance = stepper_for(sim, backend)
     total = n_steps(sim)
     t0 = time.perf_counter()
     ac_steps = 0
@@ -50,15 +63,15 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     try:
         state = commands.apply(state, table, -np.inf, 0.0)
         for k in range(total + 1):
-            state = state.replace(spawned=state.spawned | (sim.setup.spawn_t <= state.t + 1e-9))
             if monitor is not None:
-                monitor.observe(state)
+                ground = getattr(advance, "ground_ecef", None)
+                monitor.observe(state, ground[1] if ground and ground[0] is state else None)
             for obs in observers:
                 obs(state)
             if k == total:
                 break
             ac_steps += int(np.count_nonzero(state.active))
-            state = step(state, sim.setup, sim.config)
+            state = advance(state)
             state = commands.apply(state, table, state.t - dt, state.t)
             if progress is not None:
                 progress.update(1)

@@ -62,14 +62,16 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     dt, glob, dt_isa, model = cfg.dt, cfg.glob, cfg.dt_isa, cfg.tas_model
     coef = setup.coef
     t_new = state.t + dt
-    spawned = state.spawned | (setup.spawn_t <= state.t + 1e-9)
-    flying = spawned & (state.phase != LANDED)
-    phase = gd.phase_after_clearance(state.phase, state.h, state.alt_cmd)
+    # the state at t_new shows the aircraft spawned by then; those spawned by t move now
+    spawned = state.spawned | (setup.spawn_t <= t_new + 1e-9)
+    flying = state.spawned & (state.phase != LANDED)
+    phase = np.where(flying, gd.phase_after_clearance(state.phase, state.h, state.alt_cmd),
+                     state.phase)
     st = state.replace(spawned=spawned, phase=phase)
 
     # ---- airspeeds and local declination at the start of the step
     decl = cfg.declination.declination_rad(st.lat, st.lon, st.h)
-    tas0 = tm.cas_hold(st.ias, st.h, dt_isa, model)[0]
+    tas0, dtas0, _ = tm.cas_hold(st.ias, st.h, dt_isa, model)
     gs0 = np.maximum(st.gs, 1.0)
 
     # ---- lateral guidance -> commanded magnetic heading
@@ -97,7 +99,7 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     elev = setup.rwy_elev[rwy] if len(setup.rwy_elev) else np.zeros(len(setup))
     h_ground = np.where(st.phase == APPROACH, elev, 0.0)
     st = st.replace(spd_cmd=spd_cmd, spd_cmd_mach=spd_mach)
-    cas_target, mach_target = gd.speed_target(st, setup, glob, st.h - elev)
+    cas_target, mach_target = gd.speed_target(st, setup, glob, st.h - elev, dt_isa)
     dcas = cas_target - st.ias
     mach_held = mach_target & (np.abs(dcas) <= setup.acc_long * dt)
 
@@ -158,7 +160,8 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     hdg_new, hdg_mid = lateral.turn(st.hdg_mag, st.bank, bank_new, tas0, dt)
     hdg_new, bank_new = lateral.capture(hdg_new, bank_new, hdg_cmd)
     ias_new = st.ias + a_cas * dt
-    tas_mid = 0.5 * (tas0 + tm.cas_hold(ias_new, h_new, dt_isa, model)[0])
+    # TAS at the end of the step, first order in the (small) CAS and altitude changes
+    tas_mid = tas0 + 0.5 * (v_per_cas * (ias_new - st.ias) + dtas0 * (h_new - st.h))
     hdg_true_mid = hdg_mid + decl
     v_n = tas_mid * np.cos(hdg_true_mid) + cfg.wind_n
     v_e = tas_mid * np.sin(hdg_true_mid) + cfg.wind_e
@@ -202,7 +205,7 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
         bank_cmd=sel(bank_cmd, st.bank_cmd), hdg_cmd=sel(hdg_cmd, st.hdg_cmd),
         vv_cmd=sel(vv_cmd, st.vv_cmd), vv_cmd_set=sel(vv_cmd_set, st.vv_cmd_set),
         alt_cmd=sel(alt_cmd, st.alt_cmd),
-        spd_cmd=st.spd_cmd, spd_cmd_mach=st.spd_cmd_mach,
+        spd_cmd=sel(st.spd_cmd, state.spd_cmd), spd_cmd_mach=sel(st.spd_cmd_mach, state.spd_cmd_mach),
         lat_mode=sel(lat_mode, st.lat_mode).astype(np.int8), wp_next=sel(wp_next, st.wp_next), wp_end=st.wp_end,
         rwy=np.where(go_around, -1, st.rwy),
         hdg_true=sel(lateral.wrap_2pi(hdg_new + decl), st.hdg_true),
