@@ -17,9 +17,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-#: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
-FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
-
 from . import atmosphere as atm
 from .airspeed import crossover_altitude
 from .performance.configuration import max_altitude
@@ -34,6 +31,8 @@ from .stepper import (
     FleetState,
 )
 
+#: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 KAPPA, R, G, B = atm.KAPPA, atm.R_AIR, atm.G0, atm.B_LAPSE
 T0, P0, RHO0, TT, HT, MU = atm.T0_ISA, atm.P0_ISA, atm.RHO0_ISA, atm.T_TROP, atm.H_TROP_ISA, atm.MU
 PEXP, PT = atm.PRESSURE_EXP, atm.P_TROP_ISA
@@ -405,9 +404,9 @@ def _bilinear(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FAST)
-def step_kernel(t, F, I, Fo, Io, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
+def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
                 dt, dti, paper, bada_vertical, wind_n, wind_e):
-    """One step for all aircraft. F/I: float/int state columns in; Fo/Io: out (see STATE_F/I);
+    """One step for all aircraft. F/IS: float/int state columns in; Fo/ISo: out (see STATE_F/IS);
     E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef)."""
     n = F.shape[0]
     n_wp = wp.shape[0]
@@ -415,17 +414,17 @@ def step_kernel(t, F, I, Fo, Io, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, g
     bad = 0
     for i in prange(n):
         lat, lon, h, hdg, ias, bank = F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5]
-        vv, av = F[i, 7], F[i, 8]
+        vv = F[i, 7]
         hdg_cmd, vv_cmd, alt_cmd, spd_cmd = F[i, 10], F[i, 11], F[i, 12], F[i, 13]
         gs, track = F[i, 16], F[i, 17]
-        phase, vsrc, config, spawned = I[i, 0], I[i, 1], I[i, 2], I[i, 3]
-        vv_set, spd_mach, lat_mode = I[i, 4], I[i, 5], I[i, 6]
-        wp_next, wp_end, rwy = I[i, 7], I[i, 8], I[i, 9]
+        phase, vsrc, config, spawned = IS[i, 0], IS[i, 1], IS[i, 2], IS[i, 3]
+        vv_set, spd_mach, lat_mode = IS[i, 4], IS[i, 5], IS[i, 6]
+        wp_next, wp_end, rwy = IS[i, 7], IS[i, 8], IS[i, 9]
         for c in range(F.shape[1]):
             Fo[i, c] = F[i, c]
-        for c in range(I.shape[1]):
-            Io[i, c] = I[i, c]
-        Io[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
+        for c in range(IS.shape[1]):
+            ISo[i, c] = IS[i, c]
+        ISo[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
         Fo[i, 6] = 0.0
         if spawned == 0 or phase == LANDED:
             continue
@@ -617,7 +616,7 @@ def step_kernel(t, F, I, Fo, Io, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, g
                     alt_cmd = elev + GO_AROUND_HEIGHT_M
                     lat_mode = HDG
                     hdg_cmd = crs_mag
-                    Io[i, 9] = -1
+                    ISo[i, 9] = -1
         ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
         hg = elev if phase_new == APPROACH else h_ground
         cfg_new = _configuration(ph_c, h_new - hg, ias_new, vst, i, P, Gv)
@@ -630,8 +629,8 @@ def step_kernel(t, F, I, Fo, Io, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, g
         Fo[i, 14] = (hdg_new + decl) % TWO_PI
         Fo[i, 15], Fo[i, 16] = tas_mid, math.hypot(v_n, v_e)
         Fo[i, 17] = math.atan2(v_e, v_n) % TWO_PI
-        Io[i, 0], Io[i, 1], Io[i, 2] = phase_new, vsrc, cfg_new
-        Io[i, 4], Io[i, 5], Io[i, 6], Io[i, 7] = vv_set, spd_mach, lat_mode, wp_new
+        ISo[i, 0], ISo[i, 1], ISo[i, 2] = phase_new, vsrc, cfg_new
+        ISo[i, 4], ISo[i, 5], ISo[i, 6], ISo[i, 7] = vv_set, spd_mach, lat_mode, wp_new
     for i in prange(n):  # every aircraft, frozen ones too: the monitor's inputs
         _ground_ecef(Fo[i, 0], Fo[i, 1], Fo[i, 17], Fo[i, 16], E, i)
     return bad
@@ -707,32 +706,32 @@ class CompiledStep:
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz)) of the last step
 
     def __call__(self, state: FleetState) -> FleetState:
-        F, I = self._packed(state)
+        F, IS = self._packed(state)
         Fo = np.empty(F.shape, order="F")  # column-major: each state field is a contiguous view
-        Io = np.empty(I.shape, dtype=np.int64, order="F")
+        ISo = np.empty(IS.shape, dtype=np.int64, order="F")
         E = np.empty((F.shape[0], 6), order="F")
         cfg = self.cfg
-        bad = step_kernel(state.t, F, I, Fo, Io, E, self.P, self.engine, self.vst, self.cd0, self.cd2,
+        bad = step_kernel(state.t, F, IS, Fo, ISo, E, self.P, self.engine, self.vst, self.cd0, self.cd2,
                           self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
                           cfg.dt_isa, self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         fields = {k: Fo[:, j] for j, k in enumerate(STATE_F)}
-        fields.update({k: (Io[:, j] if k not in _I_DTYPES else Io[:, j].astype(_I_DTYPES[k]))
+        fields.update({k: (ISo[:, j] if k not in _I_DTYPES else ISo[:, j].astype(_I_DTYPES[k]))
                        for j, k in enumerate(STATE_I)})
         out = FleetState(t=state.t + cfg.dt, **fields)
-        self._last = (out, Fo, Io)
+        self._last = (out, Fo, ISo)
         self.ground_ecef = (out, tuple(E[:, j] for j in range(6)))
         return out
 
     def _packed(self, state):
-        """The state as (F, I) matrices: reused from the last step when the state is what the
+        """The state as (F, IS) matrices: reused from the last step when the state is what the
         kernel returned (no command changed it), packed afresh otherwise."""
         if self._last is not None:
-            last, Fo, Io = self._last
+            last, Fo, ISo = self._last
             if all(getattr(state, k) is getattr(last, k) for k in STATE_F + STATE_I):
-                return Fo, Io
+                return Fo, ISo
         F = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_F]), dtype=float)
-        I = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_I]),
+        IS = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_I]),
                               dtype=np.int64)
-        return F, I
+        return F, IS
