@@ -1,9 +1,9 @@
 name: Arrival stream onto EGLL 27L (mixed fleet)
-# 20 arrivals, one every 75 s, from three entry fixes 28-30 NM out: BADA descent to 4,000 ft,
+# 20 arrivals, one every 90 s, from three entry fixes 28-30 NM out: BADA descent to 4,000 ft,
 # a route onto the extended centreline (CL20, CL12), then cleared for the approach: the kinematic
 # glide that lands each one on the threshold. Terminal radar separation: 3 NM / 1,000 ft.
 start: 2026-06-01T08:00:00Z
-duration_s: 1800
+duration_s: 2400
 dt_s: 1
 origin: {lat_deg: 51.4700, lon_deg: -0.4543}
 separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 90}
@@ -24,7 +24,7 @@ flights:
   - callsign: ARR01
     type: A320
     phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
+    position: {fix: ENE30, alt_ft: 12000}
     heading_mag_deg: 197
     ias_kt: 250
     mass_fraction: 0.35
@@ -36,228 +36,228 @@ flights:
   - callsign: ARR02
     type: B738
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
     mass_fraction: 0.38
-    spawn_s: 75
+    spawn_s: 90
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 208, approach: 27L}
+      - {t_s: 223, approach: 27L}
   - callsign: ARR03
     type: E190
     phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
+    position: {fix: ESE30, alt_ft: 13000}
     heading_mag_deg: 347
     ias_kt: 250
     mass_fraction: 0.41
-    spawn_s: 150
+    spawn_s: 180
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 414, approach: 27L}
+      - {t_s: 444, approach: 27L}
   - callsign: ARR04
     type: A332
     phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
+    position: {fix: ENE30, alt_ft: 12000}
     heading_mag_deg: 197
     ias_kt: 250
     mass_fraction: 0.44
-    spawn_s: 225
+    spawn_s: 270
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 489, approach: 27L}
+      - {t_s: 534, approach: 27L}
   - callsign: ARR05
     type: B772
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
     mass_fraction: 0.47
-    spawn_s: 300
+    spawn_s: 360
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 433, approach: 27L}
+      - {t_s: 493, approach: 27L}
   - callsign: ARR06
     type: A321
     phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
+    position: {fix: ESE30, alt_ft: 13000}
     heading_mag_deg: 347
     ias_kt: 250
     mass_fraction: 0.50
-    spawn_s: 375
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 639, approach: 27L}
-  - callsign: ARR07
-    type: B744
-    phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
-    heading_mag_deg: 197
-    ias_kt: 250
-    mass_fraction: 0.53
     spawn_s: 450
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
       - {t_s: 714, approach: 27L}
+  - callsign: ARR07
+    type: B744
+    phase: descent
+    position: {fix: ENE30, alt_ft: 12000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.53
+    spawn_s: 540
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 804, approach: 27L}
   - callsign: ARR08
     type: E75L
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
     mass_fraction: 0.35
-    spawn_s: 525
+    spawn_s: 630
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 658, approach: 27L}
+      - {t_s: 763, approach: 27L}
   - callsign: ARR09
     type: A319
     phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
+    position: {fix: ESE30, alt_ft: 13000}
     heading_mag_deg: 347
     ias_kt: 250
     mass_fraction: 0.38
-    spawn_s: 600
+    spawn_s: 720
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 864, approach: 27L}
+      - {t_s: 984, approach: 27L}
   - callsign: ARR10
     type: B763
     phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
+    position: {fix: ENE30, alt_ft: 12000}
     heading_mag_deg: 197
     ias_kt: 250
     mass_fraction: 0.41
-    spawn_s: 675
+    spawn_s: 810
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 939, approach: 27L}
+      - {t_s: 1074, approach: 27L}
   - callsign: ARR11
     type: A320
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
     mass_fraction: 0.44
-    spawn_s: 750
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 883, approach: 27L}
-  - callsign: ARR12
-    type: B738
-    phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
-    heading_mag_deg: 347
-    ias_kt: 250
-    mass_fraction: 0.47
-    spawn_s: 825
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 1089, approach: 27L}
-  - callsign: ARR13
-    type: E190
-    phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
-    heading_mag_deg: 197
-    ias_kt: 250
-    mass_fraction: 0.50
     spawn_s: 900
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 1164, approach: 27L}
+      - {t_s: 1033, approach: 27L}
+  - callsign: ARR12
+    type: B738
+    phase: descent
+    position: {fix: ESE30, alt_ft: 13000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.47
+    spawn_s: 990
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1254, approach: 27L}
+  - callsign: ARR13
+    type: E190
+    phase: descent
+    position: {fix: ENE30, alt_ft: 12000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.50
+    spawn_s: 1080
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1344, approach: 27L}
   - callsign: ARR14
     type: A332
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
     mass_fraction: 0.53
-    spawn_s: 975
+    spawn_s: 1170
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 1108, approach: 27L}
+      - {t_s: 1303, approach: 27L}
   - callsign: ARR15
     type: B772
     phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
+    position: {fix: ESE30, alt_ft: 13000}
     heading_mag_deg: 347
     ias_kt: 250
     mass_fraction: 0.35
-    spawn_s: 1050
+    spawn_s: 1260
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 1314, approach: 27L}
+      - {t_s: 1524, approach: 27L}
   - callsign: ARR16
     type: A321
     phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
+    position: {fix: ENE30, alt_ft: 12000}
     heading_mag_deg: 197
     ias_kt: 250
     mass_fraction: 0.38
-    spawn_s: 1125
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 1389, approach: 27L}
-  - callsign: ARR17
-    type: B744
-    phase: descent
-    position: {fix: E28, alt_ft: 9000}
-    heading_mag_deg: 272
-    ias_kt: 250
-    mass_fraction: 0.41
-    spawn_s: 1200
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 1333, approach: 27L}
-  - callsign: ARR18
-    type: E75L
-    phase: descent
-    position: {fix: ESE30, alt_ft: 11000}
-    heading_mag_deg: 347
-    ias_kt: 250
-    mass_fraction: 0.44
-    spawn_s: 1275
-    cleared_alt_ft: 4000
-    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
-    commands:
-      - {t_s: 1539, approach: 27L}
-  - callsign: ARR19
-    type: A319
-    phase: descent
-    position: {fix: ENE30, alt_ft: 10000}
-    heading_mag_deg: 197
-    ias_kt: 250
-    mass_fraction: 0.47
     spawn_s: 1350
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
       - {t_s: 1614, approach: 27L}
-  - callsign: ARR20
-    type: B763
+  - callsign: ARR17
+    type: B744
     phase: descent
-    position: {fix: E28, alt_ft: 9000}
+    position: {fix: E28, alt_ft: 11000}
     heading_mag_deg: 272
     ias_kt: 250
-    mass_fraction: 0.50
-    spawn_s: 1425
+    mass_fraction: 0.41
+    spawn_s: 1440
     cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
     commands:
-      - {t_s: 1558, approach: 27L}
+      - {t_s: 1573, approach: 27L}
+  - callsign: ARR18
+    type: E75L
+    phase: descent
+    position: {fix: ESE30, alt_ft: 13000}
+    heading_mag_deg: 347
+    ias_kt: 250
+    mass_fraction: 0.44
+    spawn_s: 1530
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1794, approach: 27L}
+  - callsign: ARR19
+    type: A319
+    phase: descent
+    position: {fix: ENE30, alt_ft: 12000}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.47
+    spawn_s: 1620
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1884, approach: 27L}
+  - callsign: ARR20
+    type: B763
+    phase: descent
+    position: {fix: E28, alt_ft: 11000}
+    heading_mag_deg: 272
+    ias_kt: 250
+    mass_fraction: 0.50
+    spawn_s: 1710
+    cleared_alt_ft: 4000
+    route: [{fix: CL20, ias_kt: 210}, {fix: CL12}]
+    commands:
+      - {t_s: 1843, approach: 27L}

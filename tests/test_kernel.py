@@ -1,0 +1,74 @@
+"""The compiled step kernel is the numpy reference stepper's twin: from the same state, one step of
+each gives the same new state (1e-9 relative), for every scenario, both TAS models, a temperature
+deviation, wind and the kinematic-only vertical model."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from viz_sim import commands
+from viz_sim.build import build
+from viz_sim.kernel import STATE_F, STATE_I, CompiledStep
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.stepper import step
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+ANGLES = {"hdg_mag", "hdg_cmd", "hdg_true", "track_true", "lon"}
+VARIANTS = {
+    "as_written": "",
+    "paper_hot_windy": "tas_model: paper\natmosphere: {dt_isa_k: 15}\n"
+                       "wind: {direction_deg: 250, speed_kt: 40}\n",
+    "cold": "atmosphere: {dt_isa_k: -12}\n",
+    "kinematic": "vertical_model: kinematic\n",
+}
+
+
+@pytest.fixture(scope="module")
+def bada():
+    return load_bada_dir()
+
+
+def differences(a, b):
+    """Largest relative (angles: absolute, rad) difference per state field."""
+    out = {}
+    for name in STATE_F + STATE_I:
+        x = np.asarray(getattr(a, name), float)
+        y = np.asarray(getattr(b, name), float)
+        nan = np.isnan(x) & np.isnan(y)
+        if name in ANGLES:
+            d = np.abs((x - y + np.pi) % (2 * np.pi) - np.pi)
+        else:
+            d = np.abs(x - y) / (np.abs(x) + 1e-6)
+        d = np.where(nan, 0.0, d)
+        out[name] = float(np.max(d, initial=0.0)) if np.all(np.isfinite(d)) else np.inf
+    return out
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("name", ["arrivals", "crossing", "departures"])
+def test_kernel_equals_reference_every_step(bada, name, variant):
+    text = (SCENARIOS / f"{name}.yaml").read_text()
+    text = VARIANTS[variant] + text
+    scn = load_scenario_text(text, f"{name}-{variant}.yaml", bada)
+    sim = build(scn, bada)
+    fast = CompiledStep(sim.setup, sim.config)
+    s = commands.apply(sim.state, sim.commands, -np.inf, 0.0)
+    stride = 1 if name != "crossing" else 3
+    worst = {}
+    phases = set()
+    for k in range(int(scn.duration_s)):
+        ref = step(s, sim.setup, sim.config)
+        if k % stride == 0:
+            got = fast(s)
+            for f, d in differences(ref, got).items():
+                worst[f] = max(worst.get(f, 0.0), d)
+        phases |= set(np.unique(ref.phase).tolist())
+        s = commands.apply(ref, sim.commands, ref.t - sim.config.dt, ref.t)
+    bad = {f: d for f, d in worst.items() if d > 1e-9}
+    assert not bad, bad
+    if name == "arrivals" and variant != "kinematic":
+        assert {2, 3, 4} <= phases  # descent, approach and landing were all compared
+    if name == "departures":
+        assert {0, 1} <= phases

@@ -1,0 +1,376 @@
+"""The stepper (numpy reference and compiled kernel) flown through whole scenarios and checked
+against independent computations: circle fits, pyproj geodesics, pygeomag declinations, the
+performance core's own profile integrator and plain kinematics."""
+
+import datetime as dt
+import re
+
+import numpy as np
+import pytest
+from pyproj import Geod
+
+from viz_sim.build import build
+from viz_sim.cli import main
+from viz_sim.kinematics.geodesy import enu
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.performance.coefficients import GlobalValues
+from viz_sim.performance.profile import fly_profile
+from viz_sim.run import run
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.state import CRUISE, LANDED
+
+pygeomag = pytest.importorskip("pygeomag")
+
+G = 9.80665  # standard gravity, m/s^2
+FT, KT, NM, FPM = 0.3048, 1852.0 / 3600.0, 1852.0, 0.3048 / 60.0
+GEOD = Geod(ellps="WGS84")
+START = dt.datetime(2026, 6, 1, 12, 0, 0, tzinfo=dt.UTC)
+FIELDS = ("lat", "lon", "h", "hdg_mag", "hdg_true", "bank", "roll_rate", "tas", "gs", "track_true",
+          "phase", "vv", "av", "ias", "config", "active")
+BACKENDS = ["numba", "numpy"]
+
+
+@pytest.fixture(scope="module")
+def bada():
+    return load_bada_dir()
+
+
+def header(duration_s, extra=""):
+    return (f"name: test\nstart: {START.isoformat().replace('+00:00', 'Z')}\n"
+            f"duration_s: {duration_s}\ndt_s: 1\norigin: {{lat_deg: 50, lon_deg: 5}}\n{extra}flights:\n")
+
+
+def flight(callsign, lat, lon, alt_ft, hdg, phase="cruise", ias=250, extra="", commands=()):
+    """One flight as YAML text (``extra``: more keys, one per line, no indent)."""
+    lines = [f"  - callsign: {callsign}", "    type: A320", f"    phase: {phase}",
+             f"    position: {{lat_deg: {lat}, lon_deg: {lon}, alt_ft: {alt_ft}}}",
+             f"    heading_mag_deg: {hdg}", f"    ias_kt: {ias}"]
+    lines += [f"    {x}" for x in extra.splitlines() if x.strip()]
+    if commands:
+        lines.append("    commands:")
+        lines += [f"      - {c}" for c in commands]
+    return "\n".join(lines) + "\n"
+
+
+def fly(bada, text, backend="numba"):
+    """Run a scenario; returns (sim, result, record) with record[field] shaped (steps + 1, n)."""
+    sim = build(load_scenario_text(text, "test.yaml", bada), bada)
+    rec = {k: [] for k in FIELDS}
+    times = []
+
+    def collect(state):
+        times.append(state.t)
+        for k in FIELDS:
+            rec[k].append(np.array(getattr(state, k), copy=True))
+
+    result = run(sim, observers=[collect], backend=backend)
+    out = {k: np.array(v) for k, v in rec.items()}
+    out["t"] = np.array(times)
+    return sim, result, out
+
+
+def wrap180(deg):
+    return (np.asarray(deg) + 180.0) % 360.0 - 180.0
+
+
+def decimal_year(t):
+    start = dt.datetime(t.year, 1, 1, tzinfo=dt.UTC)
+    return t.year + (t - start).total_seconds() / ((dt.datetime(t.year + 1, 1, 1, tzinfo=dt.UTC)
+                                                    - start).total_seconds())
+
+
+def declination_deg(lat, lon, h_m):
+    return pygeomag.GeoMag().calculate(float(lat), float(lon), float(h_m) / 1000.0,
+                                       decimal_year(START)).d
+
+
+def propagate(lat0, lon0, track_deg, gs, h, dt_s=1.0, sub=10):
+    """Positions (deg) by pyproj geodesic steps along the given true tracks and ground speeds
+    (one value per step), at height h: a ground distance at height h is scaled onto the ellipsoid
+    by the radius of curvature in the direction of travel (Euler), R / (R + h)."""
+    a, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    lat, lon = float(lat0), float(lon0)
+    lats, lons = [lat], [lon]
+    for az, v, hk in zip(track_deg, gs, h, strict=True):
+        for _ in range(sub):
+            s = np.sin(np.radians(lat))
+            w2 = 1.0 - e2 * s * s
+            n = a / np.sqrt(w2)
+            m = n * (1.0 - e2) / w2
+            c = np.radians(az)
+            r = 1.0 / (np.cos(c) ** 2 / m + np.sin(c) ** 2 / n)
+            lon, lat, _ = GEOD.fwd(lon, lat, az, v * dt_s / sub * r / (r + hk))
+        lats.append(lat)
+        lons.append(lon)
+    return np.array(lats), np.array(lons)
+
+
+def fit_circle(x, y):
+    """Least-squares circle (Kasa): centre and radius."""
+    a = np.column_stack([x, y, np.ones_like(x)])
+    sol = np.linalg.lstsq(a, x * x + y * y, rcond=None)[0]
+    cx, cy = sol[0] / 2.0, sol[1] / 2.0
+    return cx, cy, np.sqrt(sol[2] + cx * cx + cy * cy)
+
+
+# ------------------------------------------------------------------------------------- turns
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_turn_radius_is_v2_over_g_tan_bank(bada, backend):
+    text = header(200) + flight("T1", 50.0, 5.0, 30000, 0, extra="bank_nom_deg: 25",
+                                commands=["{t_s: 0, ias_kt: 250}", "{t_s: 5, heading_mag_deg: 180}"])
+    _, _, r = fly(bada, text, backend)
+    bank = np.degrees(r["bank"][:, 0])
+    steady = np.flatnonzero(np.abs(np.abs(bank) - 25.0) < 1e-9)
+    assert steady.size > 100  # 180 deg at ~1.3 deg/s
+    k = steady[2:-2]  # inside the steady part (both ends of each step at 25 deg)
+    assert np.ptp(r["tas"][k, 0]) < 1e-9 and np.ptp(r["h"][k, 0]) < 1e-9
+    e, n, _ = enu(r["lat"][k, 0], r["lon"][k, 0], r["h"][k, 0], r["lat"][k[0], 0],
+                  r["lon"][k[0], 0], r["h"][k[0], 0])
+    _, _, radius = fit_circle(e, n)
+    v = r["tas"][k[0], 0]
+    expected = v * v / (G * np.tan(np.radians(25.0)))
+    assert radius == pytest.approx(expected, rel=5e-3), (radius, expected)
+
+
+TURNS = [30, 90, 170, -30, -90, -170]  # deg, > 0 right
+
+
+@pytest.fixture(scope="module")
+def turns(bada):
+    text = header(260)
+    for i, d in enumerate(TURNS):
+        text += flight(f"H{i}", 40.0 + i, 0.0, 24000 + 2000 * i, 100,
+                       extra="bank_nom_deg: 25",
+                       commands=[f"{{t_s: 0, ias_kt: 250}}",
+                                 f"{{t_s: 10, heading_mag_deg: {(100 + d) % 360}}}"])
+    return fly(bada, text)
+
+
+def test_heading_capture_without_overshoot_and_plausible_time(turns):
+    _, _, r = turns
+    for i, d in enumerate(TURNS):
+        err = wrap180(np.degrees(r["hdg_mag"][:, i]) - (100 + d) % 360)  # heading - command
+        beyond = np.sign(d) * err  # > 0: past the command in the turning direction
+        after = r["t"] > 10
+        assert beyond[after].max() <= 0.5, (d, beyond.max())
+        # time to turn: the roll-in and roll-out together cost bank / roll rate, the rest is flown
+        # at the coordinated rate g tan(bank) / V (small-angle, T = dpsi / omega + phi / p)
+        v = r["tas"][0, i]
+        omega = np.degrees(G * np.tan(np.radians(25.0)) / v)
+        t_ideal = abs(d) / omega + 25.0 / 3.0
+        t_within = r["t"][np.flatnonzero(after & (np.abs(err) < 0.5))[0]] - 10.0
+        assert t_within == pytest.approx(t_ideal, rel=0.05, abs=2.0), (d, t_within, t_ideal)
+
+
+@pytest.mark.xfail(strict=True, reason="BUG: discrete roll-out limit cycle, see report: heading "
+                   "oscillates +-0.15 deg around the command with bank +-3 deg, never captured")
+def test_heading_capture_ends_exactly_on_command(turns):
+    _, _, r = turns
+    for i, d in enumerate(TURNS):
+        err = wrap180(np.degrees(r["hdg_mag"][-60:, i]) - (100 + d) % 360)
+        assert np.abs(err).max() <= 1e-3, (d, np.abs(err).max())
+        assert np.abs(r["bank"][-60:, i]).max() <= 1e-9
+
+
+def test_roll_rate_respected(bada):
+    text = header(120)
+    rates = [3, 5, 10]
+    for i, p in enumerate(rates):
+        text += flight(f"R{i}", 45.0 + i, 0.0, 30000, 0,
+                       extra=f"bank_nom_deg: 25\nroll_rate_deg_s: {p}",
+                       commands=["{t_s: 0, ias_kt: 250}", "{t_s: 5, heading_mag_deg: 90}"])
+    _, _, r = fly(bada, text)
+    rate = np.abs(np.diff(r["bank"], axis=0))  # dt = 1 s
+    for i, p in enumerate(rates):
+        assert rate[:, i].max() <= np.radians(p) + 1e-9
+        assert rate[:, i].max() == pytest.approx(np.radians(p), rel=1e-9)  # used, not just bounded
+    bank5 = np.degrees(np.abs(r["bank"][:, 1]))
+    t_first = r["t"][np.flatnonzero(bank5 >= 25.0 - 1e-9)[0]]
+    t_start = r["t"][np.flatnonzero(bank5 > 0)[0] - 1]
+    assert t_first - t_start == pytest.approx(25.0 / 5.0, abs=1.0)
+
+
+# ------------------------------------------------------------------------- magnetic, position
+
+
+def test_true_heading_is_magnetic_plus_wmm_declination(bada):
+    # westbound over the Atlantic: the declination changes by several degrees along the way
+    text = header(3600) + flight("M1", 52.0, -8.0, 35000, 270, ias=270)
+    _, _, r = fly(bada, text)
+    worst = 0.0
+    for k in range(0, 3601, 600):
+        lat, lon, h = np.degrees(r["lat"][k, 0]), np.degrees(r["lon"][k, 0]), r["h"][k, 0]
+        got = wrap180(np.degrees(r["hdg_true"][k, 0] - r["hdg_mag"][k, 0]))
+        want = declination_deg(lat, lon, h)
+        worst = max(worst, abs(got - want))
+        assert got == pytest.approx(want, abs=0.02), (k, lat, lon, got, want)
+    assert np.degrees(r["lon"][-1, 0]) < -15.0  # a long flight
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_position_agrees_with_pyproj_propagation(bada, backend):
+    text = header(1200) + flight("P1", 48.0, 2.0, 35000, 60, ias=270)
+    _, _, r = fly(bada, text, backend)
+    assert np.ptp(r["h"][:, 0]) == 0.0
+    lats, lons = propagate(np.degrees(r["lat"][0, 0]), np.degrees(r["lon"][0, 0]),
+                           np.degrees(r["track_true"][1:, 0]), r["gs"][1:, 0], r["h"][1:, 0])
+    _, _, miss = GEOD.inv(lons[-1], lats[-1], np.degrees(r["lon"][-1, 0]),
+                          np.degrees(r["lat"][-1, 0]))
+    flown = GEOD.inv(lons[0], lats[0], lons[-1], lats[-1])[2]
+    assert flown > 250e3
+    assert miss < 5.0, miss
+
+
+# ------------------------------------------------------------------------------------ approach
+
+
+def test_approach_lands_on_the_threshold(bada):
+    thr_lat, thr_lon, elev_ft = 50.0, 5.0, 300.0
+    course_mag = 270.0
+    decl = declination_deg(thr_lat, thr_lon, 0.0)
+    course_true = course_mag + decl
+    # 15 NM out on the extended centreline, heading 30 deg off the final course
+    lon0, lat0, _ = GEOD.fwd(thr_lon, thr_lat, course_true + 180.0, 15 * NM)
+    rwy = (f"runways:\n  09R:\n    threshold: {{lat_deg: {thr_lat}, lon_deg: {thr_lon}}}\n"
+           f"    elevation_ft: {elev_ft}\n    course_mag_deg: {course_mag}\n")
+    text = header(900, rwy) + flight("L1", lat0, lon0, 5000, course_mag - 30, phase="descent",
+                                     ias=220, commands=["{t_s: 0, approach: 09R}"])
+    _, _, r = fly(bada, text)
+    landed = np.flatnonzero(r["phase"][:, 0] == LANDED)
+    assert landed.size, "never landed"
+    k = landed[0]
+    assert abs(r["h"][k, 0] / FT - elev_ft) <= 3.0
+    # it was gliding down to the runway, not snapped from high up
+    assert (r["h"][k - 1, 0] - r["h"][k, 0]) <= abs(r["vv"][k - 1, 0]) * 1.0 + 3 * FT
+    _, _, dist = GEOD.inv(thr_lon, thr_lat, np.degrees(r["lon"][k, 0]), np.degrees(r["lat"][k, 0]))
+    assert dist <= 30.0, dist
+    assert not r["active"][k:, 0].any()
+    assert r["active"][:k, 0].all()
+    # the last row is the landed state, frozen at the threshold
+    assert r["phase"][-1, 0] == LANDED and r["lat"][-1, 0] == r["lat"][k, 0]
+
+
+# ---------------------------------------------------------------------------------- vertical
+
+
+def test_climb_vv_equals_profile(bada):
+    text = header(2400) + flight("C1", 50.0, 5.0, 1000, 90, phase="climb",
+                                 commands=["{t_s: 0, ias_kt: 250}"])
+    sim, _, r = fly(bada, text)
+    model = bada.resolve("A320")
+    prof = fly_profile(model, GlobalValues.from_gpf(bada.gpf), "climb", ias=250 * KT)
+    h, vv = r["h"][:, 0], r["vv"][:, 0]
+    climbing = (r["phase"][:, 0] == 0) & (h >= prof.h[0]) & (h <= prof.h[-1])
+    h, vv = h[climbing], vv[climbing]
+    assert h.max() > 30000 * FT
+    ref = np.interp(h, prof.h, prof.vv)
+    # regime switches: configuration changes, 10,000 ft, and wherever the profile has a kink
+    switch = list(prof.h[1:][prof.config[1:] != prof.config[:-1]]) + [10000 * FT]
+    slope = np.diff(prof.vv) / np.maximum(np.diff(prof.h), 1e-9)
+    kink = np.flatnonzero(np.abs(np.diff(slope)) > 5 * np.median(np.abs(np.diff(slope))) + 1e-6)
+    switch += list(prof.h[kink + 1])
+    far = np.all(np.abs(h[:, None] - np.asarray(switch)[None, :]) > 300 * FT, axis=1)
+    assert far.sum() > 0.6 * far.size
+    rel = np.abs(vv[far] / ref[far] - 1.0)
+    assert rel.max() <= 5e-3, (rel.max(), h[far][np.argmax(rel)] / FT)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_altitude_capture_climb_and_descent(bada, backend):
+    text = header(900)
+    text += flight("U1", 50.0, 5.0, 5000, 90, phase="climb", ias=250,
+                   extra="cleared_alt_ft: 15000")
+    text += flight("D1", 52.0, 5.0, 30000, 90, phase="descent", ias=280,
+                   extra="cleared_alt_ft: 20000")
+    text += flight("V1", 54.0, 5.0, 10000, 90, ias=250,
+                   commands=["{t_s: 0, alt_ft: 15000, vv_fpm: 1500}"])
+    sim, _, r = fly(bada, text, backend)
+    h = r["h"] / FT
+    assert h[:, 0].max() - 15000 <= 50 and h[-1, 0] == pytest.approx(15000, abs=1e-6)
+    assert 20000 - h[:, 1].min() <= 50 and h[-1, 1] == pytest.approx(20000, abs=1e-6)
+    assert h[:, 2].max() - 15000 <= 50 and h[-1, 2] == pytest.approx(15000, abs=1e-6)
+    assert (r["phase"][-1] == CRUISE).all()
+    # Eq. 11 for the commanded Vv: |av| <= av_cmd, Vv reaches 1500 ft/min, then levels off
+    av_cmd = 200 * FPM
+    vv = r["vv"][:, 2]
+    assert np.abs(r["av"][:, 2]).max() <= av_cmd + 1e-9
+    assert np.abs(np.diff(vv)).max() <= av_cmd * 1.0 + 1e-9
+    held = np.abs(vv - 1500 * FPM) < 1e-9
+    assert held.sum() > 100
+    first = np.flatnonzero(held)[0]
+    assert first == pytest.approx(1500 * FPM / av_cmd, abs=1.5)  # ~7.5 s at 200 ft/min/s
+    assert np.all(np.diff(vv[:first + 1]) >= -1e-12)  # monotone turn up to the command
+    level = np.flatnonzero(r["phase"][:, 2] == CRUISE)[0]
+    assert np.all(vv[level:] == 0.0)
+    assert np.all(np.diff(vv[np.flatnonzero(held)[-1]:level]) <= 1e-12)  # vertical roll-out
+
+
+# ------------------------------------------------------------------------------- separation
+
+
+def test_head_on_los_starts_when_geometry_says(bada):
+    lat_a, lat_b, lon = 50.0, 51.0, 5.0  # 60 NM apart on the meridian
+    d_a = declination_deg(lat_a, lon, 35000 * FT)
+    d_b = declination_deg(lat_b, lon, 35000 * FT)
+    text = header(600)
+    text += flight("N1", lat_a, lon, 35000, round((0.0 - d_a) % 360, 4), ias=270)
+    text += flight("S1", lat_b, lon, 35000, round((180.0 - d_b) % 360, 4), ias=270)
+    sim, res, r = fly(bada, text)
+    los = res.events[res.events["kind"] == "los"]
+    assert len(los) == 1
+    trk, gs, h = np.degrees(r["track_true"][1:]), r["gs"][1:], r["h"][1:]
+    pa = propagate(lat_a, lon, trk[:, 0], gs[:, 0], h[:, 0], sub=1)
+    pb = propagate(lat_b, lon, trk[:, 1], gs[:, 1], h[:, 1], sub=1)
+    dist = GEOD.inv(pa[1], pa[0], pb[1], pb[0])[2]
+    k_pred = np.flatnonzero(dist < 5 * NM)[0]
+    assert los["start_s"][0] == pytest.approx(r["t"][k_pred], abs=1.0), (los["start_s"][0],
+                                                                        r["t"][k_pred])
+
+
+# -------------------------------------------------------------------------------------- CLI
+
+GOOD = header(60, "runways:\n  27L:\n    threshold: {lat_deg: 50.1, lon_deg: 5.2}\n"
+                  "    elevation_ft: 100\n    course_mag_deg: 271\n") + flight(
+    "OK1", 50.0, 5.0, 20000, 90, commands=["{t_s: 10, approach: 27L}"])
+BROKEN = {
+    "yaml_syntax": (GOOD.replace("duration_s: 60", "duration_s: [60"), None),
+    "unknown_key": (GOOD.replace("    ias_kt: 250", "    ias_kt: 250\n    colour: red"),
+                    "flights[0]"),
+    "unknown_type": (GOOD.replace("type: A320", "type: A32O"), "flights[0].type"),
+    "missing_field": (GOOD.replace("    heading_mag_deg: 90\n", ""), "flights[0]"),
+    "bad_number": (GOOD.replace("ias_kt: 250", "ias_kt: fast"), "flights[0].ias_kt"),
+    "out_of_range": (GOOD.replace("alt_ft: 20000", "alt_ft: 90000"), "flights[0].position.alt_ft"),
+    "unknown_runway": (GOOD.replace("approach: 27L", "approach: 09"), "flights[0].commands[0]"),
+}
+
+
+def test_good_scenario_validates(tmp_path, capsys):
+    path = tmp_path / "good.yaml"
+    path.write_text(GOOD)
+    assert main(["validate", str(path)]) == 0, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", BROKEN)
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_broken_scenarios_exit_2_with_one_line(tmp_path, capsys, kind, command):
+    text, field = BROKEN[kind]
+    path = tmp_path / f"{kind}.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    args = [command, str(path)] + (["--out", str(out), "--no-progress"] if command == "run" else [])
+    assert main(args) == 2
+    cap = capsys.readouterr()
+    assert "Traceback" not in cap.err + cap.out
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1, cap.err
+    m = re.search(re.escape(str(path)) + r":(\d+): (.*)$", lines[0])
+    assert m, lines[0]
+    line_no = int(m.group(1))
+    assert 1 <= line_no <= text.count("\n") + 1
+    if field is not None:
+        assert m.group(2).startswith(field), lines[0]
+    if command == "run":
+        assert not out.exists() or not any(out.iterdir())
