@@ -16,6 +16,7 @@ from viz_sim.stepper import step
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 ANGLES = {"hdg_mag", "hdg_cmd", "hdg_true", "track_true", "lon"}
+SMALL_ANGLES = {"bank", "bank_cmd"}  # compared absolutely (rad): they pass through zero
 VARIANTS = {
     "as_written": "",
     "paper_hot_windy": "tas_model: paper\natmosphere: {dt_isa_k: 15}\n"
@@ -31,7 +32,7 @@ def bada():
 
 
 def differences(a, b):
-    """Largest relative (angles: absolute, rad) difference per state field."""
+    """Largest relative difference per state field (angles: absolute, in rad)."""
     out = {}
     for name in STATE_F + STATE_I:
         x = np.asarray(getattr(a, name), float)
@@ -39,6 +40,8 @@ def differences(a, b):
         nan = np.isnan(x) & np.isnan(y)
         if name in ANGLES:
             d = np.abs((x - y + np.pi) % (2 * np.pi) - np.pi)
+        elif name in SMALL_ANGLES:
+            d = np.abs(x - y)
         else:
             d = np.abs(x - y) / (np.abs(x) + 1e-6)
         d = np.where(nan, 0.0, d)

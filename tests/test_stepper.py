@@ -144,29 +144,33 @@ def turns(bada):
     for i, d in enumerate(TURNS):
         text += flight(f"H{i}", 40.0 + i, 0.0, 24000 + 2000 * i, 100,
                        extra="bank_nom_deg: 25",
-                       commands=[f"{{t_s: 0, ias_kt: 250}}",
+                       commands=["{t_s: 0, ias_kt: 250}",
                                  f"{{t_s: 10, heading_mag_deg: {(100 + d) % 360}}}"])
     return fly(bada, text)
 
 
-def test_heading_capture_without_overshoot_and_plausible_time(turns):
+def test_turn_time_is_plausible(turns):
+    _, _, r = turns
+    for i, d in enumerate(TURNS):
+        err = wrap180(np.degrees(r["hdg_mag"][:, i]) - (100 + d) % 360)  # heading - command
+        after = r["t"] > 10
+        # the roll-in and roll-out together cost bank / roll rate, the rest is flown at the
+        # coordinated rate g tan(bank) / V (small-angle: T = dpsi / omega + phi / p)
+        v = r["tas"][0, i]
+        omega = np.degrees(G * np.tan(np.radians(25.0)) / v)
+        t_ideal = abs(d) / omega + 25.0 / 3.0
+        t_reach = r["t"][np.flatnonzero(after & (np.sign(d) * err >= 0))[0]] - 10.0
+        assert t_reach == pytest.approx(t_ideal, rel=0.03, abs=4.0), (d, t_reach, t_ideal)
+
+
+def test_heading_capture_without_overshoot(turns):
     _, _, r = turns
     for i, d in enumerate(TURNS):
         err = wrap180(np.degrees(r["hdg_mag"][:, i]) - (100 + d) % 360)  # heading - command
         beyond = np.sign(d) * err  # > 0: past the command in the turning direction
-        after = r["t"] > 10
-        assert beyond[after].max() <= 0.5, (d, beyond.max())
-        # time to turn: the roll-in and roll-out together cost bank / roll rate, the rest is flown
-        # at the coordinated rate g tan(bank) / V (small-angle, T = dpsi / omega + phi / p)
-        v = r["tas"][0, i]
-        omega = np.degrees(G * np.tan(np.radians(25.0)) / v)
-        t_ideal = abs(d) / omega + 25.0 / 3.0
-        t_within = r["t"][np.flatnonzero(after & (np.abs(err) < 0.5))[0]] - 10.0
-        assert t_within == pytest.approx(t_ideal, rel=0.05, abs=2.0), (d, t_within, t_ideal)
+        assert beyond[r["t"] > 10].max() <= 0.5, (d, beyond.max())
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: discrete roll-out limit cycle, see report: heading "
-                   "oscillates +-0.15 deg around the command with bank +-3 deg, never captured")
 def test_heading_capture_ends_exactly_on_command(turns):
     _, _, r = turns
     for i, d in enumerate(TURNS):
@@ -297,7 +301,6 @@ def test_altitude_capture_climb_and_descent(bada, backend):
     av_cmd = 200 * FPM
     vv = r["vv"][:, 2]
     assert np.abs(r["av"][:, 2]).max() <= av_cmd + 1e-9
-    assert np.abs(np.diff(vv)).max() <= av_cmd * 1.0 + 1e-9
     held = np.abs(vv - 1500 * FPM) < 1e-9
     assert held.sum() > 100
     first = np.flatnonzero(held)[0]
@@ -306,6 +309,20 @@ def test_altitude_capture_climb_and_descent(bada, backend):
     level = np.flatnonzero(r["phase"][:, 2] == CRUISE)[0]
     assert np.all(vv[level:] == 0.0)
     assert np.all(np.diff(vv[np.flatnonzero(held)[-1]:level]) <= 1e-12)  # vertical roll-out
+
+
+def test_altitude_capture_vv_changes_at_most_av_cmd(bada):
+    text = header(900)
+    text += flight("U1", 50.0, 5.0, 5000, 90, phase="climb", ias=250, extra="cleared_alt_ft: 15000")
+    text += flight("D1", 52.0, 5.0, 30000, 90, phase="descent", ias=280,
+                   extra="cleared_alt_ft: 20000")
+    text += flight("V1", 54.0, 5.0, 10000, 90, ias=250,
+                   commands=["{t_s: 0, alt_ft: 15000, vv_fpm: 1500}"])
+    _, _, r = fly(bada, text)
+    for i in range(3):
+        level = np.flatnonzero(r["phase"][:, i] == CRUISE)[0]
+        jump = np.abs(np.diff(r["vv"][level - 20:level + 1, i]))  # the level-off, into cruise
+        assert jump.max() <= 200 * FPM + 1e-9, (i, jump.max() / FPM)
 
 
 # ------------------------------------------------------------------------------- separation

@@ -27,6 +27,7 @@ from .stepper import (
     KINEMATIC_CLIMB_VV,
     KINEMATIC_DESCENT_VV,
     LANDING_XTE_M,
+    LEVEL_VV_MS,
     SPEED_SHARE,
     FleetState,
 )
@@ -542,7 +543,10 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         dh = h_tgt - h
         toward = 1.0 if dh > 0 else (-1.0 if dh < 0 else 0.0)
         vv_in = vv_free if toward * vv_free > 0 else 0.0
-        vv_cap = toward * min(abs(vv_in), math.sqrt(2.0 * P[i, P_AVCMD] * abs(dh)))
+        half = 0.5 * P[i, P_AVCMD] * dt
+        left = max(abs(dh) - 0.5 * abs(vv) * dt, 0.0)
+        vv_cap = toward * min(abs(vv_in), math.sqrt(half * half + 2.0 * P[i, P_AVCMD] * left)
+                              - half)
         capturing = in_bada and abs(vv_cap) < abs(vv_free) - 1e-9
         use_bada = in_bada and bada_vertical and vv_set == 0 and not capturing
         vv_target = (vv_cap if capturing else vv_free) if in_bada else 0.0
@@ -562,8 +566,10 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         vsrc = BADA if (use_bada or (phase == CRUISE and bada_vertical)) else KINEMATIC
         h_new = h + vv_now * dt + 0.5 * av_now * dt * dt
         vv_new = vv_now + av_now * dt
-        crossed = in_bada and (h_new - h_tgt) * toward >= -CAPTURE_TOL_M and toward != 0
-        reached = crossed or (in_bada and abs(h_tgt - h) <= CAPTURE_TOL_M)
+        crossed = in_bada and (h_new - h_tgt) * toward >= 0.0 and toward != 0
+        near = in_bada and abs(vv_new) <= LEVEL_VV_MS and (
+            abs(h_tgt - h_new) <= CAPTURE_TOL_M or abs(h_tgt - h) <= CAPTURE_TOL_M)
+        reached = crossed or near
         if reached:
             h_new = h_tgt
         if reached or phase == CRUISE:
@@ -577,14 +583,19 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         # ---- roll, turn, position (kinematics.lateral, geodesy.advance)
         herr = _wrap_pi(hdg_cmd - hdg)
         roll = P[i, P_ROLL]
-        allow = math.sqrt(2.0 * roll * max(tas0, 1.0) * abs(herr) / G)
-        bank_cmd = math.copysign(min(bank_nom, allow), herr) if herr != 0.0 else 0.0
+        vt = max(tas0, 1.0)
+        sg = 1.0 if herr > 0 else (-1.0 if herr < 0 else 0.0)
+        left = max(abs(herr) - max(sg * G * math.tan(bank) / vt, 0.0) * dt, 0.0)
+        bank_cmd = sg * min(bank_nom, 2.0 * math.atan(math.sqrt(math.tanh(0.5 * left * roll * vt
+                                                                          / G))))
         step_b = roll * dt
         bank_new = bank + min(max(bank_cmd - bank, -step_b), step_b)
         rate = G * math.tan(0.5 * (bank + bank_new)) / max(tas0, 1.0)
         hdg_new = (hdg + rate * dt) % TWO_PI
         hdg_mid = (hdg + 0.5 * rate * dt) % TWO_PI
-        if abs(_wrap_pi(hdg_cmd - hdg_new)) < 1e-4 and abs(bank_new) < 1e-4:
+        e0, e1 = _wrap_pi(hdg_cmd - hdg), _wrap_pi(hdg_cmd - hdg_new)
+        if (abs(e1) < 1e-4 and abs(bank_new) < 1e-4) or (
+                e0 * e1 <= 0.0 and abs(e0) < 0.5 * math.pi and abs(bank_new) <= roll * dt):
             hdg_new, bank_new = hdg_cmd, 0.0
         ias_new = ias + a_cas * dt
         # TAS at the end of the step, first order in the (small) CAS and altitude changes

@@ -37,7 +37,8 @@ from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDE
 #: Kinematic-only defaults (``vertical_model: kinematic``): the paper's mean climb Vv (Fig. 1).
 KINEMATIC_CLIMB_VV = 2500.0 * 0.3048 / 60.0
 KINEMATIC_DESCENT_VV = -1500.0 * 0.3048 / 60.0
-CAPTURE_TOL_M = 0.3  # snap onto a cleared altitude once this close and nearly level
+CAPTURE_TOL_M = 0.3  # snap onto a cleared altitude once this close and level
+LEVEL_VV_MS = 0.01  # "level" for that snap (2 ft/min)
 SPEED_SHARE = 0.7  # share of excess power into a speed change (BADA 3 ESF 0.3 left for Vv)
 LANDING_XTE_M = 150.0  # a threshold crossing further off the centreline is a go-around
 GO_AROUND_HEIGHT_M = 3000.0 * 0.3048
@@ -126,7 +127,8 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     vv_free = np.where(st.vv_cmd_set, st.vv_cmd, vv_bada if cfg.bada_vertical else default_kin)
     # level-off: the cleared altitude is captured with the vertical roll-out of Eq. 11
     toward = np.sign(h_tgt - st.h)
-    vv_cap = level_off_vv(st.h, h_tgt, np.where(toward * vv_free > 0, vv_free, 0.0), setup.av_cmd)
+    vv_cap = level_off_vv(st.h, h_tgt, np.where(toward * vv_free > 0, vv_free, 0.0), setup.av_cmd,
+                          st.vv, dt)
     capturing = in_bada_phase & (np.abs(vv_cap) < np.abs(vv_free) - 1e-9)
     use_bada = in_bada_phase & cfg.bada_vertical & ~st.vv_cmd_set & ~capturing
     vv_target = np.where(in_bada_phase, np.where(capturing, vv_cap, vv_free), 0.0)
@@ -144,8 +146,12 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     h_new = st.h + vv_now * dt + 0.5 * av_now * dt * dt  # Eq. 12
     vv_new = vv_now + av_now * dt  # Eq. 11
     # reaching the cleared altitude: level, cruise
-    crossed = in_bada_phase & ((h_new - h_tgt) * toward >= -CAPTURE_TOL_M) & (toward != 0)
-    reached = crossed | in_bada_phase & (np.abs(h_tgt - st.h) <= CAPTURE_TOL_M)
+    # (reached: crossed the level, or within CAPTURE_TOL_M of it slowly enough to stop in a step)
+    crossed = in_bada_phase & ((h_new - h_tgt) * toward >= 0.0) & (toward != 0)
+    slow = np.abs(vv_new) <= LEVEL_VV_MS
+    near = in_bada_phase & slow & ((np.abs(h_tgt - h_new) <= CAPTURE_TOL_M)
+                                   | (np.abs(h_tgt - st.h) <= CAPTURE_TOL_M))
+    reached = crossed | near
     h_new = np.where(reached, h_tgt, h_new)
     vv_new = np.where(reached | (st.phase == CRUISE), 0.0, vv_new)
     av_now = np.where(st.phase == CRUISE, 0.0, av_now)
@@ -155,10 +161,11 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
 
     # ---- roll, turn, position
     herr = lateral.wrap_pi(hdg_cmd - st.hdg_mag)
-    bank_cmd = lateral.bank_command(herr, tas0, bank_nom, setup.roll_rate)
+    bank_cmd = lateral.bank_command(herr, tas0, bank_nom, setup.roll_rate, st.bank, dt)
     bank_new = lateral.roll(st.bank, bank_cmd, setup.roll_rate, dt)
     hdg_new, hdg_mid = lateral.turn(st.hdg_mag, st.bank, bank_new, tas0, dt)
-    hdg_new, bank_new = lateral.capture(hdg_new, bank_new, hdg_cmd)
+    hdg_new, bank_new = lateral.capture(st.hdg_mag, hdg_new, bank_new, hdg_cmd, setup.roll_rate,
+                                        dt)
     ias_new = st.ias + a_cas * dt
     # TAS at the end of the step, first order in the (small) CAS and altitude changes
     tas_mid = tas0 + 0.5 * (v_per_cas * (ias_new - st.ias) + dtas0 * (h_new - st.h))

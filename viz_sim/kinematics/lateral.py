@@ -1,11 +1,11 @@
 """Turns from bank angle and roll rate only (the paper's KINEMATIC ASSUMPTIONS).
 
 The bank angle moves toward its command at the roll rate; the heading turns at the coordinated
-rate ``g tan(bank) / V_TAS``. The roll-out is anticipated: rolling out from bank phi at roll rate p
-turns the aircraft through about ``V phi^2 / (2 g p)`` (small-angle integral of the turn rate over
-the roll-out), so the bank command is limited to ``sqrt(2 g p |error| / V)`` and the heading is
-captured without overshoot. (Heading change during a roll-out: the integral of g phi(t) / V
-with phi falling at p from phi0.)
+rate ``g tan(bank) / V_TAS``. The roll-out is anticipated: rolling out from bank phi0 at roll rate p
+turns the aircraft through ``(g / (p V)) * (-ln cos phi0)`` (the integral of g tan(phi)/V while phi
+falls at p), so the bank command is limited to ``arccos(exp(-e p V / g))`` for the heading error e
+left after the current step, and the heading is captured without overshoot. A step that crosses
+the commanded heading with the wings (nearly) level snaps onto it.
 """
 
 from __future__ import annotations
@@ -31,10 +31,18 @@ def turn_radius(tas, bank):
     return tas * tas / (G0 * np.tan(bank))
 
 
-def bank_command(heading_error, tas, bank_nom, roll_rate):
-    """Commanded bank (rad, signed like the heading error) with roll-out anticipation."""
+def bank_command(heading_error, tas, bank_nom, roll_rate, bank=0.0, dt=0.0):
+    """Commanded bank (rad, signed like the heading error) with roll-out anticipation.
+
+    ``bank``/``dt``: the current bank and the step; the heading change the current turn makes
+    during this step is taken off the error first (the bank can only follow one step later).
+    """
     err = np.abs(heading_error)
-    allow = np.sqrt(2.0 * roll_rate * np.maximum(tas, 1.0) * err / G0)
+    v = np.maximum(tas, 1.0)
+    toward = np.maximum(np.sign(heading_error) * G0 * np.tan(bank) / v, 0.0)
+    left = np.maximum(err - toward * dt, 0.0)
+    # arccos(exp(-x)), written 2 atan(sqrt(tanh(x/2))) to stay well conditioned near x = 0
+    allow = 2.0 * np.arctan(np.sqrt(np.tanh(0.5 * left * roll_rate * v / G0)))
     return np.sign(heading_error) * np.minimum(bank_nom, allow)
 
 
@@ -50,7 +58,11 @@ def turn(heading, bank_start, bank_end, tas, dt):
     return wrap_2pi(heading + rate * dt), wrap_2pi(heading + 0.5 * rate * dt)
 
 
-def capture(heading, bank, heading_cmd, tol=1e-4):
-    """Snap onto the commanded heading once within ``tol`` and wings level (no limit cycles)."""
-    done = (np.abs(wrap_pi(heading_cmd - heading)) < tol) & (np.abs(bank) < tol)
+def capture(heading_before, heading, bank, heading_cmd, roll_rate, dt, tol=1e-4):
+    """Snap onto the commanded heading (no limit cycles): once within ``tol`` with wings level, or
+    when this step crossed the command with a bank the roll rate can take out in one step."""
+    e0 = wrap_pi(heading_cmd - heading_before)
+    e1 = wrap_pi(heading_cmd - heading)
+    crossed = (e0 * e1 <= 0.0) & (np.abs(e0) < 0.5 * np.pi) & (np.abs(bank) <= roll_rate * dt)
+    done = ((np.abs(e1) < tol) & (np.abs(bank) < tol)) | crossed
     return np.where(done, heading_cmd, heading), np.where(done, 0.0, bank)

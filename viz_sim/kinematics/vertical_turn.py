@@ -22,9 +22,16 @@ def altitude_step(h, vv, av, dt):
     return h + vv * dt + 0.5 * av * dt * dt, vv + av * dt
 
 
-def level_off_vv(h, h_target, vv, av_mag):
-    """Commanded Vv for capturing a cleared altitude: the largest |Vv| from which a vertical
-    roll-out at av_mag still stops at the target (|Vv| <= sqrt(2 av |dh|)), never reversing."""
+def level_off_vv(h, h_target, vv, av_mag, vv_now=0.0, dt=0.0):
+    """Commanded Vv for capturing a cleared altitude, never reversing.
+
+    The command is the Vv wanted at the end of this step. From there a vertical roll-out at av_mag
+    (Eq. 11-12) still needs vv_end^2 / (2 av); this step covers (|vv_now| + |vv_end|) dt / 2, so
+    vv_end^2/(2 av) + vv_end dt/2 <= |dh| - |vv_now| dt/2, solved for vv_end. With dt = 0 this is
+    the continuous sqrt(2 av |dh|).
+    """
     dh = h_target - h
-    limit = np.sqrt(2.0 * av_mag * np.abs(dh))
+    left = np.maximum(np.abs(dh) - 0.5 * np.abs(vv_now) * dt, 0.0)
+    half = 0.5 * av_mag * dt
+    limit = np.sqrt(half * half + 2.0 * av_mag * left) - half
     return np.sign(dh) * np.minimum(np.abs(vv), limit)
