@@ -69,7 +69,10 @@ def test_kernel_equals_reference_every_step(bada, name, variant):
                 worst[f] = max(worst.get(f, 0.0), d)
         phases |= set(np.unique(ref.phase).tolist())
         s = commands.apply(ref, sim.commands, ref.t - sim.config.dt, ref.t)
-    bad = {f: d for f, d in worst.items() if d > 1e-9}
+    # bank_cmd ~ sqrt(heading error left after the step): near a capture that error is the
+    # difference of two nearly equal numbers, so 1e-16 of round-off becomes ~1e-8 rad of command
+    tol = {"bank_cmd": 1e-7}
+    bad = {f: d for f, d in worst.items() if d > tol.get(f, 1e-9)}
     assert not bad, bad
     if name == "arrivals" and variant != "kinematic":
         assert {2, 3, 4} <= phases  # descent, approach and landing were all compared

@@ -39,6 +39,7 @@ T0, P0, RHO0, TT, HT, MU = atm.T0_ISA, atm.P0_ISA, atm.RHO0_ISA, atm.T_TROP, atm
 PEXP, PT = atm.PRESSURE_EXP, atm.P_TROP_ISA
 FT, KT = 0.3048, 1852.0 / 3600.0
 TWO_PI = 2.0 * math.pi
+RAD2DEG = 180.0 / math.pi
 CR, IC, TO, AP, LD = 0, 1, 2, 3, 4
 JET, TURBOPROP, PISTON = 0, 1, 2
 A_WGS, E2_WGS = 6378137.0, (1.0 / 298.257223563) * (2.0 - 1.0 / 298.257223563)
@@ -335,6 +336,12 @@ def _vertical(phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, dti, engine, v
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
+def _mod(x, m):
+    """Python's x % m for m > 0, without the slow generic float modulo."""
+    return x - m * math.floor(x / m)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST)
 def _radii(lat):
     s = math.sin(lat)
     w2 = 1.0 - E2_WGS * s * s
@@ -344,7 +351,7 @@ def _radii(lat):
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _wrap_pi(a):
-    return (a + math.pi) % TWO_PI - math.pi
+    return _mod(a + math.pi, TWO_PI) - math.pi
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
@@ -357,18 +364,16 @@ def _offset(lat, lon, lat_to, lon_to):
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _bearing_dist(lat, lon, lat_to, lon_to):
     dn, de = _offset(lat, lon, lat_to, lon_to)
-    return math.atan2(de, dn) % TWO_PI, math.hypot(dn, de)
+    return _mod(math.atan2(de, dn), TWO_PI), math.hypot(dn, de)
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _declination(lat, lon, h, grid, gx, gy, alt):
     """magnetic.DeclinationGrid.declination_rad (grid = lat0, lon0, step, n_lat, n_lon)."""
-    lat0, lon0, step = grid[0], grid[1], grid[2]
+    lat0, lon0, inv = grid[0], grid[1], 1.0 / grid[2]
     n_lat, n_lon = int(grid[3]), int(grid[4])
-    lat_deg = lat * 180.0 / math.pi
-    lon_deg = lon0 + (lon * 180.0 / math.pi - lon0) % 360.0
-    fi = (lat_deg - lat0) / step
-    fj = (lon_deg - lon0) / step
+    fi = (lat * RAD2DEG - lat0) * inv
+    fj = _mod(lon * RAD2DEG - lon0, 360.0) * inv
     if fi < -1e-9 or fi > n_lat - 1 + 1e-9 or fj > n_lon - 1 + 1e-9:
         return np.nan
     ii = min(max(int(math.floor(fi)), 0), n_lat - 2)
@@ -378,12 +383,14 @@ def _declination(lat, lon, h, grid, gx, gy, alt):
     if na == 1:
         k, k1, wk = 0, 0, 0.0
     else:
-        k = na - 2
-        for q in range(na):
-            if h <= alt[q]:
-                k = q - 1
-                break
-        k = min(max(k, 0), na - 2)
+        k = 0
+        if na > 2:  # searchsorted(alt, h) - 1, clipped
+            k = na - 2
+            for q in range(na):
+                if h <= alt[q]:
+                    k = q - 1
+                    break
+            k = min(max(k, 0), na - 2)
         k1 = k + 1
         wk = min(max((h - alt[k]) / (alt[k1] - alt[k]), 0.0), 1.0)
     w00, w01, w10, w11 = (1 - wi) * (1 - wj), (1 - wi) * wj, wi * (1 - wj), wi * wj
@@ -473,14 +480,14 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
             along = de * math.sin(crs_true) + dn * math.cos(crs_true)
             xte = de * math.cos(crs_true) - dn * math.sin(crs_true)
             to_go = -along
-            l_track = (crs_true - math.atan(xte / INTERCEPT_LENGTH_M)) % TWO_PI
+            l_track = _mod(crs_true - math.atan(xte / INTERCEPT_LENGTH_M), TWO_PI)
         track_cmd = l_track if lat_mode == LOC else r_track
         steer = flying_route or lat_mode == LOC
-        cross = wind_e * math.cos(track_cmd) - wind_n * math.sin(track_cmd)
-        hdg_true_cmd = (track_cmd - math.asin(min(max(cross / max(tas0, 1.0), -1.0), 1.0))) \
-            % TWO_PI
-        if steer:
-            hdg_cmd = (hdg_true_cmd - decl) % TWO_PI
+        if steer:  # (guidance.wind_correction)
+            cross = wind_e * math.cos(track_cmd) - wind_n * math.sin(track_cmd)
+            hdg_true_cmd = _mod(
+                track_cmd - math.asin(min(max(cross / max(tas0, 1.0), -1.0), 1.0)), TWO_PI)
+            hdg_cmd = _mod(hdg_true_cmd - decl, TWO_PI)
         if lat_mode == ROUTE and wp_new >= wp_end:
             lat_mode = HDG
         if passed and wp_new < wp_end and n_wp > 0:
@@ -583,20 +590,23 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         # ---- roll, turn, position (kinematics.lateral, geodesy.advance)
         herr = _wrap_pi(hdg_cmd - hdg)
         roll = P[i, P_ROLL]
-        vt = max(tas0, 1.0)
-        sg = 1.0 if herr > 0 else (-1.0 if herr < 0 else 0.0)
-        left = max(abs(herr) - max(sg * G * math.tan(bank) / vt, 0.0) * dt, 0.0)
-        bank_cmd = sg * min(bank_nom, 2.0 * math.atan(math.sqrt(math.tanh(0.5 * left * roll * vt
-                                                                          / G))))
-        step_b = roll * dt
-        bank_new = bank + min(max(bank_cmd - bank, -step_b), step_b)
-        rate = G * math.tan(0.5 * (bank + bank_new)) / max(tas0, 1.0)
-        hdg_new = (hdg + rate * dt) % TWO_PI
-        hdg_mid = (hdg + 0.5 * rate * dt) % TWO_PI
-        e0, e1 = _wrap_pi(hdg_cmd - hdg), _wrap_pi(hdg_cmd - hdg_new)
-        if (abs(e1) < 1e-4 and abs(bank_new) < 1e-4) or (
-                e0 * e1 <= 0.0 and abs(e0) < 0.5 * math.pi and abs(bank_new) <= roll * dt):
-            hdg_new, bank_new = hdg_cmd, 0.0
+        if herr == 0.0 and bank == 0.0:  # straight and level: every term below is exactly zero
+            bank_cmd, bank_new, hdg_new, hdg_mid = 0.0, 0.0, hdg_cmd, hdg
+        else:
+            vt = max(tas0, 1.0)
+            sg = 1.0 if herr > 0 else (-1.0 if herr < 0 else 0.0)
+            left = max(abs(herr) - max(sg * G * math.tan(bank) / vt, 0.0) * dt, 0.0)
+            bank_cmd = sg * min(bank_nom, 2.0 * math.atan(math.sqrt(math.tanh(
+                0.5 * left * roll * vt / G))))
+            step_b = roll * dt
+            bank_new = bank + min(max(bank_cmd - bank, -step_b), step_b)
+            rate = G * math.tan(0.5 * (bank + bank_new)) / vt
+            hdg_new = _mod(hdg + rate * dt, TWO_PI)
+            hdg_mid = _mod(hdg + 0.5 * rate * dt, TWO_PI)
+            e0, e1 = _wrap_pi(hdg_cmd - hdg), _wrap_pi(hdg_cmd - hdg_new)
+            if (abs(e1) < 1e-4 and abs(bank_new) < 1e-4) or (
+                    e0 * e1 <= 0.0 and abs(e0) < 0.5 * math.pi and abs(bank_new) <= roll * dt):
+                hdg_new, bank_new = hdg_cmd, 0.0
         ias_new = ias + a_cas * dt
         # TAS at the end of the step, first order in the (small) CAS and altitude changes
         tas_mid = tas0 + 0.5 * (v_per_cas * (ias_new - ias) + dtas0 * (h_new - h))
@@ -608,7 +618,7 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
         m_mid, n_mid = _radii(lat_mid)
         lat_new = lat + dt * v_n / (m_mid + hm)
-        lon_new = (lon + dt * v_e / ((n_mid + hm) * math.cos(lat_mid)) + math.pi) % TWO_PI - math.pi
+        lon_new = _mod(lon + dt * v_e / ((n_mid + hm) * math.cos(lat_mid)) + math.pi, TWO_PI) - math.pi
         # ---- touchdown
         touch = False
         if phase == APPROACH and n_rwy > 0:
@@ -637,9 +647,9 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         Fo[i, 8] = 0.0 if touch else av_now
         Fo[i, 9], Fo[i, 10], Fo[i, 11], Fo[i, 12] = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
         Fo[i, 13] = spd_cmd
-        Fo[i, 14] = (hdg_new + decl) % TWO_PI
+        Fo[i, 14] = _mod(hdg_new + decl, TWO_PI)
         Fo[i, 15], Fo[i, 16] = tas_mid, math.hypot(v_n, v_e)
-        Fo[i, 17] = math.atan2(v_e, v_n) % TWO_PI
+        Fo[i, 17] = _mod(math.atan2(v_e, v_n), TWO_PI)
         ISo[i, 0], ISo[i, 1], ISo[i, 2] = phase_new, vsrc, cfg_new
         ISo[i, 4], ISo[i, 5], ISo[i, 6], ISo[i, 7] = vv_set, spd_mach, lat_mode, wp_new
     for i in prange(n):  # every aircraft, frozen ones too: the monitor's inputs
