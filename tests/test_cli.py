@@ -6,6 +6,7 @@ import shutil
 import subprocess
 import sys
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -117,3 +118,25 @@ def test_console_script_exit_code():
                          text=True)
     assert res.returncode == 2
     assert "unknown aircraft type" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_run_writes_outputs_and_overview(tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    from viz_sim.sinks.tables import ALERT_COLUMNS, TRAJECTORY_COLUMNS
+
+    scn = str(Path(__file__).resolve().parents[1] / "scenarios" / "crossing.yaml")
+    code, out, err = run(capsys, "run", scn, "--out", str(tmp_path), "--no-progress", "--every", "5")
+    assert code == 0, err
+    table = pq.read_table(tmp_path / "trajectories.parquet")
+    assert tuple(table.column_names) == TRAJECTORY_COLUMNS
+    t = np.asarray(table.column("t_s"))
+    assert set(np.unique(t) % 5) == {0.0}  # every 5th step recorded
+    with open(tmp_path / "alerts.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert tuple(rows[0]) == ALERT_COLUMNS
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["losses_of_separation"] == sum(r[1] == "los" for r in rows[1:]) >= 1
+    assert summary["aircraft_steps_per_s"] > 0
+    assert (tmp_path / "overview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary leftovers

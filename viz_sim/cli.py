@@ -134,12 +134,14 @@ def validate_cmd(scenario_file, bada_dir) -> None:
               help="Record every K-th step.")
 @BADA_DIR
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def run_cmd(scenario_file, out_dir, every, bada_dir, progress) -> None:
+@click.option("--png/--no-png", "picture", default=True, show_default=True,
+              help="Also draw DIR/overview.png (tracks and altitude vs time).")
+def run_cmd(scenario_file, out_dir, every, bada_dir, progress, picture) -> None:
     """Fly a scenario and write its trajectories, separation alerts and summary."""
     from .simulate import run_scenario
 
     code = run_scenario(scenario_file, out_dir, every=every, bada_dir=bada_dir, progress=progress,
-                        echo=click.echo)
+                        echo=click.echo, picture=picture)
     if code:
         sys.exit(code)
 

@@ -45,7 +45,8 @@ def route_track(state, setup, gs, bank_nom):
     """Desired true track along the route, and the waypoint index after fly-by sequencing.
 
     A waypoint is passed (fly-by) once the aircraft is within the turn anticipation distance
-    R tan(|turn|/2) with R = GS^2 / (g tan(bank_nom)), or within half a step of it.
+    R tan(|turn|/2) with R = GS^2 / (g tan(bank_nom)), or within half a step of it, or abeam or
+    behind it within 2 R.
     """
     n = len(setup)
     flying = (state.lat_mode == ROUTE) & (state.wp_next < state.wp_end)
@@ -60,9 +61,13 @@ def route_track(state, setup, gs, bank_nom):
     turn = np.where(has_next, np.abs(wrap_pi(brg2 - brg)), 0.0)
     radius = gs * gs / (G0 * np.tan(bank_nom))
     lead = radius * np.tan(0.5 * np.minimum(turn, np.radians(120.0)))
-    passed = flying & (dist <= np.maximum(lead, 0.5 * gs * 1.0 + 1.0))
+    # also passed once it is abeam or behind within two turn radii (a waypoint the turn could
+    # not reach exactly must not make the aircraft circle back to it)
+    behind = (np.abs(wrap_pi(brg - state.track_true)) > 0.5 * np.pi) & (dist < 2.0 * radius)
+    passed = flying & ((dist <= np.maximum(lead, 0.5 * gs * 1.0 + 1.0)) | behind)
     wp_next = np.where(passed, state.wp_next + 1, state.wp_next)
-    track = np.where(passed & has_next, brg2, brg)
+    # the last waypoint passed: hold the track flown (the bearing to a point just passed is noise)
+    track = np.where(passed, np.where(has_next, brg2, state.track_true), brg)
     return track, wp_next, passed
 
 

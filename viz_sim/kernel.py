@@ -467,10 +467,11 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
             turn = abs(_wrap_pi(brg2 - brg)) if has_next else 0.0
             radius = gs0 * gs0 / (G * math.tan(bank_nom))
             lead = radius * math.tan(0.5 * min(turn, math.radians(120.0)))
-            passed = flying_route and dist <= max(lead, 0.5 * gs0 * 1.0 + 1.0)
+            behind = abs(_wrap_pi(brg - track)) > 0.5 * math.pi and dist < 2.0 * radius
+            passed = flying_route and (dist <= max(lead, 0.5 * gs0 * 1.0 + 1.0) or behind)
             if passed:
                 wp_new = wp_next + 1
-            r_track = brg2 if (passed and has_next) else brg
+            r_track = (brg2 if has_next else track) if passed else brg
         rr = max(rwy, 0)
         to_go, xte, l_track, elev, crs_true, crs_mag = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         if n_rwy > 0:

@@ -61,7 +61,8 @@ def summary(sim, result, alerts, build_s) -> dict:
     }
 
 
-def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=print) -> int:
+def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=print,
+                 picture=True) -> int:
     """Run one scenario; returns the exit code (0, or 130 if interrupted)."""
     t0 = time.perf_counter()
     scn, bada = load_scenario_with_bada(path, bada_dir)
@@ -90,6 +91,15 @@ def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=prin
     write_alerts(out / "alerts.csv", alerts)
     summ = summary(sim, result, alerts, build_s)
     write_json(out / "summary.json", summ)
+    if picture:
+        import pyarrow.parquet as pq
+
+        from .plots import run_figure
+
+        cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
+        table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
+        run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
+                   f"separation, {summ['landed']} landed", out / "overview.png")
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
          f"{result.wall_s:.2f} s ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
          f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
