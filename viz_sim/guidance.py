@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import airspeed
+from . import airspeed, units
 from .atmosphere import G0
 from .kinematics.geodesy import radii
 from .kinematics.lateral import wrap_2pi, wrap_pi
@@ -19,7 +19,7 @@ from .state import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LOC, ROUTE
 #: Approach intercept: desired track = course - atan(xte / L); L sets how sharply it intercepts.
 INTERCEPT_LENGTH_M = 2500.0
 #: A descent with no cleared altitude levels off here (no terrain model).
-DESCENT_FLOOR_M = 1000.0 * 0.3048
+DESCENT_FLOOR_M = 1000.0 * units.FT
 
 
 def local_offset(lat, lon, lat_to, lon_to, h=0.0):

@@ -18,7 +18,9 @@ import numpy as np
 from numba import njit, prange
 
 from . import atmosphere as atm
+from . import units
 from .airspeed import crossover_altitude
+from .guidance import DESCENT_FLOOR_M, INTERCEPT_LENGTH_M
 from .performance.configuration import max_altitude
 from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE
 from .stepper import (
@@ -37,14 +39,12 @@ FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 KAPPA, R, G, B = atm.KAPPA, atm.R_AIR, atm.G0, atm.B_LAPSE
 T0, P0, RHO0, TT, HT, MU = atm.T0_ISA, atm.P0_ISA, atm.RHO0_ISA, atm.T_TROP, atm.H_TROP_ISA, atm.MU
 PEXP, PT = atm.PRESSURE_EXP, atm.P_TROP_ISA
-FT, KT = 0.3048, 1852.0 / 3600.0
+FT, KT = units.FT, units.KT
 TWO_PI = 2.0 * math.pi
 RAD2DEG = 180.0 / math.pi
 CR, IC, TO, AP, LD = 0, 1, 2, 3, 4
 JET, TURBOPROP, PISTON = 0, 1, 2
 A_WGS, E2_WGS = 6378137.0, (1.0 / 298.257223563) * (2.0 - 1.0 / 298.257223563)
-INTERCEPT_LENGTH_M = 2500.0
-DESCENT_FLOOR_M = 1000.0 * FT
 
 # GlobalValues packed into one float array (see pack_globals)
 (G_HTO, G_HIC, G_HAPP, G_HLD, G_CVMIN, G_CVMINTO) = range(6)

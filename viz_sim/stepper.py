@@ -27,6 +27,7 @@ import numpy as np
 from . import atmosphere as atm
 from . import guidance as gd
 from . import tas_model as tm
+from . import units
 from .kinematics import geodesy, lateral
 from .kinematics.vertical_turn import level_off_vv, vertical_turn
 from .performance.coefficients import LD, TO, GlobalValues
@@ -35,13 +36,13 @@ from .performance.vertical import vertical
 from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE, FleetSetup, FleetState
 
 #: Kinematic-only defaults (``vertical_model: kinematic``): the paper's mean climb Vv (Fig. 1).
-KINEMATIC_CLIMB_VV = 2500.0 * 0.3048 / 60.0
-KINEMATIC_DESCENT_VV = -1500.0 * 0.3048 / 60.0
+KINEMATIC_CLIMB_VV = 2500.0 * units.FPM
+KINEMATIC_DESCENT_VV = -1500.0 * units.FPM
 CAPTURE_TOL_M = 0.3  # snap onto a cleared altitude once this close and level
 LEVEL_VV_MS = 0.01  # "level" for that snap (2 ft/min)
 SPEED_SHARE = 0.7  # share of excess power into a speed change (BADA 3 ESF 0.3 left for Vv)
 LANDING_XTE_M = 150.0  # a threshold crossing further off the centreline is a go-around
-GO_AROUND_HEIGHT_M = 3000.0 * 0.3048
+GO_AROUND_HEIGHT_M = 3000.0 * units.FT
 
 
 @dataclass(frozen=True)
