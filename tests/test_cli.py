@@ -140,3 +140,29 @@ def test_run_writes_outputs_and_overview(tmp_path, capsys):
     assert summary["aircraft_steps_per_s"] > 0
     assert (tmp_path / "overview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary leftovers
+
+
+def test_interrupted_run_writes_what_was_simulated(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during a run: the outputs hold the simulated part, summary says so, exit code 130."""
+    import pyarrow.parquet as pq
+
+    from viz_sim.sinks import tables
+
+    calls = {"n": 0}
+    original = tables.TrajectoryWriter.__call__
+
+    def interrupting(self, state):
+        calls["n"] += 1
+        if calls["n"] == 50:
+            raise KeyboardInterrupt
+        return original(self, state)
+
+    monkeypatch.setattr(tables.TrajectoryWriter, "__call__", interrupting)
+    scn = str(Path(__file__).resolve().parents[1] / "scenarios" / "departures.yaml")
+    code, out, err = run(capsys, "run", scn, "--out", str(tmp_path), "--no-progress", "--no-png")
+    assert code == 130
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["interrupted"] is True and 40 <= summary["simulated_s"] <= 50
+    t = np.asarray(pq.read_table(tmp_path / "trajectories.parquet").column("t_s"))
+    assert t.max() <= summary["simulated_s"] and t.max() >= 40
+    assert "interrupted" in out
