@@ -113,9 +113,9 @@ def _paper_ratio(h, dti):
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
-def _cas_hold(cas, h, dti, paper):
+def _cas_hold(cas, h, dti, paper, p):
     """tas_model.cas_hold and tas_model.tas_per_cas together (shared powers):
-    (V, dV/dh, d2V/dh2, dV/dCAS) at a held CAS."""
+    (V, dV/dh, d2V/dh2, dV/dCAS) at a held CAS; p = pressure(h), already known."""
     k = 0.5 * MU * RHO0 / P0
     base = 1.0 + k * cas * cas
     c = _pow35(base) - 1.0
@@ -144,7 +144,7 @@ def _cas_hold(cas, h, dti, paper):
         return sa1 * math.sqrt(s), sa1 * 0.5 * g1 / math.sqrt(s), e + f, dvdc
     t, dt_ = _temp(h, dti), _temp_dh(h, dti)
     ts, dts = _std_t(h), _std_t_dh(h)
-    pt = P0 / _pressure(h)
+    pt = P0 / p
     k1 = G / (R * ts)
     dpt = pt * k1
     d2pt = pt * k1 * k1 - pt * k1 * dts / ts
@@ -434,7 +434,8 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
             ISo[i, c] = IS[i, c]
         ISo[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
         Fo[i, 6] = 0.0
-        if spawned == 0 or phase == LANDED:
+        if spawned == 0 or phase == LANDED:  # frozen, but still the monitor's input
+            _ground_ecef(lat, lon, track, gs, E, i)
             continue
         # phase_after_clearance
         if (phase == CRUISE or phase == CLIMB or phase == DESCENT) and not math.isnan(alt_cmd):
@@ -447,8 +448,8 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         if math.isnan(decl):
             bad += 1
             decl = 0.0
-        tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper)
         p_h = _pressure(h)
+        tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper, p_h)
         a_h = math.sqrt(KAPPA * R * _temp(h, dti))
         gs0 = max(gs, 1.0)
         bank_nom = P[i, P_BANKLOW] if (config == TO or config == LD) else P[i, P_BANK]
@@ -617,9 +618,12 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         hm = 0.5 * (h + h_new)
         m0 = _radii(lat)[0]
         lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
-        m_mid, n_mid = _radii(lat_mid)
+        s_mid, c_mid = math.sin(lat_mid), math.cos(lat_mid)
+        w2 = 1.0 - E2_WGS * s_mid * s_mid  # (_radii(lat_mid), sharing sin(lat_mid) with the ECEF)
+        n_mid = A_WGS / math.sqrt(w2)
+        m_mid = n_mid * (1.0 - E2_WGS) / w2
         lat_new = lat + dt * v_n / (m_mid + hm)
-        lon_new = _mod(lon + dt * v_e / ((n_mid + hm) * math.cos(lat_mid)) + math.pi, TWO_PI) - math.pi
+        lon_new = _mod(lon + dt * v_e / ((n_mid + hm) * c_mid) + math.pi, TWO_PI) - math.pi
         # ---- touchdown
         touch = False
         if phase == APPROACH and n_rwy > 0:
@@ -653,17 +657,30 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         Fo[i, 17] = _mod(math.atan2(v_e, v_n), TWO_PI)
         ISo[i, 0], ISo[i, 1], ISo[i, 2] = phase_new, vsrc, cfg_new
         ISo[i, 4], ISo[i, 5], ISo[i, 6], ISo[i, 7] = vv_set, spd_mach, lat_mode, wp_new
-    for i in prange(n):  # every aircraft, frozen ones too: the monitor's inputs
-        _ground_ecef(Fo[i, 0], Fo[i, 1], Fo[i, 17], Fo[i, 16], E, i)
+        # the monitor's input, in this loop rather than a second pass over the new state
+        if touch:
+            _ground_ecef(lat_new, lon_new, Fo[i, 17], Fo[i, 16], E, i)
+        else:  # sin, cos of lat_new from lat_mid's by angle addition (d ~ 1e-5 rad: the series
+            # are exact to rounding), and the ground velocity is (v_n, v_e) itself, not gs, track
+            d = lat_new - lat_mid
+            d2 = d * d
+            sin_d, cos_d = d * (1.0 - d2 / 6.0), 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0)
+            _ecef_sc(s_mid * cos_d + c_mid * sin_d, c_mid * cos_d - s_mid * sin_d, lon_new, v_n,
+                     v_e, E, i)
     return bad
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _ground_ecef(lat, lon, track, gs, E, i):
     """monitor.ground_ecef for one aircraft."""
-    sp, cp, sl, cl = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
+    _ecef_sc(math.sin(lat), math.cos(lat), lon, gs * math.cos(track), gs * math.sin(track), E, i)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST)
+def _ecef_sc(sp, cp, lon, vn, ve, E, i):
+    """monitor.ground_ecef for one aircraft, given sin and cos of its latitude and (v_n, v_e)."""
+    sl, cl = math.sin(lon), math.cos(lon)
     nn = A_WGS / math.sqrt(1.0 - E2_WGS * sp * sp)
-    vn, ve = gs * math.cos(track), gs * math.sin(track)
     E[i, 0], E[i, 1], E[i, 2] = nn * cp * cl, nn * cp * sl, nn * (1.0 - E2_WGS) * sp
     E[i, 3], E[i, 4], E[i, 5] = -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
 

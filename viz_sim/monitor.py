@@ -40,6 +40,8 @@ class SeparationMonitor:
         self.t_last = 0.0
         self.probe_s = float(probe_s)
         self.next_probe = -np.inf
+        # one hash cache per kind of search: the last key order, nearly sorted for the next call
+        self._cache = {"los": {}, "prox": {}, "pred": {}}
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz) from :func:`ground_ecef`, if
@@ -51,13 +53,15 @@ class SeparationMonitor:
         if probe:
             self.next_probe = state.t + self.probe_s
             i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active,
-                                      PROXIMITY_FACTOR * self.h_sep, self.v_sep)
+                                      PROXIMITY_FACTOR * self.h_sep, self.v_sep,
+                                      cache=self._cache["prox"])
             if i.size:
                 np.minimum.at(self.min_h, self.rep[i], dh)
             los = dh < self.h_sep
             i, j, dh, dv = i[los], j[los], dh[los], dv[los]
         else:
-            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active, self.h_sep, self.v_sep)
+            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active, self.h_sep, self.v_sep,
+                                      cache=self._cache["los"])
             if i.size:
                 np.minimum.at(self.min_h, self.rep[i], dh)
         if i.size:
@@ -65,7 +69,8 @@ class SeparationMonitor:
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and probe:
             pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep,
-                                                 active, self.h_sep, self.v_sep, self.lookahead)
+                                                 active, self.h_sep, self.v_sep, self.lookahead,
+                                                 cache=self._cache["pred"])
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
         self.t_last = state.t
 

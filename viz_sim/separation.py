@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 try:  # numba is optional: the numpy path gives identical results, only slower
-    from numba import njit
+    from numba import get_num_threads, njit, prange
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
@@ -44,6 +44,11 @@ except ImportError:  # pragma: no cover - exercised only without numba
             return f
 
         return wrap
+
+    prange = range
+
+    def get_num_threads():
+        return 1
 
 
 #: Tolerance (m) subtracted from both separation minima before the strict comparison.
@@ -61,37 +66,90 @@ _EMPTY_F = np.empty(0, dtype=np.float64)
 # ----------------------------------------------------------------------------------------------
 
 
-def _hash(x, y, z, rep, active, cell):
+def _hash(x, y, z, rep, active, cell, cache=None, fast=HAVE_NUMBA):
     """Sort the active aircraft by spatial-hash key.
 
     Returns ``(idx, keys, nz, nyz)``: ``idx`` the original indices of the active aircraft in key
     order, ``keys`` their sorted int64 keys, and the key strides of one y and one x cell. Cell
     indices are offset by one inside a padded box, so ``key + dx * nyz + dy * nz + dz`` is the key
     of the neighbour cell (dx, dy, dz) in {-1, 0, 1}^3 and never aliases another cell or replication.
+
+    ``cache``: an optional dict the caller keeps between calls of one kind of search (e.g. one per
+    step). It holds the last key order; aircraft move little between calls, so that order is nearly
+    sorted for the new keys and a stable (tim)sort of it costs O(N) instead of O(N log N). Any key
+    order gives the same pairs (the order within a cell is irrelevant: outputs are sorted by (i, j)).
     """
     if not cell > 0 or not np.isfinite(cell):
         raise ValueError(f"cell size must be positive and finite, got {cell}")
     idx = np.flatnonzero(active)
     if idx.size == 0:
         return idx, _EMPTY_I, 1, 1
-    inv = 1.0 / cell
+    x, y, z = (np.asarray(c, dtype=np.float64) for c in (x, y, z))
+    rep = np.asarray(rep, dtype=np.int64)
+    keys, nz, nyz = (_hash_keys if fast else _hash_keys_numpy)(x, y, z, rep, idx, 1.0 / cell)
+    prev = cache.get("order") if cache is not None else None
+    if prev is not None and np.array_equal(prev[0], idx):  # same aircraft: reuse the last order
+        order = prev[1][np.argsort(keys[prev[1]], kind="stable")]
+    else:
+        order = np.argsort(keys)
+    if cache is not None:
+        cache["order"] = (idx, order)
+    return idx[order], keys[order], nz, nyz
+
+
+def _key_space_check(nrep, nx, ny, nz):
+    if float(nrep) * nx * ny * nz >= 2.0**62:
+        raise ValueError("spatial-hash key space exceeds int64; use a larger cell or fewer replications")
+
+
+def _hash_keys_numpy(x, y, z, rep, idx, inv):
+    """The unsorted keys of the aircraft ``idx`` and the strides (nz, nyz): see :func:`_hash`."""
     c = np.empty((3, idx.size), dtype=np.int64)
     for k, coord in enumerate((x, y, z)):
-        v = np.asarray(coord, dtype=np.float64)[idx]
+        v = coord[idx]
         if not np.all(np.isfinite(v)):
             raise ValueError("non-finite position of an active aircraft")
         c[k] = np.floor(v * inv)
     lo = c.min(axis=1)
     span = c.max(axis=1) - lo + 3  # one padding cell on each side
-    r = np.asarray(rep, dtype=np.int64)[idx]
+    r = rep[idx]
     r0 = r.min()
     nrep = int(r.max() - r0) + 1
     nx, ny, nz = (int(s) for s in span)
-    if float(nrep) * nx * ny * nz >= 2.0**62:
-        raise ValueError("spatial-hash key space exceeds int64; use a larger cell or fewer replications")
+    _key_space_check(nrep, nx, ny, nz)
     keys = (((r - r0) * nx + (c[0] - lo[0] + 1)) * ny + (c[1] - lo[1] + 1)) * nz + (c[2] - lo[2] + 1)
-    order = np.argsort(keys)  # order within a cell is irrelevant: outputs are sorted by (i, j)
-    return idx[order], keys[order], nz, ny * nz
+    return keys, nz, ny * nz
+
+
+@njit(cache=True)
+def _hash_keys(x, y, z, rep, idx, inv):
+    """:func:`_hash_keys_numpy` in two passes over the aircraft instead of ~15 numpy passes."""
+    m = idx.shape[0]
+    c = np.empty((m, 3), dtype=np.int64)
+    lo = np.empty(3, dtype=np.int64)
+    hi = np.empty(3, dtype=np.int64)
+    r0 = r1 = rep[idx[0]]
+    for k in range(m):
+        i = idx[k]
+        for d, v in enumerate((x[i], y[i], z[i])):
+            if not np.isfinite(v):
+                raise ValueError("non-finite position of an active aircraft")
+            cd = np.int64(np.floor(v * inv))
+            c[k, d] = cd
+            if k == 0 or cd < lo[d]:
+                lo[d] = cd
+            if k == 0 or cd > hi[d]:
+                hi[d] = cd
+        r0 = min(r0, rep[i])
+        r1 = max(r1, rep[i])
+    nx, ny, nz = hi[0] - lo[0] + 3, hi[1] - lo[1] + 3, hi[2] - lo[2] + 3  # one padding cell each side
+    if float(r1 - r0 + 1) * nx * ny * nz >= 2.0**62:
+        raise ValueError("spatial-hash key space exceeds int64; use a larger cell or fewer replications")
+    keys = np.empty(m, dtype=np.int64)
+    for k in range(m):
+        keys[k] = (((rep[idx[k]] - r0) * nx + (c[k, 0] - lo[0] + 1)) * ny
+                   + (c[k, 1] - lo[1] + 1)) * nz + (c[k, 2] - lo[2] + 1)
+    return keys, nz, ny * nz
 
 
 def _forward_offsets(nz, nyz):
@@ -104,79 +162,75 @@ def _forward_offsets(nz, nyz):
     return np.array([[b - 1, b + 1] for b in base], dtype=np.int64)
 
 
-@njit(cache=True)
-def _cell_ranges(ks, offs):
-    """Cells and candidate ranges of sorted keys ``ks``, by a linear merge (no binary search).
+@njit(cache=True, inline="always")
+def _adv(ks, p, bound):
+    """The first position >= p whose (sorted) key is >= bound."""
+    n = ks.shape[0]
+    while p < n and ks[p] < bound:
+        p += 1
+    return p
 
-    Returns ``(cstart, st, en)``: cell ``c`` holds sorted positions ``cstart[c]:cstart[c + 1]``; its
-    aircraft at position ``a`` must be compared with positions ``a + 1 : en[c, 0]`` (rest of the own
-    cell and cell (0, 0, +1)) and ``st[c, r] : en[c, r]`` for the four forward runs r = 1..4. Keys
-    grow with the cell, so every range boundary only moves forward: O(N) in all.
+
+@njit(cache=True, inline="always")
+def _next_runs(ks, k, offs, runs):
+    """Candidate ranges of the cell with key ``k``, by a linear merge (no binary search).
+
+    ``runs`` are the ranges of the previous cell (or lower bounds): ``(e0, s1, e1, .., s4, e4)``.
+    An aircraft of the cell at position ``a`` must be compared with positions ``a + 1 : e0`` (rest
+    of the own cell and cell (0, 0, +1)) and ``s_r : e_r`` for the four forward runs. Keys grow with
+    the cell, so every boundary only moves forward: O(N) over all cells.
     """
-    n = ks.shape[0]
-    ncell = 0
-    for p in range(n):
-        if p == 0 or ks[p] != ks[p - 1]:
-            ncell += 1
-    cstart = np.empty(ncell + 1, dtype=np.int64)
-    st = np.empty((ncell, 5), dtype=np.int64)
-    en = np.empty((ncell, 5), dtype=np.int64)
-    ptr = np.zeros(9, dtype=np.int64)  # boundary pointers: own run end, then (start, end) x 4
-    c = 0
-    for p in range(n):
-        if p > 0 and ks[p] == ks[p - 1]:
-            continue
-        k = ks[p]
-        cstart[c] = p
-        while ptr[0] < n and ks[ptr[0]] < k + 2:
-            ptr[0] += 1
-        st[c, 0] = p
-        en[c, 0] = ptr[0]
-        for r in range(4):
-            lo = k + offs[r, 0]
-            hi = k + offs[r, 1] + 1
-            i0 = 1 + 2 * r
-            while ptr[i0] < n and ks[ptr[i0]] < lo:
-                ptr[i0] += 1
-            if ptr[i0 + 1] < ptr[i0]:
-                ptr[i0 + 1] = ptr[i0]
-            while ptr[i0 + 1] < n and ks[ptr[i0 + 1]] < hi:
-                ptr[i0 + 1] += 1
-            st[c, r + 1] = ptr[i0]
-            en[c, r + 1] = ptr[i0 + 1]
-        c += 1
-    cstart[ncell] = n
-    return cstart, st, en
+    e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
+    e0 = _adv(ks, e0, k + 2)
+    s1 = _adv(ks, s1, k + offs[0, 0])
+    e1 = _adv(ks, max(e1, s1), k + offs[0, 1] + 1)
+    s2 = _adv(ks, s2, k + offs[1, 0])
+    e2 = _adv(ks, max(e2, s2), k + offs[1, 1] + 1)
+    s3 = _adv(ks, s3, k + offs[2, 0])
+    e3 = _adv(ks, max(e3, s3), k + offs[2, 1] + 1)
+    s4 = _adv(ks, s4, k + offs[3, 0])
+    e4 = _adv(ks, max(e4, s4), k + offs[3, 1] + 1)
+    return e0, s1, e1, s2, e2, s3, e3, s4, e4
 
 
 @njit(cache=True)
-def _grow(a, n):
-    b = np.empty(max(2 * a.shape[0], 16), dtype=a.dtype)
-    b[:n] = a[:n]
-    return b
+def _spans(ks, n_span):
+    """Split the sorted positions into ``n_span`` runs of whole cells, of about equal size, for the
+    threads of the pair searches: span ``r`` is positions ``pb[r]:pb[r + 1]``."""
+    n = ks.shape[0]
+    pb = np.empty(n_span + 1, dtype=np.int64)
+    for r in range(n_span + 1):
+        p = (n * r) // n_span
+        while 0 < p < n and ks[p] == ks[p - 1]:  # forward to the start of a cell
+            p += 1
+        pb[r] = p
+    return pb
+
+
+def _n_span(n):
+    return max(1, min(n // 256, 4 * get_num_threads()))  # a few spans per thread balance the load
 
 
 @njit(cache=True)
-def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v):
-    """Loss pairs among aircraft sorted by key; returns sorted positions (a, b) and d2, dv."""
-    n = ks.shape[0]
-    cap = max(64, n)
-    oa = np.empty(cap, dtype=np.int64)
-    ob = np.empty(cap, dtype=np.int64)
-    od2 = np.empty(cap, dtype=np.float64)
-    odv = np.empty(cap, dtype=np.float64)
+def _losses_span(ks, p0, p1, offs, xs, ys, zs, alts, h2, v, oa, ob, od2, odv):
+    """Loss pairs of the aircraft at positions p0:p1 (whole cells) into oa.. (as many as fit);
+    returns how many there are (more than fit: call again with larger outputs)."""
+    cap = oa.shape[0]
     cnt = 0
-    cstart, st, en = _cell_ranges(ks, offs)
-    for c in range(cstart.shape[0] - 1):
-        p = cstart[c]
-        q = cstart[c + 1]
+    runs = (p0, p0, p0, p0, p0, p0, p0, p0, p0)  # lower bounds of every range
+    p = p0
+    while p < p1:
+        k = ks[p]
+        q = _adv(ks, p, k + 1)  # the cell is p:q
+        runs = _next_runs(ks, k, offs, runs)
+        e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
         for a in range(p, q):
             xa = xs[a]
             ya = ys[a]
             za = zs[a]
             ha = alts[a]
-            for r in range(5):
-                for b in range(a + 1 if r == 0 else st[c, r], en[c, r]):
+            for b0, b1 in ((a + 1, e0), (s1, e1), (s2, e2), (s3, e3), (s4, e4)):
+                for b in range(b0, b1):
                     dv = abs(alts[b] - ha)
                     if dv >= v:
                         continue
@@ -186,17 +240,46 @@ def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v):
                     d2 = dx * dx + dy * dy + dz * dz
                     if d2 >= h2:
                         continue
-                    if cnt == oa.shape[0]:
-                        oa = _grow(oa, cnt)
-                        ob = _grow(ob, cnt)
-                        od2 = _grow(od2, cnt)
-                        odv = _grow(odv, cnt)
-                    oa[cnt] = a
-                    ob[cnt] = b
-                    od2[cnt] = d2
-                    odv[cnt] = dv
+                    if cnt < cap:
+                        oa[cnt] = a
+                        ob[cnt] = b
+                        od2[cnt] = d2
+                        odv[cnt] = dv
                     cnt += 1
-    return oa[:cnt], ob[:cnt], od2[:cnt], odv[:cnt]
+        p = q
+    return cnt
+
+
+@njit(cache=True, parallel=True)
+def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span):
+    """Loss pairs among aircraft sorted by key; returns sorted positions (a, b) and d2, dv.
+    Spans of cells in parallel, each into its own outputs (run again if they overflow)."""
+    n = ks.shape[0]
+    pb = _spans(ks, n_span)
+    cap = 64 + n // n_span
+    oa = np.empty((n_span, cap), dtype=np.int64)
+    ob = np.empty((n_span, cap), dtype=np.int64)
+    od2 = np.empty((n_span, cap), dtype=np.float64)
+    odv = np.empty((n_span, cap), dtype=np.float64)
+    cnt = np.zeros(n_span, dtype=np.int64)
+    for r in prange(n_span):
+        cnt[r] = _losses_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, alts, h2, v,
+                              oa[r], ob[r], od2[r], odv[r])
+    tot = cnt.sum()
+    ra = np.empty(tot, dtype=np.int64)
+    rb = np.empty(tot, dtype=np.int64)
+    rd2 = np.empty(tot, dtype=np.float64)
+    rdv = np.empty(tot, dtype=np.float64)
+    k = 0
+    for r in range(n_span):
+        m = cnt[r]
+        if m <= cap:
+            ra[k:k + m], rb[k:k + m], rd2[k:k + m], rdv[k:k + m] = oa[r, :m], ob[r, :m], od2[r, :m], odv[r, :m]
+        else:  # overflow: this span again, straight into the result
+            _losses_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, alts, h2, v,
+                         ra[k:k + m], rb[k:k + m], rd2[k:k + m], rdv[k:k + m])
+        k += m
+    return ra, rb, rd2, rdv
 
 
 @njit(cache=True, inline="always")
@@ -259,23 +342,21 @@ def _conflict(dpx, dpy, dpz, dvx, dvy, dvz, dz, dvv, h2, v, T, exclude_los):
 
 
 @njit(cache=True)
-def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, exclude_los):
-    """Predicted conflicts among aircraft sorted by key; returns positions (a, b), t, d_h^2, d_v."""
-    n = ks.shape[0]
-    cap = max(64, n)
-    oa = np.empty(cap, dtype=np.int64)
-    ob = np.empty(cap, dtype=np.int64)
-    ot = np.empty(cap, dtype=np.float64)
-    od2 = np.empty(cap, dtype=np.float64)
-    odv = np.empty(cap, dtype=np.float64)
+def _predicted_span(ks, p0, p1, offs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2, v, T, exclude_los,
+                    oa, ob, ot, od2, odv):
+    """Predicted conflicts of the aircraft at positions p0:p1 (as :func:`_losses_span`)."""
+    cap = oa.shape[0]
     cnt = 0
-    cstart, st, en = _cell_ranges(ks, offs)
-    for c in range(cstart.shape[0] - 1):
-        p = cstart[c]
-        q = cstart[c + 1]
+    runs = (p0, p0, p0, p0, p0, p0, p0, p0, p0)
+    p = p0
+    while p < p1:
+        k = ks[p]
+        q = _adv(ks, p, k + 1)
+        runs = _next_runs(ks, k, offs, runs)
+        e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
         for a in range(p, q):
-            for r in range(5):
-                for b in range(a + 1 if r == 0 else st[c, r], en[c, r]):
+            for b0, b1 in ((a + 1, e0), (s1, e1), (s2, e2), (s3, e3), (s4, e4)):
+                for b in range(b0, b1):
                     hit, t, d2, dv = _conflict(
                         xs[b] - xs[a],
                         ys[b] - ys[a],
@@ -292,19 +373,52 @@ def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, 
                     )
                     if not hit:
                         continue
-                    if cnt == oa.shape[0]:
-                        oa = _grow(oa, cnt)
-                        ob = _grow(ob, cnt)
-                        ot = _grow(ot, cnt)
-                        od2 = _grow(od2, cnt)
-                        odv = _grow(odv, cnt)
-                    oa[cnt] = a
-                    ob[cnt] = b
-                    ot[cnt] = t
-                    od2[cnt] = d2
-                    odv[cnt] = dv
+                    if cnt < cap:
+                        oa[cnt] = a
+                        ob[cnt] = b
+                        ot[cnt] = t
+                        od2[cnt] = d2
+                        odv[cnt] = dv
                     cnt += 1
-    return oa[:cnt], ob[:cnt], ot[:cnt], od2[:cnt], odv[:cnt]
+        p = q
+    return cnt
+
+
+@njit(cache=True, parallel=True)
+def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, exclude_los,
+                      n_span):
+    """Predicted conflicts among aircraft sorted by key; returns positions (a, b), t, d_h^2, d_v.
+    Parallel over spans of cells, as :func:`_losses_kernel`."""
+    n = ks.shape[0]
+    pb = _spans(ks, n_span)
+    cap = 64 + n // n_span
+    oa = np.empty((n_span, cap), dtype=np.int64)
+    ob = np.empty((n_span, cap), dtype=np.int64)
+    ot = np.empty((n_span, cap), dtype=np.float64)
+    od2 = np.empty((n_span, cap), dtype=np.float64)
+    odv = np.empty((n_span, cap), dtype=np.float64)
+    cnt = np.zeros(n_span, dtype=np.int64)
+    for r in prange(n_span):
+        cnt[r] = _predicted_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, vxs, vys, vzs, alts, vvs,
+                                 h2, v, T, exclude_los, oa[r], ob[r], ot[r], od2[r], odv[r])
+    tot = cnt.sum()
+    ra = np.empty(tot, dtype=np.int64)
+    rb = np.empty(tot, dtype=np.int64)
+    rt = np.empty(tot, dtype=np.float64)
+    rd2 = np.empty(tot, dtype=np.float64)
+    rdv = np.empty(tot, dtype=np.float64)
+    k = 0
+    for r in range(n_span):
+        m = cnt[r]
+        if m <= cap:
+            ra[k:k + m], rb[k:k + m], rt[k:k + m] = oa[r, :m], ob[r, :m], ot[r, :m]
+            rd2[k:k + m], rdv[k:k + m] = od2[r, :m], odv[r, :m]
+        else:  # overflow: this span again, straight into the result
+            _predicted_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2,
+                            v, T, exclude_los, ra[k:k + m], rb[k:k + m], rt[k:k + m],
+                            rd2[k:k + m], rdv[k:k + m])
+        k += m
+    return ra, rb, rt, rd2, rdv
 
 
 # ----------------------------------------------------------------------------------------------
@@ -437,7 +551,7 @@ def _use_numba(backend):
     raise ValueError(f"backend must be None, 'numba' or 'numpy', got {backend!r}")
 
 
-def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None):
+def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=None):
     """All current losses of separation.
 
     Parameters
@@ -448,6 +562,8 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None):
     active : (N,) bool array; inactive aircraft are ignored.
     h_sep_m, v_sep_m : horizontal and vertical minima (m).
     backend : None (numba if installed, else numpy), ``"numba"`` or ``"numpy"``.
+    cache : optional dict kept by the caller between calls (one per kind of search), to speed up
+        the sort of the spatial hash; it does not change the results (see :func:`_hash`).
 
     Returns
     -------
@@ -458,13 +574,16 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None):
     """
     h = float(h_sep_m) - TOL_M
     v = float(v_sep_m) - TOL_M
-    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m))
+    fast = _use_numba(backend)
+    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m), cache, fast)
     if idx.size < 2 or h <= 0.0 or v <= 0.0:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
-    cols = [np.ascontiguousarray(np.asarray(c, dtype=np.float64)[idx]) for c in (x, y, z, alt)]
+    cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, alt)]
     offs = _forward_offsets(nz, nyz)
-    kernel = _losses_kernel if _use_numba(backend) else _losses_numpy
-    a, b, d2, dv = kernel(ks, *cols, offs, h * h, v)
+    if fast:
+        a, b, d2, dv = _losses_kernel(ks, *cols, offs, h * h, v, _n_span(idx.size))
+    else:
+        a, b, d2, dv = _losses_numpy(ks, *cols, offs, h * h, v)
     i, j, d2, dv = _order_pairs(idx, a, b, d2, dv)
     return i, j, np.sqrt(d2), dv
 
@@ -487,6 +606,7 @@ def predicted(
     *,
     exclude_los=True,
     backend=None,
+    cache=None,
 ):
     """Predicted conflicts: pairs that will violate both minima at once within the look-ahead.
 
@@ -510,7 +630,7 @@ def predicted(
         aircraft is faster than ``v_max``, its speed is used instead, so no conflict is ever missed.
     exclude_los : if True (default), pairs in loss of separation now (exactly the pairs
         :func:`losses` returns) are left out.
-    backend : as for :func:`losses`.
+    backend, cache : as for :func:`losses`.
 
     Returns
     -------
@@ -531,13 +651,17 @@ def predicted(
     vmax = vmax_now if v_max is None else max(float(v_max), vmax_now)
     if not np.isfinite(vmax):
         raise ValueError("non-finite velocity of an active aircraft")
-    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m) + 2.0 * vmax * T)
+    fast = _use_numba(backend)
+    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m) + 2.0 * vmax * T, cache, fast)
     if idx.size < 2 or h <= 0.0 or v <= 0.0:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
-    cols = [np.ascontiguousarray(np.asarray(c, dtype=np.float64)[idx]) for c in (x, y, z, *vel, alt, vv)]
+    cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, *vel, alt, vv)]
     offs = _forward_offsets(nz, nyz)
-    kernel = _predicted_kernel if _use_numba(backend) else _predicted_numpy
-    a, b, t, d2, dv = kernel(ks, *cols, offs, h * h, v, T, bool(exclude_los))
+    if fast:
+        a, b, t, d2, dv = _predicted_kernel(ks, *cols, offs, h * h, v, T, bool(exclude_los),
+                                            _n_span(idx.size))
+    else:
+        a, b, t, d2, dv = _predicted_numpy(ks, *cols, offs, h * h, v, T, bool(exclude_los))
     i, j, t, d2, dv = _order_pairs(idx, a, b, t, d2, dv)
     return i, j, t, np.sqrt(d2), dv
 
