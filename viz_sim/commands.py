@@ -14,7 +14,6 @@ import numpy as np
 from .state import APPROACH, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetState
 
 HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD = range(6)
-KIND_NAMES = ("heading", "ias", "altitude", "vv", "direct_to", "approach")
 
 
 @dataclass(frozen=True)
@@ -36,10 +35,6 @@ class CommandTable:
         return cls(t[order], np.asarray(ac, dtype=np.intp)[order],
                    np.asarray(kind, dtype=np.int8)[order], np.asarray(value, dtype=float)[order],
                    value2[order])
-
-    @classmethod
-    def empty(cls) -> CommandTable:
-        return cls.build([], [], [], [])
 
     def due(self, t0: float, t1: float) -> slice:
         """Commands with t0 < t <= t1."""

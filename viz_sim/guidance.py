@@ -10,9 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import airspeed, units
-from .atmosphere import G0
 from .kinematics.geodesy import radii
-from .kinematics.lateral import wrap_2pi, wrap_pi
+from .kinematics.lateral import turn_radius, wrap_2pi, wrap_pi
 from .performance.schedule import descent_cas, scheduled_speed
 from .state import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LOC, ROUTE
 
@@ -59,7 +58,7 @@ def route_track(state, setup, gs, bank_nom):
     k2 = np.minimum(k + 1, len(setup.wp_lat) - 1)
     brg2, _ = bearing_distance(setup.wp_lat[k], setup.wp_lon[k], setup.wp_lat[k2], setup.wp_lon[k2])
     turn = np.where(has_next, np.abs(wrap_pi(brg2 - brg)), 0.0)
-    radius = gs * gs / (G0 * np.tan(bank_nom))
+    radius = turn_radius(gs, bank_nom)
     lead = radius * np.tan(0.5 * np.minimum(turn, np.radians(120.0)))
     # also passed once it is abeam or behind within two turn radii (a waypoint the turn could
     # not reach exactly must not make the aircraft circle back to it)

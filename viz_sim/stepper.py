@@ -29,7 +29,7 @@ from . import guidance as gd
 from . import tas_model as tm
 from . import units
 from .kinematics import geodesy, lateral
-from .kinematics.vertical_turn import level_off_vv, vertical_turn
+from .kinematics.vertical_turn import altitude_step, level_off_vv, vertical_turn
 from .performance.coefficients import LD, TO, GlobalValues
 from .performance.configuration import configuration, max_altitude
 from .performance.vertical import vertical
@@ -144,8 +144,7 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     vv_now = np.where(use_bada, vv_bada, np.where(st.phase == APPROACH, vv_app, st.vv))
     av_now = np.where(use_bada, v.av, np.where(st.phase == APPROACH, 0.0, av_kin))
     vsrc = np.where(use_bada | (st.phase == CRUISE) & cfg.bada_vertical, BADA, KINEMATIC)
-    h_new = st.h + vv_now * dt + 0.5 * av_now * dt * dt  # Eq. 12
-    vv_new = vv_now + av_now * dt  # Eq. 11
+    h_new, vv_new = altitude_step(st.h, vv_now, av_now, dt)  # Eq. 12 and Eq. 11
     # reaching the cleared altitude: level, cruise
     # (reached: crossed the level, or within CAPTURE_TOL_M of it slowly enough to stop in a step)
     crossed = in_bada_phase & ((h_new - h_tgt) * toward >= 0.0) & (toward != 0)
