@@ -56,8 +56,8 @@ G_N = 21
 (P_MASS, P_MREF, P_MMIN, P_MMAX, P_VMO, P_S, P_CTC1, P_CTC2, P_CTC3, P_CTC4, P_CTC5, P_CTDL,
  P_CTDH, P_HPDES, P_CTDAPP, P_CTDLD, P_VCL1, P_VCL2, P_MCL, P_VCR1, P_VCR2, P_MCR, P_MDES, P_VDES2,
  P_VDES1, P_CRED, P_CEIL, P_XCL, P_XCR, P_XDES, P_BANK, P_BANKLOW, P_ROLL, P_AVCMD, P_ACC,
- P_SPAWN) = range(36)
-P_N = 36
+ P_SPAWN, P_SQM) = range(37)
+P_N = 37  # P_SQM: sqrt(mass / mass_ref), the stall speeds' mass factor (mass is constant)
 
 
 # ----------------------------------------------------------------------------- atmosphere
@@ -81,6 +81,12 @@ def _temp(h, dti):
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _temp_dh(h, dti):
     return -B if h < HT + dti / B else 0.0
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST)
+def _sound(h, dti):
+    """atmosphere.speed_of_sound (only the Mach-held aircraft need it)."""
+    return math.sqrt(KAPPA * R * _temp(h, dti))
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
@@ -112,7 +118,7 @@ def _paper_ratio(h, dti):
     return P0 / (_pressure(h_trop) * math.exp(-b * (h - h_trop)))
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _cas_hold(cas, h, dti, paper, p):
     """tas_model.cas_hold and tas_model.tas_per_cas together (shared powers):
     (V, dV/dh, d2V/dh2, dV/dCAS) at a held CAS; p = pressure(h), already known."""
@@ -175,12 +181,12 @@ def _mach_hold(mach, h, dti):
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
-def _vstall(vst, i, config, mass, mref):
+def _vstall(vst, i, config, P):
     """configuration.stall_speed."""
-    return vst[i, config] * math.sqrt(mass / mref)
+    return vst[i, config] * P[i, P_SQM]
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _configuration(phase, h_agl, cas, vst, i, P, Gv):
     """configuration.configuration."""
     if phase == CLIMB:
@@ -189,9 +195,8 @@ def _configuration(phase, h_agl, cas, vst, i, P, Gv):
         return IC if h_agl < Gv[G_HIC] else CR
     if phase == DESCENT:
         ten = 10.0 * KT
-        m, mref = P[i, P_MASS], P[i, P_MREF]
-        vmin_cr = Gv[G_CVMIN] * _vstall(vst, i, CR, m, mref)
-        vmin_ap = Gv[G_CVMIN] * _vstall(vst, i, AP, m, mref)
+        vmin_cr = Gv[G_CVMIN] * _vstall(vst, i, CR, P)
+        vmin_ap = Gv[G_CVMIN] * _vstall(vst, i, AP, P)
         if h_agl < Gv[G_HLD] and cas < vmin_ap + ten:
             return LD
         if h_agl < Gv[G_HAPP] and cas < vmin_cr + ten:
@@ -213,9 +218,9 @@ def _capped_step(h, base, Gv, first, n_inc, edges, cap, above):
     return above
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _climb_cas(h, engine, vst, i, P, Gv):
-    base = Gv[G_CVMIN] * _vstall(vst, i, TO, P[i, P_MASS], P[i, P_MREF])
+    base = Gv[G_CVMIN] * _vstall(vst, i, TO, P)
     v1 = min(P[i, P_VCL1], 250.0 * KT)
     if engine == JET:
         edges = (1500.0, 3000.0, 4000.0, 5000.0, 6000.0)
@@ -228,9 +233,9 @@ def _climb_cas(h, engine, vst, i, P, Gv):
     return v1 if h < 10000.0 * FT else P[i, P_VCL2]
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _descent_cas(h, engine, vst, i, P, Gv):
-    base = Gv[G_CVMIN] * _vstall(vst, i, LD, P[i, P_MASS], P[i, P_MREF])
+    base = Gv[G_CVMIN] * _vstall(vst, i, LD, P)
     v1 = min(P[i, P_VDES1], 250.0 * KT)
     if engine == PISTON:
         edges = (500.0, 1000.0, 1500.0, 0.0, 0.0)
@@ -248,7 +253,7 @@ def _descent_cas(h, engine, vst, i, P, Gv):
     return v1 if h < 10000.0 * FT else P[i, P_VDES2]
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _scheduled(phase, h, engine, vst, i, P, Gv):
     """schedule.scheduled_speed: (CAS or Mach, mach_held)."""
     if phase == CLIMB:
@@ -282,7 +287,7 @@ def _max_climb(engine, h, tas, dtas, dti, i, P):
     return thr * k, dthr * k
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _vertical(phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, dti, engine, vst, cd0, cd2, i,
               P, Gv):
     """performance.vertical.vertical for one aircraft, given the held speed's TAS and its altitude
@@ -295,7 +300,7 @@ def _vertical(phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, dti, engine, v
     config = _configuration(phase, h - h_ground, cas, vst, i, P, Gv)
     s = P[i, P_S]
     q = 0.5 * rho * tas * tas
-    lift = m * G / math.cos(bank)
+    lift = m * G if bank == 0.0 else m * G / math.cos(bank)
     c0, c2 = cd0[i, config], cd2[i, config]
     d = q * s * c0 + c2 * lift * lift / (q * s)
     dq = 0.5 * drho * tas * tas + rho * tas * dtas
@@ -367,30 +372,32 @@ def _bearing_dist(lat, lon, lat_to, lon_to):
     return _mod(math.atan2(de, dn), TWO_PI), math.hypot(dn, de)
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
+@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
 def _declination(lat, lon, h, grid, gx, gy, alt):
-    """magnetic.DeclinationGrid.declination_rad (grid = lat0, lon0, step, n_lat, n_lon)."""
-    lat0, lon0, inv = grid[0], grid[1], 1.0 / grid[2]
+    """magnetic.DeclinationGrid.declination_rad (grid = lat0, lon0, step, n_lat, n_lon, 1/step)."""
+    inv = grid[5]
     n_lat, n_lon = int(grid[3]), int(grid[4])
-    fi = (lat * RAD2DEG - lat0) * inv
-    fj = _mod(lon * RAD2DEG - lon0, 360.0) * inv
+    fi = (lat * RAD2DEG - grid[0]) * inv
+    fj = _mod(lon * RAD2DEG - grid[1], 360.0) * inv
     if fi < -1e-9 or fi > n_lat - 1 + 1e-9 or fj > n_lon - 1 + 1e-9:
         return np.nan
-    ii = min(max(int(math.floor(fi)), 0), n_lat - 2)
-    jj = min(max(int(math.floor(fj)), 0), n_lon - 2)
+    # floor by truncation: fi > -1e-9 and fj >= 0, and the clip below maps -1 to 0 anyway
+    ii = min(max(int(fi), 0), n_lat - 2)
+    jj = min(max(int(fj), 0), n_lon - 2)
     wi, wj = fi - ii, fj - jj
     na = alt.size
-    if na == 1:
+    if na == 2:  # the common case: two layers
+        k, k1 = 0, 1
+        wk = min(max((h - alt[0]) / (alt[1] - alt[0]), 0.0), 1.0)
+    elif na == 1:
         k, k1, wk = 0, 0, 0.0
-    else:
-        k = 0
-        if na > 2:  # searchsorted(alt, h) - 1, clipped
-            k = na - 2
-            for q in range(na):
-                if h <= alt[q]:
-                    k = q - 1
-                    break
-            k = min(max(k, 0), na - 2)
+    else:  # searchsorted(alt, h) - 1, clipped
+        k = na - 2
+        for q in range(na):
+            if h <= alt[q]:
+                k = q - 1
+                break
+        k = min(max(k, 0), na - 2)
         k1 = k + 1
         wk = min(max((h - alt[k]) / (alt[k1] - alt[k]), 0.0), 1.0)
     w00, w01, w10, w11 = (1 - wi) * (1 - wj), (1 - wi) * wj, wi * (1 - wj), wi * wj
@@ -420,6 +427,7 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
     n_wp = wp.shape[0]
     n_rwy = rwy_tab.shape[0]
     bad = 0
+    calm = wind_n == 0.0 and wind_e == 0.0
     for i in prange(n):
         lat, lon, h, hdg, ias, bank = F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5]
         vv = F[i, 7]
@@ -450,7 +458,6 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
             decl = 0.0
         p_h = _pressure(h)
         tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper, p_h)
-        a_h = math.sqrt(KAPPA * R * _temp(h, dti))
         gs0 = max(gs, 1.0)
         bank_nom = P[i, P_BANKLOW] if (config == TO or config == LD) else P[i, P_BANK]
         # ---- lateral guidance (guidance.route_track, approach_geometry)
@@ -502,14 +509,14 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         h_ground = elev if phase == APPROACH else 0.0
         ph_s = DESCENT if phase == APPROACH else min(phase, 2)
         sched, held = _scheduled(ph_s, h, eng, vst, i, P, Gv)
-        sched_cas = _tas_to_cas_p(sched * a_h, h, dti, p_h) if held else sched
+        sched_cas = _tas_to_cas_p(sched * _sound(h, dti), h, dti, p_h) if held else sched
         if phase == APPROACH:
             target = min(ias, _descent_cas(h - elev, eng, vst, i, P, Gv))
         else:
             target = sched_cas
         cmd = not math.isnan(spd_cmd)
         if cmd:
-            target = _tas_to_cas_p(spd_cmd * a_h, h, dti, p_h) if spd_mach else spd_cmd
+            target = _tas_to_cas_p(spd_cmd * _sound(h, dti), h, dti, p_h) if spd_mach else spd_cmd
         target = min(target, P[i, P_VMO])
         mach_target = held and not cmd
         acc = P[i, P_ACC]
@@ -523,7 +530,7 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         if phase == CRUISE:  # level at thrust = drag: no BADA vertical terms are used
             v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
         elif mach_held:  # the Mach of the current TAS, held: V = M a(h)
-            v_tas, v_dtas, v_d2tas = _mach_hold(tas0 / a_h, h, dti)
+            v_tas, v_dtas, v_d2tas = _mach_hold(tas0 / _sound(h, dti), h, dti)
             v_cas = _tas_to_cas_p(v_tas, h, dti, p_h)
         else:
             v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
@@ -552,17 +559,20 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         dh = h_tgt - h
         toward = 1.0 if dh > 0 else (-1.0 if dh < 0 else 0.0)
         vv_in = vv_free if toward * vv_free > 0 else 0.0
-        half = 0.5 * P[i, P_AVCMD] * dt
-        left = max(abs(dh) - 0.5 * abs(vv) * dt, 0.0)
-        vv_cap = toward * min(abs(vv_in), math.sqrt(half * half + 2.0 * P[i, P_AVCMD] * left)
-                              - half)
-        capturing = in_bada and abs(vv_cap) < abs(vv_free) - 1e-9
+        vv_cap, capturing = 0.0, False
+        if in_bada:  # (only climb and descent capture)
+            half = 0.5 * P[i, P_AVCMD] * dt
+            left = max(abs(dh) - 0.5 * abs(vv) * dt, 0.0)
+            vv_cap = toward * min(abs(vv_in), math.sqrt(half * half + 2.0 * P[i, P_AVCMD] * left)
+                                  - half)
+            capturing = abs(vv_cap) < abs(vv_free) - 1e-9
         use_bada = in_bada and bada_vertical and vv_set == 0 and not capturing
         vv_target = (vv_cap if capturing else vv_free) if in_bada else 0.0
-        gs_along = max(gs0 * (math.cos(track - crs_true) if n_rwy > 0 else 1.0), 1.0)
-        t_to_go = max(math.hypot(to_go, xte), 1.0) / gs_along
-        vv_app = -(h - elev) / t_to_go
-        if phase == APPROACH:
+        vv_app = 0.0
+        if phase == APPROACH:  # (the reference computes this for everyone and discards it)
+            gs_along = max(gs0 * (math.cos(track - crs_true) if n_rwy > 0 else 1.0), 1.0)
+            t_to_go = max(math.hypot(to_go, xte), 1.0) / gs_along
+            vv_app = -(h - elev) / t_to_go
             vv_target = vv_app
         av_mag = P[i, P_AVCMD]
         av_kin = min(max((vv_target - vv) / dt, -av_mag), av_mag)
@@ -616,9 +626,11 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         v_n = tas_mid * math.cos(ht) + wind_n
         v_e = tas_mid * math.sin(ht) + wind_e
         hm = 0.5 * (h + h_new)
-        m0 = _radii(lat)[0]
+        s0, c0 = math.sin(lat), math.cos(lat)
+        w0 = 1.0 - E2_WGS * s0 * s0  # (_radii(lat))
+        m0 = A_WGS / math.sqrt(w0) * (1.0 - E2_WGS) / w0
         lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
-        s_mid, c_mid = math.sin(lat_mid), math.cos(lat_mid)
+        s_mid, c_mid = _sin_cos_add(s0, c0, lat_mid - lat)
         w2 = 1.0 - E2_WGS * s_mid * s_mid  # (_radii(lat_mid), sharing sin(lat_mid) with the ECEF)
         n_mid = A_WGS / math.sqrt(w2)
         m_mid = n_mid * (1.0 - E2_WGS) / w2
@@ -653,8 +665,11 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         Fo[i, 9], Fo[i, 10], Fo[i, 11], Fo[i, 12] = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
         Fo[i, 13] = spd_cmd
         Fo[i, 14] = _mod(hdg_new + decl, TWO_PI)
-        Fo[i, 15], Fo[i, 16] = tas_mid, math.hypot(v_n, v_e)
-        Fo[i, 17] = _mod(math.atan2(v_e, v_n), TWO_PI)
+        Fo[i, 15] = tas_mid
+        if calm and tas_mid > 0.0:  # atan2(v_e, v_n) = ht and |(v_n, v_e)| = tas_mid (to rounding)
+            Fo[i, 16], Fo[i, 17] = tas_mid, _mod(ht, TWO_PI)
+        else:
+            Fo[i, 16], Fo[i, 17] = math.sqrt(v_n * v_n + v_e * v_e), _mod(math.atan2(v_e, v_n), TWO_PI)
         ISo[i, 0], ISo[i, 1], ISo[i, 2] = phase_new, vsrc, cfg_new
         ISo[i, 4], ISo[i, 5], ISo[i, 6], ISo[i, 7] = vv_set, spd_mach, lat_mode, wp_new
         # the monitor's input, in this loop rather than a second pass over the new state
@@ -662,12 +677,18 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
             _ground_ecef(lat_new, lon_new, Fo[i, 17], Fo[i, 16], E, i)
         else:  # sin, cos of lat_new from lat_mid's by angle addition (d ~ 1e-5 rad: the series
             # are exact to rounding), and the ground velocity is (v_n, v_e) itself, not gs, track
-            d = lat_new - lat_mid
-            d2 = d * d
-            sin_d, cos_d = d * (1.0 - d2 / 6.0), 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0)
-            _ecef_sc(s_mid * cos_d + c_mid * sin_d, c_mid * cos_d - s_mid * sin_d, lon_new, v_n,
-                     v_e, E, i)
+            s_new, c_new = _sin_cos_add(s_mid, c_mid, lat_new - lat_mid)
+            _ecef_sc(s_new, c_new, lon_new, v_n, v_e, E, i)
     return bad
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST)
+def _sin_cos_add(s, c, d):
+    """sin, cos of (x + d) from s = sin x, c = cos x, for |d| < ~1e-3 rad (a step's change of
+    latitude is ~1e-5 rad): the series are then exact to rounding."""
+    d2 = d * d
+    sin_d, cos_d = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)), 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0)
+    return s * cos_d + c * sin_d, c * cos_d - s * sin_d
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
@@ -725,6 +746,7 @@ class CompiledStep:
                 P_ACC: setup.acc_long, P_SPAWN: setup.spawn_t}
         for k, v in cols.items():
             P[:, k] = v
+        P[:, P_SQM] = np.sqrt(P[:, P_MASS] / P[:, P_MREF])
         self.P = P
         self.engine = np.ascontiguousarray(c.engine, dtype=np.int64)
         self.vst, self.cd0, self.cd2 = (np.ascontiguousarray(a) for a in (c.vstall, c.cd0, c.cd2))
@@ -735,7 +757,8 @@ class CompiledStep:
             [setup.rwy_lat, setup.rwy_lon, setup.rwy_elev, setup.rwy_course_true,
              setup.rwy_course_mag]).reshape(-1, 5))
         d = cfg.declination
-        self.grid = np.array([d.lat0_deg, d.lon0_deg, d.step_deg, d.n_lat, d.n_lon], float)
+        self.grid = np.array([d.lat0_deg, d.lon0_deg, d.step_deg, d.n_lat, d.n_lon,
+                              1.0 / d.step_deg], float)
         self.gx = np.ascontiguousarray(d.x_nt, dtype=float)
         self.gy = np.ascontiguousarray(d.y_nt, dtype=float)
         self.alt = np.ascontiguousarray(d.alt_layers_m, dtype=float)

@@ -7,13 +7,17 @@ import numpy as np
 
 from . import separation as sep
 from .kinematics.geodesy import ecef
+from .pairlist import PairList
 
-#: Predicted conflicts (and the closest-approach search) run every PROBE_S seconds of simulated
-#: time, like a ground conflict probe on each radar update; losses of separation every step.
+#: Predicted conflicts run every PROBE_S seconds of simulated time, like a ground conflict probe on
+#: each radar update; losses of separation and the closest approach every step.
 PROBE_S = 4.0
 #: Pairs are searched within this multiple of the horizontal minimum, to track the closest approach
 #: per replication even when it never gets below the minimum.
 PROXIMITY_FACTOR = 3.0
+#: Skins of the kept pair lists, in multiples of the minima: larger means fewer rebuilds but longer
+#: lists (see :mod:`viz_sim.pairlist`; the pairs found do not depend on them).
+SKIN_H, SKIN_V = 1.0, 1.0
 
 
 def ground_ecef(lat, lon, track, gs):
@@ -40,8 +44,10 @@ class SeparationMonitor:
         self.t_last = 0.0
         self.probe_s = float(probe_s)
         self.next_probe = -np.inf
-        # one hash cache per kind of search: the last key order, nearly sorted for the next call
-        self._cache = {"los": {}, "prox": {}, "pred": {}}
+        # kept candidate lists (exact: rebuilt whenever an aircraft moved half a skin or appeared)
+        self.near = PairList(PROXIMITY_FACTOR * self.h_sep, self.v_sep, SKIN_H * self.h_sep, SKIN_V * self.v_sep)
+        self._probe_cache = {}
+        self._h2 = (self.h_sep - sep.TOL_M) ** 2
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz) from :func:`ground_ecef`, if
@@ -49,28 +55,18 @@ class SeparationMonitor:
         active = state.active
         x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs) \
             if ground is None else ground
-        probe = state.t + 1e-9 >= self.next_probe
-        if probe:
-            self.next_probe = state.t + self.probe_s
-            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active,
-                                      PROXIMITY_FACTOR * self.h_sep, self.v_sep,
-                                      cache=self._cache["prox"])
-            if i.size:
-                np.minimum.at(self.min_h, self.rep[i], dh)
-            los = dh < self.h_sep
-            i, j, dh, dv = i[los], j[los], dh[los], dv[los]
-        else:
-            i, j, dh, dv = sep.losses(x, y, z, state.h, self.rep, active, self.h_sep, self.v_sep,
-                                      cache=self._cache["los"])
-            if i.size:
-                np.minimum.at(self.min_h, self.rep[i], dh)
+        # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
+        i, j, d2, dv = self.near.near(x, y, z, state.h, self.rep, active)
         if i.size:
+            np.minimum.at(self.min_h, self.rep[i], np.sqrt(d2))
+            los = d2 < self._h2
+            i, j, d2, dv = i[los], j[los], d2[los], dv[los]
             np.minimum.at(self.min_v, self.rep[i], dv)
-        self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
-        if self.predict and probe:
-            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep,
-                                                 active, self.h_sep, self.v_sep, self.lookahead,
-                                                 cache=self._cache["pred"])
+        self.tracker.update(state.t, i, j, np.sqrt(d2), dv, "los", ids=self.ids)
+        if self.predict and state.t + 1e-9 >= self.next_probe:
+            self.next_probe = state.t + self.probe_s
+            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep, active,
+                                                 self.h_sep, self.v_sep, self.lookahead, cache=self._probe_cache)
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
         self.t_last = state.t
 

@@ -66,6 +66,29 @@ _EMPTY_F = np.empty(0, dtype=np.float64)
 # ----------------------------------------------------------------------------------------------
 
 
+def _frame(x, y, z, alt, active, alt_scale):
+    """Hash coordinates ``(e, n, alt * alt_scale)``: the ECEF ground positions projected
+    orthographically on the tangent plane at the active aircraft's mean position, and the altitude
+    scaled so that one vertical reach spans one cell.
+
+    The projection drops one component of each difference vector, so it never lengthens a distance:
+    two aircraft within a chord ``d`` are within ``d`` in ``(e, n)`` too, and every pair the search
+    must find still lies in neighbouring cells, wherever on the globe the aircraft are (far from the
+    mean position cells only hold more aircraft). Hashing the altitude instead of the third ECEF
+    axis lets the vertical minimum prune pairs before any distance is computed.
+    """
+    act = np.flatnonzero(active)
+    if act.size == 0:
+        return x, y, z
+    cx, cy, cz = float(np.mean(x[act])), float(np.mean(y[act])), float(np.mean(z[act]))
+    lon0 = np.arctan2(cy, cx)
+    lat0 = np.arctan2(cz, np.hypot(cx, cy))
+    sl, cl, sp, cp = np.sin(lon0), np.cos(lon0), np.sin(lat0), np.cos(lat0)
+    e = -sl * x + cl * y
+    n = -sp * cl * x - sp * sl * y + cp * z
+    return e, n, np.asarray(alt, dtype=np.float64) * alt_scale
+
+
 def _hash(x, y, z, rep, active, cell, cache=None, fast=HAVE_NUMBA):
     """Sort the active aircraft by spatial-hash key.
 
@@ -572,10 +595,27 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=N
         ``|alt_i - alt_j| < v_sep_m - TOL_M`` appears exactly once.
     d_h, d_v : (M,) float64 horizontal (chord) and vertical distances (m).
     """
-    h = float(h_sep_m) - TOL_M
-    v = float(v_sep_m) - TOL_M
+    i, j, d2, dv = pairs_within(x, y, z, alt, rep, active, h_sep_m, v_sep_m, backend=backend, cache=cache)
+    if i.size == 0:
+        return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
+    a, b = np.minimum(i, j), np.maximum(i, j)
+    order = np.lexsort((b, a))
+    return a[order], b[order], np.sqrt(d2[order]), dv[order]
+
+
+def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=None):
+    """The pairs of :func:`losses` for minima ``h_m``, ``v_m``, in no particular order and with
+    squared horizontal distances: ``(i, j, d_h^2, d_v)``, each pair once (``i`` and ``j`` in either
+    order). Cheaper than :func:`losses` when the caller does not need them sorted (a pair list)."""
+    h = float(h_m) - TOL_M
+    v = float(v_m) - TOL_M
     fast = _use_numba(backend)
-    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m), cache, fast)
+    x, y, z, alt = (np.asarray(c, dtype=np.float64) for c in (x, y, z, alt))
+    if h > 0.0 and v > 0.0:
+        hx, hy, hz = _frame(x, y, z, alt, active, float(h_m) / float(v_m))
+    else:
+        hx, hy, hz = x, y, z
+    idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, float(h_m), cache, fast)
     if idx.size < 2 or h <= 0.0 or v <= 0.0:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
     cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, alt)]
@@ -584,8 +624,7 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=N
         a, b, d2, dv = _losses_kernel(ks, *cols, offs, h * h, v, _n_span(idx.size))
     else:
         a, b, d2, dv = _losses_numpy(ks, *cols, offs, h * h, v)
-    i, j, d2, dv = _order_pairs(idx, a, b, d2, dv)
-    return i, j, np.sqrt(d2), dv
+    return idx[a], idx[b], d2, dv
 
 
 def predicted(
@@ -652,18 +691,39 @@ def predicted(
     if not np.isfinite(vmax):
         raise ValueError("non-finite velocity of an active aircraft")
     fast = _use_numba(backend)
-    idx, ks, nz, nyz = _hash(x, y, z, rep, active, float(h_sep_m) + 2.0 * vmax * T, cache, fast)
-    if idx.size < 2 or h <= 0.0 or v <= 0.0:
+    x, y, z, alt, vv = (np.asarray(c, dtype=np.float64) for c in (x, y, z, alt, vv))
+    vvmax = float(np.abs(vv[act]).max()) if act.size else 0.0
+    if not np.isfinite(vvmax):
+        raise ValueError("non-finite vertical rate of an active aircraft")
+    if h <= 0.0 or v <= 0.0 or act.size < 2:
+        return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
+    i, j, t, d2, dv = _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los,
+                             fast, cache)
+    a, b = np.minimum(i, j), np.maximum(i, j)
+    order = np.lexsort((b, a))
+    i, j, t, d2, dv = a[order], b[order], t[order], d2[order], dv[order]
+    return i, j, t, np.sqrt(d2), dv
+
+
+def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
+    """Predicted conflicts among ``active``: unsorted original indices and (t, d_h^2, d_v)."""
+    h = float(h_sep_m) - TOL_M
+    v = float(v_sep_m) - TOL_M
+    cell = float(h_sep_m) + 2.0 * vmax * T
+    # a pair can conflict only if its altitudes now differ by less than v + 2 vvmax T
+    v_reach = float(v_sep_m) + 2.0 * vvmax * T
+    hx, hy, hz = _frame(x, y, z, alt, active, cell / v_reach)
+    idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
+    if idx.size < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
     cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, *vel, alt, vv)]
-    offs = _forward_offsets(nz, nyz)
     if fast:
-        a, b, t, d2, dv = _predicted_kernel(ks, *cols, offs, h * h, v, T, bool(exclude_los),
-                                            _n_span(idx.size))
+        a, b, t, d2, dv = _predicted_kernel(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
+                                            bool(exclude_los), _n_span(idx.size))
     else:
-        a, b, t, d2, dv = _predicted_numpy(ks, *cols, offs, h * h, v, T, bool(exclude_los))
-    i, j, t, d2, dv = _order_pairs(idx, a, b, t, d2, dv)
-    return i, j, t, np.sqrt(d2), dv
+        a, b, t, d2, dv = _predicted_numpy(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
+                                           bool(exclude_los))
+    return idx[a], idx[b], t, d2, dv
 
 
 # ----------------------------------------------------------------------------------------------
@@ -699,6 +759,58 @@ def _empty_open():
     }
 
 
+@njit(cache=True)
+def _track(t, key, d_h, d_v, okey, ostart, olast, ominh, ominv, otmin):
+    """One :meth:`EventTracker.update` on sorted open events: returns the new open columns
+    (key, start, last, min_h, min_v, t_min), sorted by key, and the positions of the open events
+    that closed (their pair is absent). Duplicate pairs in the input keep the smallest distances."""
+    order = np.argsort(key)
+    m = key.shape[0]
+    # unique keys, minimum distances of duplicates
+    uk = np.empty(m, dtype=np.int64)
+    uh = np.empty(m, dtype=np.float64)
+    uv = np.empty(m, dtype=np.float64)
+    nu = 0
+    for q in range(m):
+        k = order[q]
+        if nu > 0 and uk[nu - 1] == key[k]:
+            uh[nu - 1] = min(uh[nu - 1], d_h[k])
+            uv[nu - 1] = min(uv[nu - 1], d_v[k])
+        else:
+            uk[nu], uh[nu], uv[nu] = key[k], d_h[k], d_v[k]
+            nu += 1
+    no = okey.shape[0]
+    cap = no + nu
+    nk = np.empty(cap, dtype=np.int64)
+    ns = np.empty(cap, dtype=np.float64)
+    nl = np.empty(cap, dtype=np.float64)
+    nh = np.empty(cap, dtype=np.float64)
+    nv = np.empty(cap, dtype=np.float64)
+    nt = np.empty(cap, dtype=np.float64)
+    gone = np.empty(no, dtype=np.int64)
+    ng = 0
+    p = q = c = 0
+    while p < no or q < nu:
+        if q >= nu or (p < no and okey[p] < uk[q]):  # open, absent now: closes
+            gone[ng] = p
+            ng += 1
+            p += 1
+            continue
+        if p >= no or uk[q] < okey[p]:  # new event
+            nk[c], ns[c], nl[c], nh[c], nv[c], nt[c] = uk[q], t, t, uh[q], uv[q], t
+        else:  # continues
+            nk[c], ns[c], nl[c] = okey[p], ostart[p], t
+            if uh[q] < ominh[p]:
+                nh[c], nt[c] = uh[q], t
+            else:
+                nh[c], nt[c] = ominh[p], otmin[p]
+            nv[c] = min(ominv[p], uv[q])
+            p += 1
+        q += 1
+        c += 1
+    return nk[:c], ns[:c], nl[:c], nh[:c], nv[:c], nt[:c], gone[:ng]
+
+
 class EventTracker:
     """Turn the pairs found at each time step into events.
 
@@ -719,8 +831,8 @@ class EventTracker:
       CPA distances passed in, and ``t_min_s`` is the time of the step, not of the CPA;
     * ``censored``: True if the event was still open at :meth:`close_all` (end of run).
 
-    All bookkeeping is vectorised (sorted int64 keys, ``np.searchsorted``); there is no Python loop
-    over pairs.
+    The bookkeeping is one compiled merge of the step's sorted pair keys with the open events'
+    (:func:`_track`); there is no Python loop over pairs.
     """
 
     def __init__(self):
@@ -767,56 +879,13 @@ class EventTracker:
         b = np.maximum(i, j)
         if a.size and (a.min() < 0 or b.max() >= 1 << _ID_BITS):
             raise ValueError(f"aircraft ids must lie in [0, 2**{_ID_BITS})")
-        key = (a << _ID_BITS) | b
-        # sort; on duplicate keys keep the smallest distances
-        order = np.lexsort((d_h, key))
-        key, d_h, d_v = key[order], d_h[order], d_v[order]
-        if key.size > 1:
-            first = np.concatenate(([True], key[1:] != key[:-1]))
-            if not first.all():
-                starts = np.flatnonzero(first)
-                d_v = np.minimum.reduceat(d_v, starts)
-                key, d_h = key[first], d_h[first]
-
         o = self._open[kind]
-        ok = o["key"]
-        pos = np.searchsorted(ok, key)
-        found = np.zeros(key.size, dtype=bool)
-        if ok.size:
-            inside = pos < ok.size
-            found[inside] = ok[pos[inside]] == key[inside]
-        fp = pos[found]
-        present = np.zeros(ok.size, dtype=bool)
-        present[fp] = True
-
-        # continue the events still present
-        dh_f, dv_f = d_h[found], d_v[found]
-        better = dh_f < o["min_h"][fp]
-        o["min_h"][fp[better]] = dh_f[better]
-        o["t_min"][fp[better]] = t
-        o["min_v"][fp] = np.minimum(o["min_v"][fp], dv_f)
-        o["last"][fp] = t
-
-        # close the events whose pair is absent
-        if not present.all():
-            self._emit(kind, {k: arr[~present] for k, arr in o.items()}, censored=False)
-
-        # open new events and merge (both parts sorted by key; keys disjoint)
-        new = ~found
-        nn = int(new.sum())
-        tt = np.full(nn, t)
-        merged = {
-            "key": np.concatenate((ok[present], key[new])),
-            "start": np.concatenate((o["start"][present], tt)),
-            "last": np.concatenate((o["last"][present], tt)),
-            "min_h": np.concatenate((o["min_h"][present], d_h[new])),
-            "min_v": np.concatenate((o["min_v"][present], d_v[new])),
-            "t_min": np.concatenate((o["t_min"][present], tt)),
-        }
-        if nn and present.any():
-            order = np.argsort(merged["key"], kind="stable")
-            merged = {k: arr[order] for k, arr in merged.items()}
-        self._open[kind] = merged
+        cols = _track(t, (a << _ID_BITS) | b, d_h, d_v, o["key"], o["start"], o["last"], o["min_h"],
+                      o["min_v"], o["t_min"])
+        gone = cols[6]
+        if gone.size:  # the events whose pair is absent now
+            self._emit(kind, {k: arr[gone] for k, arr in o.items()}, censored=False)
+        self._open[kind] = dict(zip(("key", "start", "last", "min_h", "min_v", "t_min"), cols[:6], strict=True))
 
     def _emit(self, kind, o, censored):
         n = o["key"].size

@@ -1,0 +1,135 @@
+"""Verlet pair lists: the candidate pairs of a separation check, kept from step to step.
+
+A fresh pair search (:func:`viz_sim.separation.pairs_within`) hashes every aircraft and sweeps the
+neighbour cells; between two steps the aircraft move a few hundred metres, so the same candidates
+serve many steps. A list built with reach ``R + skin`` holds every pair that is closer than ``R``
+*now*, as long as no aircraft has moved more than ``skin / 2`` since the build (triangle inequality:
+``d_now >= d_build - |move_i| - |move_j|``, for the ECEF chord as for the altitude difference) and no
+aircraft has become active since. It is rebuilt as soon as either fails, so the pairs found are
+exactly those of a fresh search at every step (the neighbour list of molecular dynamics; Verlet 1967).
+
+The monitor keeps one for the losses of separation and the closest-approach tracking (reach three
+horizontal minima and one vertical minimum). The predicted-conflict probe does not use one: its reach
+(``h + 2 v_max T``, some 70 km, and a vertical reach set by the fastest climber) makes the list long
+and a single vertical-rate change anywhere forces a rebuild; measured, that was slower than a fresh
+search every probe.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import separation as sep
+from .separation import TOL_M, njit, prange
+
+_EMPTY_I = np.empty(0, dtype=np.int64)
+_EMPTY_F = np.empty(0, dtype=np.float64)
+#: rounding allowance (m) on the displacement test
+_EPS_M = 1e-3
+#: pairs per parallel chunk of a list evaluation
+_CHUNK = 4096
+
+
+@njit(cache=True)
+def _stale(x, y, z, alt, xb, yb, zb, altb, active, active_b, lim_h2, lim_v):
+    """True if an aircraft became active, or moved more than the limits, since the build."""
+    for k in range(x.shape[0]):
+        if active[k]:
+            if not active_b[k]:
+                return True
+            dx, dy, dz = x[k] - xb[k], y[k] - yb[k], z[k] - zb[k]
+            if dx * dx + dy * dy + dz * dz > lim_h2 or abs(alt[k] - altb[k]) > lim_v:
+                return True
+    return False
+
+
+@njit(cache=True, parallel=True)
+def _near(ci, cj, x, y, z, alt, active, h2, v):
+    """The listed pairs closer than sqrt(h2) and v now (both active): (i, j, d^2, dv)."""
+    m = ci.shape[0]
+    n_chunk = (m + _CHUNK - 1) // _CHUNK
+    oi = np.empty(m, dtype=np.int64)
+    oj = np.empty(m, dtype=np.int64)
+    od2 = np.empty(m, dtype=np.float64)
+    odv = np.empty(m, dtype=np.float64)
+    cnt = np.zeros(n_chunk, dtype=np.int64)
+    for r in prange(n_chunk):
+        k0 = r * _CHUNK
+        c = k0
+        for k in range(k0, min(k0 + _CHUNK, m)):
+            a, b = ci[k], cj[k]
+            if not (active[a] and active[b]):
+                continue
+            dv = abs(alt[b] - alt[a])
+            if dv >= v:
+                continue
+            dx, dy, dz = x[b] - x[a], y[b] - y[a], z[b] - z[a]
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 >= h2:
+                continue
+            oi[c], oj[c], od2[c], odv[c] = a, b, d2, dv
+            c += 1
+        cnt[r] = c - k0
+    k = _kept(cnt, m)
+    return oi[k], oj[k], od2[k], odv[k]
+
+
+@njit(cache=True)
+def _kept(cnt, m):
+    """Positions of the entries the chunks kept: chunk r wrote cnt[r] entries from r * _CHUNK on."""
+    out = np.empty(cnt.sum(), dtype=np.int64)
+    p = 0
+    for r in range(cnt.shape[0]):
+        for k in range(r * _CHUNK, r * _CHUNK + cnt[r]):
+            out[p] = k
+            p += 1
+    return out
+
+
+class PairList:
+    """Pairs within ``reach_h`` (ECEF chord) and ``reach_v`` (altitude), by a list kept between calls.
+
+    :meth:`near` returns exactly what :func:`viz_sim.separation.pairs_within` would for the same
+    reaches (the tests hold the two together), at the cost of one pass over the aircraft and one over
+    the list on most steps. ``builds`` counts the (re)builds.
+    """
+
+    def __init__(self, reach_h_m: float, reach_v_m: float, skin_h_m: float, skin_v_m: float):
+        if not (reach_h_m > 0 and reach_v_m > 0 and skin_h_m > 0 and skin_v_m > 0):
+            raise ValueError("reaches and skins must be positive")
+        self.reach_h, self.reach_v = float(reach_h_m), float(reach_v_m)
+        self.skin_h, self.skin_v = float(skin_h_m), float(skin_v_m)
+        self.builds = 0
+        self._list = None
+        self._cache = {}
+
+    def _limits(self):
+        half_h = max(0.5 * self.skin_h - _EPS_M, 0.0)
+        half_v = max(0.5 * self.skin_v - _EPS_M, 0.0)
+        return half_h * half_h, half_v
+
+    def candidates(self, x, y, z, alt, rep, active, force=False):
+        """The current candidate pairs ``(i, j)``, rebuilt if stale or ``force``."""
+        x, y, z, alt = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt))
+        active = np.ascontiguousarray(active, dtype=np.bool_)
+        lst = self._list
+        if lst is not None and not force and x.shape == lst[2].shape:
+            lim_h2, lim_v = self._limits()
+            if not _stale(x, y, z, alt, *lst[2:6], active, lst[6], lim_h2, lim_v):
+                return lst[0], lst[1]
+        ci, cj, _d2, _dv = sep.pairs_within(x, y, z, alt, rep, active, self.reach_h + self.skin_h,
+                                            self.reach_v + self.skin_v, cache=self._cache)
+        self._list = (np.ascontiguousarray(ci), np.ascontiguousarray(cj), x.copy(), y.copy(), z.copy(),
+                      alt.copy(), active.copy())
+        self.builds += 1
+        return self._list[0], self._list[1]
+
+    def near(self, x, y, z, alt, rep, active):
+        """Pairs closer than the reaches now: ``(i, j, d_h^2, d_v)``, unordered, as
+        :func:`viz_sim.separation.pairs_within` (thresholds less ``TOL_M``)."""
+        ci, cj = self.candidates(x, y, z, alt, rep, active)
+        if ci.size == 0:
+            return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
+        h, v = self.reach_h - TOL_M, self.reach_v - TOL_M
+        return _near(ci, cj, *(np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt)),
+                     np.ascontiguousarray(active, dtype=np.bool_), h * h, v)
