@@ -348,7 +348,12 @@ def _mod(x, m):
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _radii(lat):
-    s = math.sin(lat)
+    return _radii_sin(math.sin(lat))
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST)
+def _radii_sin(s):
+    """geodesy.radii from s = sin(lat): (meridional M, prime-vertical N)."""
     w2 = 1.0 - E2_WGS * s * s
     n = A_WGS / math.sqrt(w2)
     return n * (1.0 - E2_WGS) / w2, n
@@ -627,13 +632,10 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         v_e = tas_mid * math.sin(ht) + wind_e
         hm = 0.5 * (h + h_new)
         s0, c0 = math.sin(lat), math.cos(lat)
-        w0 = 1.0 - E2_WGS * s0 * s0  # (_radii(lat))
-        m0 = A_WGS / math.sqrt(w0) * (1.0 - E2_WGS) / w0
+        m0 = _radii_sin(s0)[0]
         lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
-        s_mid, c_mid = _sin_cos_add(s0, c0, lat_mid - lat)
-        w2 = 1.0 - E2_WGS * s_mid * s_mid  # (_radii(lat_mid), sharing sin(lat_mid) with the ECEF)
-        n_mid = A_WGS / math.sqrt(w2)
-        m_mid = n_mid * (1.0 - E2_WGS) / w2
+        s_mid, c_mid = _sin_cos_add(s0, c0, lat_mid - lat)  # (shared with the ECEF below)
+        m_mid, n_mid = _radii_sin(s_mid)
         lat_new = lat + dt * v_n / (m_mid + hm)
         lon_new = _mod(lon + dt * v_e / ((n_mid + hm) * c_mid) + math.pi, TWO_PI) - math.pi
         # ---- touchdown

@@ -57,12 +57,13 @@ class SeparationMonitor:
             if ground is None else ground
         # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
         i, j, d2, dv = self.near.near(x, y, z, state.h, self.rep, active)
+        dh = np.sqrt(d2)
         if i.size:
-            np.minimum.at(self.min_h, self.rep[i], np.sqrt(d2))
+            np.minimum.at(self.min_h, self.rep[i], dh)
             los = d2 < self._h2
-            i, j, d2, dv = i[los], j[los], d2[los], dv[los]
+            i, j, dh, dv = i[los], j[los], dh[los], dv[los]
             np.minimum.at(self.min_v, self.rep[i], dv)
-        self.tracker.update(state.t, i, j, np.sqrt(d2), dv, "los", ids=self.ids)
+        self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
             pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep, active,

@@ -20,10 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import separation as sep
-from .separation import TOL_M, njit, prange
+from .separation import _EMPTY_F, _EMPTY_I, TOL_M, njit, prange
 
-_EMPTY_I = np.empty(0, dtype=np.int64)
-_EMPTY_F = np.empty(0, dtype=np.float64)
 #: rounding allowance (m) on the displacement test
 _EPS_M = 1e-3
 #: pairs per parallel chunk of a list evaluation
@@ -108,12 +106,11 @@ class PairList:
         half_v = max(0.5 * self.skin_v - _EPS_M, 0.0)
         return half_h * half_h, half_v
 
-    def candidates(self, x, y, z, alt, rep, active, force=False):
-        """The current candidate pairs ``(i, j)``, rebuilt if stale or ``force``."""
-        x, y, z, alt = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt))
-        active = np.ascontiguousarray(active, dtype=np.bool_)
+    def candidates(self, x, y, z, alt, rep, active):
+        """The current candidate pairs ``(i, j)``, rebuilt if stale. Arrays as :meth:`near` passes
+        them (contiguous float64, bool)."""
         lst = self._list
-        if lst is not None and not force and x.shape == lst[2].shape:
+        if lst is not None and x.shape == lst[2].shape:
             lim_h2, lim_v = self._limits()
             if not _stale(x, y, z, alt, *lst[2:6], active, lst[6], lim_h2, lim_v):
                 return lst[0], lst[1]
@@ -127,9 +124,10 @@ class PairList:
     def near(self, x, y, z, alt, rep, active):
         """Pairs closer than the reaches now: ``(i, j, d_h^2, d_v)``, unordered, as
         :func:`viz_sim.separation.pairs_within` (thresholds less ``TOL_M``)."""
+        x, y, z, alt = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt))
+        active = np.ascontiguousarray(active, dtype=np.bool_)
         ci, cj = self.candidates(x, y, z, alt, rep, active)
         if ci.size == 0:
             return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
         h, v = self.reach_h - TOL_M, self.reach_v - TOL_M
-        return _near(ci, cj, *(np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt)),
-                     np.ascontiguousarray(active, dtype=np.bool_), h * h, v)
+        return _near(ci, cj, x, y, z, alt, active, h * h, v)

@@ -552,10 +552,8 @@ def _predicted_numpy(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, e
 # ----------------------------------------------------------------------------------------------
 
 
-def _order_pairs(idx, a, b, *cols):
-    """Map sorted positions to original indices, i < j, rows sorted by (i, j)."""
-    ia = idx[a]
-    ib = idx[b]
+def _order_pairs(ia, ib, *cols):
+    """Pairs of original indices as i < j, rows sorted by (i, j)."""
     i = np.minimum(ia, ib)
     j = np.maximum(ia, ib)
     order = np.lexsort((j, i))
@@ -596,11 +594,8 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=N
     d_h, d_v : (M,) float64 horizontal (chord) and vertical distances (m).
     """
     i, j, d2, dv = pairs_within(x, y, z, alt, rep, active, h_sep_m, v_sep_m, backend=backend, cache=cache)
-    if i.size == 0:
-        return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
-    a, b = np.minimum(i, j), np.maximum(i, j)
-    order = np.lexsort((b, a))
-    return a[order], b[order], np.sqrt(d2[order]), dv[order]
+    i, j, d2, dv = _order_pairs(i, j, d2, dv)
+    return i, j, np.sqrt(d2), dv
 
 
 def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=None):
@@ -699,9 +694,7 @@ def predicted(
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
     i, j, t, d2, dv = _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los,
                              fast, cache)
-    a, b = np.minimum(i, j), np.maximum(i, j)
-    order = np.lexsort((b, a))
-    i, j, t, d2, dv = a[order], b[order], t[order], d2[order], dv[order]
+    i, j, t, d2, dv = _order_pairs(i, j, t, d2, dv)
     return i, j, t, np.sqrt(d2), dv
 
 
