@@ -71,7 +71,8 @@ def test_kernel_equals_reference_every_step(bada, name, variant):
         s = commands.apply(ref, sim.commands, ref.t - sim.config.dt, ref.t)
     # bank_cmd ~ sqrt(heading error left after the step): near a capture that error is the
     # difference of two nearly equal numbers, so 1e-16 of round-off becomes ~1e-8 rad of command
-    tol = {"bank_cmd": 1e-7}
+    # (and of the roll rate, where the bank reaches its command within the step)
+    tol = {"bank_cmd": 1e-7, "roll_rate": 1e-7}
     bad = {f: d for f, d in worst.items() if d > tol.get(f, 1e-9)}
     assert not bad, bad
     if name == "arrivals" and variant != "kinematic":

@@ -325,6 +325,69 @@ def test_altitude_capture_vv_changes_at_most_av_cmd(bada):
         assert jump.max() <= 200 * FPM + 1e-9, (i, jump.max() / FPM)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_speed_change_energy_share_bounds_vv(bada, backend):
+    """BADA 3's energy share factors (User Manual 3.2): decelerating in climb and accelerating in
+    descent (f = 1.7) make Vv 1.7 times the constant-speed BADA Vv; accelerating in climb
+    (f = 0.3) 0.3 times, unless the speed limit of 2 ft/s^2 binds first. The reference is the
+    constant-CAS Vv of the vertical model at the same altitude and speed (held to the PTF tables)."""
+    from viz_sim.performance.vertical import vertical
+
+    text = header(240)
+    text += flight("DC", 50.0, 5.0, 12000, 90, phase="climb", ias=320, extra="cleared_alt_ft: 35000",
+                   commands=["{t_s: 0, ias_kt: 250}"])  # decelerating in climb
+    text += flight("AD", 52.0, 5.0, 20000, 90, phase="descent", ias=250,
+                   extra="cleared_alt_ft: 11000", commands=["{t_s: 0, ias_kt: 320}"])
+    text += flight("AC", 54.0, 5.0, 12000, 90, phase="climb", ias=250, extra="cleared_alt_ft: 35000",
+                   commands=["{t_s: 0, ias_kt: 300}"])  # accelerating in climb
+    sim, _, r = fly(bada, text, backend)
+    c, glob, mass = sim.setup.coef, sim.config.glob, sim.setup.mass
+    k = np.arange(1, 60)  # the speed changes take over a minute
+    acc = 2.0 * FT
+    for i, share in enumerate([1.7, 1.7, 0.3]):
+        h, ias = r["h"][k - 1, i], r["ias"][k - 1, i]
+        changing = np.abs(r["ias"][k, i] - ias) > 1e-6
+        assert changing.all(), i
+        const = vertical(c.take([i] * k.size), glob, r["phase"][k - 1, i], h, ias,
+                         np.zeros(k.size, bool), np.full(k.size, mass[i])).vv
+        ratio = r["vv"][k, i] / const  # Vv of the step from state k - 1 (plus av dt, ~0.1 %)
+        dv = np.abs(r["ias"][k, i] - ias)
+        limited = dv < acc - 1e-6  # not at the plain acceleration limit: the energy share binds
+        assert limited.sum() > 30, (i, dv.max())
+        assert ratio[limited] == pytest.approx(share, rel=5e-3), (i, ratio[limited].min(),
+                                                                  ratio[limited].max())
+        assert np.all((ratio >= 0.3 - 5e-3) & (ratio <= 1.7 + 5e-3))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_mach_hold_vv_is_the_constant_mach_bada_vv(bada, backend):
+    """Above the crossover a climb or descent holds the schedule's Mach: Vv is BADA's at constant
+    Mach (Eq. 2 with its f_mach), not that minus the CAS change the hold itself makes."""
+    from viz_sim.airspeed import cas_to_mach, mach_to_cas
+    from viz_sim.performance.vertical import vertical
+
+    probe = build(load_scenario_text(header(1) + flight("P", 50.0, 5.0, 30000, 90), "p.yaml", bada),
+                  bada)
+    m_cl, m_des = float(probe.setup.coef.m_cl[0]), float(probe.setup.coef.m_des[0])
+    ias_c = mach_to_cas(m_cl, 31000 * FT, 0.0) / KT
+    ias_d = mach_to_cas(m_des, 37000 * FT, 0.0) / KT
+    text = header(120)
+    text += flight("MC", 50.0, 5.0, 31000, 90, phase="climb", ias=float(ias_c),
+                   extra="cleared_alt_ft: 38000")
+    text += flight("MD", 52.0, 5.0, 37000, 90, phase="descent", ias=float(ias_d),
+                   extra="cleared_alt_ft: 30000")
+    sim, _, r = fly(bada, text, backend)
+    c, glob, mass = sim.setup.coef, sim.config.glob, sim.setup.mass
+    k = np.arange(2, 100)
+    for i in range(2):
+        h, ias = r["h"][k - 1, i], r["ias"][k - 1, i]
+        mach = cas_to_mach(ias, h, 0.0)
+        assert np.abs(mach - [m_cl, m_des][i]).max() < 2e-3  # the hold
+        const = vertical(c.take([i] * k.size), glob, r["phase"][k - 1, i], h, mach,
+                         np.ones(k.size, bool), np.full(k.size, mass[i])).vv
+        assert r["vv"][k, i] / const == pytest.approx(1.0, rel=1e-2), i
+
+
 # ------------------------------------------------------------------------------- separation
 
 

@@ -549,12 +549,10 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         theta_f = _std_t(h) / _temp(h, dti) * v_f
         a_energy = v_vv / theta_f * G / (v_tas * v_per_cas)
         bada_now = in_bada and bada_vertical and vv_set == 0
-        upper = min(max(SPEED_SHARE * a_energy, 0.0), acc) if (bada_now and phase == CLIMB) \
-            else acc
-        lower = min(max(SPEED_SHARE * a_energy, -acc), 0.0) if (bada_now and phase == DESCENT) \
-            else -acc
-        a_cas = min(max(dcas / dt, lower), upper)
-        vv_bada = v_vv - theta_f * v_tas / G * v_per_cas * (a_cas if bada_now else 0.0)
+        split = bada_now and not mach_held  # (a Mach hold's CAS change is in f_mach already)
+        upper = min(SPEED_SHARE * abs(a_energy), acc) if split else acc  # (BADA ESF 0.3 / 1.7)
+        a_cas = min(max(dcas / dt, -upper), upper)
+        vv_bada = v_vv - theta_f * v_tas / G * v_per_cas * (a_cas if split else 0.0)
         if vv_set == 1:
             vv_free = vv_cmd
         elif bada_vertical:

@@ -40,7 +40,10 @@ KINEMATIC_CLIMB_VV = 2500.0 * units.FPM
 KINEMATIC_DESCENT_VV = -1500.0 * units.FPM
 CAPTURE_TOL_M = 0.3  # snap onto a cleared altitude once this close and level
 LEVEL_VV_MS = 0.01  # "level" for that snap (2 ft/min)
-SPEED_SHARE = 0.7  # share of excess power into a speed change (BADA 3 ESF 0.3 left for Vv)
+#: BADA 3 energy share (User Manual 3.2, ESF): a speed change in climb or descent takes at most this
+#: share of the specific excess power; f = 0.3 (accelerating in climb, decelerating in descent) or
+#: f = 1.7 (decelerating in climb, accelerating in descent) leaves |1 - f| = 0.7 for the speed.
+SPEED_SHARE = 0.7
 LANDING_XTE_M = 150.0  # a threshold crossing further off the centreline is a go-around
 GO_AROUND_HEIGHT_M = 3000.0 * units.FT
 
@@ -112,18 +115,19 @@ def step(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     v = vertical(coef, glob, np.minimum(st.phase, DESCENT), st.h, speed_held, mach_held, setup.mass,
                  dt_isa, model, st.bank, h_ground)
     in_bada_phase = (st.phase == CLIMB) | (st.phase == DESCENT)
-    # energy split: at most SPEED_SHARE of the specific excess power goes into a speed change that
-    # works against the climb (accelerating) or the descent (decelerating); BADA 3's ESF of 0.3
+    # energy split (BADA ESF): a speed change takes at most SPEED_SHARE of the specific excess
+    # power, either way: accelerating in climb (f = 0.3) leaves Vv >= 0.3 of the energy rate,
+    # decelerating in climb (f = 1.7) makes it at most 1.7 times; mirrored in descent
     theta_f = atm.geometric_factor(st.h, dt_isa) * v.f_mach
     v_per_cas = tm.tas_per_cas(st.ias, st.h, dt_isa, model)
     a_energy = v.vv / theta_f * atm.G0 / (v.tas * v_per_cas)  # all excess power into speed
     bada_now = in_bada_phase & cfg.bada_vertical & ~st.vv_cmd_set
-    upper = np.where(bada_now & (st.phase == CLIMB),
-                     np.clip(SPEED_SHARE * a_energy, 0.0, setup.acc_long), setup.acc_long)
-    lower = np.where(bada_now & (st.phase == DESCENT),
-                     np.clip(SPEED_SHARE * a_energy, -setup.acc_long, 0.0), -setup.acc_long)
-    a_cas = np.clip(dcas / dt, lower, upper)
-    vv_bada = v.vv - theta_f * v.tas / atm.G0 * v_per_cas * np.where(bada_now, a_cas, 0.0)
+    # held at a Mach, the CAS change is the hold's own, already in Eq. 2's f_mach: not split again
+    split = bada_now & ~mach_held
+    upper = np.where(split, np.minimum(SPEED_SHARE * np.abs(a_energy), setup.acc_long),
+                     setup.acc_long)
+    a_cas = np.clip(dcas / dt, -upper, upper)
+    vv_bada = v.vv - theta_f * v.tas / atm.G0 * v_per_cas * np.where(split, a_cas, 0.0)
     default_kin = np.where(st.phase == CLIMB, KINEMATIC_CLIMB_VV, KINEMATIC_DESCENT_VV)
     vv_free = np.where(st.vv_cmd_set, st.vv_cmd, vv_bada if cfg.bada_vertical else default_kin)
     # level-off: the cleared altitude is captured with the vertical roll-out of Eq. 11
