@@ -413,3 +413,15 @@ def test_large_n_runs():
     assert i.size > 0 and np.all(rep[i] == rep[j]) and np.all(dh < H_SEP) and np.all(dv < V_SEP)
     i, j, tc, dh, dv = sep.predicted(*pos, *vel, alt, vv, rep, active, H_SEP, V_SEP, 120.0, vmax)
     assert i.size > 0 and np.all(rep[i] == rep[j]) and np.all((tc >= 0) & (tc <= 120.0))
+
+
+@pytest.mark.parametrize("field", ["vx", "vv"])
+@pytest.mark.parametrize("pos", [0, 199])
+def test_predicted_rejects_a_non_finite_active_velocity(field, pos):
+    x, y, z, vx, vy, vz, alt, vv, rep, active, _vmax = sep._random_fleet(200, seed=3)
+    active[:] = True
+    (vx if field == "vx" else vv)[pos] = np.nan  # first or last: a NaN must not be overwritten
+    with pytest.raises(ValueError, match="non-finite"):
+        sep.predicted(x, y, z, vx, vy, vz, alt, vv, rep, active, H_SEP, V_SEP, 120.0)
+    active[pos] = False  # an inactive aircraft's state is not looked at
+    sep.predicted(x, y, z, vx, vy, vz, alt, vv, rep, active, H_SEP, V_SEP, 120.0)

@@ -60,6 +60,12 @@ G_N = 21
 P_N = 37  # P_SQM: sqrt(mass / mass_ref), the stall speeds' mass factor (mass is constant)
 
 
+#: columns of the kernel's per-aircraft cache: h, CAS -> p, V, dV/dh, d2V/dh2, dV/dCAS; and
+#: h, phase -> scheduled speed, Mach-held flag, scheduled CAS; lat -> sin, cos; lon -> sin, cos.
+#: The sines and cosines of the new position come from the last step's by angle addition (a step
+#: moves ~1e-5 rad): each adds ~1e-16 of rounding, some 1e-12 over 10^4 steps (micrometres).
+CACHE_N = 18
+
 # ----------------------------------------------------------------------------- atmosphere
 
 
@@ -424,10 +430,12 @@ def _bilinear(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FAST)
-def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
+def step_kernel(t, F, IS, Fo, ISo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
                 dt, dti, paper, bada_vertical, wind_n, wind_e):
     """One step for all aircraft. F/IS: float/int state columns in; Fo/ISo: out (see STATE_F/IS);
-    E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef)."""
+    E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef).
+    C: per-aircraft cache of the pure functions of (h, CAS) and (h, phase) (see CACHE_N), kept
+    between calls; NaN keys (never equal) force their computation."""
     n = F.shape[0]
     n_wp = wp.shape[0]
     n_rwy = rwy_tab.shape[0]
@@ -461,8 +469,13 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         if math.isnan(decl):
             bad += 1
             decl = 0.0
-        p_h = _pressure(h)
-        tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper, p_h)
+        if h == C[i, 0] and ias == C[i, 1]:  # level at a steady speed: same air data as before
+            p_h, tas0, dtas0, d2tas0, v_per_cas = C[i, 2], C[i, 3], C[i, 4], C[i, 5], C[i, 6]
+        else:
+            p_h = _pressure(h)
+            tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper, p_h)
+            C[i, 0], C[i, 1], C[i, 2], C[i, 3] = h, ias, p_h, tas0
+            C[i, 4], C[i, 5], C[i, 6] = dtas0, d2tas0, v_per_cas
         gs0 = max(gs, 1.0)
         bank_nom = P[i, P_BANKLOW] if (config == TO or config == LD) else P[i, P_BANK]
         # ---- lateral guidance (guidance.route_track, approach_geometry)
@@ -513,8 +526,12 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         # ---- speed (guidance.speed_target)
         h_ground = elev if phase == APPROACH else 0.0
         ph_s = DESCENT if phase == APPROACH else min(phase, 2)
-        sched, held = _scheduled(ph_s, h, eng, vst, i, P, Gv)
-        sched_cas = _tas_to_cas_p(sched * _sound(h, dti), h, dti, p_h) if held else sched
+        if h == C[i, 7] and ph_s == C[i, 8]:
+            sched, held, sched_cas = C[i, 9], C[i, 10] != 0.0, C[i, 11]
+        else:
+            sched, held = _scheduled(ph_s, h, eng, vst, i, P, Gv)
+            sched_cas = _tas_to_cas_p(sched * _sound(h, dti), h, dti, p_h) if held else sched
+            C[i, 7], C[i, 8], C[i, 9], C[i, 10], C[i, 11] = h, ph_s, sched, held, sched_cas
         if phase == APPROACH:
             target = min(ias, _descent_cas(h - elev, eng, vst, i, P, Gv))
         else:
@@ -629,7 +646,10 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         v_n = tas_mid * math.cos(ht) + wind_n
         v_e = tas_mid * math.sin(ht) + wind_e
         hm = 0.5 * (h + h_new)
-        s0, c0 = math.sin(lat), math.cos(lat)
+        if lat == C[i, 12]:  # sin, cos of this latitude: the last step's, kept
+            s0, c0 = C[i, 13], C[i, 14]
+        else:
+            s0, c0 = math.sin(lat), math.cos(lat)
         m0 = _radii_sin(s0)[0]
         lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
         s_mid, c_mid = _sin_cos_add(s0, c0, lat_mid - lat)  # (shared with the ECEF below)
@@ -678,7 +698,14 @@ def step_kernel(t, F, IS, Fo, ISo, E, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab,
         else:  # sin, cos of lat_new from lat_mid's by angle addition (d ~ 1e-5 rad: the series
             # are exact to rounding), and the ground velocity is (v_n, v_e) itself, not gs, track
             s_new, c_new = _sin_cos_add(s_mid, c_mid, lat_new - lat_mid)
-            _ecef_sc(s_new, c_new, lon_new, v_n, v_e, E, i)
+            d_lon = _wrap_pi(lon_new - lon)
+            if lon == C[i, 15] and abs(d_lon) < 1e-3:  # (not so near a pole that d_lon is large)
+                sl, cl = _sin_cos_add(C[i, 16], C[i, 17], d_lon)
+            else:
+                sl, cl = math.sin(lon_new), math.cos(lon_new)
+            _ecef_sc(s_new, c_new, sl, cl, v_n, v_e, E, i)
+            C[i, 12], C[i, 13], C[i, 14] = lat_new, s_new, c_new
+            C[i, 15], C[i, 16], C[i, 17] = lon_new, sl, cl
     return bad
 
 
@@ -694,13 +721,14 @@ def _sin_cos_add(s, c, d):
 @njit(cache=True, error_model="numpy", fastmath=FAST)
 def _ground_ecef(lat, lon, track, gs, E, i):
     """monitor.ground_ecef for one aircraft."""
-    _ecef_sc(math.sin(lat), math.cos(lat), lon, gs * math.cos(track), gs * math.sin(track), E, i)
+    _ecef_sc(math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon), gs * math.cos(track),
+             gs * math.sin(track), E, i)
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST)
-def _ecef_sc(sp, cp, lon, vn, ve, E, i):
-    """monitor.ground_ecef for one aircraft, given sin and cos of its latitude and (v_n, v_e)."""
-    sl, cl = math.sin(lon), math.cos(lon)
+def _ecef_sc(sp, cp, sl, cl, vn, ve, E, i):
+    """monitor.ground_ecef for one aircraft, given sin and cos of its latitude and longitude and
+    its ground velocity (v_n, v_e)."""
     nn = A_WGS / math.sqrt(1.0 - E2_WGS * sp * sp)
     E[i, 0], E[i, 1], E[i, 2] = nn * cp * cl, nn * cp * sl, nn * (1.0 - E2_WGS) * sp
     E[i, 3], E[i, 4], E[i, 5] = -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
@@ -748,6 +776,9 @@ class CompiledStep:
             P[:, k] = v
         P[:, P_SQM] = np.sqrt(P[:, P_MASS] / P[:, P_MREF])
         self.P = P
+        # air data and scheduled speed of the last step, reused while h and CAS (h and phase)
+        # are unchanged: most aircraft cruise level at a steady speed, and these cost powers
+        self.C = np.full((n, CACHE_N), np.nan)
         self.engine = np.ascontiguousarray(c.engine, dtype=np.int64)
         self.vst, self.cd0, self.cd2 = (np.ascontiguousarray(a) for a in (c.vstall, c.cd0, c.cd2))
         self.G = pack_globals(cfg.glob)
@@ -773,7 +804,7 @@ class CompiledStep:
         ISo = np.empty(IS.shape, dtype=np.int64, order="F")
         E = np.empty((F.shape[0], 6), order="F")
         cfg = self.cfg
-        bad = step_kernel(state.t, F, IS, Fo, ISo, E, self.P, self.engine, self.vst, self.cd0, self.cd2,
+        bad = step_kernel(state.t, F, IS, Fo, ISo, E, self.C, self.P, self.engine, self.vst, self.cd0, self.cd2,
                           self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
                           cfg.dt_isa, self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
         if bad:

@@ -8,6 +8,7 @@ import numpy as np
 from . import separation as sep
 from .kinematics.geodesy import ecef
 from .pairlist import PairList
+from .separation import njit
 
 #: Predicted conflicts run every PROBE_S seconds of simulated time, like a ground conflict probe on
 #: each radar update; losses of separation and the closest approach every step.
@@ -28,6 +29,28 @@ def ground_ecef(lat, lon, track, gs):
     return x, y, z, -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
 
 
+@njit(cache=True)
+def _closest(rep, i, j, d2, dv, h2, min_h, min_v):
+    """Fold the near pairs into the closest approaches per replication (horizontal: all of them,
+    vertical: those within the horizontal minimum) and return the losses among them:
+    (i, j, d_h, d_v) of the pairs with d^2 < h2 (the vertical test is the pair search's)."""
+    n = i.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    m = 0
+    for k in range(n):
+        r = rep[i[k]]
+        dh = np.sqrt(d2[k])
+        if dh < min_h[r]:
+            min_h[r] = dh
+        if d2[k] < h2:
+            if dv[k] < min_v[r]:
+                min_v[r] = dv[k]
+            keep[m] = k
+            m += 1
+    keep = keep[:m]
+    return i[keep], j[keep], np.sqrt(d2[keep]), dv[keep]
+
+
 class SeparationMonitor:
     """Observe each state; read :attr:`events` (a numpy record array) after :meth:`finish`."""
 
@@ -35,7 +58,7 @@ class SeparationMonitor:
         self.h_sep = separation.horizontal_m
         self.v_sep = separation.vertical_m
         self.lookahead = separation.lookahead_s
-        self.rep = np.asarray(rep)
+        self.rep = np.ascontiguousarray(rep, dtype=np.int64)
         self.ids = np.asarray(ac_id)
         self.predict = predict
         self.tracker = sep.EventTracker()
@@ -57,12 +80,7 @@ class SeparationMonitor:
             if ground is None else ground
         # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
         i, j, d2, dv = self.near.near(x, y, z, state.h, self.rep, active)
-        dh = np.sqrt(d2)
-        if i.size:
-            np.minimum.at(self.min_h, self.rep[i], dh)
-            los = d2 < self._h2
-            i, j, dh, dv = i[los], j[los], dh[los], dv[los]
-            np.minimum.at(self.min_v, self.rep[i], dv)
+        i, j, dh, dv = _closest(self.rep, i, j, d2, dv, self._h2, self.min_h, self.min_v)
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s

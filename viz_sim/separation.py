@@ -676,26 +676,38 @@ def predicted(
         raise ValueError(f"lookahead_s must be >= 0, got {lookahead_s}")
     h = float(h_sep_m) - TOL_M
     v = float(v_sep_m) - TOL_M
-    act = np.flatnonzero(active)
-    vel = [np.asarray(c, dtype=np.float64) for c in (vx, vy, vz)]
-    if act.size:
-        vmax_now = float(np.sqrt(vel[0][act] ** 2 + vel[1][act] ** 2 + vel[2][act] ** 2).max())
-    else:
-        vmax_now = 0.0
+    vel = [np.ascontiguousarray(c, dtype=np.float64) for c in (vx, vy, vz)]
+    x, y, z, alt, vv = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt, vv))
+    active = np.ascontiguousarray(active, dtype=np.bool_)
+    n_act, vmax_now, vvmax = _speed_bounds(*vel, vv, active)
     vmax = vmax_now if v_max is None else max(float(v_max), vmax_now)
     if not np.isfinite(vmax):
         raise ValueError("non-finite velocity of an active aircraft")
-    fast = _use_numba(backend)
-    x, y, z, alt, vv = (np.asarray(c, dtype=np.float64) for c in (x, y, z, alt, vv))
-    vvmax = float(np.abs(vv[act]).max()) if act.size else 0.0
     if not np.isfinite(vvmax):
         raise ValueError("non-finite vertical rate of an active aircraft")
-    if h <= 0.0 or v <= 0.0 or act.size < 2:
+    fast = _use_numba(backend)
+    if h <= 0.0 or v <= 0.0 or n_act < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
     i, j, t, d2, dv = _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los,
                              fast, cache)
     i, j, t, d2, dv = _order_pairs(i, j, t, d2, dv)
     return i, j, t, np.sqrt(d2), dv
+
+
+@njit(cache=True)
+def _speed_bounds(vx, vy, vz, vv, active):
+    """(number of active aircraft, their largest ground speed and |vertical rate|); NaN wins."""
+    n, vmax2, vvmax = 0, 0.0, 0.0
+    for k in range(vx.shape[0]):
+        if active[k]:
+            n += 1
+            s2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]
+            if s2 > vmax2 or s2 != s2:  # (a NaN, once in, stays: nothing compares above it)
+                vmax2 = s2
+            a = abs(vv[k])
+            if a > vvmax or a != a:
+                vvmax = a
+    return n, np.sqrt(vmax2), vvmax
 
 
 def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
