@@ -430,9 +430,10 @@ def _bilinear(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FAST)
-def step_kernel(t, F, IS, Fo, ISo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
+def step_kernel(t, F, IB, IW, Fo, IBo, IWo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
                 dt, dti, paper, bada_vertical, wind_n, wind_e):
-    """One step for all aircraft. F/IS: float/int state columns in; Fo/ISo: out (see STATE_F/IS);
+    """One step for all aircraft. F, IB, IW: the float, int8 and int64 state columns in (see
+    STATE_F, STATE_B, STATE_W); Fo, IBo, IWo: out;
     E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef).
     C: per-aircraft cache of the pure functions of (h, CAS) and (h, phase) (see CACHE_N), kept
     between calls; NaN keys (never equal) force their computation."""
@@ -446,14 +447,16 @@ def step_kernel(t, F, IS, Fo, ISo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_t
         vv = F[i, 7]
         hdg_cmd, vv_cmd, alt_cmd, spd_cmd = F[i, 10], F[i, 11], F[i, 12], F[i, 13]
         gs, track = F[i, 16], F[i, 17]
-        phase, vsrc, config, spawned = IS[i, 0], IS[i, 1], IS[i, 2], IS[i, 3]
-        vv_set, spd_mach, lat_mode = IS[i, 4], IS[i, 5], IS[i, 6]
-        wp_next, wp_end, rwy = IS[i, 7], IS[i, 8], IS[i, 9]
+        phase, vsrc, config, spawned = IB[i, 0], IB[i, 1], IB[i, 2], IB[i, 3]
+        vv_set, spd_mach, lat_mode = IB[i, 4], IB[i, 5], IB[i, 6]
+        wp_next, wp_end, rwy = IW[i, 0], IW[i, 1], IW[i, 2]
         for c in range(F.shape[1]):
             Fo[i, c] = F[i, c]
-        for c in range(IS.shape[1]):
-            ISo[i, c] = IS[i, c]
-        ISo[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
+        for c in range(IB.shape[1]):
+            IBo[i, c] = IB[i, c]
+        for c in range(IW.shape[1]):
+            IWo[i, c] = IW[i, c]
+        IBo[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
         Fo[i, 6] = 0.0
         if spawned == 0 or phase == LANDED:  # frozen, but still the monitor's input
             _ground_ecef(lat, lon, track, gs, E, i)
@@ -674,7 +677,7 @@ def step_kernel(t, F, IS, Fo, ISo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_t
                     alt_cmd = elev + GO_AROUND_HEIGHT_M
                     lat_mode = HDG
                     hdg_cmd = crs_mag
-                    ISo[i, 9] = -1
+                    IWo[i, 2] = -1
         ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
         hg = elev if phase_new == APPROACH else h_ground
         cfg_new = _configuration(ph_c, h_new - hg, ias_new, vst, i, P, Gv)
@@ -690,8 +693,8 @@ def step_kernel(t, F, IS, Fo, ISo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_t
             Fo[i, 16], Fo[i, 17] = tas_mid, _mod(ht, TWO_PI)
         else:
             Fo[i, 16], Fo[i, 17] = math.sqrt(v_n * v_n + v_e * v_e), _mod(math.atan2(v_e, v_n), TWO_PI)
-        ISo[i, 0], ISo[i, 1], ISo[i, 2] = phase_new, vsrc, cfg_new
-        ISo[i, 4], ISo[i, 5], ISo[i, 6], ISo[i, 7] = vv_set, spd_mach, lat_mode, wp_new
+        IBo[i, 0], IBo[i, 1], IBo[i, 2] = phase_new, vsrc, cfg_new
+        IBo[i, 4], IBo[i, 5], IBo[i, 6], IWo[i, 0] = vv_set, spd_mach, lat_mode, wp_new
         # the monitor's input, in this loop rather than a second pass over the new state
         if touch:
             _ground_ecef(lat_new, lon_new, Fo[i, 17], Fo[i, 16], E, i)
@@ -738,10 +741,11 @@ def _ecef_sc(sp, cp, sl, cl, vn, ve, E, i):
 
 STATE_F = ("lat", "lon", "h", "hdg_mag", "ias", "bank", "roll_rate", "vv", "av", "bank_cmd",
            "hdg_cmd", "vv_cmd", "alt_cmd", "spd_cmd", "hdg_true", "tas", "gs", "track_true")
-STATE_I = ("phase", "vsrc", "config", "spawned", "vv_cmd_set", "spd_cmd_mach", "lat_mode",
-           "wp_next", "wp_end", "rwy")
-_I_DTYPES = {"phase": np.int8, "vsrc": np.int8, "config": np.int8, "spawned": bool,
-             "vv_cmd_set": bool, "spd_cmd_mach": bool, "lat_mode": np.int8}
+#: int8 columns (the bool ones are viewed as bool) and int64 columns of the state
+STATE_B = ("phase", "vsrc", "config", "spawned", "vv_cmd_set", "spd_cmd_mach", "lat_mode")
+_BOOL = {"spawned", "vv_cmd_set", "spd_cmd_mach"}
+STATE_W = ("wp_next", "wp_end", "rwy")
+STATE_I = STATE_B + STATE_W
 
 
 def pack_globals(glob) -> np.ndarray:
@@ -799,32 +803,34 @@ class CompiledStep:
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz)) of the last step
 
     def __call__(self, state: FleetState) -> FleetState:
-        F, IS = self._packed(state)
+        F, IB, IW = self._packed(state)
         Fo = np.empty(F.shape, order="F")  # column-major: each state field is a contiguous view
-        ISo = np.empty(IS.shape, dtype=np.int64, order="F")
+        IBo = np.empty(IB.shape, dtype=np.int8, order="F")
+        IWo = np.empty(IW.shape, dtype=np.int64, order="F")
         E = np.empty((F.shape[0], 6), order="F")
         cfg = self.cfg
-        bad = step_kernel(state.t, F, IS, Fo, ISo, E, self.C, self.P, self.engine, self.vst, self.cd0, self.cd2,
-                          self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
+        bad = step_kernel(state.t, F, IB, IW, Fo, IBo, IWo, E, self.C, self.P, self.engine, self.vst,
+                          self.cd0, self.cd2, self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
                           cfg.dt_isa, self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         fields = {k: Fo[:, j] for j, k in enumerate(STATE_F)}
-        fields.update({k: (ISo[:, j] if k not in _I_DTYPES else ISo[:, j].astype(_I_DTYPES[k]))
-                       for j, k in enumerate(STATE_I)})
+        fields.update({k: IBo[:, j].view(np.bool_) if k in _BOOL else IBo[:, j]
+                       for j, k in enumerate(STATE_B)})  # (the kernel writes 0 or 1 to those)
+        fields.update({k: IWo[:, j] for j, k in enumerate(STATE_W)})
         out = FleetState(t=state.t + cfg.dt, **fields)
-        self._last = (out, Fo, ISo)
+        self._last = (out, Fo, IBo, IWo)
         self.ground_ecef = (out, tuple(E[:, j] for j in range(6)))
         return out
 
     def _packed(self, state):
-        """The state as (F, IS) matrices: reused from the last step when the state is what the
-        kernel returned (no command changed it), packed afresh otherwise."""
+        """The state as (F, IB, IW) matrices: reused from the last step when the state is what
+        the kernel returned (no command changed it), packed afresh otherwise."""
         if self._last is not None:
-            last, Fo, ISo = self._last
+            last, Fo, IBo, IWo = self._last
             if all(getattr(state, k) is getattr(last, k) for k in STATE_F + STATE_I):
-                return Fo, ISo
+                return Fo, IBo, IWo
         F = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_F]), dtype=float)
-        IS = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_I]),
-                              dtype=np.int64)
-        return F, IS
+        IB = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_B]), dtype=np.int8)
+        IW = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_W]), dtype=np.int64)
+        return F, IB, IW

@@ -89,6 +89,50 @@ def _frame(x, y, z, alt, active, alt_scale):
     return e, n, np.asarray(alt, dtype=np.float64) * alt_scale
 
 
+@njit(cache=True)
+def _frame_nb(x, y, z, alt, active, alt_scale):
+    """:func:`_frame` in two passes over the aircraft (the numpy one makes a dozen)."""
+    n = x.shape[0]
+    cx = cy = cz = 0.0
+    m = 0
+    for k in range(n):
+        if active[k]:
+            cx += x[k]
+            cy += y[k]
+            cz += z[k]
+            m += 1
+    if m == 0:
+        return x, y, z
+    cx, cy, cz = cx / m, cy / m, cz / m
+    lon0 = np.arctan2(cy, cx)
+    lat0 = np.arctan2(cz, np.hypot(cx, cy))
+    sl, cl, sp, cp = np.sin(lon0), np.cos(lon0), np.sin(lat0), np.cos(lat0)
+    e = np.empty(n)
+    nn = np.empty(n)
+    a = np.empty(n)
+    for k in range(n):
+        e[k] = -sl * x[k] + cl * y[k]
+        nn[k] = -sp * cl * x[k] - sp * sl * y[k] + cp * z[k]
+        a[k] = alt[k] * alt_scale
+    return e, nn, a
+
+
+def _frame_for(fast):
+    return _frame_nb if fast else _frame
+
+
+@njit(cache=True)
+def _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv):
+    """The probe's eight columns in key order, in one pass."""
+    m = idx.shape[0]
+    out = np.empty((8, m))
+    for k in range(m):
+        i = idx[k]
+        out[0, k], out[1, k], out[2, k], out[3, k] = x[i], y[i], z[i], vx[i]
+        out[4, k], out[5, k], out[6, k], out[7, k] = vy[i], vz[i], alt[i], vv[i]
+    return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
+
+
 def _hash(x, y, z, rep, active, cell, cache=None, fast=HAVE_NUMBA):
     """Sort the active aircraft by spatial-hash key.
 
@@ -607,7 +651,8 @@ def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=Non
     fast = _use_numba(backend)
     x, y, z, alt = (np.asarray(c, dtype=np.float64) for c in (x, y, z, alt))
     if h > 0.0 and v > 0.0:
-        hx, hy, hz = _frame(x, y, z, alt, active, float(h_m) / float(v_m))
+        hx, hy, hz = _frame_for(fast)(x, y, z, alt, np.ascontiguousarray(active, dtype=np.bool_),
+                                      float(h_m) / float(v_m))
     else:
         hx, hy, hz = x, y, z
     idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, float(h_m), cache, fast)
@@ -717,11 +762,14 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     cell = float(h_sep_m) + 2.0 * vmax * T
     # a pair can conflict only if its altitudes now differ by less than v + 2 vvmax T
     v_reach = float(v_sep_m) + 2.0 * vvmax * T
-    hx, hy, hz = _frame(x, y, z, alt, active, cell / v_reach)
+    hx, hy, hz = _frame_for(fast)(x, y, z, alt, active, cell / v_reach)
     idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
     if idx.size < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
-    cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, *vel, alt, vv)]
+    if fast:
+        cols = _gather_probe(idx, x, y, z, *vel, alt, vv)
+    else:
+        cols = [c[idx] for c in (x, y, z, *vel, alt, vv)]
     if fast:
         a, b, t, d2, dv = _predicted_kernel(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
                                             bool(exclude_los), _n_span(idx.size))
