@@ -151,11 +151,11 @@ def test_interrupted_run_writes_what_was_simulated(tmp_path, monkeypatch, capsys
     calls = {"n": 0}
     original = tables.TrajectoryWriter.__call__
 
-    def interrupting(self, state):
+    def interrupting(self, state, monitor=None):
         calls["n"] += 1
         if calls["n"] == 50:
             raise KeyboardInterrupt
-        return original(self, state)
+        return original(self, state, monitor)
 
     monkeypatch.setattr(tables.TrajectoryWriter, "__call__", interrupting)
     scn = str(Path(__file__).resolve().parents[1] / "scenarios" / "departures.yaml")

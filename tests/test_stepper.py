@@ -58,7 +58,7 @@ def fly(bada, text, backend="numba"):
     rec = {k: [] for k in FIELDS}
     times = []
 
-    def collect(state):
+    def collect(state, monitor=None):
         times.append(state.t)
         for k in FIELDS:
             rec[k].append(np.array(getattr(state, k), copy=True))

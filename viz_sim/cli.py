@@ -128,20 +128,53 @@ def validate_cmd(scenario_file, bada_dir) -> None:
 
 @cli.command("run")
 @click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
-              help="Folder for trajectories.parquet, alerts.csv and summary.json.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for trajectories.parquet, alerts.csv, summary.json and overview.png.")
 @click.option("--every", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Record every K-th step.")
+              help="Write every K-th step to trajectories.parquet.")
+@click.option("--save", "save_path", type=click.Path(dir_okay=False), default=None,
+              help="Save the Rerun recording to this .rrd file.")
+@click.option("--spawn", is_flag=True, help="Stream the recording to a new native Rerun viewer.")
+@click.option("--serve", is_flag=True, help="Serve the web viewer on localhost and print its URL.")
+@click.option("--connect", "connect_addr", is_flag=False, flag_value="rerun+http://127.0.0.1:9876/proxy",
+              default=None, metavar="[ADDR]", help="Stream to a running viewer (default address "
+              "rerun+http://127.0.0.1:9876/proxy).")
+@click.option("--no-record", is_flag=True, help="No Rerun recording (the tables of --out only).")
+@click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Record every K-th step in the Rerun recording (decimation for long runs).")
+@click.option("--vz-scale", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
+              help="Vertical exaggeration of the 3D view.")
 @BADA_DIR
 @click.option("--progress/--no-progress", default=True, show_default=True)
 @click.option("--png/--no-png", "picture", default=True, show_default=True,
               help="Also draw DIR/overview.png (tracks and altitude vs time).")
-def run_cmd(scenario_file, out_dir, every, bada_dir, progress, picture) -> None:
-    """Fly a scenario and write its trajectories, separation alerts and summary."""
-    from .simulate import run_scenario
+def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr, no_record,
+            record_every, vz_scale, bada_dir, progress, picture) -> None:
+    """Fly a scenario; record it for the Rerun viewer and/or write its tables.
 
+    With none of --save/--spawn/--serve/--connect the recording is saved as <scenario>.rrd (in
+    --out DIR if given, else here)."""
+    from pathlib import Path
+
+    from .simulate import run_scenario
+    from .sinks.rerun_out import RecordTo
+
+    viewer = spawn or serve or connect_addr is not None
+    if no_record and (viewer or save_path):
+        raise VizSimError("--no-record cannot be combined with --save/--spawn/--serve/--connect",
+                          field="--no-record")
+    if no_record and out_dir is None:
+        raise VizSimError("nothing to write: give --out DIR or drop --no-record", field="--out")
+    record = None
+    if not no_record:
+        if save_path is None and not viewer:
+            save_path = Path(out_dir or ".") / f"{Path(scenario_file).stem}.rrd"
+        if save_path is not None and Path(save_path).suffix != ".rrd":
+            raise VizSimError(f"expected a path ending in .rrd, got {save_path}", field="--save")
+        record = RecordTo(save=None if save_path is None else Path(save_path), spawn=spawn, serve=serve,
+                          connect=connect_addr, every=record_every, vz_scale=vz_scale)
     code = run_scenario(scenario_file, out_dir, every=every, bada_dir=bada_dir, progress=progress,
-                        echo=click.echo, picture=picture)
+                        echo=click.echo, picture=picture, record=record)
     if code:
         sys.exit(code)
 

@@ -71,6 +71,10 @@ class SeparationMonitor:
         self.near = PairList(PROXIMITY_FACTOR * self.h_sep, self.v_sep, SKIN_H * self.h_sep, SKIN_V * self.v_sep)
         self._probe_cache = {}
         self._h2 = (self.h_sep - sep.TOL_M) ** 2
+        #: the pairs (i, j) in loss of separation at the last state observed, and the predicted
+        #: conflicts of the last probe (indices into the state), for sinks that draw them
+        self.now_los = (sep._EMPTY_I, sep._EMPTY_I)
+        self.now_predicted = (sep._EMPTY_I, sep._EMPTY_I)
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz) from :func:`ground_ecef`, if
@@ -81,11 +85,13 @@ class SeparationMonitor:
         # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
         i, j, d2, dv = self.near.near(x, y, z, state.h, self.rep, active)
         i, j, dh, dv = _closest(self.rep, i, j, d2, dv, self._h2, self.min_h, self.min_v)
+        self.now_los = (i, j)
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
             pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep, active,
                                                  self.h_sep, self.v_sep, self.lookahead, cache=self._probe_cache)
+            self.now_predicted = (pi, pj)
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
         self.t_last = state.t
 

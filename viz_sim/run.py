@@ -1,6 +1,7 @@
 """The run loop: apply due commands, show the state to the observers, step; repeat.
 
-Observers (``on_state`` callables: trajectory writers, recorders) only read the states.
+Observers (callables ``obs(state, monitor)``: trajectory writers, recorders) only read the states
+and the separation monitor (None when separation is off), after the monitor has seen the state.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                 ground = getattr(advance, "ground_ecef", None)
                 monitor.observe(state, ground[1] if ground and ground[0] is state else None)
             for obs in observers:
-                obs(state)
+                obs(state, monitor)
             if k == total:
                 break
             ac_steps += int(np.count_nonzero(state.active))

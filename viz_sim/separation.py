@@ -956,6 +956,13 @@ class EventTracker:
         rec["censored"] = censored
         self._closed.append(rec)
 
+    def emitted_since(self, mark=0):
+        """The events closed since ``mark`` (in the order they closed) and the mark to pass next
+        time: for a consumer that reports events as the run goes. Valid until :meth:`events`."""
+        if mark >= len(self._closed):
+            return np.empty(0, dtype=EVENT_DTYPE), len(self._closed)
+        return np.concatenate(self._closed[mark:]), len(self._closed)
+
     def close_all(self, t):
         """End of run at time ``t``: close every open event (``end_s`` = its last step, censored)."""
         t = float(t)

@@ -61,13 +61,7 @@ def summary(sim, result, alerts, build_s) -> dict:
     }
 
 
-def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=print,
-                 picture=True) -> int:
-    """Run one scenario; returns the exit code (0, or 130 if interrupted)."""
-    t0 = time.perf_counter()
-    scn, bada = load_scenario_with_bada(path, bada_dir)
-    sim = build(scn, bada)
-    build_s = time.perf_counter() - t0
+def _output_dir(out_dir):
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -76,35 +70,82 @@ def run_scenario(path, out_dir, every=1, bada_dir=None, progress=True, echo=prin
                           field="--out") from exc
     if not os.access(out, os.W_OK):
         raise VizSimError("the output folder is not writable", file=str(out), field="--out")
-    writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every)
+    return out
+
+
+def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo=print,
+                 picture=True, record=None) -> int:
+    """Run one scenario; returns the exit code (0, or 130 if interrupted).
+
+    ``out_dir``: the tables (and picture); ``record``: a :class:`~viz_sim.sinks.rerun_out.RecordTo`
+    for the Rerun recording, or None. At least one of the two."""
+    t0 = time.perf_counter()
+    scn, bada = load_scenario_with_bada(path, bada_dir)
+    sim = build(scn, bada)
+    build_s = time.perf_counter() - t0
+    out = _output_dir(out_dir) if out_dir is not None else None
+    writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
+    recording = recorder = None
+    if record is not None:
+        from .sinks.rerun_out import Recording
+        from .sinks.rerun_sink import RerunRecorder
+
+        recording = Recording(sim, record, echo=echo)
+        recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
+    observers = [o for o in (writer, recorder) if o is not None]
     bar = progress_bar(n_steps(sim), progress, Path(path).name)
     try:
-        result = run(sim, observers=[writer], progress=bar)
+        result = run(sim, observers=observers, progress=bar)
+        if recorder is not None:
+            recorder.finish(result.events)
     except BaseException:
-        writer.abort()
+        if writer is not None:
+            writer.abort()
+        if recording is not None:
+            recording.abort()
         raise
     finally:
         if bar is not None:
             bar.close()
-    writer.close()
+    rrd = record.save if record is not None else None
     alerts = alert_rows(result.events, sim)
-    write_alerts(out / "alerts.csv", alerts)
     summ = summary(sim, result, alerts, build_s)
-    write_json(out / "summary.json", summ)
-    if picture:
-        import pyarrow.parquet as pq
+    if out is not None:
+        writer.close()
+        write_alerts(out / "alerts.csv", alerts)
+        if rrd is not None:
+            summ["recording"] = str(rrd)
+        write_json(out / "summary.json", summ)
+        if picture:
+            import pyarrow.parquet as pq
 
-        from .plots import run_figure
+            from .plots import run_figure
 
-        cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
-        table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
-        run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
-                   f"separation, {summ['landed']} landed", out / "overview.png")
+            cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
+            table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
+            run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
+                       f"separation, {summ['landed']} landed", out / "overview.png")
+    where = [str(p) + "/" for p in (out,) if p is not None] + ([str(rrd)] if rrd is not None else [])
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
          f"{result.wall_s:.2f} s ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
          f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
-         f"predicted conflicts, {summ['landed']} landed -> {out}/")
+         f"predicted conflicts, {summ['landed']} landed -> {', '.join(where) or 'the viewer'}")
+    if record is not None and record.serve and not result.interrupted:
+        _serve_until_interrupted(echo)
+    if recording is not None:
+        recording.close()
+    if rrd is not None:
+        echo(f"open the recording with: rerun {rrd}")
     if result.interrupted:
         echo("interrupted: the outputs hold what was simulated (summary.json: interrupted=true)")
         return 130
     return 0
+
+
+def _serve_until_interrupted(echo) -> None:
+    echo("serving the recording; press Ctrl-C to stop")
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass

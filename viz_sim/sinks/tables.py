@@ -42,7 +42,7 @@ class TrajectoryWriter:
         self._tmp = self._ctx.__enter__()
         self._writer = None
 
-    def __call__(self, state) -> None:
+    def __call__(self, state, monitor=None) -> None:
         landed_now = (state.phase == LANDED) & ~self.landed_done
         self.landed_done |= landed_now
         if self.k % self.every == 0 or landed_now.any():

@@ -1,0 +1,129 @@
+"""Where a recording goes: an ``.rrd`` file (written whole: a temporary name, renamed at the end),
+a spawned native viewer, a served web viewer, or a running viewer to stream to; any together."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import quote
+
+import numpy as np
+
+from ..errors import VizSimError
+from ..kinematics.geodesy import enu
+
+DEFAULT_CONNECT = "rerun+http://127.0.0.1:9876/proxy"
+SPAWN_PORT, SERVE_PORT, WEB_PORT = 9876, 9877, 9090
+APPLICATION_ID = "viz-sim"
+
+
+@dataclass(frozen=True)
+class RecordTo:
+    """The destinations of one run's recording (any combination)."""
+
+    save: Path | None = None
+    spawn: bool = False
+    serve: bool = False
+    connect: str | None = None
+    every: int = 1
+    vz_scale: float = 1.0
+
+    @property
+    def any_viewer(self) -> bool:
+        return self.spawn or self.serve or self.connect is not None
+
+
+def rerun_executable() -> str:
+    """The viewer binary that rerun-sdk installs beside this Python (or on PATH)."""
+    here = Path(sys.executable).parent / "rerun"
+    if here.exists():
+        return str(here)
+    found = shutil.which("rerun")
+    if found is None:
+        raise VizSimError("the Rerun viewer ('rerun', installed with rerun-sdk) is not on PATH",
+                          field="--spawn")
+    return found
+
+
+def traffic_extent_m(sim) -> float:
+    """Half-width (m) of the area the scenario's flights, runways and fixes cover about its origin."""
+    scn = sim.scenario
+    lat = [f.lat_deg for f in scn.flights] + [f.lat_deg for f in scn.fixes.values()] + \
+        [r.threshold.lat_deg for r in scn.runways.values()]
+    lon = [f.lon_deg for f in scn.flights] + [f.lon_deg for f in scn.fixes.values()] + \
+        [r.threshold.lon_deg for r in scn.runways.values()]
+    if not lat:
+        return 50_000.0
+    e, n, _ = enu(np.radians(lat), np.radians(lon), 0.0, np.radians(scn.origin.lat_deg),
+                  np.radians(scn.origin.lon_deg), 0.0)
+    return float(max(np.abs(e).max(), np.abs(n).max(), 10_000.0))
+
+
+class Recording:
+    """A :class:`rerun.RecordingStream` with the destinations of ``to``; :meth:`close` finishes it.
+
+    The file is written under a temporary name beside the target and renamed on :meth:`close`
+    (also after an interrupted run, which leaves a valid recording of what was simulated); on
+    :meth:`abort` (an error) it is removed.
+    """
+
+    def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None):
+        import rerun as rr
+
+        from .rerun_sink import blueprint
+
+        self.to, self.echo = to, echo
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
+        self.rec.send_recording_name(recording_name or sim.scenario.name)
+        self.blueprint = blueprint(traffic_extent_m(sim), sim.scenario.duration_s)
+        sinks = []
+        self._tmp = None
+        if to.save is not None:
+            target = Path(to.save)
+            if target.parent and not target.parent.exists():
+                target.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".rrd", dir=target.parent or ".")
+            os.close(fd)
+            self._tmp = Path(tmp)
+            sinks.append(rr.FileSink(str(self._tmp)))
+        if to.spawn:  # the native viewer, detached so it outlives the run
+            subprocess.Popen([rerun_executable(), "--port", str(SPAWN_PORT)], start_new_session=True,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"))
+        if to.connect is not None:
+            sinks.append(rr.GrpcSink(to.connect))
+        self.url = None
+        if to.serve:
+            server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=SERVE_PORT)
+            sinks.append(server)
+            self.url = server.uri
+        if sinks:
+            self.rec.set_sinks(*sinks, default_blueprint=self.blueprint)
+        if self.url is not None:
+            rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=self.url)
+            echo(f"web viewer: http://127.0.0.1:{WEB_PORT}/?url={quote(self.url, safe='')}")
+
+    def close(self) -> Path | None:
+        """Flush every destination; rename the file into place. Returns the file's path."""
+        self.rec.flush()
+        self.rec.disconnect()
+        if self._tmp is None:
+            return None
+        os.replace(self._tmp, self.to.save)
+        self._tmp = None
+        return Path(self.to.save)
+
+    def abort(self) -> None:
+        with contextlib.suppress(Exception):
+            self.rec.disconnect()
+        if self._tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                self._tmp.unlink()
+            self._tmp = None

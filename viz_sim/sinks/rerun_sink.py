@@ -1,0 +1,348 @@
+"""The Rerun recording of a run: a sink that consumes the states (and the separation monitor) and
+writes them to a Rerun recording stream, column by column, in chunks of simulated time.
+
+The simulation core never imports this module. ``rr.log`` per aircraft per step costs ~60 us a call
+(some 19 minutes for 1,000 aircraft over an hour), so the sink buffers ``chunk_s`` of simulated
+time and sends each entity's rows in one ``rr.send_columns`` call on the ``sim_time`` timeline
+(a duration, seconds since the scenario start) and the ``utc`` timeline (the scenario clock).
+Memory stays bounded by one chunk however long the run.
+
+Entities (units at this edge: ft, ft/min, ft/min/s; the 3D frame in metres):
+
+* ``world/aircraft``: points in a local east-north frame about the scenario origin, with the
+  pressure altitude (times ``vz_scale``) as height (a flat-earth display: the curvature drop of
+  ~0.8 km at 100 km is left out so levels look level), labelled "callsign type", coloured by type
+  and red (loss of separation) or orange (predicted conflict) while in one;
+  ``world/trails`` the same every ``trail_s`` (the views show the last ``TRAIL_WINDOW_S``);
+  ``world/runways``, ``world/fixes`` static; ``world/alerts/los`` and ``world/alerts/predicted``
+  a line between the two aircraft of each event while it lasts (a row without it clears it).
+* ``map/...``: the same as geo points (the map view renders without tiles when offline).
+* ``plots/altitude/<TYPE>``, ``plots/vv/<TYPE>``, ``plots/av/<TYPE>``: one series per aircraft
+  (named by callsign; NaN while not flying), grouped by type so a type or, in the legend, an
+  aircraft can be ticked on and off.
+* ``alerts``: a text log, a warning at each event's start and an info at its end (pair, minimum
+  distances, time of minimum), the same events as ``alerts.csv``.
+* ``summary``: a Markdown document of the scenario (name, fleet mix, settings).
+"""
+
+from __future__ import annotations
+
+import colorsys
+import datetime as _dt
+from collections import Counter
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .. import units
+from ..kinematics.geodesy import enu
+from ..state import LANDED
+from .tables import alert_rows
+
+TIMELINE = "sim_time"
+UTC_TIMELINE = "utc"
+LOS_RGBA = (230, 30, 30, 255)
+PREDICTED_RGBA = (255, 150, 0, 255)
+TRAIL_WINDOW_S = 600.0  # trails show the last 10 minutes
+#: distinct, colour-blind-friendly type colours (Okabe-Ito, then Tableau), cycled by type
+PALETTE = [(0, 114, 178), (0, 158, 115), (204, 121, 167), (86, 180, 233), (240, 228, 66),
+           (148, 103, 189), (140, 86, 75), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+VIEW_3D, VIEW_PLAN, VIEW_MAP = "3D airspace", "Plan (top-down)", "Map"
+VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
+
+
+def type_colours(types) -> dict[str, tuple[int, int, int]]:
+    """One colour per aircraft type, in sorted type order."""
+    return {t: PALETTE[k % len(PALETTE)] for k, t in enumerate(sorted(set(types)))}
+
+
+def _shade(rgb, k, n):
+    """Aircraft k of n of one type: its type's hue, lightness spread so the series differ."""
+    h, lum, s = colorsys.rgb_to_hls(*(c / 255.0 for c in rgb))
+    l2 = min(max(lum + (0.25 * (k / max(n - 1, 1)) - 0.125 if n > 1 else 0.0), 0.15), 0.85)
+    return tuple(int(round(255 * c)) for c in colorsys.hls_to_rgb(h, l2, s))
+
+
+def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
+    """The default layout: 3D, plan and map views in tabs beside the plots in tabs, the alert log
+    below, the summary, and the time panel on ``sim_time``. ``extent_m``: half-width of the
+    traffic area (sets the eyes); ``duration_s``: the plots' time axis spans the whole run."""
+    trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
+                                 end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
+    eye_h = 1.4 * max(extent_m, 1000.0)
+    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+                                                  end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
+    spatial = rrb.Tabs(
+        rrb.Spatial3DView(name=VIEW_3D, origin="/world", overrides={"world/trails": trail},
+                          eye_controls=rrb.EyeControls3D(position=(-0.6 * eye_h, -1.1 * eye_h, 0.6 * eye_h),
+                                                         look_target=(0.0, 0.0, 0.0), eye_up=(0.0, 0.0, 1.0))),
+        rrb.Spatial3DView(name=VIEW_PLAN, origin="/world", overrides={"world/trails": trail},
+                          eye_controls=rrb.EyeControls3D(position=(0.0, 0.0, eye_h), look_target=(0.0, 0.0, 0.0),
+                                                         eye_up=(0.0, 1.0, 0.0))),
+        rrb.MapView(name=VIEW_MAP, origin="/map", overrides={"map/trails": trail}),
+    )
+    plots = rrb.Tabs(
+        rrb.TimeSeriesView(name=VIEW_ALT, origin="/plots/altitude", axis_x=whole),
+        rrb.TimeSeriesView(name=VIEW_VV, origin="/plots/vv", axis_x=whole),
+        rrb.TimeSeriesView(name=VIEW_AV, origin="/plots/av", axis_x=whole),
+    )
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(spatial, rrb.TextLogView(name=VIEW_ALERTS, origin="/alerts"), row_shares=[3, 1]),
+            rrb.Vertical(plots, rrb.TextDocumentView(name="Scenario", origin="/summary"), row_shares=[3, 1]),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline=TIMELINE),
+        collapse_panels=False,
+    )
+
+
+def summary_markdown(sim) -> str:
+    """The scenario as a short Markdown document."""
+    scn = sim.scenario
+    mix = Counter(sim.types)
+    n = sim.n_per_rep
+    sep = scn.separation
+    lines = [f"# {scn.name}", "", f"`{scn.file}`", "",
+             f"* start {scn.start.isoformat()}, {scn.duration_s:g} s at dt {scn.dt_s:g} s",
+             f"* {n} flights: " + ", ".join(f"{t} {c} ({100.0 * c / n:.0f} %)" for t, c in sorted(mix.items())),
+             f"* separation {units.m_to_nm(sep.horizontal_m):g} NM / {units.m_to_ft(sep.vertical_m):g} ft, "
+             f"look-ahead {sep.lookahead_s:g} s",
+             f"* vertical model `{scn.vertical_model}`, TAS model `{scn.tas_model}`, "
+             f"dT_ISA {scn.dt_isa_k:+g} K",
+             "* wind: " + ("calm" if scn.wind is None else
+                            f"from {np.degrees(scn.wind.direction_true_rad):.0f} deg true at "
+                            f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt"),
+             f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}"]
+    return "\n".join(lines) + "\n"
+
+
+class RerunRecorder:
+    """A run observer: ``recorder(state, monitor)`` each step, then :meth:`finish`.
+
+    ``rec``: the :class:`rerun.RecordingStream` (its sinks: a file, a viewer, ...). ``every``:
+    record every K-th step. ``rep``: the replication recorded (a run has one).
+    """
+
+    def __init__(self, sim, rec: rr.RecordingStream, *, every: int = 1, chunk_s: float = 300.0,
+                 vz_scale: float = 1.0, trail_s: float = 10.0, rep: int = 0):
+        if not vz_scale > 0:
+            raise ValueError(f"vz_scale must be positive, got {vz_scale}")
+        self.sim, self.rec = sim, rec
+        self.every = max(int(every), 1)
+        self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
+        self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
+        self.sel = np.flatnonzero(np.asarray(sim.setup.rep) == rep)
+        n = sim.n_per_rep
+        local = np.asarray(sim.setup.ac_id)[self.sel] % n
+        self.callsigns = [sim.callsigns[k] for k in local]
+        self.types = [sim.types[k] for k in local]
+        self.pos_of = np.full(len(sim.setup), -1)
+        self.pos_of[self.sel] = np.arange(self.sel.size)
+        colours = type_colours(self.types)
+        self.rgba = np.array([(*colours[t], 255) for t in self.types], dtype=np.uint8)
+        self.labels = np.array([f"{c} {t}" for c, t in zip(self.callsigns, self.types, strict=True)])
+        self.groups = {t: np.flatnonzero(np.array(self.types) == t) for t in sorted(set(self.types))}
+        o = sim.scenario.origin
+        self.lat0, self.lon0 = np.radians(o.lat_deg), np.radians(o.lon_deg)
+        self.t0 = sim.scenario.start
+        self.k = 0
+        self.n_steps = 0
+        self._mark = 0
+        self._logged = set()  # (kind, callsign_a, callsign_b, start_s, end_s) sent
+        self._reset()
+        self._static(colours)
+
+    # ------------------------------------------------------------------ static content
+    def _static(self, colours) -> None:
+        rec, sim = self.rec, self.sim
+        rec.log("summary", rr.TextDocument(summary_markdown(sim), media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log("world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
+                static=True)
+        rec.log("world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        rec.log("map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
+        rec.log("map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
+            rec.log(f"world/alerts/{kind}", rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)),
+                    static=True)
+        for plot in ("altitude", "vv", "av"):
+            for t, idx in self.groups.items():
+                shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
+                rec.log(f"plots/{plot}/{t}", rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades),
+                        static=True)
+        self._runways_and_fixes()
+
+    def _runways_and_fixes(self) -> None:
+        rec, scn, su = self.rec, self.sim.scenario, self.sim.setup
+        if scn.runways:
+            lat, lon = np.asarray(su.rwy_lat), np.asarray(su.rwy_lon)
+            elev, crs = np.asarray(su.rwy_elev), np.asarray(su.rwy_course_true)
+            e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
+            strips, final, geo = [], [], []
+            for k in range(lat.size):
+                d = np.array([np.sin(crs[k]), np.cos(crs[k])])
+                p0 = np.array([e[k], n[k]])
+                p1 = p0 + 3000.0 * d  # a 3 km runway along the course from the threshold
+                z = elev[k] * self.vz_scale
+                strips.append([[*p0, z], [*p1, z]])
+                pf = p0 - 10.0 * units.NM * d  # the final approach course, 10 NM out
+                final.append([[*pf, z], [*p0, z]])
+                geo.append(self._to_geo(np.array([p0, p1])))
+            names = list(scn.runways)
+            rec.log("world/runways", rr.LineStrips3D(strips, labels=names, colors=(230, 230, 230),
+                                                     radii=rr.Radius.ui_points(3.0)), static=True)
+            rec.log("world/runways/final", rr.LineStrips3D(final, colors=(120, 120, 120),
+                                                           radii=rr.Radius.ui_points(1.0)), static=True)
+            rec.log("map/runways", rr.GeoLineStrings(lat_lon=geo, colors=(60, 60, 60),
+                                                     radii=rr.Radius.ui_points(3.0)), static=True)
+        if scn.fixes:
+            fx = list(scn.fixes.values())
+            flat = np.radians([f.lat_deg for f in fx])
+            flon = np.radians([f.lon_deg for f in fx])
+            e, n, _ = enu(flat, flon, 0.0, self.lat0, self.lon0, 0.0)
+            rec.log("world/fixes", rr.Points3D(np.column_stack([e, n, np.zeros_like(e)]),
+                                               labels=[f.name for f in fx], colors=(170, 170, 170),
+                                               radii=rr.Radius.ui_points(3.0)), static=True)
+            rec.log("map/fixes", rr.GeoPoints(lat_lon=np.column_stack([[f.lat_deg for f in fx],
+                                                                       [f.lon_deg for f in fx]]),
+                                              colors=(120, 120, 120), radii=rr.Radius.ui_points(3.0)),
+                    static=True)
+
+    def _to_geo(self, en):
+        """Local (e, n) metres back to (lat, lon) degrees, to first order (runway ends only)."""
+        m, n_ = 6378137.0, 6378137.0 * np.cos(self.lat0)
+        return np.column_stack([np.degrees(self.lat0 + en[:, 1] / m), np.degrees(self.lon0 + en[:, 0] / n_)])
+
+    # ------------------------------------------------------------------ per step
+    def _reset(self) -> None:
+        self.b = {k: [] for k in ("t", "active", "pos", "latlon", "alt_ft", "vv_fpm", "av_fpm_s", "status",
+                                  "los", "predicted")}
+
+    def __call__(self, state, monitor=None) -> None:
+        if self.k % self.every == 0:
+            self._add(state, monitor)
+        self.k += 1
+
+    def _add(self, st, monitor) -> None:
+        sel = self.sel
+        lat, lon, h = st.lat[sel], st.lon[sel], st.h[sel]
+        e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
+        pos = np.column_stack([e, n, h * self.vz_scale]).astype(np.float32)
+        active = (st.spawned[sel] & (st.phase[sel] != LANDED))
+        status = np.zeros(sel.size, np.int8)
+        lines = {}
+        for kind, code in (("predicted", 1), ("los", 2)):
+            pairs = getattr(monitor, f"now_{kind}", None) if monitor is not None else None
+            if pairs is None or pairs[0].size == 0:
+                lines[kind] = np.zeros((0, 2, 3), np.float32)
+                continue
+            a, b = self.pos_of[pairs[0]], self.pos_of[pairs[1]]
+            ok = (a >= 0) & (b >= 0) & active[np.maximum(a, 0)] & active[np.maximum(b, 0)]
+            a, b = a[ok], b[ok]
+            status[a] = np.maximum(status[a], code)
+            status[b] = np.maximum(status[b], code)
+            lines[kind] = np.stack([pos[a], pos[b]], axis=1)
+        b_ = self.b
+        b_["t"].append(st.t)
+        b_["active"].append(active)
+        b_["pos"].append(pos)
+        b_["latlon"].append(np.column_stack([np.degrees(lat), np.degrees(lon)]))
+        nan = np.float32(np.nan)
+        b_["alt_ft"].append(np.where(active, units.m_to_ft(h), nan).astype(np.float32))
+        b_["vv_fpm"].append(np.where(active, units.ms_to_fpm(st.vv[sel]), nan).astype(np.float32))
+        b_["av_fpm_s"].append(np.where(active, units.ms2_to_fpm_s(st.av[sel]), nan).astype(np.float32))
+        b_["status"].append(status)
+        b_["los"].append(lines["los"])
+        b_["predicted"].append(lines["predicted"])
+        self.n_steps += 1
+        if st.t - b_["t"][0] >= self.chunk_s:
+            self.flush(monitor)
+
+    # ------------------------------------------------------------------ sending
+    def _times(self, t):
+        t = np.asarray(t, dtype=np.float64)
+        utc = np.datetime64(self.t0.astimezone(_dt.UTC).replace(tzinfo=None), "ns") + \
+            (t * 1e9).astype("timedelta64[ns]")
+        return [rr.TimeColumn(TIMELINE, duration=t), rr.TimeColumn(UTC_TIMELINE, timestamp=utc)]
+
+    def flush(self, monitor=None) -> None:
+        """Send the buffered steps (and the alerts closed so far) to the recording."""
+        b_, rec = self.b, self.rec
+        if b_["t"]:
+            t = np.asarray(b_["t"])
+            act = np.array(b_["active"])  # (T, m)
+            counts = act.sum(axis=1)
+            pos = np.concatenate([p[a] for p, a in zip(b_["pos"], act, strict=True)])
+            status = np.concatenate([s[a] for s, a in zip(b_["status"], act, strict=True)])
+            idx = np.concatenate([np.flatnonzero(a) for a in act])
+            rgba = self.rgba[idx].copy()
+            rgba[status == 1] = PREDICTED_RGBA
+            rgba[status == 2] = LOS_RGBA
+            times = self._times(t)
+            rec.send_columns("world/aircraft", indexes=times,
+                             columns=rr.Points3D.columns(positions=pos, colors=rgba,
+                                                         labels=self.labels[idx]).partition(counts))
+            latlon = np.concatenate([p[a] for p, a in zip(b_["latlon"], act, strict=True)])
+            rec.send_columns("map/aircraft", indexes=times,
+                             columns=rr.GeoPoints.columns(positions=latlon, colors=rgba).partition(counts))
+            # trails: every trail_every-th recorded step, on the global step count so chunks agree
+            steps = np.arange(self.n_steps - t.size, self.n_steps)
+            tr = np.flatnonzero(steps % self.trail_every == 0)
+            if tr.size:
+                tc = counts[tr]
+                tpos = np.concatenate([b_["pos"][k][act[k]] for k in tr])
+                tidx = np.concatenate([np.flatnonzero(act[k]) for k in tr])
+                trgba = (self.rgba[tidx] * np.array([1, 1, 1, 0.6])).astype(np.uint8)
+                tlat = np.concatenate([b_["latlon"][k][act[k]] for k in tr])
+                ttimes = self._times(t[tr])
+                rec.send_columns("world/trails", indexes=ttimes,
+                                 columns=rr.Points3D.columns(positions=tpos, colors=trgba).partition(tc))
+                rec.send_columns("map/trails", indexes=ttimes,
+                                 columns=rr.GeoPoints.columns(positions=tlat, colors=trgba).partition(tc))
+            for kind in ("los", "predicted"):
+                segs = b_[kind]
+                n_seg = np.array([s.shape[0] for s in segs])
+                strips = np.concatenate(segs) if n_seg.sum() else np.zeros((0, 2, 3), np.float32)
+                rec.send_columns(f"world/alerts/{kind}", indexes=times,
+                                 columns=rr.LineStrips3D.columns(strips=list(strips)).partition(n_seg))
+            for plot, key in (("altitude", "alt_ft"), ("vv", "vv_fpm"), ("av", "av_fpm_s")):
+                vals = np.array(b_[key])  # (T, m)
+                for typ, g in self.groups.items():
+                    rec.send_columns(f"plots/{plot}/{typ}", indexes=times,
+                                     columns=rr.Scalars.columns(scalars=vals[:, g].reshape(-1)).partition(
+                                         np.full(t.size, g.size)))
+            self._reset()
+        if monitor is not None:
+            ev, self._mark = monitor.tracker.emitted_since(self._mark)
+            self._alerts(ev)
+
+    def _alerts(self, events) -> None:
+        """Text-log entries of closed events not logged yet: a warning at the start, an info at
+        the end (the rows of ``alerts.csv``, so the two agree)."""
+        if not len(events):
+            return
+        events = events[np.isin(events["a"], np.asarray(self.sim.setup.ac_id)[self.sel])]
+        rows = [r for r in alert_rows(events, self.sim) if r[1:6] not in self._logged]
+        if not rows:
+            return
+        t, text, level = [], [], []
+        for _run, kind, ca, cb, start, end, min_h, min_v, t_min in rows:
+            self._logged.add((kind, ca, cb, start, end))
+            what = "loss of separation" if kind == "los" else "predicted conflict"
+            t += [start, end]
+            text += [f"{what} {ca} / {cb} starts",
+                     f"{what} {ca} / {cb} ends after {end - start:g} s: min {min_h:.2f} NM / "
+                     f"{min_v:.0f} ft at t = {t_min:g} s"]
+            level += ["WARN", "INFO"]
+        order = np.argsort(np.asarray(t), kind="stable")
+        self.rec.send_columns("alerts", indexes=self._times(np.asarray(t)[order]),
+                              columns=rr.TextLog.columns(text=np.asarray(text)[order],
+                                                         level=np.asarray(level)[order]))
+
+    def finish(self, events=None) -> None:
+        """Send what is buffered and the alerts not sent yet (``events``: the run's final events,
+        the open ones closed at the end)."""
+        self.flush(None)
+        if events is not None:
+            self._alerts(events)

@@ -1,0 +1,102 @@
+"""``viz-sim snapshot``: a picture of a recording at a moment, rendered by Rerun's own viewer run
+headless (``rerun.Viewer.spawn(headless=True)``), so what the picture shows is what the viewer
+shows. With no GPU the viewer needs a software Vulkan driver: Mesa's lavapipe (Debian package
+``mesa-vulkan-drivers``), picked through ``VK_ICD_FILENAMES`` when it is installed."""
+
+from __future__ import annotations
+
+import contextlib
+import glob
+import os
+import socket
+import time
+from pathlib import Path
+
+from .atomic import atomic_path
+from .errors import VizSimError
+
+LAVAPIPE_ICDS = "/usr/share/vulkan/icd.d/lvp_icd*.json"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def software_vulkan_env() -> None:
+    """Point Vulkan at lavapipe if nothing else is chosen and it is installed."""
+    if "VK_ICD_FILENAMES" not in os.environ:
+        icds = sorted(glob.glob(LAVAPIPE_ICDS))
+        if icds:
+            os.environ["VK_ICD_FILENAMES"] = icds[0]
+
+
+def view_names(rrd) -> list[str]:
+    """The view names of a recording's stored blueprint (what ``--view`` accepts)."""
+    from .sinks.rerun_sink import VIEW_3D, VIEW_ALERTS, VIEW_ALT, VIEW_AV, VIEW_MAP, VIEW_PLAN, VIEW_VV
+
+    return [VIEW_3D, VIEW_PLAN, VIEW_MAP, VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS]
+
+
+def _bring_to_front(viewer, view: str) -> None:
+    """Make ``view`` the active tab of its tab container (a hidden tab is not painted)."""
+    bp = viewer.get_blueprint().blueprint
+    path = next((p for p, v in bp.items() if v.get("ViewBlueprint", {}).get("display_name") == view), None)
+    for cpath, c in bp.items():
+        cont = c.get("ContainerBlueprint", {})
+        if path is not None and cont.get("container_kind") == "Tabs" and path in cont.get("contents", []):
+            viewer.set_blueprint({cpath: {"ContainerBlueprint": {"active_tab": path}}}, of="recording",
+                                 mode="partial")
+
+
+def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600x1000",
+             timeout_s: float = 90.0) -> Path:
+    """Render ``rrd`` at ``time_s`` (on ``sim_time``) to ``png``: the whole viewer, or one view
+    by name. Returns the PNG's path; it appears whole or not at all."""
+    import rerun as rr
+
+    from .sinks.rerun_out import rerun_executable
+    from .sinks.rerun_sink import TIMELINE
+
+    rrd = Path(rrd).resolve()
+    if not rrd.is_file():
+        raise VizSimError("no such recording", file=str(rrd), field="OUT.rrd")
+    software_vulkan_env()
+    try:
+        viewer = rr.Viewer.spawn(headless=True, port=_free_port(), hide_welcome_screen=True,
+                                 executable_path=rerun_executable(), extra_args=["--window-size", size])
+    except RuntimeError as exc:
+        raise VizSimError(f"the headless Rerun viewer did not start ({str(exc).splitlines()[0]}); "
+                          "without a GPU it needs Mesa's lavapipe (apt-get install mesa-vulkan-drivers)",
+                          field="snapshot") from exc
+    try:
+        viewer.open(str(rrd))
+        deadline = time.monotonic() + timeout_s
+        while True:
+            state = viewer.get_state()
+            if not state.loading and state.recordings:
+                break
+            if time.monotonic() > deadline:
+                raise VizSimError("the viewer did not finish loading the recording", file=str(rrd),
+                                  field="snapshot")
+            time.sleep(0.2)
+        view_id = None
+        if view is not None:
+            ids = {v.name: v.view_id for v in state.views}
+            if view not in ids:
+                raise VizSimError(f"no view named {view!r}; expected one of {sorted(ids)}", file=str(rrd),
+                                  field="--view")
+            view_id = ids[view]
+            _bring_to_front(viewer, view)
+        viewer.set_time(TIMELINE, duration=float(time_s), play_state="paused")
+        time.sleep(0.5)  # let the viewer paint the new time before the screenshot
+        png = Path(png).resolve()
+        with atomic_path(png, suffix=".png") as tmp:
+            viewer.save_screenshot(str(tmp), view_id=view_id)
+            if not tmp.exists() or tmp.stat().st_size == 0:
+                raise VizSimError("the viewer wrote no screenshot", file=str(png), field="--png")
+        return png
+    finally:
+        with contextlib.suppress(Exception):
+            viewer.quit()
