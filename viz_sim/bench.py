@@ -12,7 +12,9 @@ import json
 import resource
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -51,8 +53,9 @@ fleet:
 """
 
 
-def bench_one(n: int, sim_s: float, backend: str = "numba") -> dict:
-    """Build and fly one synthetic fleet; returns the measured figures."""
+def bench_one(n: int, sim_s: float, backend: str = "numba", record_every: int = 0) -> dict:
+    """Build and fly one synthetic fleet; returns the measured figures. ``record_every`` > 0: with
+    the Rerun recording (every K-th step) to a temporary .rrd, whose size is reported."""
     bada = load_bada_dir()
     scn = load_scenario_text(synthetic_scenario(n, sim_s), f"<bench {n}>", bada)
     sim = build(scn, bada)
@@ -63,11 +66,27 @@ def bench_one(n: int, sim_s: float, backend: str = "numba") -> dict:
     sim = type(sim)(**{**sim.__dict__, "state": sim.state.replace(phase=phase, alt_cmd=alt_cmd)})
     warm = type(sim)(**{**sim.__dict__, "scenario": _short(scn)})
     run(warm, backend=backend)  # compile / warm the caches outside the timing
-    t0 = time.perf_counter()
-    res = run(sim, backend=backend)
-    wall = time.perf_counter() - t0
+    rrd_mb = None
+    if record_every:
+        from .sinks.rerun_out import Recording, RecordTo
+        from .sinks.rerun_sink import RerunRecorder
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "bench.rrd"
+            t0 = time.perf_counter()
+            recording = Recording(sim, RecordTo(save=path), echo=lambda *_: None)
+            recorder = RerunRecorder(sim, recording.rec, every=record_every)
+            res = run(sim, observers=[recorder], backend=backend)
+            recorder.finish(res.events)
+            recording.close()
+            wall = time.perf_counter() - t0
+            rrd_mb = round(path.stat().st_size / 1e6, 1)
+    else:
+        t0 = time.perf_counter()
+        res = run(sim, backend=backend)
+        wall = time.perf_counter() - t0
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    return {"n": n, "sim_s": sim_s, "wall_s": round(wall, 3),
+    return {"n": n, "sim_s": sim_s, "wall_s": round(wall, 3), "record_every": record_every, "rrd_mb": rrd_mb,
             "aircraft_steps": res.aircraft_steps,
             "aircraft_steps_per_s": round(res.aircraft_steps / wall, 1),
             "peak_rss_mb": round(rss_mb, 1), "losses_of_separation": int(
@@ -81,23 +100,39 @@ def _short(scn):
     return replace(scn, duration_s=5.0)
 
 
-def bench(ns, sim_s, backend="numba", echo=print, as_json=False) -> list[dict]:
-    """Run each N in a fresh process; print a table (or collect JSON)."""
+def _measure(n, sim_s, backend, record_every=0) -> dict:
+    cmd = [sys.executable, "-m", "viz_sim.bench", str(n), str(sim_s), backend, str(record_every)]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def bench(ns, sim_s, backend="numba", echo=print, as_json=False, record_every=0) -> list[dict]:
+    """Run each N in a fresh process; print a table (or collect JSON). ``record_every`` > 0: also
+    fly each N with the Rerun recording, in its own process, and report what it adds."""
     rows = []
     if not as_json:
-        echo(f"{'N':>7} {'sim_s':>6} {'wall_s':>8} {'aircraft-steps/s':>17} {'peak RSS MB':>12}")
+        head = f"{'N':>7} {'sim_s':>6} {'wall_s':>8} {'aircraft-steps/s':>17} {'peak RSS MB':>12}"
+        if record_every:
+            head += f" {'record +s':>10} {'rrd MB':>7} {'RSS rec MB':>11}"
+        echo(head)
     for n in ns:
-        cmd = [sys.executable, "-m", "viz_sim.bench", str(n), str(sim_s), backend]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if out.returncode != 0:
-            raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
-        row = json.loads(out.stdout.strip().splitlines()[-1])
+        row = _measure(n, sim_s, backend)
+        if record_every:
+            rec = _measure(n, sim_s, backend, record_every)
+            row.update(record_every=record_every, record_extra_s=round(rec["wall_s"] - row["wall_s"], 3),
+                       rrd_mb=rec["rrd_mb"], record_peak_rss_mb=rec["peak_rss_mb"])
         rows.append(row)
         if not as_json:
-            echo(f"{n:>7} {sim_s:>6g} {row['wall_s']:>8.2f} {row['aircraft_steps_per_s']:>17,.0f} "
-                 f"{row['peak_rss_mb']:>12.0f}")
+            line = (f"{n:>7} {sim_s:>6g} {row['wall_s']:>8.2f} {row['aircraft_steps_per_s']:>17,.0f} "
+                    f"{row['peak_rss_mb']:>12.0f}")
+            if record_every:
+                line += f" {row['record_extra_s']:>10.2f} {row['rrd_mb']:>7.1f} {row['record_peak_rss_mb']:>11.0f}"
+            echo(line)
     return rows
 
 
-if __name__ == "__main__":  # one measurement per process: viz_sim.bench N SIM_S BACKEND
-    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), sys.argv[3])))
+if __name__ == "__main__":  # one measurement per process: viz_sim.bench N SIM_S BACKEND [RECORD_EVERY]
+    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), sys.argv[3],
+                               int(sys.argv[4]) if len(sys.argv) > 4 else 0)))

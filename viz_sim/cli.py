@@ -179,14 +179,38 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
         sys.exit(code)
 
 
+@cli.command("snapshot")
+@click.argument("rrd", metavar="OUT.rrd", type=click.Path(dir_okay=False))
+@click.option("--time", "time_s", type=float, required=True, help="Moment on sim_time, s.")
+@click.option("--png", "png_path", type=click.Path(dir_okay=False), required=True)
+@click.option("--view", default=None, help="One view by name (default: the whole viewer): "
+              "'3D airspace', 'Plan (top-down)', 'Map', 'Altitude (ft)', 'Vv (ft/min)', "
+              "'av (ft/min/s)', 'Alerts'.")
+@click.option("--size", default="1600x1000", show_default=True, help="Viewer size in points.")
+def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
+    """A picture of a recording at a moment, rendered by Rerun's viewer run headless."""
+    import re
+
+    from .snapshot import snapshot
+
+    if not re.fullmatch(r"[1-9][0-9]{1,4}x[1-9][0-9]{1,4}", size):
+        raise VizSimError(f"expected WIDTHxHEIGHT, got {size!r}", field="--size")
+    path = snapshot(rrd, time_s, png_path, view=view, size=size)
+    click.echo(f"{path}: {rrd} at t = {time_s:g} s" + (f", view '{view}'" if view else ""))
+
+
 @cli.command("bench")
 @click.option("--n", "ns", default="100,1000,5000,10000", show_default=True,
               help="Comma-separated fleet sizes.")
 @click.option("--sim-s", type=click.FloatRange(min=1), default=3600.0, show_default=True)
 @click.option("--backend", type=click.Choice(["numba", "numpy"]), default="numba",
               show_default=True, help="The compiled kernel or the numpy reference stepper.")
+@click.option("--record", is_flag=True, help="Also fly each N with the Rerun recording and report "
+              "the time it adds, the .rrd size and the peak RSS.")
+@click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
+              help="With --record: record every K-th step.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, backend, as_json) -> None:
+def bench_cmd(ns, sim_s, backend, record, record_every, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
     from .bench import bench
 
@@ -196,7 +220,8 @@ def bench_cmd(ns, sim_s, backend, as_json) -> None:
         raise VizSimError(f"expected comma-separated integers, got {ns!r}", field="--n") from exc
     if not sizes or min(sizes) < 1:
         raise VizSimError(f"expected positive fleet sizes, got {ns!r}", field="--n")
-    rows = bench(sizes, sim_s, backend, echo=click.echo, as_json=as_json)
+    rows = bench(sizes, sim_s, backend, echo=click.echo, as_json=as_json,
+                 record_every=record_every if record else 0)
     if as_json:
         click.echo(json.dumps(rows))
 
@@ -208,7 +233,7 @@ def main(argv=None) -> int:
     except VizSimError as exc:
         click.echo(f"viz-sim: error: {exc}", err=True)
         return 2
-    except click.exceptions.Abort:
+    except (click.exceptions.Abort, KeyboardInterrupt):  # (a run's own Ctrl-C is handled in run)
         click.echo("viz-sim: aborted", err=True)
         return 130
     except click.ClickException as exc:

@@ -6,6 +6,8 @@ and the separation monitor (None when separation is off), after the monitor has 
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from dataclasses import dataclass
 
@@ -45,12 +47,35 @@ def stepper_for(sim: Simulation, backend: str = "numba"):
     return lambda s: step(s, sim.setup, sim.config)
 
 
+class _DeferredInterrupt:
+    """SIGINT sets a flag the loop reads between steps (main thread only; elsewhere a
+    KeyboardInterrupt stops the loop as before); a second SIGINT raises at once."""
+
+    def __init__(self):
+        self.requested = False
+        self._old = None
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handle)
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def restore(self):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+            self._old = None
+
+
 def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True,
         backend: str = "numba") -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
 
-    A KeyboardInterrupt stops the loop cleanly: the result holds what was simulated, marked
-    ``interrupted`` so the caller can finish its outputs and report it.
+    Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
+    hold whole steps: the result holds what was simulated, marked ``interrupted`` so the caller can
+    finish its outputs and report it. A second Ctrl-C, or a KeyboardInterrupt raised by an observer,
+    stops at once.
     """
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
                                 sim.n_reps, predict) if separation else None
@@ -61,9 +86,13 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     ac_steps = 0
     k = 0
     interrupted = False
+    stop = _DeferredInterrupt()
     try:
         state = commands.apply(state, table, -np.inf, 0.0)
         for k in range(total + 1):
+            if stop.requested:
+                interrupted = True
+                break
             if monitor is not None:
                 ground = getattr(advance, "ground_ecef", None)
                 monitor.observe(state, ground[1] if ground and ground[0] is state else None)
@@ -78,6 +107,8 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                 progress.update(1)
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        stop.restore()
     wall = time.perf_counter() - t0
     events = monitor.finish() if monitor is not None else np.zeros(0)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),

@@ -84,17 +84,17 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     sim = build(scn, bada)
     build_s = time.perf_counter() - t0
     out = _output_dir(out_dir) if out_dir is not None else None
-    writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
-    recording = recorder = None
-    if record is not None:
-        from .sinks.rerun_out import Recording
-        from .sinks.rerun_sink import RerunRecorder
-
-        recording = Recording(sim, record, echo=echo)
-        recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
-    observers = [o for o in (writer, recorder) if o is not None]
-    bar = progress_bar(n_steps(sim), progress, Path(path).name)
+    writer = recording = recorder = bar = None
     try:
+        writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
+        if record is not None:
+            from .sinks.rerun_out import Recording
+            from .sinks.rerun_sink import RerunRecorder
+
+            recording = Recording(sim, record, echo=echo)
+            recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
+        observers = [o for o in (writer, recorder) if o is not None]
+        bar = progress_bar(n_steps(sim), progress, Path(path).name)
         result = run(sim, observers=observers, progress=bar)
         if recorder is not None:
             recorder.finish(result.events)

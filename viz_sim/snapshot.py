@@ -9,6 +9,7 @@ import contextlib
 import glob
 import os
 import socket
+import tempfile
 import time
 from pathlib import Path
 
@@ -25,18 +26,15 @@ def _free_port() -> int:
 
 
 def software_vulkan_env() -> None:
-    """Point Vulkan at lavapipe if nothing else is chosen and it is installed."""
+    """Point Vulkan at lavapipe if nothing else is chosen and it is installed; quiet the viewer's
+    log and give it the runtime folder it wants."""
+    os.environ.setdefault("RUST_LOG", "error")
+    if not os.environ.get("XDG_RUNTIME_DIR"):
+        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="viz-sim-xdg-")
     if "VK_ICD_FILENAMES" not in os.environ:
         icds = sorted(glob.glob(LAVAPIPE_ICDS))
         if icds:
             os.environ["VK_ICD_FILENAMES"] = icds[0]
-
-
-def view_names(rrd) -> list[str]:
-    """The view names of a recording's stored blueprint (what ``--view`` accepts)."""
-    from .sinks.rerun_sink import VIEW_3D, VIEW_ALERTS, VIEW_ALT, VIEW_AV, VIEW_MAP, VIEW_PLAN, VIEW_VV
-
-    return [VIEW_3D, VIEW_PLAN, VIEW_MAP, VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS]
 
 
 def _bring_to_front(viewer, view: str) -> None:

@@ -70,7 +70,7 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
     traffic area (sets the eyes); ``duration_s``: the plots' time axis spans the whole run."""
     trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
                                  end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
-    eye_h = 1.4 * max(extent_m, 1000.0)
+    eye_h = 3.0 * max(extent_m, 1000.0) + 13000.0  # the traffic area in view, above FL430
     whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
                                                   end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
     spatial = rrb.Tabs(
@@ -216,8 +216,7 @@ class RerunRecorder:
 
     # ------------------------------------------------------------------ per step
     def _reset(self) -> None:
-        self.b = {k: [] for k in ("t", "active", "pos", "latlon", "alt_ft", "vv_fpm", "av_fpm_s", "status",
-                                  "los", "predicted")}
+        self.b = {k: [] for k in ("t", "active", "lat", "lon", "h", "vv", "av", "los", "predicted")}
 
     def __call__(self, state, monitor=None) -> None:
         if self.k % self.every == 0:
@@ -225,36 +224,21 @@ class RerunRecorder:
         self.k += 1
 
     def _add(self, st, monitor) -> None:
-        sel = self.sel
-        lat, lon, h = st.lat[sel], st.lon[sel], st.h[sel]
-        e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
-        pos = np.column_stack([e, n, h * self.vz_scale]).astype(np.float32)
-        active = (st.spawned[sel] & (st.phase[sel] != LANDED))
-        status = np.zeros(sel.size, np.int8)
-        lines = {}
-        for kind, code in (("predicted", 1), ("los", 2)):
+        """Keep this step's raw arrays (converted a chunk at a time in :meth:`flush`)."""
+        sel, b_ = self.sel, self.b
+        active = st.spawned[sel] & (st.phase[sel] != LANDED)
+        for kind in ("los", "predicted"):
             pairs = getattr(monitor, f"now_{kind}", None) if monitor is not None else None
             if pairs is None or pairs[0].size == 0:
-                lines[kind] = np.zeros((0, 2, 3), np.float32)
+                b_[kind].append(np.zeros((0, 2), np.int64))
                 continue
-            a, b = self.pos_of[pairs[0]], self.pos_of[pairs[1]]
-            ok = (a >= 0) & (b >= 0) & active[np.maximum(a, 0)] & active[np.maximum(b, 0)]
-            a, b = a[ok], b[ok]
-            status[a] = np.maximum(status[a], code)
-            status[b] = np.maximum(status[b], code)
-            lines[kind] = np.stack([pos[a], pos[b]], axis=1)
-        b_ = self.b
+            i, j = self.pos_of[pairs[0]], self.pos_of[pairs[1]]
+            ok = (i >= 0) & (j >= 0)
+            b_[kind].append(np.column_stack([i[ok], j[ok]]))
         b_["t"].append(st.t)
         b_["active"].append(active)
-        b_["pos"].append(pos)
-        b_["latlon"].append(np.column_stack([np.degrees(lat), np.degrees(lon)]))
-        nan = np.float32(np.nan)
-        b_["alt_ft"].append(np.where(active, units.m_to_ft(h), nan).astype(np.float32))
-        b_["vv_fpm"].append(np.where(active, units.ms_to_fpm(st.vv[sel]), nan).astype(np.float32))
-        b_["av_fpm_s"].append(np.where(active, units.ms2_to_fpm_s(st.av[sel]), nan).astype(np.float32))
-        b_["status"].append(status)
-        b_["los"].append(lines["los"])
-        b_["predicted"].append(lines["predicted"])
+        for k in ("lat", "lon", "h", "vv", "av"):
+            b_[k].append(getattr(st, k)[sel])
         self.n_steps += 1
         if st.t - b_["t"][0] >= self.chunk_s:
             self.flush(monitor)
@@ -272,42 +256,57 @@ class RerunRecorder:
         if b_["t"]:
             t = np.asarray(b_["t"])
             act = np.array(b_["active"])  # (T, m)
+            lat, lon, h = (np.array(b_[k]) for k in ("lat", "lon", "h"))
+            e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
+            xyz = np.stack([e, n, h * self.vz_scale], axis=-1).astype(np.float32)  # (T, m, 3)
+            lat_lon = np.stack([np.degrees(lat), np.degrees(lon)], axis=-1)
+            status = np.zeros(act.shape, np.int8)  # 1 predicted conflict, 2 loss of separation
+            segs = {}
+            for kind, code in (("predicted", 1), ("los", 2)):
+                rows = np.repeat(np.arange(t.size), [p.shape[0] for p in b_[kind]])
+                ij = np.concatenate(b_[kind]) if rows.size else np.zeros((0, 2), np.int64)
+                live = act[rows, ij[:, 0]] & act[rows, ij[:, 1]] if rows.size else np.zeros(0, bool)
+                rows, ij = rows[live], ij[live]
+                for c in (0, 1):
+                    np.maximum.at(status, (rows, ij[:, c]), code)
+                segs[kind] = (np.stack([xyz[rows, ij[:, 0]], xyz[rows, ij[:, 1]]], axis=1),
+                              np.bincount(rows, minlength=t.size))
             counts = act.sum(axis=1)
-            pos = np.concatenate([p[a] for p, a in zip(b_["pos"], act, strict=True)])
-            status = np.concatenate([s[a] for s, a in zip(b_["status"], act, strict=True)])
-            idx = np.concatenate([np.flatnonzero(a) for a in act])
-            rgba = self.rgba[idx].copy()
-            rgba[status == 1] = PREDICTED_RGBA
-            rgba[status == 2] = LOS_RGBA
+            rr_, cc = np.nonzero(act)  # row-major: each row's active aircraft in order
+            pos = xyz[rr_, cc]
+            rgba = self.rgba[cc].copy()
+            st_ = status[rr_, cc]
+            rgba[st_ == 1] = PREDICTED_RGBA
+            rgba[st_ == 2] = LOS_RGBA
             times = self._times(t)
             rec.send_columns("world/aircraft", indexes=times,
                              columns=rr.Points3D.columns(positions=pos, colors=rgba,
-                                                         labels=self.labels[idx]).partition(counts))
-            latlon = np.concatenate([p[a] for p, a in zip(b_["latlon"], act, strict=True)])
+                                                         labels=self.labels[cc]).partition(counts))
             rec.send_columns("map/aircraft", indexes=times,
-                             columns=rr.GeoPoints.columns(positions=latlon, colors=rgba).partition(counts))
+                             columns=rr.GeoPoints.columns(positions=lat_lon[rr_, cc], colors=rgba).partition(counts))
             # trails: every trail_every-th recorded step, on the global step count so chunks agree
             steps = np.arange(self.n_steps - t.size, self.n_steps)
             tr = np.flatnonzero(steps % self.trail_every == 0)
             if tr.size:
-                tc = counts[tr]
-                tpos = np.concatenate([b_["pos"][k][act[k]] for k in tr])
-                tidx = np.concatenate([np.flatnonzero(act[k]) for k in tr])
-                trgba = (self.rgba[tidx] * np.array([1, 1, 1, 0.6])).astype(np.uint8)
-                tlat = np.concatenate([b_["latlon"][k][act[k]] for k in tr])
+                tact = act[tr]
+                tr_, tcc = np.nonzero(tact)
+                trgba = (self.rgba[tcc] * np.array([1, 1, 1, 0.6])).astype(np.uint8)
                 ttimes = self._times(t[tr])
+                tc = tact.sum(axis=1)
                 rec.send_columns("world/trails", indexes=ttimes,
-                                 columns=rr.Points3D.columns(positions=tpos, colors=trgba).partition(tc))
+                                 columns=rr.Points3D.columns(positions=xyz[tr][tr_, tcc], colors=trgba).partition(tc))
                 rec.send_columns("map/trails", indexes=ttimes,
-                                 columns=rr.GeoPoints.columns(positions=tlat, colors=trgba).partition(tc))
+                                 columns=rr.GeoPoints.columns(positions=lat_lon[tr][tr_, tcc],
+                                                              colors=trgba).partition(tc))
             for kind in ("los", "predicted"):
-                segs = b_[kind]
-                n_seg = np.array([s.shape[0] for s in segs])
-                strips = np.concatenate(segs) if n_seg.sum() else np.zeros((0, 2, 3), np.float32)
-                rec.send_columns(f"world/alerts/{kind}", indexes=times,
-                                 columns=rr.LineStrips3D.columns(strips=list(strips)).partition(n_seg))
-            for plot, key in (("altitude", "alt_ft"), ("vv", "vv_fpm"), ("av", "av_fpm_s")):
-                vals = np.array(b_[key])  # (T, m)
+                strips, n_seg = segs[kind]
+                rec.send_columns(f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
+                                 columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
+            nan = np.float32(np.nan)
+            plots = {"altitude": units.m_to_ft(h), "vv": units.ms_to_fpm(np.array(b_["vv"])),
+                     "av": units.ms2_to_fpm_s(np.array(b_["av"]))}
+            for plot, vals in plots.items():
+                vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying
                 for typ, g in self.groups.items():
                     rec.send_columns(f"plots/{plot}/{typ}", indexes=times,
                                      columns=rr.Scalars.columns(scalars=vals[:, g].reshape(-1)).partition(
