@@ -184,7 +184,9 @@ def test_sigint_leaves_a_valid_recording_of_what_was_simulated(tmp_path):
 # ----------------------------------------------------------------------------- the real viewer
 
 LAVAPIPE = list(Path("/usr/share/vulkan/icd.d").glob("lvp_icd*.json"))
-needs_viewer = pytest.mark.skipif(not LAVAPIPE and not os.environ.get("VIZ_SIM_GPU"),
+# skipped only where no Vulkan driver is installed and the run does not require the viewer
+# (.ci/run installs lavapipe and sets VIZ_SIM_REQUIRE_VIEWER, so in CI these tests always run)
+needs_viewer = pytest.mark.skipif(not LAVAPIPE and not os.environ.get("VIZ_SIM_REQUIRE_VIEWER"),
                                   reason="no software Vulkan (apt-get install mesa-vulkan-drivers)")
 
 SQUARE = """name: square

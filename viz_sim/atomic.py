@@ -8,6 +8,14 @@ import tempfile
 from pathlib import Path
 
 
+def publish_mode(path) -> None:
+    """Give a temporary file (created 0600) the mode a plain ``open`` would: 0666 less the umask,
+    so outputs can be shared."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 @contextlib.contextmanager
 def atomic_path(target, suffix: str | None = None):
     """Yield a temporary path next to ``target``; on success rename it over ``target``.
@@ -23,6 +31,7 @@ def atomic_path(target, suffix: str | None = None):
     os.close(fd)
     try:
         yield Path(tmp)
+        publish_mode(tmp)
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

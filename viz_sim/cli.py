@@ -226,6 +226,15 @@ def bench_cmd(ns, sim_s, backend, record, record_every, as_json) -> None:
         click.echo(json.dumps(rows))
 
 
+def _register() -> None:
+    from .compare import compare_cmd
+
+    cli.add_command(compare_cmd)
+
+
+_register()
+
+
 def main(argv=None) -> int:
     """Entry point: one-line errors, exit code 2 on bad input, no tracebacks."""
     try:

@@ -16,6 +16,7 @@ from urllib.parse import quote
 
 import numpy as np
 
+from ..atomic import publish_mode
 from ..errors import VizSimError
 from ..kinematics.geodesy import enu
 
@@ -116,6 +117,7 @@ class Recording:
         self.rec.disconnect()
         if self._tmp is None:
             return None
+        publish_mode(self._tmp)
         os.replace(self._tmp, self.to.save)
         self._tmp = None
         return Path(self.to.save)
