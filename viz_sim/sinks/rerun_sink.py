@@ -71,11 +71,12 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
     trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
                                  end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
     eye_h = 3.0 * max(extent_m, 1000.0) + 13000.0  # the traffic area in view, above FL430
+    eye_3d = 1.0 * max(extent_m, 1000.0)  # oblique, from the south-west
     whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
                                                   end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
     spatial = rrb.Tabs(
         rrb.Spatial3DView(name=VIEW_3D, origin="/world", overrides={"world/trails": trail},
-                          eye_controls=rrb.EyeControls3D(position=(-0.6 * eye_h, -1.1 * eye_h, 0.6 * eye_h),
+                          eye_controls=rrb.EyeControls3D(position=(-0.45 * eye_3d, -0.85 * eye_3d, 0.4 * eye_3d),
                                                          look_target=(0.0, 0.0, 0.0), eye_up=(0.0, 0.0, 1.0))),
         rrb.Spatial3DView(name=VIEW_PLAN, origin="/world", overrides={"world/trails": trail},
                           eye_controls=rrb.EyeControls3D(position=(0.0, 0.0, eye_h), look_target=(0.0, 0.0, 0.0),
