@@ -8,6 +8,14 @@ dt_s: 1
 origin: {lat_deg: 51.4700, lon_deg: -0.4543}
 separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 90}
 seed: 1
+# stochastic inputs of `viz-sim montecarlo` (a plain `run` flies the nominal scenario)
+stochastic:
+  spawn_offset_s: {dist: normal, mean: 0, sd: 10, min: -20, max: 20}
+  ias_offset_kt: {dist: normal, mean: 0, sd: 5, min: -15, max: 15}
+  position_offset_nm: {dist: uniform, low: 0, high: 1}
+  position_bearing_deg: {dist: uniform, low: 0, high: 360}
+  mass_fraction: {dist: uniform, low: 0.2, high: 0.8}
+  pilot_delay_s: {dist: uniform, low: 0, high: 10}
 runways:
   27L:
     threshold: {lat_deg: 51.4648, lon_deg: -0.4341}

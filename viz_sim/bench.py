@@ -133,6 +133,32 @@ def bench(ns, sim_s, backend="numba", echo=print, as_json=False, record_every=0)
     return rows
 
 
+ARRIVALS = Path(__file__).resolve().parents[1] / "scenarios" / "arrivals.yaml"
+
+
+def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) -> dict:
+    """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s), in-process
+    (or on ``workers`` local Dask workers): wall time, runs/s and aircraft-steps/s."""
+    from .montecarlo import montecarlo
+
+    montecarlo(ARRIVALS, 2, progress=False, echo=lambda *_: None)  # compile / warm outside the timing
+    t0 = time.perf_counter()
+    res = montecarlo(ARRIVALS, runs, workers=workers, progress=False, echo=lambda *_: None)
+    wall = time.perf_counter() - t0
+    sim_s = res["duration_s"]
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    row = {"runs": runs, "sim_s": sim_s, "flights_per_run": res["flights_per_run"], "workers": workers,
+           "wall_s": round(wall, 3), "runs_per_s": round(runs / wall, 1),
+           "aircraft_steps": res["timing"]["aircraft_steps"],
+           "aircraft_steps_per_s": round(res["timing"]["aircraft_steps"] / wall, 1), "peak_rss_mb": round(rss_mb, 1)}
+    if not as_json:
+        echo(f"{runs} replications of {ARRIVALS.name} ({row['flights_per_run']} flights, {sim_s:g} s at 1 s)"
+             f"{'' if workers is None else f' on {workers} Dask workers'}: {wall:.2f} s, "
+             f"{row['runs_per_s']:.0f} runs/s, {row['aircraft_steps_per_s']:,.0f} aircraft-steps/s, "
+             f"peak RSS {rss_mb:.0f} MB")
+    return row
+
+
 if __name__ == "__main__":  # one measurement per process: viz_sim.bench N SIM_S BACKEND [RECORD_EVERY]
     print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), sys.argv[3],
                                int(sys.argv[4]) if len(sys.argv) > 4 else 0)))

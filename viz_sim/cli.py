@@ -179,6 +179,36 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
         sys.exit(code)
 
 
+@cli.command("montecarlo")
+@click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
+@click.option("--runs", type=click.IntRange(min=1), required=True, help="Number of replications R.")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Default: the scenario's seed.")
+@click.option("--mix", "mixes", multiple=True, metavar="NAME=TYPE:FRACTION,...",
+              help="Fleet mix of the scenario's fleet (repeatable: one study per mix).")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="A local Dask cluster of N workers.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="An existing Dask cluster.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for runs.parquet, events.parquet, summary.json, min_separation.png.")
+@click.option("--record-worst", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Record the K replications of smallest minimum separation to DIR/worst-<i>.rrd.")
+@click.option("--chunk", type=click.IntRange(min=1), default=250, show_default=True,
+              help="Replications per batch of arrays (memory bound).")
+@BADA_DIR
+@click.option("--progress/--no-progress", default=True, show_default=True)
+def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir, record_worst, chunk,
+                   bada_dir, progress) -> None:
+    """Stochastic replications of a scenario: rates of losses of separation with confidence intervals."""
+    from .montecarlo import montecarlo
+
+    if workers is not None and scheduler is not None:
+        raise VizSimError("give either --workers or --scheduler, not both", field="--workers")
+    if record_worst and out_dir is None:
+        raise VizSimError("--record-worst needs --out DIR", field="--record-worst")
+    montecarlo(scenario_file, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler,
+               out_dir=out_dir, record_worst=record_worst, chunk=chunk, bada_dir=bada_dir, progress=progress,
+               echo=click.echo)
+
+
 @cli.command("snapshot")
 @click.argument("rrd", metavar="OUT.rrd", type=click.Path(dir_okay=False))
 @click.option("--time", "time_s", type=float, required=True, help="Moment on sim_time, s.")
@@ -209,10 +239,20 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
               "the time it adds, the .rrd size and the peak RSS.")
 @click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
               help="With --record: record every K-th step.")
+@click.option("--montecarlo", "mc", is_flag=True, help="Instead: --runs replications of the example "
+              "arrival stream (30 min), in-process (or --workers N Dask workers).")
+@click.option("--runs", type=click.IntRange(min=1), default=1000, show_default=True)
+@click.option("--workers", type=click.IntRange(min=1), default=None)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, backend, record, record_every, as_json) -> None:
+def bench_cmd(ns, sim_s, backend, record, record_every, mc, runs, workers, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
-    from .bench import bench
+    from .bench import bench, bench_montecarlo
+
+    if mc:
+        row = bench_montecarlo(runs, workers=workers, echo=click.echo, as_json=as_json)
+        if as_json:
+            click.echo(json.dumps(row))
+        return
 
     try:
         sizes = [int(x) for x in ns.split(",") if x.strip()]

@@ -47,6 +47,10 @@ def stepper_for(sim: Simulation, backend: str = "numba"):
     return lambda s: step(s, sim.setup, sim.config)
 
 
+def _same_motion(a, b) -> bool:
+    return all(getattr(a, k) is getattr(b, k) for k in ("lat", "lon", "gs", "track_true"))
+
+
 class _DeferredInterrupt:
     """SIGINT sets a flag the loop reads between steps (main thread only; elsewhere a
     KeyboardInterrupt stops the loop as before); a second SIGINT raises at once."""
@@ -95,7 +99,10 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                 break
             if monitor is not None:
                 ground = getattr(advance, "ground_ecef", None)
-                monitor.observe(state, ground[1] if ground and ground[0] is state else None)
+                # the stepper's ECEF of this state's position and ground velocity: commands change
+                # neither, so they stay valid after one (the same values whatever else the batch
+                # holds: a replication's result must not depend on its neighbours' commands)
+                monitor.observe(state, ground[1] if ground and _same_motion(ground[0], state) else None)
             for obs in observers:
                 obs(state, monitor)
             if k == total:

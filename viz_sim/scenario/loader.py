@@ -57,7 +57,7 @@ DEFAULTS = {
 KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "start", "duration_s", "dt_s", "origin", "atmosphere", "wind", "separation",
                  "vertical_model", "tas_model", "bada_dir", "seed", "runways", "fixes", "flights",
-                 "fleet"),
+                 "fleet", "stochastic"),  # (stochastic: read by viz_sim.montecarlo.load_stochastic)
     "point": ("lat_deg", "lon_deg"),
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),

@@ -1,0 +1,210 @@
+"""Monte Carlo: per-replication streams independent of batching, the same results in-process and
+on a Dask cluster, a fleet-mix study, failures reported, confidence intervals."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from viz_sim import montecarlo as mc
+from viz_sim.cli import main
+from viz_sim.errors import VizSimError
+
+ROOT = Path(__file__).resolve().parents[1]
+STREAM = ROOT / "scenarios" / "mix_stream.yaml"
+
+
+@pytest.fixture(scope="module")
+def stream_mc(tmp_path_factory):
+    """The FL350 stream, 10 minutes, with a stochastic block (spawn, IAS, position, delays)."""
+    d = tmp_path_factory.mktemp("mc")
+    text = STREAM.read_text().replace("duration_s: 1800", "duration_s: 900")
+    text = text.replace("spawn_window_s: [0, 1200]", "spawn_window_s: [0, 600]")
+    assert "spawn_window_s: [0, 600]" in text
+    text += """stochastic:
+  spawn_offset_s: {dist: normal, mean: 0, sd: 15, min: -30, max: 30}
+  ias_offset_kt: {dist: uniform, low: -10, high: 10}
+  position_offset_nm: {dist: uniform, low: 0, high: 2}
+  position_bearing_deg: {dist: uniform, low: 0, high: 360}
+  mass_fraction: {dist: uniform, low: 0.2, high: 0.8}
+  per_type:
+    B77W: {ias_offset_kt: {dist: constant, value: 0}}
+"""
+    path = d / "stream.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_replication_results_do_not_depend_on_the_batch(stream_mc):
+    whole, _e, _k = mc.run_chunk(stream_mc, None, 7, 0, 6)
+    part, _e, _k = mc.run_chunk(stream_mc, None, 7, 3, 3)
+    assert [r["replication"] for r in part] == [3, 4, 5]
+    assert part == whole[3:]
+    assert len({r["min_separation_nm"] for r in whole}) > 1  # the replications differ
+
+
+def test_draws_follow_the_stream_of_their_replication(stream_mc):
+    from viz_sim.build import build
+    from viz_sim.scenario.loader import load_scenario_with_bada
+
+    scn, bada = load_scenario_with_bada(stream_mc, None)
+    spec = mc.load_stochastic(stream_mc)
+    sim = build(scn, bada, n_reps=1)
+    a = mc.draw(spec, sim, 7, [4])
+    b = mc.draw(spec, sim, 7, [0, 1, 2, 3, 4])
+    for q in mc.QUANTITIES:
+        np.testing.assert_array_equal(a[q][0], b[q][4])
+    b77w = np.array(sim.types) == "B77W"
+    assert np.all(a["ias_offset_kt"][0][b77w] == 0.0)  # per_type override
+    assert np.all(np.abs(a["ias_offset_kt"][0][~b77w]) <= 10.0) and np.any(a["ias_offset_kt"][0][~b77w] != 0)
+    assert np.all(np.isnan(a["pilot_delay_s"]))  # not in the block: no perturbation
+    assert np.all(np.abs(a["spawn_offset_s"]) <= 30.0)
+
+
+def test_same_seed_same_outputs_in_process_and_on_dask(stream_mc, tmp_path):
+    pytest.importorskip("distributed")
+    outs = []
+    for k, kw in enumerate([dict(chunk=5), dict(workers=1, chunk=12), dict(workers=2, chunk=3)]):
+        out = tmp_path / f"o{k}"
+        mc.montecarlo(stream_mc, 12, seed=11, out_dir=out, progress=False, echo=lambda *_: None, **kw)
+        outs.append(out)
+    for out in outs[1:]:
+        assert (out / "summary.json").read_bytes() == (outs[0] / "summary.json").read_bytes()
+        assert pq.read_table(out / "runs.parquet").equals(pq.read_table(outs[0] / "runs.parquet"))
+        assert pq.read_table(out / "events.parquet").equals(pq.read_table(outs[0] / "events.parquet"))
+    runs = pq.read_table(outs[0] / "runs.parquet").to_pandas()
+    assert list(runs.replication) == list(range(12)) and (runs.seed == 11).all()
+    assert (outs[0] / "min_separation.png").stat().st_size > 10_000
+
+
+def test_mix_study_heavy_slow_types_make_more_losses(stream_mc, tmp_path):
+    res = mc.montecarlo(stream_mc, 8, seed=3, mixes=["single=A320:1", "mixed=A320:0.5,B737:0.25,B77W:0.25"],
+                        out_dir=tmp_path, progress=False, echo=lambda *_: None)
+    by = {r["mix"]: r for r in res["results"]}
+    assert by["mixed"]["losses_of_separation"]["count"] > by["single"]["losses_of_separation"]["count"]
+    lo, hi = by["mixed"]["losses_of_separation"]["ci95"]
+    assert lo <= by["mixed"]["losses_of_separation"]["per_flight_hour"] <= hi
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [r["mix"] for r in summary["results"]] == ["single", "mixed"]
+    ev = pq.read_table(tmp_path / "events.parquet").to_pandas()
+    assert set(ev.mix) <= {"single", "mixed"} and (ev.kind == "los").sum() == sum(
+        r["losses_of_separation"]["count"] for r in res["results"])
+
+
+def test_a_failing_replication_is_reported_not_dropped(stream_mc, monkeypatch, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    log = tmp_path / "calls.txt"  # (the task is pickled: count its calls in a file, not a list)
+
+    def failing(path, bada_dir, seed, start, count, mix=None, backend="numba"):
+        with open(log, "a") as fh:
+            fh.write(f"{start}\n")
+        if start == 4:
+            raise RuntimeError("worker lost")
+        return real(path, bada_dir, seed, start, count, mix, backend)
+
+    real = mc.run_chunk
+    monkeypatch.setattr(mc, "run_chunk", failing)
+    with distributed.LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+        with pytest.raises(VizSimError, match=r"4 of 8 replications failed after 2 retries .*replications 4-7"):
+            mc.montecarlo(stream_mc, 8, scheduler=cluster.scheduler_address, chunk=4, progress=False,
+                          echo=lambda *_: None)
+    assert log.read_text().split().count("4") == 3  # tried, then retried twice
+
+
+def test_in_process_failure_fails_the_command(stream_mc, monkeypatch, tmp_path):
+    def boom(*a, **k):
+        raise RuntimeError("broken replication")
+
+    monkeypatch.setattr(mc, "run_chunk", boom)
+    with pytest.raises(RuntimeError):
+        mc.montecarlo(stream_mc, 3, out_dir=tmp_path, progress=False, echo=lambda *_: None)
+    assert not list(tmp_path.iterdir())  # no partial outputs
+
+
+def test_poisson_ci_against_published_values():
+    # Garwood exact 95 % limits: k = 0 -> [0, 3.689]; k = 10 -> [4.795, 18.39] (Ulm 1990, table)
+    r, lo, hi = mc.poisson_rate_ci(0, 1.0)
+    assert r == 0.0 and lo == 0.0 and hi == pytest.approx(3.689, abs=1e-3)
+    r, lo, hi = mc.poisson_rate_ci(10, 2.0)
+    assert r == 5.0 and lo == pytest.approx(4.795 / 2, abs=1e-3) and hi == pytest.approx(18.39 / 2, abs=1e-2)
+
+
+def test_record_worst_writes_the_closest_replications(stream_mc, tmp_path):
+    import subprocess
+
+    from viz_sim.sinks.rerun_out import rerun_executable
+
+    assert main(["montecarlo", str(stream_mc), "--runs", "4", "--out", str(tmp_path), "--record-worst", "1",
+                 "--no-progress", "--mix", "mixed=A320:0.5,B737:0.25,B77W:0.25"]) == 0
+    rrd = tmp_path / "worst-1.rrd"
+    assert rrd.is_file()
+    out = subprocess.run([rerun_executable(), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+def test_bad_stochastic_block_names_file_line_and_field(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(STREAM.read_text() + "stochastic:\n  ias_offset_kt: {dist: normal, mean: 0}\n")
+    assert main(["montecarlo", str(path), "--runs", "2", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "bad.yaml:" in err and "stochastic.ias_offset_kt" in err
+    path.write_text(STREAM.read_text() + "stochastic:\n  ias_kt: 3\n")
+    assert main(["montecarlo", str(path), "--runs", "2", "--no-progress"]) == 2
+    assert "unknown quantity 'ias_kt'" in capsys.readouterr().err
+    assert main(["montecarlo", str(STREAM), "--runs", "2", "--workers", "1", "--scheduler", "tcp://x:1"]) == 2
+
+
+def test_paper_climb_vv_preset_flies_a_mean_of_2501_fpm(tmp_path):
+    """The Table 1 climb Vv, drawn per flight and replication, is the Vv the climbers then hold."""
+    from viz_sim.build import build
+    from viz_sim.run import run
+    from viz_sim.scenario.loader import load_scenario_with_bada
+    from viz_sim.stochastic import PRESETS
+
+    text = """name: climbers
+start: 2026-06-01T12:00:00Z
+duration_s: 60
+dt_s: 1
+origin: {lat_deg: 50.0, lon_deg: 8.0}
+vertical_model: kinematic
+fleet:
+  count: 20
+  mix: {A320: 0.5, B738: 0.5}
+  spawn_window_s: [0, 0]
+  region: {lat_min_deg: 49, lat_max_deg: 51, lon_min_deg: 7, lon_max_deg: 9}
+  alt_ft: [2000, 4000]
+  phase: climb
+  ias_kt: [200, 220]
+  heading: {heading_mag_deg: [0, 360]}
+stochastic:
+  climb_vv_fpm: {preset: paper_climb_vv}
+"""
+    path = tmp_path / "climb.yaml"
+    path.write_text(text)
+    scn, bada = load_scenario_with_bada(path, None)
+    spec = mc.load_stochastic(path)
+    R = 60
+    sim = mc.perturbed(build(scn, bada, n_reps=R), spec, 5, range(R))
+    drawn = mc.draw(spec, build(scn, bada, n_reps=1), 5, range(R))["climb_vv_fpm"].reshape(-1)
+    res = run(sim)
+    vv_fpm = res.state.vv / (0.3048 / 60.0)
+    np.testing.assert_allclose(vv_fpm, drawn, rtol=1e-9)  # held after the Eq. 11 turn-up
+    d = PRESETS["paper_climb_vv"]
+    assert drawn.mean() == pytest.approx(2501.5, abs=4 * np.sqrt(d.var() / drawn.size))
+
+
+def test_schema_example_block_parses(tmp_path):
+    from viz_sim.scenario import schema_text
+
+    doc = schema_text()
+    block = doc[doc.index("## `stochastic`"):].split("```text\n", 1)[1].split("```", 1)[0]
+    path = tmp_path / "s.yaml"
+    path.write_text(STREAM.read_text() + block)
+    spec = mc.load_stochastic(path)
+    assert set(spec.base) == {"spawn_offset_s", "ias_offset_kt", "climb_vv_fpm", "mass_fraction"}
+    assert spec.base["climb_vv_fpm"].hi == 3108.9 and "B744" in spec.per_type
+    assert main(["validate", str(path)]) == 0

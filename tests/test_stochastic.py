@@ -1,0 +1,347 @@
+"""Stochastic inputs: Johnson SB (Eq. A-1, Table 1) and the other families, truncation, parsing, streams."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from viz_sim.stochastic import FAMILIES, PRESETS, TABLE1_DATA_RANGE, Dist, parse_dist, spawn_streams, stream
+
+N = 200_000
+Z = 4.5  # tolerance in standard errors (false-failure odds ~1e-5 per check; and the seeds are fixed anyway)
+
+# Table 1 of the paper: (gamma, delta, lambda, epsilon)
+TABLE1 = {
+    "paper_climb_vv": (2.592, 2.185, 4526.482, 1400.0),
+    "paper_takeoff_av": (0.225, 0.927, 394.848, 88.072),
+}
+
+
+def eq_a1(x, gamma, delta, lam, eps):
+    """The paper's Eq. A-1, written out independently of scipy (0 outside eps < x < eps + lambda)."""
+    x = np.asarray(x, dtype=float)
+    inside = (x > eps) & (x < eps + lam)
+    xi = np.where(inside, x, eps + lam / 2)
+    f = (
+        delta
+        * lam
+        / ((xi - eps) * (lam - xi + eps) * math.sqrt(2 * math.pi))
+        * np.exp(-0.5 * (gamma + delta * np.log((xi - eps) / (lam - xi + eps))) ** 2)
+    )
+    return np.where(inside, f, 0.0)
+
+
+def truncated_moments_by_integration(pdf, lo, hi, n=400_001):
+    """Mean and variance of ``pdf`` restricted to [lo, hi], by the trapezoidal rule on a fine grid."""
+    x = np.linspace(lo, hi, n)
+    f = pdf(x)
+    m0 = np.trapezoid(f, x)
+    m = np.trapezoid(x * f, x) / m0
+    return m, np.trapezoid((x - m) ** 2 * f, x) / m0
+
+
+def assert_sample_moments(x, mean, var, kurt_excess=None):
+    """Sample mean and variance within Z standard errors of the stated moments."""
+    n = x.size
+    assert abs(x.mean() - mean) < Z * math.sqrt(var / n), (x.mean(), mean)
+    if kurt_excess is not None:  # SE of the sample variance: sqrt((mu4 - sigma^4) / n)
+        se_var = math.sqrt((kurt_excess + 2.0) * var * var / n)
+        assert abs(x.var(ddof=1) - var) < Z * se_var, (x.var(ddof=1), var)
+
+
+# ---------------------------------------------------------------- Johnson SB (Eq. A-1, Table 1)
+
+
+@pytest.mark.parametrize("name", sorted(TABLE1))
+def test_johnson_sb_draws_match_scipy_moments(name):
+    g, d, lam, eps = TABLE1[name]
+    ref = stats.johnsonsb(a=g, b=d, loc=eps, scale=lam)
+    m, v, k = (float(s) for s in ref.stats(moments="mvk"))
+    dist = parse_dist({"dist": "johnson_sb", "gamma": g, "delta": d, "lambda": lam, "epsilon": eps}, "t")
+    assert dist == dataclasses.replace(PRESETS[name], unit="")
+    assert dist.mean() == pytest.approx(m, rel=1e-12) and dist.var() == pytest.approx(v, rel=1e-12)
+    x = dist.sample(np.random.default_rng(20080101), N)
+    assert x.shape == (N,) and x.dtype == np.float64
+    assert np.all((x > eps) & (x < eps + lam))
+    assert_sample_moments(x, m, v, k)
+
+
+def test_climb_vv_preset_mean_is_2501_ft_per_min():
+    vv = parse_dist({"preset": "paper_climb_vv"}, "vv")
+    assert vv.unit == "ft/min" and not vv.bounded
+    assert vv.mean() == pytest.approx(2501.5, abs=0.05)
+    x = vv.sample(stream(66430, 0), N)
+    se = math.sqrt(vv.var() / N)  # 0.83 ft/min
+    assert abs(x.mean() - 2501.0) < 0.5 + Z * se
+
+
+@pytest.mark.parametrize("name", sorted(TABLE1))
+def test_preset_pdf_is_eq_a1(name):
+    g, d, lam, eps = TABLE1[name]
+    f = PRESETS[name].frozen()
+    xs = np.array([eps + 0.01 * lam, eps + 0.2 * lam, eps + 0.37 * lam, eps + 0.5 * lam, eps + 0.8 * lam])
+    xs = np.concatenate([xs, TABLE1_DATA_RANGE[name]])
+    np.testing.assert_allclose(f.pdf(xs), eq_a1(xs, g, d, lam, eps), rtol=1e-12)
+    assert f.pdf(eps - 1.0) == 0.0 and f.pdf(eps + lam + 1.0) == 0.0
+
+
+def test_presets_are_table_1():
+    for name, (g, d, lam, eps) in TABLE1.items():
+        assert dict(PRESETS[name].params) == {"gamma": g, "delta": d, "lambda": lam, "epsilon": eps}
+        assert PRESETS[name].family == "johnson_sb" and not PRESETS[name].bounded
+    assert PRESETS["paper_takeoff_av"].unit == "ft/min/s"
+    assert PRESETS["paper_takeoff_av"].mean() == pytest.approx(266.2, abs=0.05)
+
+
+@pytest.mark.parametrize(
+    "name, lo, hi",
+    [
+        ("paper_climb_vv", *TABLE1_DATA_RANGE["paper_climb_vv"]),  # truncated to Table 1's data range
+        ("paper_takeoff_av", *TABLE1_DATA_RANGE["paper_takeoff_av"]),
+        ("paper_climb_vv", None, 2000.0),  # one-sided
+        ("paper_climb_vv", 4500.0, None),  # upper tail: the survival-function path (F(lo) = 0.99999)
+        ("paper_climb_vv", 1000.0, 9000.0),  # bounds beyond the support: nothing cut
+    ],
+)
+def test_truncated_johnson_sb_draws_lie_within_bounds_and_match_integrated_mean(name, lo, hi):
+    g, d, lam, eps = TABLE1[name]
+    node = {"preset": name} | ({} if lo is None else {"min": lo}) | ({} if hi is None else {"max": hi})
+    dist = parse_dist(node, "t")
+    assert (dist.lo, dist.hi) == (lo, hi)
+    a, b = max(eps, -math.inf if lo is None else lo), min(eps + lam, math.inf if hi is None else hi)
+    m, v = truncated_moments_by_integration(lambda x: eq_a1(x, g, d, lam, eps), a, b)
+    assert dist.mean() == pytest.approx(m, rel=1e-7)
+    assert dist.var() == pytest.approx(v, rel=1e-5)
+    x = dist.sample(np.random.default_rng(7), N)
+    assert x.min() >= a and x.max() <= b
+    assert_sample_moments(x, m, v)
+
+
+def test_truncated_vv_to_table_1_data_range_is_lower_than_untruncated():
+    # 6.7% of the fitted PDF's mass lies above the data maximum 3108.9 ft/min: truncating moves the mean
+    full = PRESETS["paper_climb_vv"]
+    cut = parse_dist({"preset": "paper_climb_vv", "min": 1442.8, "max": 3108.9}, "vv")
+    assert full.frozen().sf(3108.9) == pytest.approx(0.0669, abs=1e-4)
+    assert cut.mean() == pytest.approx(2442.19, abs=0.01)
+
+
+def test_sampling_is_the_inverse_cdf_of_one_uniform_per_sample():
+    dist = parse_dist({"preset": "paper_climb_vv", "min": 1442.8, "max": 3108.9}, "t")
+    f = dist.frozen()
+    u = np.random.default_rng(3).random(1000)
+    u = (np.floor(u * 2.0**52) + 0.5) / 2.0**52
+    expected = f.ppf(f.cdf(1442.8) + u * (f.cdf(3108.9) - f.cdf(1442.8)))
+    np.testing.assert_allclose(dist.sample(np.random.default_rng(3), 1000), expected, rtol=1e-13)
+
+
+# ---------------------------------------------------------------- normal, uniform, constant
+
+
+@pytest.mark.parametrize("lo, hi", [(-10.0, 10.0), (-2.0, 7.0), (None, -3.0), (8.0, None), (14.0, 15.0)])
+def test_truncated_normal_matches_truncnorm(lo, hi):
+    mu, sd = 0.0, 5.0
+    node = {"dist": "normal", "mean": mu, "sd": sd}
+    node |= ({} if lo is None else {"min": lo}) | ({} if hi is None else {"max": hi})
+    dist = parse_dist(node, "t")
+    a = -math.inf if lo is None else (lo - mu) / sd
+    b = math.inf if hi is None else (hi - mu) / sd
+    m, v, k = (float(s) for s in stats.truncnorm(a, b, loc=mu, scale=sd).stats(moments="mvk"))
+    assert dist.mean() == pytest.approx(m, rel=1e-12) and dist.var() == pytest.approx(v, rel=1e-12)
+    x = dist.sample(np.random.default_rng(11), N)
+    assert x.min() >= (-math.inf if lo is None else lo) and x.max() <= (math.inf if hi is None else hi)
+    assert_sample_moments(x, m, v, k)
+
+
+def test_normal_untruncated():
+    dist = parse_dist({"dist": "normal", "mean": -3, "sd": 2.5}, "t")
+    assert (dist.mean(), dist.var()) == (-3.0, 6.25)
+    assert_sample_moments(dist.sample(np.random.default_rng(5), N), -3.0, 6.25, 0.0)
+
+
+def test_uniform_and_its_truncation():
+    dist = parse_dist({"dist": "uniform", "low": 0, "high": 10}, "t")
+    assert dist.mean() == pytest.approx(5.0) and dist.var() == pytest.approx(100 / 12)
+    x = dist.sample(np.random.default_rng(1), N)
+    assert x.min() >= 0 and x.max() < 10
+    assert_sample_moments(x, 5.0, 100 / 12, -1.2)
+    cut = parse_dist({"dist": "uniform", "low": 0, "high": 10, "min": -5, "max": 4}, "t")  # = U(0, 4)
+    assert cut.mean() == pytest.approx(2.0) and cut.var() == pytest.approx(16 / 12)
+    x = cut.sample(np.random.default_rng(1), N)
+    assert x.min() >= 0 and x.max() <= 4
+    assert_sample_moments(x, 2.0, 16 / 12, -1.2)
+
+
+@pytest.mark.parametrize("node", [3, 3.0, {"dist": "constant", "value": 3}, {"dist": "constant", "value": 3, "max": 3}])
+def test_constant(node):
+    dist = parse_dist(node, "t", unit="kt")
+    assert dist.family == "constant" and dist.params["value"] == 3.0 and dist.unit == "kt"
+    assert (dist.mean(), dist.var()) == (3.0, 0.0)
+    x = dist.sample(np.random.default_rng(0), (4, 5))
+    assert x.shape == (4, 5) and np.all(x == 3.0)
+    assert dist.frozen().mean() == 3.0
+
+
+@pytest.mark.parametrize(
+    "node",
+    [
+        3.0,
+        {"dist": "uniform", "low": 0, "high": 1},
+        {"dist": "normal", "mean": 0, "sd": 1},
+        {"dist": "normal", "mean": 0, "sd": 1, "min": 30},
+        {"preset": "paper_climb_vv"},
+        {"preset": "paper_takeoff_av", "min": 123.6, "max": 462.6},
+    ],
+)
+def test_every_family_consumes_exactly_one_uniform_per_sample(node):
+    dist = parse_dist(node, "t")
+    rng, twin = np.random.default_rng(42), np.random.default_rng(42)
+    dist.sample(rng, 37)
+    twin.random(37)
+    assert rng.random() == twin.random()
+    assert np.isfinite(dist.sample(rng, 1000)).all()
+    assert np.shape(dist.sample(rng)) == ()
+
+
+# ---------------------------------------------------------------- determinism and streams
+
+
+def test_same_generator_seed_gives_same_draws():
+    for node in ({"preset": "paper_climb_vv"}, {"dist": "normal", "mean": 0, "sd": 5, "min": -10, "max": 10}):
+        dist = parse_dist(node, "t")
+        a = dist.sample(np.random.default_rng(123), 1000)
+        b = dist.sample(np.random.default_rng(123), 1000)
+        assert np.array_equal(a, b)
+        assert not np.array_equal(a, dist.sample(np.random.default_rng(124), 1000))
+
+
+def test_stream_k_does_not_depend_on_the_number_of_replications():
+    seed = 66430
+    vv = PRESETS["paper_climb_vv"]
+    for k in (0, 1, 4, 9):
+        ref = vv.sample(stream(seed, k), 50)
+        for n in (k + 1, 10, 17, 250):
+            streams = spawn_streams(seed, n)
+            assert len(streams) == n
+            assert isinstance(streams[k].bit_generator, np.random.PCG64)
+            assert np.array_equal(vv.sample(streams[k], 50), ref), (k, n)
+
+
+def test_streams_are_distinct_and_seed_dependent():
+    first = [g.random(4) for g in spawn_streams(1, 8)]
+    assert len({tuple(v) for v in first}) == 8
+    assert not np.array_equal(stream(1, 0).random(4), stream(2, 0).random(4))
+    assert spawn_streams(5, 0) == []
+
+
+@pytest.mark.parametrize("args", [(-1, 3), (1.5, 3), (True, 3), (1, -2), (1, 2.0), ("1", 3)])
+def test_spawn_streams_rejects_bad_arguments(args):
+    with pytest.raises(ValueError, match="non-negative integer"):
+        spawn_streams(*args)
+    with pytest.raises(ValueError, match="non-negative integer"):
+        stream(*args)
+
+
+# ---------------------------------------------------------------- parse_dist
+
+
+def test_parse_dist_examples():
+    assert parse_dist({"dist": "normal", "mean": 0, "sd": 5, "min": -10, "max": 10}, "t") == Dist(
+        "normal", {"mean": 0.0, "sd": 5.0}, -10.0, 10.0
+    )
+    assert parse_dist({"dist": "uniform", "low": 0, "high": 10}, "t") == Dist("uniform", {"low": 0, "high": 10})
+    bounded = parse_dist({"preset": "paper_climb_vv", "min": 1442.8, "max": 3108.9}, "t", unit="ft/min")
+    assert bounded == dataclasses.replace(PRESETS["paper_climb_vv"], lo=1442.8, hi=3108.9)
+    assert "truncated to [1442.8, 3108.9]" in str(bounded) and "lambda=4526.482" in str(bounded)
+    assert parse_dist({"dist": "normal", "mean": 0, "sd": 1, "max": 0}, "t").hi == 0.0  # one bound only
+    assert parse_dist(np.float64(2.5), "t").params["value"] == 2.5
+    assert len({PRESETS["paper_climb_vv"], dataclasses.replace(PRESETS["paper_climb_vv"])}) == 1  # hashable
+
+
+def test_frozen_is_the_untruncated_scipy_distribution():
+    f = parse_dist({"preset": "paper_climb_vv", "min": 2000}, "t").frozen()
+    assert f.dist.name == "johnsonsb"
+    assert f.kwds == {"a": 2.592, "b": 2.185, "loc": 1400.0, "scale": 4526.482}
+    assert f.mean() == pytest.approx(2501.4989, abs=1e-3)
+
+
+KNOWN = ", ".join(FAMILIES)
+BAD = [
+    ("not a number or mapping", "fast", "expected a number or a mapping"),
+    ("list", [1, 2], "expected a number or a mapping"),
+    ("None", None, "expected a number or a mapping"),
+    ("bool", True, "expected a number or a mapping"),
+    ("nan", float("nan"), "finite number"),
+    ("inf", math.inf, "finite number"),
+    ("neither", {"mean": 0, "sd": 1}, "expected exactly one of 'dist: <family>' or 'preset: <name>', got neither"),
+    ("both", {"dist": "normal", "preset": "paper_climb_vv"}, "got both"),
+    ("unknown family", {"dist": "lognormal", "mu": 0}, f"unknown distribution 'lognormal' (known: {KNOWN})"),
+    ("family not a string", {"dist": 3}, "unknown distribution 3"),
+    ("unknown preset", {"preset": "paper_vv"}, "unknown preset 'paper_vv' (known: paper_climb_vv, paper_takeoff_av)"),
+    ("missing key", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "epsilon": 0}, "missing lambda"),
+    ("missing two keys", {"dist": "normal"}, "normal needs mean, sd; missing mean, sd"),
+    ("extra key", {"dist": "normal", "mean": 0, "sd": 1, "sigma": 1}, "unexpected key(s) 'sigma' for normal"),
+    ("extra key on preset", {"preset": "paper_climb_vv", "gamma": 2}, "unexpected key(s) 'gamma' for preset"),
+    ("non-string key", {"dist": "normal", "mean": 0, "sd": 1, 3: 4}, "keys must be strings"),
+    ("string value", {"dist": "normal", "mean": "0", "sd": 1}, "mean must be a finite number, got '0'"),
+    ("bool value", {"dist": "uniform", "low": False, "high": 1}, "low must be a finite number"),
+    ("null value", {"dist": "constant", "value": None}, "value must be a finite number, got None"),
+    ("nan value", {"dist": "normal", "mean": float("nan"), "sd": 1}, "mean must be a finite number"),
+    ("non-numeric bound", {"dist": "normal", "mean": 0, "sd": 1, "min": "low"}, "min must be a finite number"),
+    ("infinite bound", {"dist": "normal", "mean": 0, "sd": 1, "max": math.inf}, "max must be a finite number"),
+    ("sd zero", {"dist": "normal", "mean": 0, "sd": 0}, "normal needs sd > 0, got sd 0"),
+    ("sd negative", {"dist": "normal", "mean": 0, "sd": -1}, "sd > 0"),
+    ("delta zero", {"dist": "johnson_sb", "gamma": 1, "delta": 0, "lambda": 1, "epsilon": 0}, "delta > 0"),
+    ("lambda negative", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "lambda": -1, "epsilon": 0}, "lambda > 0"),
+    ("low == high", {"dist": "uniform", "low": 1, "high": 1}, "uniform needs low < high"),
+    ("low > high", {"dist": "uniform", "low": 2, "high": 1}, "uniform needs low < high"),
+    ("min == max", {"dist": "normal", "mean": 0, "sd": 1, "min": 1, "max": 1}, "needs min < max"),
+    ("min > max", {"preset": "paper_climb_vv", "min": 3000, "max": 2000}, "min 3000 ft/min and max 2000 ft/min"),
+    ("bounds off the support", {"preset": "paper_climb_vv", "min": 6000, "max": 7000}, "zero probability"),
+    ("below the support", {"preset": "paper_takeoff_av", "max": 80}, "zero probability"),
+    ("uniform bounds outside", {"dist": "uniform", "low": 0, "high": 10, "min": 20}, "zero probability"),
+    ("constant outside bounds", {"dist": "constant", "value": 3, "min": 4}, "zero probability"),
+    ("normal mass underflows", {"dist": "normal", "mean": 0, "sd": 1, "min": 40, "max": 50}, "zero probability"),
+]
+
+
+@pytest.mark.parametrize("node, fragment", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_parse_dist_rejects_bad_input_with_a_one_line_message(node, fragment):
+    where = "scenario.aircraft[2].climb_vv"
+    with pytest.raises(ValueError) as err:
+        parse_dist(node, where)
+    msg = str(err.value)
+    assert msg.startswith(where + ": ") and "\n" not in msg
+    assert fragment in msg, msg
+
+
+def test_parse_dist_refuses_a_preset_in_another_unit():
+    with pytest.raises(ValueError, match=r"^vv: preset paper_climb_vv is in ft/min, but this value is in m/s$"):
+        parse_dist({"preset": "paper_climb_vv"}, "vv", unit="m/s")
+    assert parse_dist({"preset": "paper_climb_vv"}, "vv", unit="ft/min").unit == "ft/min"
+
+
+def test_parse_dist_one_line_even_for_a_long_hostile_value():
+    with pytest.raises(ValueError) as err:
+        parse_dist({"dist": "normal", "mean": "x\n" * 500, "sd": 1}, "w")
+    assert "\n" not in str(err.value) and len(str(err.value)) < 200
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("gamma", {"mean": 0, "sd": 1}),
+        ("normal", {"mean": 0}),
+        ("normal", {"mean": 0, "sd": -1}),
+        ("normal", {"mean": 0, "sd": 1}, 2.0, 1.0),
+        ("uniform", {"low": 0, "high": "1"}),
+    ],
+)
+def test_dist_validates_when_built_directly(args):
+    with pytest.raises(ValueError, match=r"^\w+ distribution: "):
+        Dist(*args)
+    with pytest.raises(ValueError, match="zero probability"):
+        dataclasses.replace(PRESETS["paper_climb_vv"], lo=7000.0)
