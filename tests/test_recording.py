@@ -254,3 +254,71 @@ def test_snapshot_shows_the_aircraft_where_the_geometry_says(tmp_path, capsys):
     span = np.ptp(px, axis=0).max()
     assert span > 100  # the four dots are spread over the picture
     assert np.hypot(*resid.T).max() < 0.03 * span, (px, resid)
+
+
+def _headless_viewer():
+    import rerun as rr
+
+    from viz_sim.snapshot import _free_port, software_vulkan_env
+
+    software_vulkan_env()
+    port = _free_port()
+    return rr.Viewer.spawn(headless=True, port=port, executable_path=rerun_executable()), port
+
+
+def _wait_recording(viewer, end_s, timeout=60.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        st = viewer.get_state()
+        for rec in st.recordings:
+            t = {tl.name: tl for tl in rec.timelines}
+            if "sim_time" in t and t["sim_time"].end == int(end_s * 1e9):
+                return rec
+        time.sleep(0.3)
+    raise AssertionError(f"no recording reaching {end_s} s arrived: {viewer.get_state().recordings}")
+
+
+@needs_viewer
+def test_connect_streams_to_a_running_viewer():
+    viewer, port = _headless_viewer()
+    try:
+        code = main(["run", str(ROOT / "scenarios" / "departures.yaml"), "--connect",
+                     f"rerun+http://127.0.0.1:{port}/proxy", "--no-progress"])
+        assert code == 0
+        rec = _wait_recording(viewer, 2400.0)
+        assert "utc" in {tl.name for tl in rec.timelines}
+    finally:
+        viewer.quit()
+
+
+@needs_viewer
+def test_serve_prints_a_url_that_serves_the_recording(tmp_path):
+    import urllib.parse
+    import urllib.request
+
+    proc = subprocess.Popen([sys.executable, "-m", "viz_sim.cli", "run", str(ROOT / "scenarios" / "departures.yaml"),
+                             "--serve", "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        url = None
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and url is None:
+            line = proc.stdout.readline()
+            if line.startswith("web viewer: "):
+                url = line.split(": ", 1)[1].strip()
+        assert url and url.startswith("http://127.0.0.1:")
+        while time.monotonic() < deadline:  # the run finishes, then it keeps serving
+            if "serving the recording" in proc.stdout.readline():
+                break
+        with urllib.request.urlopen(url, timeout=10) as resp:  # the web viewer itself
+            assert resp.status == 200 and b"<html" in resp.read(4096).lower()
+        grpc = urllib.parse.unquote(url.split("?url=", 1)[1])
+        viewer, _port = _headless_viewer()
+        try:
+            viewer.open(grpc)
+            _wait_recording(viewer, 2400.0)
+        finally:
+            viewer.quit()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    assert proc.returncode == 0
