@@ -16,6 +16,7 @@ stochastic:
   position_bearing_deg: {dist: uniform, low: 0, high: 360}
   mass_fraction: {dist: uniform, low: 0.2, high: 0.8}
   pilot_delay_s: {dist: uniform, low: 0, high: 10}
+  dt_isa_k: {dist: normal, mean: 0, sd: 5, min: -15, max: 15}
 runways:
   27L:
     threshold: {lat_deg: 51.4648, lon_deg: -0.4341}

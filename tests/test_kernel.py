@@ -79,3 +79,38 @@ def test_kernel_equals_reference_every_step(bada, name, variant):
         assert {2, 3, 4} <= phases  # descent, approach and landing were all compared
     if name == "departures":
         assert {0, 1} <= phases
+
+
+@pytest.mark.parametrize("tas_model", ["bada", "paper"])
+def test_kernel_equals_reference_with_a_dt_isa_per_aircraft(bada, tas_model):
+    """Monte Carlo replications each have their own dT_ISA: one value per aircraft, from -20 K to
+    +20 K (the tropopause moves with it), in both steppers alike; and each aircraft flies as it
+    would in a run of its own dT_ISA."""
+    import dataclasses
+
+    text = f"tas_model: {tas_model}\n" + (SCENARIOS / "departures.yaml").read_text()
+    scn = load_scenario_text(text, "departures.yaml", bada)
+    sim = build(scn, bada, n_reps=3)
+    dti = np.repeat([-20.0, 0.0, 20.0], sim.n_per_rep)
+    cfg = dataclasses.replace(sim.config, dt_isa=dti)
+    from viz_sim.build import initialise
+
+    s = commands.apply(initialise(sim.state, sim.setup, cfg), sim.commands, -np.inf, 0.0)
+    fast = CompiledStep(sim.setup, cfg)
+    worst = {}
+    for _ in range(900):
+        ref = step(s, sim.setup, cfg)
+        for f, d in differences(ref, fast(s)).items():
+            worst[f] = max(worst.get(f, 0.0), d)
+        s = commands.apply(ref, sim.commands, ref.t - cfg.dt, ref.t)
+    tol = {"bank_cmd": 1e-7, "roll_rate": 1e-7}
+    assert not {f: d for f, d in worst.items() if d > tol.get(f, 1e-9)}
+    # replication 2 (+20 K) against a single run at dT_ISA = +20 K
+    one = build(load_scenario_text("atmosphere: {dt_isa_k: 20}\n" + text, "d.yaml", bada), bada)
+    s1 = commands.apply(one.state, one.commands, -np.inf, 0.0)
+    step1 = CompiledStep(one.setup, one.config)
+    for _ in range(900):
+        s1 = commands.apply(step1(s1), one.commands, s1.t, s1.t + one.config.dt)
+    n = sim.n_per_rep
+    np.testing.assert_allclose(s.h[2 * n:], s1.h, rtol=1e-9)
+    assert not np.allclose(s.h[:n], s1.h, rtol=1e-3)  # -20 K climbs differently

@@ -31,6 +31,7 @@ def stream_mc(tmp_path_factory):
   position_offset_nm: {dist: uniform, low: 0, high: 2}
   position_bearing_deg: {dist: uniform, low: 0, high: 360}
   mass_fraction: {dist: uniform, low: 0.2, high: 0.8}
+  dt_isa_k: {dist: normal, mean: 0, sd: 8, min: -25, max: 25}
   per_type:
     B77W: {ias_offset_kt: {dist: constant, value: 0}}
 """
@@ -62,6 +63,9 @@ def test_draws_follow_the_stream_of_their_replication(stream_mc):
     assert np.all(a["ias_offset_kt"][0][b77w] == 0.0)  # per_type override
     assert np.all(np.abs(a["ias_offset_kt"][0][~b77w]) <= 10.0) and np.any(a["ias_offset_kt"][0][~b77w] != 0)
     assert np.all(np.isnan(a["pilot_delay_s"]))  # not in the block: no perturbation
+    assert np.ptp(a["dt_isa_k"][0]) == 0.0 and len(set(b["dt_isa_k"][:, 0])) == 5  # one per replication
+    sim5 = mc.perturbed(build(scn, bada, n_reps=5), spec, 7, range(5))
+    np.testing.assert_array_equal(np.asarray(sim5.config.dt_isa), b["dt_isa_k"].reshape(-1))
     assert np.all(np.abs(a["spawn_offset_s"]) <= 30.0)
 
 

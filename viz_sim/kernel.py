@@ -56,8 +56,8 @@ G_N = 21
 (P_MASS, P_MREF, P_MMIN, P_MMAX, P_VMO, P_S, P_CTC1, P_CTC2, P_CTC3, P_CTC4, P_CTC5, P_CTDL,
  P_CTDH, P_HPDES, P_CTDAPP, P_CTDLD, P_VCL1, P_VCL2, P_MCL, P_VCR1, P_VCR2, P_MCR, P_MDES, P_VDES2,
  P_VDES1, P_CRED, P_CEIL, P_XCL, P_XCR, P_XDES, P_BANK, P_BANKLOW, P_ROLL, P_AVCMD, P_ACC,
- P_SPAWN, P_SQM) = range(37)
-P_N = 37  # P_SQM: sqrt(mass / mass_ref), the stall speeds' mass factor (mass is constant)
+ P_SPAWN, P_SQM, P_DTI) = range(38)
+P_N = 38  # P_SQM: sqrt(mass / mass_ref), the stall speeds' mass factor (mass is constant); P_DTI: dT_ISA, K
 
 
 #: columns of the kernel's per-aircraft cache: h, CAS -> p, V, dV/dh, d2V/dh2, dV/dCAS; and
@@ -431,7 +431,7 @@ def _bilinear(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FAST)
 def step_kernel(t, F, IB, IW, Fo, IBo, IWo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
-                dt, dti, paper, bada_vertical, wind_n, wind_e):
+                dt, paper, bada_vertical, wind_n, wind_e):
     """One step for all aircraft. F, IB, IW: the float, int8 and int64 state columns in (see
     STATE_F, STATE_B, STATE_W); Fo, IBo, IWo: out;
     E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef).
@@ -443,6 +443,7 @@ def step_kernel(t, F, IB, IW, Fo, IBo, IWo, E, C, P, engine, vst, cd0, cd2, Gv, 
     bad = 0
     calm = wind_n == 0.0 and wind_e == 0.0
     for i in prange(n):
+        dti = P[i, P_DTI]  # dT_ISA of this aircraft's replication (K)
         lat, lon, h, hdg, ias, bank = F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5]
         vv = F[i, 7]
         hdg_cmd, vv_cmd, alt_cmd, spd_cmd = F[i, 10], F[i, 11], F[i, 12], F[i, 13]
@@ -779,6 +780,7 @@ class CompiledStep:
         for k, v in cols.items():
             P[:, k] = v
         P[:, P_SQM] = np.sqrt(P[:, P_MASS] / P[:, P_MREF])
+        P[:, P_DTI] = np.broadcast_to(np.asarray(cfg.dt_isa, dtype=float), (n,))  # K, per aircraft
         self.P = P
         # air data and scheduled speed of the last step, reused while h and CAS (h and phase)
         # are unchanged: most aircraft cruise level at a steady speed, and these cost powers
@@ -811,7 +813,7 @@ class CompiledStep:
         cfg = self.cfg
         bad = step_kernel(state.t, F, IB, IW, Fo, IBo, IWo, E, self.C, self.P, self.engine, self.vst,
                           self.cd0, self.cd2, self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
-                          cfg.dt_isa, self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
+                          self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         fields = {k: Fo[:, j] for j, k in enumerate(STATE_F)}

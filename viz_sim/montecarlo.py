@@ -26,9 +26,12 @@ from .state import CLIMB, CRUISE, LANDED
 
 #: the quantities of the ``stochastic`` block, in draw order (fixed: streams stay aligned)
 QUANTITIES = ("spawn_offset_s", "position_offset_nm", "position_bearing_deg", "ias_offset_kt",
-              "climb_vv_fpm", "av_cmd_fpm_s", "mass_fraction", "pilot_delay_s")
+              "climb_vv_fpm", "av_cmd_fpm_s", "mass_fraction", "pilot_delay_s", "dt_isa_k")
+#: drawn once per replication (its first uniform), for every flight of it
+PER_REPLICATION = ("dt_isa_k",)
 UNITS = {"spawn_offset_s": "s", "position_offset_nm": "NM", "position_bearing_deg": "deg", "ias_offset_kt": "kt",
-         "climb_vv_fpm": "ft/min", "av_cmd_fpm_s": "ft/min/s", "mass_fraction": "", "pilot_delay_s": "s"}
+         "climb_vv_fpm": "ft/min", "av_cmd_fpm_s": "ft/min/s", "mass_fraction": "", "pilot_delay_s": "s",
+         "dt_isa_k": "K"}
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
                "flights_completed", "flight_hours")
 
@@ -83,6 +86,8 @@ def load_stochastic(path) -> StochasticSpec:
                 for nk, nv in v.value:
                     nested[key][nk.value] = block(nv, f"{field}.{nk.value}", False)[0]
                 continue
+            if not allow_nested and key in PER_REPLICATION:
+                raise err(f"{key} is drawn once per replication: give it at the top of the block", k, field)
             if key not in QUANTITIES:
                 raise err(f"unknown quantity {key!r}; expected one of {', '.join(QUANTITIES)}"
                           + (", per_type, per_flight" if allow_nested else ""), k, field)
@@ -121,15 +126,19 @@ def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
         for q in QUANTITIES:
             u = rng.random(n)  # always n uniforms per quantity: the stream does not depend on the spec
             for d, idx in groups[q]:
-                out[q][row, idx] = _uniform_to(d, u[idx])
+                out[q][row, idx] = _uniform_to(d, u[:1] if q in PER_REPLICATION else u[idx])
     return out
 
 
 def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied."""
+    from .build import initialise
     from .commands import CommandTable
+    from .kinematics.geodesy import radii
 
     n, R = sim.n_per_rep, len(reps)
+    if len(sim.setup.spawn_t) != R * n:
+        raise ValueError(f"the simulation holds {len(sim.setup.spawn_t) // n} replications, not {R}")
     d = {q: v.reshape(-1) for q, v in draw(spec, sim, seed, reps).items()}  # flat: rep-major
     st, su = sim.state, sim.setup
 
@@ -143,11 +152,13 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     av_cmd = val("av_cmd_fpm_s", np.nan)
     av_cmd = np.where(np.isnan(av_cmd), su.av_cmd, units.fpm_s_to_ms2(av_cmd))
     su2 = dataclasses.replace(su, spawn_t=spawn, mass=mass, av_cmd=av_cmd)
-    # position: an offset of the drawn distance at the drawn true bearing (first order in d/R)
+    # position: moved by the drawn distance toward the drawn true bearing, on the WGS-84 radii of
+    # curvature (first order in distance / radius: ~1e-7 relative for a few NM)
     dist_m = units.nm_to_m(np.nan_to_num(d["position_offset_nm"]))
     brg = np.radians(np.nan_to_num(d["position_bearing_deg"]))
-    lat = st.lat + dist_m * np.cos(brg) / 6371008.8
-    lon = st.lon + dist_m * np.sin(brg) / (6371008.8 * np.maximum(np.cos(st.lat), 1e-6))
+    m_rad, n_rad = radii(st.lat)
+    lat = st.lat + dist_m * np.cos(brg) / m_rad
+    lon = st.lon + dist_m * np.sin(brg) / (n_rad * np.maximum(np.cos(st.lat), 1e-6))
     ias = st.ias + units.kt_to_ms(np.nan_to_num(d["ias_offset_kt"]))
     vv_draw = units.fpm_to_ms(d["climb_vv_fpm"])
     climb_cmd = ~np.isnan(vv_draw) & (st.phase == CLIMB)
@@ -157,12 +168,11 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     tab = sim.commands
     delay = np.nan_to_num(d["pilot_delay_s"])[tab.ac] if tab.t.size else np.zeros(0)
     tab2 = CommandTable.build(tab.t + np.maximum(delay, 0.0), tab.ac, tab.kind, tab.value, tab.value2)
-    from .build import initialise
-
-    st2 = initialise(st2, su2, sim.config)
-    st2 = st2.replace(vv_cmd=np.where(climb_cmd, vv_draw, st2.vv_cmd), vv_cmd_set=st2.vv_cmd_set | climb_cmd)
-    assert R * n == len(su.spawn_t)
-    return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2)
+    cfg = sim.config
+    if not np.isnan(d["dt_isa_k"]).all():  # one temperature per replication (the kernel takes one per aircraft)
+        cfg = dataclasses.replace(cfg, dt_isa=val("dt_isa_k", np.broadcast_to(cfg.dt_isa, d["dt_isa_k"].shape)))
+    st2 = initialise(st2, su2, cfg)  # TAS, ground speed, BADA Vv/av of the drawn IAS, mass, dT_ISA
+    return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
 
 
 class _Tally:
@@ -393,7 +403,9 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
         ci = lo["ci95"]
         echo(f"{res.get('mix') or scn.name}: {res['replications']} runs, {res['flight_hours']:.1f} flight h, "
              f"{lo['count']} losses of separation = {lo['per_flight_hour'] or 0:.4f} per flight h "
-             f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f}); closest {res['min_separation_nm']['min']}")
+             f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f}); closest approach "
+             + ("none within the vertical minimum" if res["min_separation_nm"]["min"] is None
+                else f"{res['min_separation_nm']['min']:.3f} NM"))
     echo(f"{runs * len(named)} replications in {wall:.1f} s ({runs * len(named) / max(wall, 1e-9):.1f} runs/s, "
          f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s)")
     return {**summary, "timing": timing}

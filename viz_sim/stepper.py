@@ -55,7 +55,7 @@ class StepConfig:
     dt: float
     glob: GlobalValues
     declination: object  # has .declination_rad(lat, lon, h)
-    dt_isa: float = 0.0
+    dt_isa: float | np.ndarray = 0.0  # K: one value, or one per aircraft (Monte Carlo replications)
     tas_model: str = "bada"
     bada_vertical: bool = True  # False: ``vertical_model: kinematic``
     wind_n: float = 0.0  # m/s, the wind blows toward north
