@@ -364,6 +364,9 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
                                    dashboard_address=None, host="127.0.0.1",
                                    env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
             client = Client(cluster)
+        # at least two chunks per worker, so every worker has work (results do not depend on it)
+        n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
+        chunk = max(1, min(chunk, math.ceil(runs / (2 * n_workers))))
     t0 = time.perf_counter()
     all_rows, all_events, steps = [], [], 0
     bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")
