@@ -212,3 +212,25 @@ def test_schema_example_block_parses(tmp_path):
     assert set(spec.base) == {"spawn_offset_s", "ias_offset_kt", "climb_vv_fpm", "mass_fraction"}
     assert spec.base["climb_vv_fpm"].hi == 3108.9 and "B744" in spec.per_type
     assert main(["validate", str(path)]) == 0
+
+
+def test_a_killed_worker_is_retried_and_the_results_are_whole(stream_mc, monkeypatch, tmp_path):
+    """A worker process that dies in the middle of a chunk: Dask starts a new one and the chunk
+    runs again; the study's results equal the in-process ones."""
+    pytest.importorskip("distributed")
+    marker = str(tmp_path / "killed-once")
+    real = mc.run_chunk
+
+    def dies_once(path, bada_dir, seed, start, count, mix=None, backend="numba"):
+        import os
+
+        if start == 0 and not os.path.exists(marker):
+            open(marker, "w").close()
+            os._exit(1)  # the worker process is gone, mid-task
+        return real(path, bada_dir, seed, start, count, mix, backend)
+
+    ref = mc.montecarlo(stream_mc, 6, seed=2, progress=False, echo=lambda *_: None)
+    monkeypatch.setattr(mc, "run_chunk", dies_once)
+    got = mc.montecarlo(stream_mc, 6, seed=2, workers=1, progress=False, echo=lambda *_: None)
+    assert Path(marker).exists()  # it did die
+    assert got["results"] == ref["results"]
