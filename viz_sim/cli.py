@@ -11,6 +11,7 @@ import click
 
 from . import units
 from .errors import VizSimError
+from .sinks.rerun_out import DEFAULT_CONNECT
 
 BADA_DIR = click.option(
     "--bada-dir",
@@ -136,9 +137,8 @@ def validate_cmd(scenario_file, bada_dir) -> None:
               help="Save the Rerun recording to this .rrd file.")
 @click.option("--spawn", is_flag=True, help="Stream the recording to a new native Rerun viewer.")
 @click.option("--serve", is_flag=True, help="Serve the web viewer on localhost and print its URL.")
-@click.option("--connect", "connect_addr", is_flag=False, flag_value="rerun+http://127.0.0.1:9876/proxy",
-              default=None, metavar="[ADDR]", help="Stream to a running viewer (default address "
-              "rerun+http://127.0.0.1:9876/proxy).")
+@click.option("--connect", "connect_addr", is_flag=False, flag_value=DEFAULT_CONNECT, default=None,
+              metavar="[ADDR]", help=f"Stream to a running viewer (default address {DEFAULT_CONNECT}).")
 @click.option("--no-record", is_flag=True, help="No Rerun recording (the tables of --out only).")
 @click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
               help="Record every K-th step in the Rerun recording (decimation for long runs).")

@@ -36,10 +36,6 @@ class RecordTo:
     every: int = 1
     vz_scale: float = 1.0
 
-    @property
-    def any_viewer(self) -> bool:
-        return self.spawn or self.serve or self.connect is not None
-
 
 def rerun_executable() -> str:
     """The viewer binary that rerun-sdk installs beside this Python (or on PATH)."""
