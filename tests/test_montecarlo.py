@@ -234,3 +234,14 @@ def test_a_killed_worker_is_retried_and_the_results_are_whole(stream_mc, monkeyp
     got = mc.montecarlo(stream_mc, 6, seed=2, workers=1, progress=False, echo=lambda *_: None)
     assert Path(marker).exists()  # it did die
     assert got["results"] == ref["results"]
+
+
+def test_a_task_carries_the_scenario_text_not_its_path(stream_mc, tmp_path):
+    """Workers on another machine do not see the scenario file: the task's source is its text."""
+    copy = tmp_path / "elsewhere.yaml"
+    copy.write_text(stream_mc.read_text())
+    src = mc.Source.read(copy)
+    copy.unlink()
+    rows, _e, _k = mc.run_chunk(src, None, 7, 1, 2)
+    ref, _e, _k = mc.run_chunk(stream_mc, None, 7, 1, 2)
+    assert rows == ref

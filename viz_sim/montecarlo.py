@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -55,12 +56,37 @@ def _python(node):
     return yaml.SafeLoader("").construct_object(node, deep=True)
 
 
-def load_stochastic(path) -> StochasticSpec:
-    """The ``stochastic`` block of a scenario file (empty if none). Errors name FILE:LINE and the
-    field."""
+@dataclasses.dataclass(frozen=True)
+class Source:
+    """A scenario as text, so a Dask task carries it to workers on other machines (which do not
+    see the submitting machine's files). ``base_dir`` anchors a relative ``bada_dir``."""
+
+    text: str
+    name: str
+    base_dir: str
+
+    @classmethod
+    def read(cls, path) -> Source:
+        from .scenario.loader import _read
+
+        return cls(_read(path), str(path), str(Path(path).resolve().parent))
+
+    def load(self, bada_dir=None):
+        """(Scenario, BadaDirectory), as ``load_scenario_with_bada`` does for a file."""
+        from .performance.bada3 import load_bada_dir
+        from .scenario.loader import load_scenario_text
+
+        first = load_scenario_text(self.text, self.name, base_dir=self.base_dir) if bada_dir is None else None
+        bada = load_bada_dir(bada_dir if bada_dir is not None else first.bada_dir)
+        return load_scenario_text(self.text, self.name, bada, base_dir=self.base_dir), bada
+
+
+def load_stochastic(path, text: str | None = None) -> StochasticSpec:
+    """The ``stochastic`` block of a scenario file (or its ``text``; empty if none). Errors name
+    FILE:LINE and the field."""
     from .stochastic import parse_dist
 
-    text = Path(path).read_text(encoding="utf-8")
+    text = Path(path).read_text(encoding="utf-8") if text is None else text
     root = yaml.compose(text, Loader=yaml.SafeLoader)
     node = None
     if isinstance(root, yaml.MappingNode):
@@ -197,19 +223,19 @@ class _Tally:
         return np.bincount(self.rep[self.reached | self.landed], minlength=self.R)
 
 
-def run_chunk(path, bada_dir, seed: int, start: int, count: int, mix=None, backend="numba"):
-    """Replications ``start .. start + count - 1``: (runs rows, events rows). Pure function of its
-    arguments (a Dask task)."""
+def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, backend="numba"):
+    """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
+    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task)."""
     from .build import build
     from .run import run
-    from .scenario.loader import load_scenario_with_bada
 
-    scn, bada = load_scenario_with_bada(path, bada_dir)
+    source = source if isinstance(source, Source) else Source.read(source)
+    scn, bada = source.load(bada_dir)
     if mix is not None:
         from .compare import scenario_with_mix
 
         scn = scenario_with_mix(scn, bada, mix)
-    spec = load_stochastic(path)
+    spec = load_stochastic(source.name, source.text)
     sim = perturbed(build(scn, bada, n_reps=count), spec, seed, range(start, start + count))
     tally = _Tally(sim)
     res = run(sim, observers=[tally], backend=backend)
@@ -303,7 +329,8 @@ def _run_all(path, bada_dir, seed, runs, chunk, mix, client, bar):
     else:
         from distributed import as_completed
 
-        futs = {client.submit(run_chunk, str(path), bada_dir, seed, s, c, mix, key=f"mc-{seed}-{s}-{c}-{id(mix)}",
+        tag = uuid.uuid4().hex[:12]  # keys unique to this study on a shared scheduler
+        futs = {client.submit(run_chunk, path, bada_dir, seed, s, c, mix, key=f"viz-sim-mc-{tag}-{s}",
                               retries=2, pure=False): (s, c) for s, c in parts}
         failed = []
         for fut in as_completed(futs):
@@ -337,13 +364,13 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     ``min_separation.png`` (and ``worst-<i>.rrd``). Returns the summary."""
     import time
 
-    from .scenario.loader import load_scenario_with_bada
     from .simulate import progress_bar
 
     if runs < 1:
         raise VizSimError(f"expected at least one replication, got {runs}", field="--runs")
-    scn, bada = load_scenario_with_bada(path, bada_dir)
-    load_stochastic(path)  # fail early on a bad block
+    source = Source.read(path)  # the text travels with each task (workers may be elsewhere)
+    scn, bada = source.load(bada_dir)
+    load_stochastic(path, source.text)  # fail early on a bad block
     seed = scn.seed if seed is None else int(seed)
     named = [(None, None)]
     if mixes:
@@ -372,7 +399,7 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")
     try:
         for name, mix in named:
-            rows, events, k = _run_all(Path(path).resolve(), bada_dir, seed, runs, chunk, mix, client, bar)
+            rows, events, k = _run_all(source, bada_dir, seed, runs, chunk, mix, client, bar)
             for r in rows:
                 r["mix"] = name or ""
             for e in events:
