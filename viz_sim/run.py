@@ -30,6 +30,17 @@ class RunResult:
     wall_s: float
     sim_s: float
     interrupted: bool = False
+    #: the first step's wall time (s) and active aircraft: on a first run it holds numba's
+    #: compiling of the kernels, so speeds are quoted over the steps after it
+    first_step_s: float = 0.0
+    first_aircraft_steps: int = 0
+
+    @property
+    def aircraft_steps_per_s(self) -> float:
+        """Active aircraft advanced per wall second, after the first step (compiling)."""
+        n = self.aircraft_steps - self.first_aircraft_steps
+        w = self.wall_s - self.first_step_s
+        return n / w if n > 0 and w > 0 else self.aircraft_steps / max(self.wall_s, 1e-9)
 
 
 def n_steps(sim: Simulation) -> int:
@@ -89,6 +100,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     t0 = time.perf_counter()
     ac_steps = 0
     k = 0
+    first_s, first_ac = 0.0, 0
     interrupted = False
     stop = _DeferredInterrupt()
     try:
@@ -110,6 +122,8 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
             ac_steps += int(np.count_nonzero(state.active))
             state = advance(state)
             state = commands.apply(state, table, state.t - dt, state.t)
+            if k == 0:
+                first_s, first_ac = time.perf_counter() - t0, ac_steps
             if progress is not None:
                 progress.update(1)
     except KeyboardInterrupt:
@@ -120,4 +134,4 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     events = monitor.finish() if monitor is not None else np.zeros(0)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
                      monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,
-                     state.t, interrupted)
+                     state.t, interrupted, first_s, first_ac)

@@ -57,7 +57,8 @@ def summary(sim, result, alerts, build_s) -> dict:
         "aircraft_steps": result.aircraft_steps,
         "wall_s": round(result.wall_s, 4),
         "build_s": round(build_s, 4),
-        "aircraft_steps_per_s": round(result.aircraft_steps / max(result.wall_s, 1e-9), 1),
+        "first_step_s": round(result.first_step_s, 4),  # (compiling, on a first run)
+        "aircraft_steps_per_s": round(result.aircraft_steps_per_s, 1),  # (after the first step)
     }
 
 
@@ -126,8 +127,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
             run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
                        f"separation, {summ['landed']} landed", out / "overview.png")
     where = [str(p) + "/" for p in (out,) if p is not None] + ([str(rrd)] if rrd is not None else [])
+    compiling = f", {result.first_step_s:.0f} s of it compiling" if result.first_step_s > 2.0 else ""
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
-         f"{result.wall_s:.2f} s ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
+         f"{result.wall_s:.2f} s{compiling} ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
          f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
          f"predicted conflicts, {summ['landed']} landed -> {', '.join(where) or 'the viewer'}")
     if record is not None and record.serve and not result.interrupted:
