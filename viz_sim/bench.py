@@ -68,16 +68,13 @@ def bench_one(n: int, sim_s: float, backend: str = "numba", record_every: int = 
     run(warm, backend=backend)  # compile / warm the caches outside the timing
     rrd_mb = None
     if record_every:
-        from .sinks.rerun_out import Recording, RecordTo
-        from .sinks.rerun_sink import RerunRecorder
+        from .sinks.rerun_out import RecordTo, run_recorded
 
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "bench.rrd"
             t0 = time.perf_counter()
-            recording = Recording(sim, RecordTo(save=path), echo=lambda *_: None)
-            recorder = RerunRecorder(sim, recording.rec, every=record_every)
-            res = run(sim, observers=[recorder], backend=backend)
-            recorder.finish(res.events)
+            res, recording = run_recorded(sim, RecordTo(save=path, every=record_every), echo=lambda *_: None,
+                                          backend=backend)
             recording.close()
             wall = time.perf_counter() - t0
             rrd_mb = round(path.stat().st_size / 1e6, 1)

@@ -328,27 +328,15 @@ def _parts_dir(save: Path) -> Path:
 def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
     path): ``(result, log)``. An interrupted run's recording is removed."""
-    from .run import n_steps, run
+    from .run import n_steps
     from .simulate import progress_bar
+    from .sinks.rerun_out import RecordTo, run_recorded
 
     log = FlightLog(sim)
-    recording = bar = None
+    bar = progress_bar(n_steps(sim), progress, label)
     try:
-        observers = [log]
-        if record_to is not None:
-            from .sinks.rerun_out import Recording, RecordTo
-            from .sinks.rerun_sink import RerunRecorder
-
-            recording = Recording(sim, RecordTo(save=Path(record_to)), echo=echo, recording_name=recording_name)
-            observers.append(RerunRecorder(sim, recording.rec))
-        bar = progress_bar(n_steps(sim), progress, label)
-        result = run(sim, observers=observers, progress=bar)
-        if recording is not None and not result.interrupted:
-            observers[-1].finish(result.events)
-    except BaseException:
-        if recording is not None:
-            recording.abort()
-        raise
+        record = RecordTo(save=Path(record_to)) if record_to is not None else None
+        result, recording = run_recorded(sim, record, [log], bar, echo, recording_name)
     finally:
         if bar is not None:
             bar.close()

@@ -435,8 +435,9 @@ def step_kernel(t, F, IB, IW, Fo, IBo, IWo, E, C, P, engine, vst, cd0, cd2, Gv, 
     """One step for all aircraft. F, IB, IW: the float, int8 and int64 state columns in (see
     STATE_F, STATE_B, STATE_W); Fo, IBo, IWo: out;
     E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef).
-    C: per-aircraft cache of the pure functions of (h, CAS) and (h, phase) (see CACHE_N), kept
-    between calls; NaN keys (never equal) force their computation."""
+    C: per-aircraft cache kept between calls (see CACHE_N): the air data of (h, CAS), the
+    scheduled speed of (h, phase), the sine and cosine of the position; NaN keys (never equal)
+    force their computation."""
     n = F.shape[0]
     n_wp = wp.shape[0]
     n_rwy = rwy_tab.shape[0]
@@ -783,7 +784,8 @@ class CompiledStep:
         P[:, P_DTI] = np.broadcast_to(np.asarray(cfg.dt_isa, dtype=float), (n,))  # K, per aircraft
         self.P = P
         # air data and scheduled speed of the last step, reused while h and CAS (h and phase)
-        # are unchanged: most aircraft cruise level at a steady speed, and these cost powers
+        # are unchanged (most aircraft cruise level at a steady speed, and these cost powers), and
+        # the sine and cosine of the new position, which the next step starts from
         self.C = np.full((n, CACHE_N), np.nan)
         self.engine = np.ascontiguousarray(c.engine, dtype=np.int64)
         self.vst, self.cd0, self.cd2 = (np.ascontiguousarray(a) for a in (c.vstall, c.cd0, c.cd2))

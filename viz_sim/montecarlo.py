@@ -23,6 +23,7 @@ import yaml
 
 from . import units
 from .errors import VizSimError
+from .sinks.tables import ALERT_COLUMNS, alert_rows
 from .state import CLIMB, CRUISE, LANDED
 
 #: the quantities of the ``stochastic`` block, in draw order (fixed: streams stay aligned)
@@ -127,11 +128,6 @@ def load_stochastic(path, text: str | None = None) -> StochasticSpec:
     return StochasticSpec(base, nested["per_type"], nested["per_flight"])
 
 
-def _uniform_to(dist, u):
-    """Map uniforms through a distribution (inverse CDF, truncated to its bounds)."""
-    return dist.from_uniform(u)
-
-
 def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
     """Per-flight draws of replications ``reps`` (global indices): {quantity: (len(reps), n)}."""
     from .stochastic import stream
@@ -152,7 +148,7 @@ def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
         for q in QUANTITIES:
             u = rng.random(n)  # always n uniforms per quantity: the stream does not depend on the spec
             for d, idx in groups[q]:
-                out[q][row, idx] = _uniform_to(d, u[:1] if q in PER_REPLICATION else u[idx])
+                out[q][row, idx] = d.from_uniform(u[:1] if q in PER_REPLICATION else u[idx])
     return out
 
 
@@ -160,7 +156,7 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied."""
     from .build import initialise
     from .commands import CommandTable
-    from .kinematics.geodesy import radii
+    from .kinematics.geodesy import advance
 
     n, R = sim.n_per_rep, len(reps)
     if len(sim.setup.spawn_t) != R * n:
@@ -168,23 +164,16 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     d = {q: v.reshape(-1) for q, v in draw(spec, sim, seed, reps).items()}  # flat: rep-major
     st, su = sim.state, sim.setup
 
-    def val(q, base):
-        x = d[q]
-        return np.where(np.isnan(x), base, x)
-
     spawn = np.maximum(su.spawn_t + np.nan_to_num(d["spawn_offset_s"]), 0.0)
     mass = np.where(np.isnan(d["mass_fraction"]), su.mass,
                     su.coef.mass_min + d["mass_fraction"] * (su.coef.mass_max - su.coef.mass_min))
-    av_cmd = val("av_cmd_fpm_s", np.nan)
-    av_cmd = np.where(np.isnan(av_cmd), su.av_cmd, units.fpm_s_to_ms2(av_cmd))
+    av_cmd = np.where(np.isnan(d["av_cmd_fpm_s"]), su.av_cmd, units.fpm_s_to_ms2(d["av_cmd_fpm_s"]))
     su2 = dataclasses.replace(su, spawn_t=spawn, mass=mass, av_cmd=av_cmd)
-    # position: moved by the drawn distance toward the drawn true bearing, on the WGS-84 radii of
-    # curvature (first order in distance / radius: ~1e-7 relative for a few NM)
+    # position: moved by the drawn distance toward the drawn true bearing (the stepper's WGS-84
+    # midpoint update, one "second" at that velocity)
     dist_m = units.nm_to_m(np.nan_to_num(d["position_offset_nm"]))
     brg = np.radians(np.nan_to_num(d["position_bearing_deg"]))
-    m_rad, n_rad = radii(st.lat)
-    lat = st.lat + dist_m * np.cos(brg) / m_rad
-    lon = st.lon + dist_m * np.sin(brg) / (n_rad * np.maximum(np.cos(st.lat), 1e-6))
+    lat, lon = advance(st.lat, st.lon, 0.0, dist_m * np.cos(brg), dist_m * np.sin(brg), 1.0)
     ias = st.ias + units.kt_to_ms(np.nan_to_num(d["ias_offset_kt"]))
     vv_draw = units.fpm_to_ms(d["climb_vv_fpm"])
     climb_cmd = ~np.isnan(vv_draw) & (st.phase == CLIMB)
@@ -196,7 +185,7 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     tab2 = CommandTable.build(tab.t + np.maximum(delay, 0.0), tab.ac, tab.kind, tab.value, tab.value2)
     cfg = sim.config
     if not np.isnan(d["dt_isa_k"]).all():  # one temperature per replication (the kernel takes one per aircraft)
-        cfg = dataclasses.replace(cfg, dt_isa=val("dt_isa_k", np.broadcast_to(cfg.dt_isa, d["dt_isa_k"].shape)))
+        cfg = dataclasses.replace(cfg, dt_isa=np.where(np.isnan(d["dt_isa_k"]), cfg.dt_isa, d["dt_isa_k"]))
     st2 = initialise(st2, su2, cfg)  # TAS, ground speed, BADA Vv/av of the drawn IAS, mass, dT_ISA
     return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
 
@@ -243,10 +232,9 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, bac
         raise KeyboardInterrupt
     n = sim.n_per_rep
     ev = res.events
-    kind = ev["kind"] if len(ev) else np.array([], dtype="U9")
-    ev_rep = (ev["a"] // n) if len(ev) else np.array([], dtype=int)
-    los = np.bincount(ev_rep[kind == "los"], minlength=count) if len(ev) else np.zeros(count, int)
-    pred = np.bincount(ev_rep[kind == "predicted"], minlength=count) if len(ev) else np.zeros(count, int)
+    ev_rep = ev["a"] // n
+    los = np.bincount(ev_rep[ev["kind"] == "los"], minlength=count)
+    pred = np.bincount(ev_rep[ev["kind"] == "predicted"], minlength=count)
     done = tally.completed()
     rows = []
     for r in range(count):
@@ -256,11 +244,9 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, bac
                      "min_separation_nm": float(units.m_to_nm(mh)) if np.isfinite(mh) else math.nan,
                      "flights_completed": int(done[r]),
                      "flight_hours": float(tally.active_steps[r] * tally.dt / 3600.0)})
-    events = [{"replication": start + int(e["a"] // n), "kind": str(e["kind"]),
-               "callsign_a": sim.callsigns[int(e["a"] % n)], "callsign_b": sim.callsigns[int(e["b"] % n)],
-               "start_s": float(e["start_s"]), "end_s": float(e["end_s"]),
-               "min_h_nm": float(units.m_to_nm(e["min_h_m"])), "min_v_ft": float(units.m_to_ft(e["min_v_m"])),
-               "t_min_s": float(e["t_min_s"])} for e in ev]
+    # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
+    events = [{"replication": start + a[0], **dict(zip(ALERT_COLUMNS[1:], a[1:], strict=True))}
+              for a in alert_rows(ev, sim)]
     return rows, events, int(res.aircraft_steps)
 
 
@@ -495,10 +481,8 @@ def _record_worst(path, bada_dir, seed, rows, named, k, out, echo):
     """Fly again, one at a time, the k replications with the smallest minimum separation and record
     each to DIR/worst-<i>.rrd (the same draws: replication j's stream)."""
     from .build import build
-    from .run import run
     from .scenario.loader import load_scenario_with_bada
-    from .sinks.rerun_out import Recording, RecordTo
-    from .sinks.rerun_sink import RerunRecorder
+    from .sinks.rerun_out import RecordTo, run_recorded
 
     finite = [r for r in rows if np.isfinite(r["min_separation_nm"])]
     worst = sorted(finite, key=lambda r: (r["min_separation_nm"], r["mix"], r["replication"]))[:k]
@@ -513,14 +497,7 @@ def _record_worst(path, bada_dir, seed, rows, named, k, out, echo):
             scn = scenario_with_mix(scn0, bada, mixes[r["mix"]])
         sim = perturbed(build(scn, bada, n_reps=1), spec, seed, [r["replication"]])
         target = out / f"worst-{i}.rrd"
-        rec = Recording(sim, RecordTo(save=target), echo=echo,
-                        recording_name=f"{scn.name} replication {r['replication']} {r['mix']}".strip())
-        recorder = RerunRecorder(sim, rec.rec)
-        try:
-            res = run(sim, observers=[recorder])
-            recorder.finish(res.events)
-        except BaseException:
-            rec.abort()
-            raise
+        _result, rec = run_recorded(sim, RecordTo(save=target), echo=echo,
+                                    recording_name=f"{scn.name} replication {r['replication']} {r['mix']}".strip())
         rec.close()
         echo(f"{target}: replication {r['replication']} {r['mix']} (min {r['min_separation_nm']:.2f} NM)")

@@ -12,7 +12,7 @@ import numpy as np
 from . import units
 from .build import build
 from .errors import VizSimError
-from .run import n_steps, run
+from .run import n_steps
 from .scenario.loader import load_scenario_with_bada
 from .sinks.tables import TrajectoryWriter, alert_rows, write_alerts, write_json
 from .state import LANDED
@@ -85,25 +85,16 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     sim = build(scn, bada)
     build_s = time.perf_counter() - t0
     out = _output_dir(out_dir) if out_dir is not None else None
-    writer = recording = recorder = bar = None
+    from .sinks.rerun_out import run_recorded
+
+    writer = bar = None
     try:
         writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
-        if record is not None:
-            from .sinks.rerun_out import Recording
-            from .sinks.rerun_sink import RerunRecorder
-
-            recording = Recording(sim, record, echo=echo)
-            recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
-        observers = [o for o in (writer, recorder) if o is not None]
         bar = progress_bar(n_steps(sim), progress, Path(path).name)
-        result = run(sim, observers=observers, progress=bar)
-        if recorder is not None:
-            recorder.finish(result.events)
+        result, recording = run_recorded(sim, record, [writer] if writer else [], bar, echo)
     except BaseException:
         if writer is not None:
             writer.abort()
-        if recording is not None:
-            recording.abort()
         raise
     finally:
         if bar is not None:
@@ -126,7 +117,7 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
             table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
             run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
                        f"separation, {summ['landed']} landed", out / "overview.png")
-    where = [str(p) + "/" for p in (out,) if p is not None] + ([str(rrd)] if rrd is not None else [])
+    where = ([f"{out}/"] if out is not None else []) + ([str(rrd)] if rrd is not None else [])
     compiling = f", {result.first_step_s:.0f} s of it compiling" if result.first_step_s > 2.0 else ""
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
          f"{result.wall_s:.2f} s{compiling} ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "

@@ -4,11 +4,9 @@ a spawned native viewer, a served web viewer, or a running viewer to stream to; 
 from __future__ import annotations
 
 import contextlib
-import os
 import shutil
 import subprocess
 import sys
-import tempfile
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,7 +14,7 @@ from urllib.parse import quote
 
 import numpy as np
 
-from ..atomic import publish_mode
+from ..atomic import atomic_path
 from ..errors import VizSimError
 from ..kinematics.geodesy import enu
 
@@ -81,15 +79,10 @@ class Recording:
         self.rec.send_recording_name(recording_name or sim.scenario.name)
         self.blueprint = blueprint(traffic_extent_m(sim), sim.scenario.duration_s)
         sinks = []
-        self._tmp = None
-        if to.save is not None:
-            target = Path(to.save)
-            if target.parent and not target.parent.exists():
-                target.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".rrd", dir=target.parent or ".")
-            os.close(fd)
-            self._tmp = Path(tmp)
-            sinks.append(rr.FileSink(str(self._tmp)))
+        self._ctx = None
+        if to.save is not None:  # written under a temporary name beside the target (atomic_path)
+            self._ctx = atomic_path(to.save, suffix=".rrd")
+            sinks.append(rr.FileSink(str(self._ctx.__enter__())))
         if to.spawn:  # the native viewer, detached so it outlives the run
             subprocess.Popen([rerun_executable(), "--port", str(SPAWN_PORT)], start_new_session=True,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -111,17 +104,40 @@ class Recording:
         """Flush every destination; rename the file into place. Returns the file's path."""
         self.rec.flush()
         self.rec.disconnect()
-        if self._tmp is None:
+        if self._ctx is None:
             return None
-        publish_mode(self._tmp)
-        os.replace(self._tmp, self.to.save)
-        self._tmp = None
+        self._ctx.__exit__(None, None, None)
+        self._ctx = None
         return Path(self.to.save)
 
     def abort(self) -> None:
         with contextlib.suppress(Exception):
             self.rec.disconnect()
-        if self._tmp is not None:
-            with contextlib.suppress(FileNotFoundError):
-                self._tmp.unlink()
-            self._tmp = None
+        if self._ctx is not None:
+            self._ctx.__exit__(RuntimeError, RuntimeError("aborted"), None)
+            self._ctx = None
+
+
+def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo=print,
+                 recording_name: str | None = None, backend: str = "numba"):
+    """Fly ``sim`` with ``observers`` and, when ``record`` is given, its Rerun recording (a
+    :class:`~viz_sim.sinks.rerun_sink.RerunRecorder` to a :class:`Recording`): ``(result,
+    recording)``. Every step and alert is sent; the caller closes the recording (or aborts it). On
+    an exception the recording is aborted."""
+    from ..run import run
+    from .rerun_sink import RerunRecorder
+
+    recording = recorder = None
+    try:
+        if record is not None:
+            recording = Recording(sim, record, echo=echo, recording_name=recording_name)
+            recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
+        result = run(sim, observers=[*observers, *([recorder] if recorder else [])], progress=progress,
+                     backend=backend)
+        if recorder is not None:
+            recorder.finish(result.events)
+    except BaseException:
+        if recording is not None:
+            recording.abort()
+        raise
+    return result, recording

@@ -36,7 +36,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .. import units
-from ..kinematics.geodesy import enu
+from ..kinematics.geodesy import advance, enu
 from ..state import LANDED
 from .tables import alert_rows
 
@@ -178,23 +178,25 @@ class RerunRecorder:
         rec, scn, su = self.rec, self.sim.scenario, self.sim.setup
         if scn.runways:
             lat, lon = np.asarray(su.rwy_lat), np.asarray(su.rwy_lon)
-            elev, crs = np.asarray(su.rwy_elev), np.asarray(su.rwy_course_true)
-            e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
-            strips, final, geo = [], [], []
-            for k in range(lat.size):
-                d = np.array([np.sin(crs[k]), np.cos(crs[k])])
-                p0 = np.array([e[k], n[k]])
-                p1 = p0 + 3000.0 * d  # a 3 km runway along the course from the threshold
-                z = elev[k] * self.vz_scale
-                strips.append([[*p0, z], [*p1, z]])
-                pf = p0 - 10.0 * units.NM * d  # the final approach course, 10 NM out
-                final.append([[*pf, z], [*p0, z]])
-                geo.append(self._to_geo(np.array([p0, p1])))
+            z, crs = np.asarray(su.rwy_elev) * self.vz_scale, np.asarray(su.rwy_course_true)
+
+            def along(d_m):  # the points d_m along each runway's course from its threshold
+                return advance(lat, lon, 0.0, d_m * np.cos(crs), d_m * np.sin(crs), 1.0)
+
+            def local(la, lo):
+                e, n, _ = enu(la, lo, 0.0, self.lat0, self.lon0, 0.0)
+                return np.column_stack([e, n, z])
+
+            end, outer = along(3000.0), along(-10.0 * units.NM)  # a 3 km runway; the final, 10 NM out
+            p0 = local(lat, lon)
             names = list(scn.runways)
-            rec.log("world/runways", rr.LineStrips3D(strips, labels=names, colors=(230, 230, 230),
-                                                     radii=rr.Radius.ui_points(3.0)), static=True)
-            rec.log("world/runways/final", rr.LineStrips3D(final, colors=(120, 120, 120),
-                                                           radii=rr.Radius.ui_points(1.0)), static=True)
+            rec.log("world/runways", rr.LineStrips3D(np.stack([p0, local(*end)], axis=1), labels=names,
+                                                     colors=(230, 230, 230), radii=rr.Radius.ui_points(3.0)),
+                    static=True)
+            rec.log("world/runways/final", rr.LineStrips3D(np.stack([local(*outer), p0], axis=1),
+                                                           colors=(120, 120, 120), radii=rr.Radius.ui_points(1.0)),
+                    static=True)
+            geo = np.degrees(np.stack([np.column_stack([lat, lon]), np.column_stack(end)], axis=1))
             rec.log("map/runways", rr.GeoLineStrings(lat_lon=geo, colors=(60, 60, 60),
                                                      radii=rr.Radius.ui_points(3.0)), static=True)
         if scn.fixes:
@@ -209,11 +211,6 @@ class RerunRecorder:
                                                                        [f.lon_deg for f in fx]]),
                                               colors=(120, 120, 120), radii=rr.Radius.ui_points(3.0)),
                     static=True)
-
-    def _to_geo(self, en):
-        """Local (e, n) metres back to (lat, lon) degrees, to first order (runway ends only)."""
-        m, n_ = 6378137.0, 6378137.0 * np.cos(self.lat0)
-        return np.column_stack([np.degrees(self.lat0 + en[:, 1] / m), np.degrees(self.lon0 + en[:, 0] / n_)])
 
     # ------------------------------------------------------------------ per step
     def _reset(self) -> None:
