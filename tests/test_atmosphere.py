@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from viz_sim import airspeed
-from viz_sim import atmosphere as atm
+from viz_sim.physics import airspeed
+from viz_sim.physics import atmosphere as atm
 from viz_sim.units import FT, KT
 
 # ICAO standard atmosphere (Doc 7488 / US Standard Atmosphere 1976), geopotential altitude:

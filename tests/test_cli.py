@@ -123,7 +123,7 @@ def test_console_script_exit_code():
 def test_run_writes_outputs_and_overview(tmp_path, capsys):
     import pyarrow.parquet as pq
 
-    from viz_sim.sinks.tables import ALERT_COLUMNS, TRAJECTORY_COLUMNS
+    from viz_sim.io.tables import ALERT_COLUMNS, TRAJECTORY_COLUMNS
 
     scn = str(Path(__file__).resolve().parents[1] / "scenarios" / "crossing.yaml")
     code, out, err = run(capsys, "run", scn, "--out", str(tmp_path), "--no-progress", "--every", "5")
@@ -146,7 +146,7 @@ def test_interrupted_run_writes_what_was_simulated(tmp_path, monkeypatch, capsys
     """Ctrl-C during a run: the outputs hold the simulated part, summary says so, exit code 130."""
     import pyarrow.parquet as pq
 
-    from viz_sim.sinks import tables
+    from viz_sim.io import tables
 
     calls = {"n": 0}
     original = tables.TrajectoryWriter.__call__

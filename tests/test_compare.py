@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from viz_sim.compare import COLUMNS, compare, compare_cmd, flight_times, parse_mix, scenario_with_mix
 from viz_sim.errors import VizSimError
+from viz_sim.jobs.compare import COLUMNS, compare, compare_cmd, flight_times, parse_mix, scenario_with_mix
 from viz_sim.scenario.loader import load_scenario_with_bada
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -247,7 +247,7 @@ def _recording_names(path) -> list[str]:
 def test_one_rrd_with_one_recording_per_mix(study):
     from rerun.chunk import RrdReader
 
-    from viz_sim.sinks.rerun_out import rerun_executable
+    from viz_sim.io.rerun_out import rerun_executable
 
     _, out, lines = study
     rrd = out / "cmp.rrd"
@@ -302,7 +302,7 @@ def test_times_to_cruise_and_to_land(tmp_path):
 def test_interrupt_keeps_the_finished_mixes(tmp_path, monkeypatch):
     path = tmp_path / "cl.yaml"
     path.write_text(CLIMB_AND_LAND)
-    import viz_sim.run as run_mod
+    import viz_sim.sim.loop as run_mod
 
     real_run, calls = run_mod.run, []
 
@@ -328,7 +328,7 @@ def test_interrupt_keeps_the_finished_mixes(tmp_path, monkeypatch):
 
 
 def test_failed_merge_leaves_no_recording(tmp_path, monkeypatch):
-    import viz_sim.sinks.rerun_out as rerun_out
+    import viz_sim.io.rerun_out as rerun_out
 
     path = tmp_path / "cl.yaml"
     path.write_text(CLIMB_AND_LAND)

@@ -8,7 +8,7 @@ from geographiclib.geodesic import Geodesic
 from pyproj import Geod, Transformer
 from scipy.optimize import brentq
 
-from viz_sim.kinematics import geodesy
+from viz_sim.physics import geodesy
 from viz_sim.units import DEG
 
 GEOD = Geod(ellps="WGS84")

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from viz_sim import commands
-from viz_sim.build import build
-from viz_sim.kernel import STATE_F, STATE_I, CompiledStep
 from viz_sim.performance.bada3 import load_bada_dir
 from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.sim import commands
+from viz_sim.sim.build import build
+from viz_sim.sim.step import STATE_F, STATE_I, CompiledStep
 from viz_sim.stepper import step
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -93,7 +93,7 @@ def test_kernel_equals_reference_with_a_dt_isa_per_aircraft(bada, tas_model):
     sim = build(scn, bada, n_reps=3)
     dti = np.repeat([-20.0, 0.0, 20.0], sim.n_per_rep)
     cfg = dataclasses.replace(sim.config, dt_isa=dti)
-    from viz_sim.build import initialise
+    from viz_sim.sim.build import initialise
 
     s = commands.apply(initialise(sim.state, sim.setup, cfg), sim.commands, -np.inf, 0.0)
     fast = CompiledStep(sim.setup, cfg)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pygeomag import GeoMag
 
-from viz_sim.kinematics.magnetic import DeclinationGrid, decimal_year, declination_deg, field_xyz
+from viz_sim.physics.magnetic import DeclinationGrid, decimal_year, declination_deg, field_xyz
 from viz_sim.units import DEG
 
 GEOMAG = GeoMag(coefficients_file="wmm/WMM_2025.COF")

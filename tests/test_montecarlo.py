@@ -10,9 +10,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from viz_sim import montecarlo as mc
 from viz_sim.cli import main
 from viz_sim.errors import VizSimError
+from viz_sim.jobs import montecarlo as mc
 
 ROOT = Path(__file__).resolve().parents[1]
 STREAM = ROOT / "scenarios" / "mix_stream.yaml"
@@ -49,8 +49,8 @@ def test_replication_results_do_not_depend_on_the_batch(stream_mc):
 
 
 def test_draws_follow_the_stream_of_their_replication(stream_mc):
-    from viz_sim.build import build
     from viz_sim.scenario.loader import load_scenario_with_bada
+    from viz_sim.sim.build import build
 
     scn, bada = load_scenario_with_bada(stream_mc, None)
     spec = mc.load_stochastic(stream_mc)
@@ -140,7 +140,7 @@ def test_poisson_ci_against_published_values():
 def test_record_worst_writes_the_closest_replications(stream_mc, tmp_path):
     import subprocess
 
-    from viz_sim.sinks.rerun_out import rerun_executable
+    from viz_sim.io.rerun_out import rerun_executable
 
     assert main(["montecarlo", str(stream_mc), "--runs", "4", "--out", str(tmp_path), "--record-worst", "1",
                  "--no-progress", "--mix", "mixed=A320:0.5,B737:0.25,B77W:0.25"]) == 0
@@ -164,10 +164,10 @@ def test_bad_stochastic_block_names_file_line_and_field(tmp_path, capsys):
 
 def test_paper_climb_vv_preset_flies_a_mean_of_2501_fpm(tmp_path):
     """The Table 1 climb Vv, drawn per flight and replication, is the Vv the climbers then hold."""
-    from viz_sim.build import build
-    from viz_sim.run import run
     from viz_sim.scenario.loader import load_scenario_with_bada
-    from viz_sim.stochastic import PRESETS
+    from viz_sim.scenario.stochastic import PRESETS
+    from viz_sim.sim.build import build
+    from viz_sim.sim.loop import run
 
     text = """name: climbers
 start: 2026-06-01T12:00:00Z

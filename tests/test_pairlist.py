@@ -9,8 +9,8 @@ fraction of the steps.
 import numpy as np
 import pytest
 
-from viz_sim import pairlist
-from viz_sim import separation as sep
+from viz_sim.separation import pairlist
+from viz_sim.separation import search as sep
 from viz_sim.units import FT, NM
 
 R_EARTH = 6371e3

@@ -19,8 +19,8 @@ import pytest
 rc = pytest.importorskip("rerun.chunk")
 
 from viz_sim.cli import main  # noqa: E402
-from viz_sim.kinematics.geodesy import enu  # noqa: E402
-from viz_sim.sinks.rerun_out import rerun_executable  # noqa: E402
+from viz_sim.io.rerun_out import rerun_executable  # noqa: E402
+from viz_sim.physics.geodesy import enu  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ARRIVALS = ROOT / "scenarios" / "arrivals.yaml"
@@ -215,7 +215,7 @@ def test_snapshot_shows_the_aircraft_where_the_geometry_says(tmp_path, capsys):
     from PIL import Image
     from scipy import ndimage
 
-    from viz_sim.sinks.rerun_sink import type_colours
+    from viz_sim.io.rerun_sink import type_colours
 
     scn = tmp_path / "square.yaml"
     _square_scenario(scn)
@@ -259,7 +259,7 @@ def test_snapshot_shows_the_aircraft_where_the_geometry_says(tmp_path, capsys):
 def _headless_viewer():
     import rerun as rr
 
-    from viz_sim.snapshot import _free_port, software_vulkan_env
+    from viz_sim.jobs.snapshot import _free_port, software_vulkan_env
 
     software_vulkan_env()
     port = _free_port()

@@ -14,7 +14,14 @@ import pytest
 
 from viz_sim.errors import UnknownAircraftError, VizSimError
 from viz_sim.performance.bada3 import load_bada_dir
-from viz_sim.scenario import Flight, Scenario, load_scenario, load_scenario_text, load_scenario_with_bada, schema_text
+from viz_sim.scenario import (
+    Flight,
+    Scenario,
+    load_scenario,
+    load_scenario_text,
+    load_scenario_with_bada,
+    schema_text,
+)
 from viz_sim.scenario.fleet import allocate, initial_bearing_rad
 from viz_sim.scenario.loader import KEYS
 from viz_sim.units import DEG, FT, KT, NM

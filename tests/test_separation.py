@@ -13,7 +13,7 @@ import itertools
 import numpy as np
 import pytest
 
-from viz_sim import separation as sep
+from viz_sim.separation import search as sep
 from viz_sim.units import FT, NM
 
 R_EARTH = 6371e3

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from pyproj import Geod
 
-from viz_sim.build import build
 from viz_sim.cli import main
-from viz_sim.kinematics.geodesy import enu
 from viz_sim.performance.bada3 import load_bada_dir
 from viz_sim.performance.coefficients import GlobalValues
 from viz_sim.performance.profile import fly_profile
-from viz_sim.run import run
+from viz_sim.physics.geodesy import enu
 from viz_sim.scenario.loader import load_scenario_text
-from viz_sim.state import CRUISE, LANDED
+from viz_sim.sim.build import build
+from viz_sim.sim.loop import run
+from viz_sim.sim.state import CRUISE, LANDED
 
 pygeomag = pytest.importorskip("pygeomag")
 
@@ -363,8 +363,8 @@ def test_speed_change_energy_share_bounds_vv(bada, backend):
 def test_mach_hold_vv_is_the_constant_mach_bada_vv(bada, backend):
     """Above the crossover a climb or descent holds the schedule's Mach: Vv is BADA's at constant
     Mach (Eq. 2 with its f_mach), not that minus the CAS change the hold itself makes."""
-    from viz_sim.airspeed import cas_to_mach, mach_to_cas
     from viz_sim.performance.vertical import vertical
+    from viz_sim.physics.airspeed import cas_to_mach, mach_to_cas
 
     probe = build(load_scenario_text(header(1) + flight("P", 50.0, 5.0, 30000, 90), "p.yaml", bada),
                   bada)

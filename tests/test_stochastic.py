@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from viz_sim.stochastic import FAMILIES, PRESETS, TABLE1_DATA_RANGE, Dist, parse_dist, spawn_streams, stream
+from viz_sim.scenario.stochastic import (
+    FAMILIES,
+    PRESETS,
+    TABLE1_DATA_RANGE,
+    Dist,
+    parse_dist,
+    spawn_streams,
+    stream,
+)
 
 N = 200_000
 Z = 4.5  # tolerance in standard errors (false-failure odds ~1e-5 per check; and the seeds are fixed anyway)

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from viz_sim import airspeed
-from viz_sim import atmosphere as atm
-from viz_sim import tas_model as tm
+from viz_sim.physics import airspeed
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics import tas_model as tm
 from viz_sim.units import KT
 
 

@@ -13,8 +13,6 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from viz_sim import atmosphere as atm
-from viz_sim import tas_model as tm
 from viz_sim.performance import bada3
 from viz_sim.performance.coefficients import CR, GlobalValues, gather
 from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT
@@ -23,6 +21,8 @@ from viz_sim.performance.profile import fly_profile
 from viz_sim.performance.schedule import scheduled_speed
 from viz_sim.performance.thrust import max_climb
 from viz_sim.performance.vertical import vertical
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics import tas_model as tm
 from viz_sim.units import FPM, FT, KT
 
 pytest.importorskip("pyBADA")

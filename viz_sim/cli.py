@@ -9,9 +9,9 @@ import sys
 
 import click
 
-from . import units
-from .errors import VizSimError
-from .sinks.rerun_out import DEFAULT_CONNECT
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.rerun_out import DEFAULT_CONNECT
 
 BADA_DIR = click.option(
     "--bada-dir",
@@ -33,7 +33,7 @@ def cli() -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
 def aircraft_cmd(bada_dir, as_json) -> None:
     """List the aircraft types of a BADA 3 directory."""
-    from .performance.bada3 import load_bada_dir
+    from viz_sim.performance.bada3 import load_bada_dir
 
     bada = load_bada_dir(bada_dir)
     rows = []
@@ -71,9 +71,9 @@ PROFILE_COLUMNS = ("t_s", "alt_ft", "vv_fpm", "av_fpm_s", "cas_kt", "tas_kt", "m
 def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, bada_dir, csv_path,
                 png_path) -> None:
     """Integrate one aircraft's climb (0 ft to ceiling) or descent (ceiling to 0 ft) at dt = 1 s."""
-    from .performance.bada3 import load_bada_dir
-    from .performance.coefficients import GlobalValues
-    from .performance.profile import fly_profile
+    from viz_sim.performance.bada3 import load_bada_dir
+    from viz_sim.performance.coefficients import GlobalValues
+    from viz_sim.performance.profile import fly_profile
 
     if ias_kt is not None and schedule:
         raise VizSimError("give either --ias or --schedule, not both", field="--ias")
@@ -85,7 +85,7 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
     cols = (prof.t, units.m_to_ft(prof.h), units.ms_to_fpm(prof.vv), units.ms2_to_fpm_s(prof.av),
             units.ms_to_kt(prof.cas), units.ms_to_kt(prof.tas), prof.mach, prof.thrust, prof.drag)
     if csv_path:
-        from .atomic import atomic_text
+        from viz_sim.io.atomic import atomic_text
 
         with atomic_text(csv_path) as fh:
             w = csv.writer(fh)
@@ -93,7 +93,7 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
             for i in range(len(prof.t)):
                 w.writerow([f"{c[i]:.6g}" for c in cols] + [prof.config[i]])
     if png_path:
-        from .plots import profile_figure
+        from viz_sim.io.plots import profile_figure
 
         speed = f"IAS {ias_kt:g} kt" if ias_kt is not None else "APF schedule"
         profile_figure(prof, f"{type_code} ({model.code}) {phase}, {speed}, dT_ISA {dt_isa:+g} K, "
@@ -109,7 +109,7 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
 @cli.command("schema")
 def schema_cmd() -> None:
     """Print the documented scenario schema (Markdown)."""
-    from .scenario import schema_text
+    from viz_sim.scenario import schema_text
 
     click.echo(schema_text())
 
@@ -119,7 +119,7 @@ def schema_cmd() -> None:
 @BADA_DIR
 def validate_cmd(scenario_file, bada_dir) -> None:
     """Check a scenario file (and its aircraft types) without running it."""
-    from .scenario.loader import load_scenario_with_bada
+    from viz_sim.scenario.loader import load_scenario_with_bada
 
     scn, bada = load_scenario_with_bada(scenario_file, bada_dir)
     types = sorted({f.type for f in scn.flights})
@@ -156,8 +156,8 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
     --out DIR if given, else here)."""
     from pathlib import Path
 
-    from .simulate import run_scenario
-    from .sinks.rerun_out import RecordTo
+    from viz_sim.io.rerun_out import RecordTo
+    from viz_sim.jobs.run import run_scenario
 
     viewer = spawn or serve or connect_addr is not None
     if no_record and (viewer or save_path):
@@ -198,7 +198,7 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
 def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir, record_worst, chunk,
                    bada_dir, progress) -> None:
     """Stochastic replications of a scenario: rates of losses of separation with confidence intervals."""
-    from .montecarlo import montecarlo
+    from viz_sim.jobs.montecarlo import montecarlo
 
     if workers is not None and scheduler is not None:
         raise VizSimError("give either --workers or --scheduler, not both", field="--workers")
@@ -221,7 +221,7 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
     """A picture of a recording at a moment, rendered by Rerun's viewer run headless."""
     import re
 
-    from .snapshot import snapshot
+    from viz_sim.jobs.snapshot import snapshot
 
     if not re.fullmatch(r"[1-9][0-9]{1,4}x[1-9][0-9]{1,4}", size):
         raise VizSimError(f"expected WIDTHxHEIGHT, got {size!r}", field="--size")
@@ -246,7 +246,7 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
 def bench_cmd(ns, sim_s, backend, record, record_every, mc, runs, workers, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
-    from .bench import bench, bench_montecarlo
+    from viz_sim.jobs.bench import bench, bench_montecarlo
 
     if mc:
         row = bench_montecarlo(runs, workers=workers, echo=click.echo, as_json=as_json)
@@ -267,7 +267,7 @@ def bench_cmd(ns, sim_s, backend, record, record_every, mc, runs, workers, as_js
 
 
 def _register() -> None:
-    from .compare import compare_cmd
+    from viz_sim.jobs.compare import compare_cmd
 
     cli.add_command(compare_cmd)
 

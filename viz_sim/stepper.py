@@ -24,16 +24,29 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import atmosphere as atm
-from . import guidance as gd
-from . import tas_model as tm
-from . import units
-from .kinematics import geodesy, lateral
-from .kinematics.vertical_turn import altitude_step, level_off_vv, vertical_turn
-from .performance.coefficients import LD, TO, GlobalValues
-from .performance.configuration import configuration, max_altitude
-from .performance.vertical import vertical
-from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE, FleetSetup, FleetState
+from viz_sim import units
+from viz_sim.performance.coefficients import LD, TO, GlobalValues
+from viz_sim.performance.configuration import configuration, max_altitude
+from viz_sim.performance.vertical import vertical
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics import geodesy, lateral
+from viz_sim.physics import tas_model as tm
+from viz_sim.physics.vertical_turn import altitude_step, level_off_vv, vertical_turn
+from viz_sim.sim import guidance as gd
+from viz_sim.sim.state import (
+    APPROACH,
+    BADA,
+    CLIMB,
+    CRUISE,
+    DESCENT,
+    HDG,
+    KINEMATIC,
+    LANDED,
+    LOC,
+    ROUTE,
+    FleetSetup,
+    FleetState,
+)
 
 #: Kinematic-only defaults (``vertical_model: kinematic``): the paper's mean climb Vv (Fig. 1).
 KINEMATIC_CLIMB_VV = 2500.0 * units.FPM

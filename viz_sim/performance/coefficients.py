@@ -11,8 +11,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .. import units
-from .model import CONFIGS, AircraftModel
+from viz_sim import units
+from viz_sim.performance.model import CONFIGS, AircraftModel
 
 ENGINE_CODES = {"Jet": 0, "Turboprop": 1, "Piston": 2}
 JET, TURBOPROP, PISTON = 0, 1, 2

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import units
-from .coefficients import AP, CR, IC, LD, TO, Coefficients, GlobalValues
+from viz_sim import units
+from viz_sim.performance.coefficients import AP, CR, IC, LD, TO, Coefficients, GlobalValues
 
 CLIMB, CRUISE, DESCENT = 0, 1, 2
 

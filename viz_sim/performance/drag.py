@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..atmosphere import G0
-from .coefficients import Coefficients
+from viz_sim.performance.coefficients import Coefficients
+from viz_sim.physics.atmosphere import G0
 
 
 def polar(coef: Coefficients, config):

@@ -12,14 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import units
-from ..errors import VizSimError
-from ..tas_model import check_model
-from .coefficients import CONFIG_INDEX, GlobalValues, gather
-from .configuration import CLIMB, DESCENT, max_altitude
-from .model import AircraftModel
-from .schedule import scheduled_speed
-from .vertical import vertical
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.performance.coefficients import CONFIG_INDEX, GlobalValues, gather
+from viz_sim.performance.configuration import CLIMB, DESCENT, max_altitude
+from viz_sim.performance.model import AircraftModel
+from viz_sim.performance.schedule import scheduled_speed
+from viz_sim.performance.vertical import vertical
+from viz_sim.physics.tas_model import check_model
 
 CONFIG_NAMES = tuple(CONFIG_INDEX)
 MAX_STEPS = 6 * 3600  # a profile longer than six hours means the aircraft cannot climb/descend

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import units
-from ..airspeed import crossover_altitude
-from .coefficients import JET, LD, PISTON, TO, Coefficients, GlobalValues
-from .configuration import CLIMB, CRUISE, DESCENT, stall_speed
+from viz_sim import units
+from viz_sim.performance.coefficients import JET, LD, PISTON, TO, Coefficients, GlobalValues
+from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT, stall_speed
+from viz_sim.physics.airspeed import crossover_altitude
 
 _FT = units.FT
 KT250 = 250.0 * units.KT

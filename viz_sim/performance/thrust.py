@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import units
-from .coefficients import AP, CR, JET, LD, PISTON, TURBOPROP, Coefficients
+from viz_sim import units
+from viz_sim.performance.coefficients import AP, CR, JET, LD, PISTON, TURBOPROP, Coefficients
 
 
 def temperature_factor(coef: Coefficients, dt_isa):

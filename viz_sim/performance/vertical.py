@@ -6,7 +6,7 @@ h changes at ``dh/dt = theta_r dz/dt`` with ``theta_r = T_std(h)/T(h)`` (BADA's 
 
     Vv = dh/dt = theta_r E f,    E = C_pow (T - D) V / (m g),    f = (1 + theta_r V V' / g)^-1,
 
-where V' = dV_TAS/dh comes analytically from the chosen TAS model (:mod:`viz_sim.tas_model`) at a
+where V' = dV_TAS/dh comes analytically from the chosen TAS model (:mod:`viz_sim.physics.tas_model`) at a
 held CAS or Mach, and C_pow is BADA's reduced climb power (3.8-3; 1 outside climb). In ISA
 theta_r = 1 and this is exactly the paper's Eq. 2. The time derivative (chain rule d/dt = Vv d/dh) is
 
@@ -24,13 +24,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import atmosphere as atm
-from .. import tas_model as tm
-from ..airspeed import tas_to_cas, tas_to_mach
-from .coefficients import Coefficients, GlobalValues
-from .configuration import CLIMB, CRUISE, DESCENT, configuration, max_altitude
-from .drag import drag
-from .thrust import descent_ratio, max_climb, reduced_climb_power
+from viz_sim.performance.coefficients import Coefficients, GlobalValues
+from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT, configuration, max_altitude
+from viz_sim.performance.drag import drag
+from viz_sim.performance.thrust import descent_ratio, max_climb, reduced_climb_power
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics import tas_model as tm
+from viz_sim.physics.airspeed import tas_to_cas, tas_to_mach
 
 G = atm.G0
 

@@ -54,10 +54,10 @@ def initial_bearing_rad(lat1_deg, lon1_deg, lat2_deg, lon2_deg) -> np.ndarray:
 def schedule_ias(bada, models, phases, alt_m, mass_kg, dt_isa_k: float = 0.0) -> np.ndarray:
     """BADA APF (AV line) schedule CAS in m/s for each flight; above the crossover the CAS of the
     scheduled Mach. ``approach`` uses the descent schedule."""
-    from viz_sim.airspeed import mach_to_cas
     from viz_sim.performance.coefficients import GlobalValues, gather
     from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT
     from viz_sim.performance.schedule import scheduled_speed
+    from viz_sim.physics.airspeed import mach_to_cas
 
     glob = GlobalValues.from_gpf(bada.gpf)
     stems = sorted({m.code for m in models})

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import separation as sep
-from .kinematics.geodesy import ecef
-from .pairlist import PairList
-from .separation import njit
+from viz_sim.physics.geodesy import ecef
+from viz_sim.separation import search as sep
+from viz_sim.separation.pairlist import PairList
+from viz_sim.separation.search import njit
 
 #: Predicted conflicts run every PROBE_S seconds of simulated time, like a ground conflict probe on
 #: each radar update; losses of separation and the closest approach every step.

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .state import APPROACH, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetState
+from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetState
 
 HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD = range(6)
 

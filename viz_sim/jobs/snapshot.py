@@ -13,8 +13,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from .atomic import atomic_path
-from .errors import VizSimError
+from viz_sim.errors import VizSimError
+from viz_sim.io.atomic import atomic_path
 
 LAVAPIPE_ICDS = "/usr/share/vulkan/icd.d/lvp_icd*.json"
 
@@ -54,8 +54,8 @@ def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600
     by name. Returns the PNG's path; it appears whole or not at all."""
     import rerun as rr
 
-    from .sinks.rerun_out import rerun_executable
-    from .sinks.rerun_sink import TIMELINE
+    from viz_sim.io.rerun_out import rerun_executable
+    from viz_sim.io.rerun_sink import TIMELINE
 
     rrd = Path(rrd).resolve()
     if not rrd.is_file():

@@ -9,9 +9,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .. import units
-from ..atomic import atomic_path, atomic_text
-from ..state import LANDED, PHASE_NAMES, VSRC_NAMES
+from viz_sim import units
+from viz_sim.io.atomic import atomic_path, atomic_text
+from viz_sim.sim.state import LANDED, PHASE_NAMES, VSRC_NAMES
 
 TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
                       "hdg_mag_deg", "hdg_true_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import units
-from .build import build
-from .errors import VizSimError
-from .run import n_steps
-from .scenario.loader import load_scenario_with_bada
-from .sinks.tables import TrajectoryWriter, alert_rows, write_alerts, write_json
-from .state import LANDED
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.tables import TrajectoryWriter, alert_rows, write_alerts, write_json
+from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.sim.build import build
+from viz_sim.sim.loop import n_steps
+from viz_sim.sim.state import LANDED
 
 
 def progress_bar(total: int, enabled: bool, desc: str, unit: str = "step"):
@@ -78,14 +78,14 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
                  picture=True, record=None) -> int:
     """Run one scenario; returns the exit code (0, or 130 if interrupted).
 
-    ``out_dir``: the tables (and picture); ``record``: a :class:`~viz_sim.sinks.rerun_out.RecordTo`
+    ``out_dir``: the tables (and picture); ``record``: a :class:`~viz_sim.io.rerun_out.RecordTo`
     for the Rerun recording, or None. At least one of the two."""
     t0 = time.perf_counter()
     scn, bada = load_scenario_with_bada(path, bada_dir)
     sim = build(scn, bada)
     build_s = time.perf_counter() - t0
     out = _output_dir(out_dir) if out_dir is not None else None
-    from .sinks.rerun_out import run_recorded
+    from viz_sim.io.rerun_out import run_recorded
 
     writer = bar = None
     try:
@@ -111,7 +111,7 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
         if picture:
             import pyarrow.parquet as pq
 
-            from .plots import run_figure
+            from viz_sim.io.plots import run_figure
 
             cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
             table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()

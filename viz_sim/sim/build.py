@@ -11,14 +11,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import commands as cmd
-from .errors import VizSimError
-from .kinematics.magnetic import DeclinationGrid
-from .performance.bada3 import BadaDirectory
-from .performance.coefficients import GlobalValues, gather
-from .scenario.schema import Scenario
-from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetSetup, FleetState
-from .stepper import StepConfig
+from viz_sim.errors import VizSimError
+from viz_sim.performance.bada3 import BadaDirectory
+from viz_sim.performance.coefficients import GlobalValues, gather
+from viz_sim.physics.magnetic import DeclinationGrid
+from viz_sim.scenario.schema import Scenario
+from viz_sim.sim import commands as cmd
+from viz_sim.sim.state import (
+    APPROACH,
+    BADA,
+    CLIMB,
+    CRUISE,
+    DESCENT,
+    HDG,
+    KINEMATIC,
+    LOC,
+    ROUTE,
+    FleetSetup,
+    FleetState,
+)
+from viz_sim.stepper import StepConfig
 
 PHASE_CODES = {"climb": CLIMB, "cruise": CRUISE, "descent": DESCENT, "approach": APPROACH}
 #: Margin around the scenario's points for the declination grid: the farthest an airliner can go.
@@ -235,10 +247,10 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
 
 def initialise(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
     """Fill what the scenario leaves to the model: scheduled IAS, BADA Vv/av, TAS, ground speed."""
-    from . import guidance as gd
-    from . import tas_model as tm
-    from .performance.configuration import configuration
-    from .performance.vertical import vertical
+    from viz_sim.performance.configuration import configuration
+    from viz_sim.performance.vertical import vertical
+    from viz_sim.physics import tas_model as tm
+    from viz_sim.sim import guidance as gd
 
     ias = state.ias
     if np.isnan(ias).any():

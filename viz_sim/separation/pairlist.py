@@ -1,6 +1,6 @@
 """Verlet pair lists: the candidate pairs of a separation check, kept from step to step.
 
-A fresh pair search (:func:`viz_sim.separation.pairs_within`) hashes every aircraft and sweeps the
+A fresh pair search (:func:`viz_sim.separation.search.pairs_within`) hashes every aircraft and sweeps the
 neighbour cells; between two steps the aircraft move a few hundred metres, so the same candidates
 serve many steps. A list built with reach ``R + skin`` holds every pair that is closer than ``R``
 *now*, as long as no aircraft has moved more than ``skin / 2`` since the build (triangle inequality:
@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import separation as sep
-from .separation import _EMPTY_F, _EMPTY_I, TOL_M, njit, prange
+from viz_sim.separation import search as sep
+from viz_sim.separation.search import _EMPTY_F, _EMPTY_I, TOL_M, njit, prange
 
 #: rounding allowance (m) on the displacement test
 _EPS_M = 1e-3
@@ -87,7 +87,7 @@ def _kept(cnt, m):
 class PairList:
     """Pairs within ``reach_h`` (ECEF chord) and ``reach_v`` (altitude), by a list kept between calls.
 
-    :meth:`near` returns exactly what :func:`viz_sim.separation.pairs_within` would for the same
+    :meth:`near` returns exactly what :func:`viz_sim.separation.search.pairs_within` would for the same
     reaches (the tests hold the two together), at the cost of one pass over the aircraft and one over
     the list on most steps. ``builds`` counts the (re)builds.
     """
@@ -123,7 +123,7 @@ class PairList:
 
     def near(self, x, y, z, alt, rep, active):
         """Pairs closer than the reaches now: ``(i, j, d_h^2, d_v)``, unordered, as
-        :func:`viz_sim.separation.pairs_within` (thresholds less ``TOL_M``)."""
+        :func:`viz_sim.separation.search.pairs_within` (thresholds less ``TOL_M``)."""
         x, y, z, alt = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt))
         active = np.ascontiguousarray(active, dtype=np.bool_)
         ci, cj = self.candidates(x, y, z, alt, rep, active)

@@ -3,7 +3,7 @@
 ``tas_model`` selects how TAS follows from a held CAS (or Mach) as the pressure altitude h changes:
 
 * ``"bada"`` (default): BADA 3's exact compressible relation (user manual Eq. 3.1-23, the paper's
-  Eq. A-4) at every altitude, with the temperature of :mod:`viz_sim.atmosphere`. Its derivatives are
+  Eq. A-4) at every altitude, with the temperature of :mod:`viz_sim.physics.atmosphere`. Its derivatives are
   derived here (see :func:`_cas_hold_bada`).
 * ``"paper"``: the paper's Eq. 6 below the tropopause (incompressible density-ratio form, derivatives
   Eq. A-3 and A-7) and Eq. 7 / A-4 above it (derivatives Eq. A-5 and A-8..A-10). It reproduces the
@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import airspeed
-from . import atmosphere as atm
+from viz_sim.physics import airspeed
+from viz_sim.physics import atmosphere as atm
 
 TAS_MODELS = ("bada", "paper")
 

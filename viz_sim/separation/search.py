@@ -25,7 +25,7 @@ vectorised numpy implementation of the same algorithm is used otherwise (same re
   within ``[0, lookahead_s]`` (cell size = ``h_sep_m + 2 v_max lookahead_s``).
 * :class:`EventTracker` -- turns each step's pairs into events (start, end, minimum distances).
 
-Run ``python -m viz_sim.separation`` for a timing benchmark.
+Run ``python -m viz_sim.separation.search`` for a timing benchmark.
 """
 
 from __future__ import annotations
@@ -994,7 +994,7 @@ class EventTracker:
 
 def _random_fleet(n, region_nm=400.0, n_rep=1, seed=0, lat0=45.0, lon0=5.0):
     """Random aircraft over a square region (for the benchmark): ECEF ground positions, tangent velocities."""
-    from .units import DEG, FT, KT, NM
+    from viz_sim.units import DEG, FT, KT, NM
 
     rng = np.random.default_rng(seed)
     a_wgs, f = 6378137.0, 1.0 / 298.257223563
@@ -1023,7 +1023,7 @@ def _random_fleet(n, region_nm=400.0, n_rep=1, seed=0, lat0=45.0, lon0=5.0):
 def _bench():  # pragma: no cover - manual benchmark
     import time
 
-    from .units import FT, NM
+    from viz_sim.units import FT, NM
 
     def best(f, reps):
         ts = []

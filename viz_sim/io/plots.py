@@ -7,8 +7,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from . import units
-from .atomic import atomic_path
+from viz_sim import units
+from viz_sim.io.atomic import atomic_path
 
 
 def profile_figure(profile, title: str, target) -> None:

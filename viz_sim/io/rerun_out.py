@@ -14,9 +14,9 @@ from urllib.parse import quote
 
 import numpy as np
 
-from ..atomic import atomic_path
-from ..errors import VizSimError
-from ..kinematics.geodesy import enu
+from viz_sim.errors import VizSimError
+from viz_sim.io.atomic import atomic_path
+from viz_sim.physics.geodesy import enu
 
 DEFAULT_CONNECT = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT, SERVE_PORT, WEB_PORT = 9876, 9877, 9090
@@ -72,7 +72,7 @@ class Recording:
     def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None):
         import rerun as rr
 
-        from .rerun_sink import blueprint
+        from viz_sim.io.rerun_sink import blueprint
 
         self.to, self.echo = to, echo
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
@@ -121,11 +121,11 @@ class Recording:
 def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo=print,
                  recording_name: str | None = None, backend: str = "numba"):
     """Fly ``sim`` with ``observers`` and, when ``record`` is given, its Rerun recording (a
-    :class:`~viz_sim.sinks.rerun_sink.RerunRecorder` to a :class:`Recording`): ``(result,
+    :class:`~viz_sim.io.rerun_sink.RerunRecorder` to a :class:`Recording`): ``(result,
     recording)``. Every step and alert is sent; the caller closes the recording (or aborts it). On
     an exception the recording is aborted."""
-    from ..run import run
-    from .rerun_sink import RerunRecorder
+    from viz_sim.io.rerun_sink import RerunRecorder
+    from viz_sim.sim.loop import run
 
     recording = recorder = None
     try:

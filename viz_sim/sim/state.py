@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .performance.coefficients import Coefficients
+from viz_sim.performance.coefficients import Coefficients
 
 # flight phases (CLIMB/CRUISE/DESCENT share the codes of performance.configuration)
 CLIMB, CRUISE, DESCENT, APPROACH, LANDED = 0, 1, 2, 3, 4

@@ -1,7 +1,7 @@
 """Monte Carlo: R stochastic replications of one scenario, batched through the stepper on its
 replication axis, and their statistics (the paper's purpose: how often aircraft come close).
 
-* The scenario's ``stochastic`` block names distributions (:mod:`viz_sim.stochastic`) for the
+* The scenario's ``stochastic`` block names distributions (:mod:`viz_sim.scenario.stochastic`) for the
   spawn time offset, a position offset, the IAS offset, the commanded climb Vv and av, the mass
   fraction and a pilot delay of every command; ``per_type`` and ``per_flight`` override them.
 * Replication k draws from its own stream ``stochastic.stream(seed, k)`` (numpy SeedSequence spawn
@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import units
-from .errors import VizSimError
-from .sinks.tables import ALERT_COLUMNS, alert_rows
-from .state import CLIMB, CRUISE, LANDED
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.tables import ALERT_COLUMNS, alert_rows
+from viz_sim.sim.state import CLIMB, CRUISE, LANDED
 
 #: the quantities of the ``stochastic`` block, in draw order (fixed: streams stay aligned)
 QUANTITIES = ("spawn_offset_s", "position_offset_nm", "position_bearing_deg", "ias_offset_kt",
@@ -68,14 +68,14 @@ class Source:
 
     @classmethod
     def read(cls, path) -> Source:
-        from .scenario.loader import _read
+        from viz_sim.scenario.loader import _read
 
         return cls(_read(path), str(path), str(Path(path).resolve().parent))
 
     def load(self, bada_dir=None):
         """(Scenario, BadaDirectory), as ``load_scenario_with_bada`` does for a file."""
-        from .performance.bada3 import load_bada_dir
-        from .scenario.loader import load_scenario_text
+        from viz_sim.performance.bada3 import load_bada_dir
+        from viz_sim.scenario.loader import load_scenario_text
 
         first = load_scenario_text(self.text, self.name, base_dir=self.base_dir) if bada_dir is None else None
         bada = load_bada_dir(bada_dir if bada_dir is not None else first.bada_dir)
@@ -85,7 +85,7 @@ class Source:
 def load_stochastic(path, text: str | None = None) -> StochasticSpec:
     """The ``stochastic`` block of a scenario file (or its ``text``; empty if none). Errors name
     FILE:LINE and the field."""
-    from .stochastic import parse_dist
+    from viz_sim.scenario.stochastic import parse_dist
 
     text = Path(path).read_text(encoding="utf-8") if text is None else text
     root = yaml.compose(text, Loader=yaml.SafeLoader)
@@ -130,7 +130,7 @@ def load_stochastic(path, text: str | None = None) -> StochasticSpec:
 
 def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
     """Per-flight draws of replications ``reps`` (global indices): {quantity: (len(reps), n)}."""
-    from .stochastic import stream
+    from viz_sim.scenario.stochastic import stream
 
     n = sim.n_per_rep
     out = {q: np.full((len(reps), n), np.nan) for q in QUANTITIES}
@@ -154,9 +154,9 @@ def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
 
 def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied."""
-    from .build import initialise
-    from .commands import CommandTable
-    from .kinematics.geodesy import advance
+    from viz_sim.physics.geodesy import advance
+    from viz_sim.sim.build import initialise
+    from viz_sim.sim.commands import CommandTable
 
     n, R = sim.n_per_rep, len(reps)
     if len(sim.setup.spawn_t) != R * n:
@@ -215,13 +215,13 @@ class _Tally:
 def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, backend="numba"):
     """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
     (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task)."""
-    from .build import build
-    from .run import run
+    from viz_sim.sim.build import build
+    from viz_sim.sim.loop import run
 
     source = source if isinstance(source, Source) else Source.read(source)
     scn, bada = source.load(bada_dir)
     if mix is not None:
-        from .compare import scenario_with_mix
+        from viz_sim.jobs.compare import scenario_with_mix
 
         scn = scenario_with_mix(scn, bada, mix)
     spec = load_stochastic(source.name, source.text)
@@ -350,7 +350,7 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     ``min_separation.png`` (and ``worst-<i>.rrd``). Returns the summary."""
     import time
 
-    from .simulate import progress_bar
+    from viz_sim.jobs.run import progress_bar
 
     if runs < 1:
         raise VizSimError(f"expected at least one replication, got {runs}", field="--runs")
@@ -360,7 +360,7 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     seed = scn.seed if seed is None else int(seed)
     named = [(None, None)]
     if mixes:
-        from .compare import named_mixes, scenario_with_mix
+        from viz_sim.jobs.compare import named_mixes, scenario_with_mix
 
         named = named_mixes(mixes)
         for _name, mix in named:
@@ -407,7 +407,7 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     timing = {"wall_s": round(wall, 3), "aircraft_steps": steps,
               "aircraft_steps_per_s": round(steps / max(wall, 1e-9), 1)}
     if out_dir is not None:
-        from .simulate import _output_dir
+        from viz_sim.jobs.run import _output_dir
 
         out = _output_dir(out_dir)
         _write_tables(out, all_rows, all_events, summary)
@@ -431,8 +431,8 @@ def _write_tables(out, rows, events, summary):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from .atomic import atomic_path
-    from .sinks.tables import write_json
+    from viz_sim.io.atomic import atomic_path
+    from viz_sim.io.tables import write_json
 
     cols = ("mix",) + RUN_COLUMNS
     t = pa.table({c: [r[c] for r in rows] for c in cols})
@@ -457,7 +457,7 @@ def _histogram(path, rows, names, title, runs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .atomic import atomic_path
+    from viz_sim.io.atomic import atomic_path
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
     vals = [[r["min_separation_nm"] for r in rows if r["mix"] == (n or "") and np.isfinite(r["min_separation_nm"])]
@@ -480,9 +480,9 @@ def _histogram(path, rows, names, title, runs):
 def _record_worst(path, bada_dir, seed, rows, named, k, out, echo):
     """Fly again, one at a time, the k replications with the smallest minimum separation and record
     each to DIR/worst-<i>.rrd (the same draws: replication j's stream)."""
-    from .build import build
-    from .scenario.loader import load_scenario_with_bada
-    from .sinks.rerun_out import RecordTo, run_recorded
+    from viz_sim.io.rerun_out import RecordTo, run_recorded
+    from viz_sim.scenario.loader import load_scenario_with_bada
+    from viz_sim.sim.build import build
 
     finite = [r for r in rows if np.isfinite(r["min_separation_nm"])]
     worst = sorted(finite, key=lambda r: (r["min_separation_nm"], r["mix"], r["replication"]))[:k]
@@ -492,7 +492,7 @@ def _record_worst(path, bada_dir, seed, rows, named, k, out, echo):
     for i, r in enumerate(worst, 1):
         scn = scn0
         if r["mix"]:
-            from .compare import scenario_with_mix
+            from viz_sim.jobs.compare import scenario_with_mix
 
             scn = scenario_with_mix(scn0, bada, mixes[r["mix"]])
         sim = perturbed(build(scn, bada, n_reps=1), spec, seed, [r["replication"]])

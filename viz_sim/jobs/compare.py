@@ -26,10 +26,10 @@ from pathlib import Path
 import click
 import numpy as np
 
-from . import units
-from .atomic import atomic_path, atomic_text
-from .errors import VizSimError
-from .state import CLIMB, CRUISE, LANDED
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.atomic import atomic_path, atomic_text
+from viz_sim.sim.state import CLIMB, CRUISE, LANDED
 
 #: Fractions of one mix must sum to 1 within this (three decimals: 0.333 x 3 is accepted).
 MIX_SUM_TOL = 1e-3
@@ -107,7 +107,7 @@ def scenario_with_mix(scn, bada, mix):
     Same count, seed, window and geometry, so the same traffic sample with other types. The
     written flights are kept; every type must be known to ``bada``.
     """
-    from .scenario.fleet import expand_fleet
+    from viz_sim.scenario.fleet import expand_fleet
     if scn.fleet is None:
         raise VizSimError("expected a fleet block (a random fleet to re-draw under each mix); this "
                           "scenario has written flights only", file=scn.file, field="fleet")
@@ -250,7 +250,7 @@ def compare_figure(series, title: str, target) -> None:
     paper's Fig. 6 overlays types the same way), and beside it the ground distance flown (NM) vs
     time: on a shared route, lines that cross are one flight overtaking another.
     ``series``: ``(label, t_s, h_m, flown_m)`` per mix, the arrays (samples, flights)."""
-    from .plots import plt  # the project's matplotlib set-up (Agg backend)
+    from viz_sim.io.plots import plt  # the project's matplotlib set-up (Agg backend
 
     fig, (ax_alt, ax_d) = plt.subplots(1, 2, figsize=(15, 6), constrained_layout=True)
     for k, (label, t, h, flown) in enumerate(series):
@@ -280,7 +280,7 @@ def merge_recordings(parts, target, expect: int) -> Path:
     keeps each recording (and its blueprint) apart; check it holds ``expect`` recordings."""
     from rerun.chunk import RrdReader
 
-    from .sinks.rerun_out import rerun_executable
+    from viz_sim.io.rerun_out import rerun_executable
 
     target = Path(target)
     with atomic_path(target, suffix=".rrd") as tmp:
@@ -306,7 +306,7 @@ def _check_save(save) -> Path | None:
     save = Path(save)
     if save.suffix != ".rrd":
         raise VizSimError(f"expected a path ending in .rrd, got {save}", field="--save")
-    from .sinks.rerun_out import rerun_executable
+    from viz_sim.io.rerun_out import rerun_executable
 
     try:
         rerun_executable()
@@ -328,9 +328,9 @@ def _parts_dir(save: Path) -> Path:
 def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
     path): ``(result, log)``. An interrupted run's recording is removed."""
-    from .run import n_steps
-    from .simulate import progress_bar
-    from .sinks.rerun_out import RecordTo, run_recorded
+    from viz_sim.io.rerun_out import RecordTo, run_recorded
+    from viz_sim.jobs.run import progress_bar
+    from viz_sim.sim.loop import n_steps
 
     log = FlightLog(sim)
     bar = progress_bar(n_steps(sim), progress, label)
@@ -356,9 +356,9 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     Every mix is checked before the first one flies. On Ctrl-C the mixes finished so far are
     written, then KeyboardInterrupt is raised again.
     """
-    from .build import build, declination_grid
-    from .scenario.loader import load_scenario_with_bada
-    from .simulate import _output_dir
+    from viz_sim.jobs.run import _output_dir
+    from viz_sim.scenario.loader import load_scenario_with_bada
+    from viz_sim.sim.build import build, declination_grid
 
     named = named_mixes(mixes)
     save = _check_save(save)

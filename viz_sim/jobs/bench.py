@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import units
-from .build import build
-from .performance.bada3 import load_bada_dir
-from .run import run
-from .scenario.loader import load_scenario_text
-from .state import CLIMB, CRUISE, DESCENT
+from viz_sim import units
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.sim.build import build
+from viz_sim.sim.loop import run
+from viz_sim.sim.state import CLIMB, CRUISE, DESCENT
 
 MIX = {"A320": 0.25, "B738": 0.2, "E190": 0.15, "A321": 0.1, "A332": 0.1, "B772": 0.1, "B744": 0.1}
 NM2_PER_AIRCRAFT = 250.0
@@ -68,7 +68,7 @@ def bench_one(n: int, sim_s: float, backend: str = "numba", record_every: int = 
     run(warm, backend=backend)  # compile / warm the caches outside the timing
     rrd_mb = None
     if record_every:
-        from .sinks.rerun_out import RecordTo, run_recorded
+        from viz_sim.io.rerun_out import RecordTo, run_recorded
 
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "bench.rrd"
@@ -98,7 +98,7 @@ def _short(scn):
 
 
 def _measure(n, sim_s, backend, record_every=0) -> dict:
-    cmd = [sys.executable, "-m", "viz_sim.bench", str(n), str(sim_s), backend, str(record_every)]
+    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), backend, str(record_every)]
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
@@ -136,7 +136,7 @@ ARRIVALS = Path(__file__).resolve().parents[1] / "scenarios" / "arrivals.yaml"
 def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) -> dict:
     """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s), in-process
     (or on ``workers`` local Dask workers): wall time, runs/s and aircraft-steps/s."""
-    from .montecarlo import montecarlo
+    from viz_sim.jobs.montecarlo import montecarlo
 
     montecarlo(ARRIVALS, 2, progress=False, echo=lambda *_: None)  # compile / warm outside the timing
     t0 = time.perf_counter()
@@ -156,6 +156,6 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) 
     return row
 
 
-if __name__ == "__main__":  # one measurement per process: viz_sim.bench N SIM_S BACKEND [RECORD_EVERY]
+if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S BACKEND [RECORD_EVERY]
     print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), sys.argv[3],
                                int(sys.argv[4]) if len(sys.argv) > 4 else 0)))

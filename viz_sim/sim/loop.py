@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import commands
-from .build import Simulation
-from .monitor import SeparationMonitor
-from .stepper import step
+from viz_sim.separation.monitor import SeparationMonitor
+from viz_sim.sim import commands
+from viz_sim.sim.build import Simulation
+from viz_sim.stepper import step
 
 
 @dataclass
@@ -50,7 +50,7 @@ def n_steps(sim: Simulation) -> int:
 def stepper_for(sim: Simulation, backend: str = "numba"):
     """The step function: the compiled kernel (default) or the numpy reference."""
     if backend == "numba":
-        from .kernel import CompiledStep
+        from viz_sim.sim.step import CompiledStep
 
         return CompiledStep(sim.setup, sim.config)
     if backend != "numpy":

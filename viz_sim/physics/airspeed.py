@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import atmosphere as atm
+from viz_sim.physics import atmosphere as atm
 
 _MU = atm.MU
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..atmosphere import G0
+from viz_sim.physics.atmosphere import G0
 
 TWO_PI = 2.0 * np.pi
 

@@ -35,10 +35,10 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .. import units
-from ..kinematics.geodesy import advance, enu
-from ..state import LANDED
-from .tables import alert_rows
+from viz_sim import units
+from viz_sim.io.tables import alert_rows
+from viz_sim.physics.geodesy import advance, enu
+from viz_sim.sim.state import LANDED
 
 TIMELINE = "sim_time"
 UTC_TIMELINE = "utc"

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import airspeed, units
-from .kinematics.geodesy import radii
-from .kinematics.lateral import turn_radius, wrap_2pi, wrap_pi
-from .performance.schedule import descent_cas, scheduled_speed
-from .state import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LOC, ROUTE
+from viz_sim import units
+from viz_sim.performance.schedule import descent_cas, scheduled_speed
+from viz_sim.physics import airspeed
+from viz_sim.physics.geodesy import radii
+from viz_sim.physics.lateral import turn_radius, wrap_2pi, wrap_pi
+from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LOC, ROUTE
 
 #: Approach intercept: desired track = course - atan(xte / L); L sets how sharply it intercepts.
 INTERCEPT_LENGTH_M = 2500.0

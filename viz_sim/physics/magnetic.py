@@ -21,7 +21,7 @@ from importlib import resources
 
 import numpy as np
 
-from viz_sim.kinematics.geodesy import A_WGS84, E2_WGS84
+from viz_sim.physics.geodesy import A_WGS84, E2_WGS84
 from viz_sim.units import DEG
 
 WMM_FILE = "WMM_2025.COF"

@@ -17,13 +17,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import atmosphere as atm
-from . import units
-from .airspeed import crossover_altitude
-from .guidance import DESCENT_FLOOR_M, INTERCEPT_LENGTH_M
-from .performance.configuration import max_altitude
-from .state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE
-from .stepper import (
+from viz_sim import units
+from viz_sim.performance.configuration import max_altitude
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics.airspeed import crossover_altitude
+from viz_sim.sim.guidance import DESCENT_FLOOR_M, INTERCEPT_LENGTH_M
+from viz_sim.sim.state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE
+from viz_sim.stepper import (
     CAPTURE_TOL_M,
     GO_AROUND_HEIGHT_M,
     KINEMATIC_CLIMB_VV,

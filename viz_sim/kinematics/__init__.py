@@ -1,1 +1,0 @@
-"""Kinematics: position on the WGS-84 ellipsoid, magnetic declination, and the lateral/vertical laws."""

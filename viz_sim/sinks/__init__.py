@@ -1,1 +1,0 @@
-"""Sinks: consume states and results, write files. The simulation core never imports these."""
