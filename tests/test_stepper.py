@@ -27,7 +27,7 @@ GEOD = Geod(ellps="WGS84")
 START = dt.datetime(2026, 6, 1, 12, 0, 0, tzinfo=dt.UTC)
 FIELDS = ("lat", "lon", "h", "hdg_mag", "hdg_true", "bank", "roll_rate", "tas", "gs", "track_true",
           "phase", "vv", "av", "ias", "config", "active")
-BACKENDS = ["numba", "numpy"]
+
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def flight(callsign, lat, lon, alt_ft, hdg, phase="cruise", ias=250, extra="", c
     return "\n".join(lines) + "\n"
 
 
-def fly(bada, text, backend="numba"):
+def fly(bada, text):
     """Run a scenario; returns (sim, result, record) with record[field] shaped (steps + 1, n)."""
     sim = build(load_scenario_text(text, "test.yaml", bada), bada)
     rec = {k: [] for k in FIELDS}
@@ -63,7 +63,7 @@ def fly(bada, text, backend="numba"):
         for k in FIELDS:
             rec[k].append(np.array(getattr(state, k), copy=True))
 
-    result = run(sim, observers=[collect], backend=backend)
+    result = run(sim, observers=[collect])
     out = {k: np.array(v) for k, v in rec.items()}
     out["t"] = np.array(times)
     return sim, result, out
@@ -117,11 +117,10 @@ def fit_circle(x, y):
 # ------------------------------------------------------------------------------------- turns
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_turn_radius_is_v2_over_g_tan_bank(bada, backend):
+def test_turn_radius_is_v2_over_g_tan_bank(bada):
     text = header(200) + flight("T1", 50.0, 5.0, 30000, 0, extra="bank_nom_deg: 25",
                                 commands=["{t_s: 0, ias_kt: 250}", "{t_s: 5, heading_mag_deg: 180}"])
-    _, _, r = fly(bada, text, backend)
+    _, _, r = fly(bada, text)
     bank = np.degrees(r["bank"][:, 0])
     steady = np.flatnonzero(np.abs(np.abs(bank) - 25.0) < 1e-9)
     assert steady.size > 100  # 180 deg at ~1.3 deg/s
@@ -214,10 +213,9 @@ def test_true_heading_is_magnetic_plus_wmm_declination(bada):
     assert np.degrees(r["lon"][-1, 0]) < -15.0  # a long flight
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_position_agrees_with_pyproj_propagation(bada, backend):
+def test_position_agrees_with_pyproj_propagation(bada):
     text = header(1200) + flight("P1", 48.0, 2.0, 35000, 60, ias=270)
-    _, _, r = fly(bada, text, backend)
+    _, _, r = fly(bada, text)
     assert np.ptp(r["h"][:, 0]) == 0.0
     lats, lons = propagate(np.degrees(r["lat"][0, 0]), np.degrees(r["lon"][0, 0]),
                            np.degrees(r["track_true"][1:, 0]), r["gs"][1:, 0], r["h"][1:, 0])
@@ -282,8 +280,7 @@ def test_climb_vv_equals_profile(bada):
     assert rel.max() <= 5e-3, (rel.max(), h[far][np.argmax(rel)] / FT)
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_altitude_capture_climb_and_descent(bada, backend):
+def test_altitude_capture_climb_and_descent(bada):
     text = header(900)
     text += flight("U1", 50.0, 5.0, 5000, 90, phase="climb", ias=250,
                    extra="cleared_alt_ft: 15000")
@@ -291,7 +288,7 @@ def test_altitude_capture_climb_and_descent(bada, backend):
                    extra="cleared_alt_ft: 20000")
     text += flight("V1", 54.0, 5.0, 10000, 90, ias=250,
                    commands=["{t_s: 0, alt_ft: 15000, vv_fpm: 1500}"])
-    sim, _, r = fly(bada, text, backend)
+    sim, _, r = fly(bada, text)
     h = r["h"] / FT
     assert h[:, 0].max() - 15000 <= 50 and h[-1, 0] == pytest.approx(15000, abs=1e-6)
     assert 20000 - h[:, 1].min() <= 50 and h[-1, 1] == pytest.approx(20000, abs=1e-6)
@@ -325,8 +322,7 @@ def test_altitude_capture_vv_changes_at_most_av_cmd(bada):
         assert jump.max() <= 200 * FPM + 1e-9, (i, jump.max() / FPM)
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_speed_change_energy_share_bounds_vv(bada, backend):
+def test_speed_change_energy_share_bounds_vv(bada):
     """BADA 3's energy share factors (User Manual 3.2): decelerating in climb and accelerating in
     descent (f = 1.7) make Vv 1.7 times the constant-speed BADA Vv; accelerating in climb
     (f = 0.3) 0.3 times, unless the speed limit of 2 ft/s^2 binds first. The reference is the
@@ -340,7 +336,7 @@ def test_speed_change_energy_share_bounds_vv(bada, backend):
                    extra="cleared_alt_ft: 11000", commands=["{t_s: 0, ias_kt: 320}"])
     text += flight("AC", 54.0, 5.0, 12000, 90, phase="climb", ias=250, extra="cleared_alt_ft: 35000",
                    commands=["{t_s: 0, ias_kt: 300}"])  # accelerating in climb
-    sim, _, r = fly(bada, text, backend)
+    sim, _, r = fly(bada, text)
     c, glob, mass = sim.setup.coef, sim.config.glob, sim.setup.mass
     k = np.arange(1, 60)  # the speed changes take over a minute
     acc = 2.0 * FT
@@ -359,8 +355,7 @@ def test_speed_change_energy_share_bounds_vv(bada, backend):
         assert np.all((ratio >= 0.3 - 5e-3) & (ratio <= 1.7 + 5e-3))
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_mach_hold_vv_is_the_constant_mach_bada_vv(bada, backend):
+def test_mach_hold_vv_is_the_constant_mach_bada_vv(bada):
     """Above the crossover a climb or descent holds the schedule's Mach: Vv is BADA's at constant
     Mach (Eq. 2 with its f_mach), not that minus the CAS change the hold itself makes."""
     from viz_sim.performance.vertical import vertical
@@ -376,7 +371,7 @@ def test_mach_hold_vv_is_the_constant_mach_bada_vv(bada, backend):
                    extra="cleared_alt_ft: 38000")
     text += flight("MD", 52.0, 5.0, 37000, 90, phase="descent", ias=float(ias_d),
                    extra="cleared_alt_ft: 30000")
-    sim, _, r = fly(bada, text, backend)
+    sim, _, r = fly(bada, text)
     c, glob, mass = sim.setup.coef, sim.config.glob, sim.setup.mass
     k = np.arange(2, 100)
     for i in range(2):

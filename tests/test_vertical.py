@@ -15,7 +15,7 @@ import pytest
 
 from viz_sim.performance import bada3
 from viz_sim.performance.coefficients import CR, GlobalValues, gather
-from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT
+from viz_sim.performance.codes import CLIMB, CRUISE, DESCENT
 from viz_sim.performance.drag import drag
 from viz_sim.performance.profile import fly_profile
 from viz_sim.performance.schedule import scheduled_speed

@@ -7,17 +7,33 @@ GPF values that the physics needs are converted to SI once in :class:`GlobalValu
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass, fields
+from typing import NamedTuple
 
 import numpy as np
 
 from viz_sim import units
-from viz_sim.performance.model import CONFIGS, AircraftModel
+from viz_sim.performance.codes import AP, CONFIGS, CR, ENGINE_CODES, IC, JET, LD, PISTON, TO, TURBOPROP
+from viz_sim.performance.model import AircraftModel
+from viz_sim.physics.airspeed import crossover_altitude
 
-ENGINE_CODES = {"Jet": 0, "Turboprop": 1, "Piston": 2}
-JET, TURBOPROP, PISTON = 0, 1, 2
+__all__ = ["AP", "CR", "IC", "JET", "LD", "PISTON", "TO", "TURBOPROP", "CONFIG_INDEX", "Coefficients",
+           "GlobalValues", "GlobTable", "gather"]
 CONFIG_INDEX = {name: i for i, name in enumerate(CONFIGS)}
-CR, IC, TO, AP, LD = (CONFIG_INDEX[c] for c in CONFIGS)
+
+
+class GlobTable(NamedTuple):
+    """The GPF values compiled code reads (SI); see :class:`GlobalValues`."""
+
+    h_max_to: float
+    h_max_ic: float
+    h_max_app: float
+    h_max_ld: float
+    c_v_min: float
+    c_v_min_to: float
+    v_dcl: np.ndarray  # V_cl_1..8
+    v_ddes: np.ndarray  # V_des_1..7
 
 
 @dataclass(frozen=True)
@@ -34,7 +50,6 @@ class GlobalValues:
     v_ddes_ms: tuple[float, ...]  # V_des_1..V_des_7
     c_red: tuple[float, float, float]  # reduced climb power per engine code (jet, turbo, piston)
     acc_long_max_ms2: float
-    acc_norm_max_ms2: float
     bank_nom_to_ld_rad: float
     bank_nom_rad: float
 
@@ -63,10 +78,13 @@ class GlobalValues:
                 gpf.get("C_red_piston", engine="piston", phase="cl"),
             ),
             acc_long_max_ms2=gpf.get("acc_long_max", phase="cr") * units.FPS2,
-            acc_norm_max_ms2=gpf.get("acc_norm_max", phase="cr") * units.FPS2,
             bank_nom_to_ld_rad=gpf.get("ang_bank_nom", phase="to") * units.DEG,
             bank_nom_rad=gpf.get("ang_bank_nom", phase="cr") * units.DEG,
         )
+
+    def table(self) -> GlobTable:
+        return GlobTable(self.h_max_to_m, self.h_max_ic_m, self.h_max_app_m, self.h_max_ld_m, self.c_v_min,
+                         self.c_v_min_to, np.array(self.v_dcl_ms, float), np.array(self.v_ddes_ms, float))
 
 
 @dataclass(frozen=True)
@@ -107,6 +125,14 @@ class Coefficients:
     v_des2: np.ndarray
     v_des1: np.ndarray
     c_red: np.ndarray
+    # derived once per type: the crossover altitudes of the climb, cruise and descent schedules (m)
+    h_x_cl: np.ndarray
+    h_x_cr: np.ndarray
+    h_x_des: np.ndarray
+
+    def table(self):
+        """The same arrays as a NamedTuple, the form compiled code takes (``co.cd0[i, config]``)."""
+        return CoefTable(*(getattr(self, f.name) for f in fields(self)))
 
     def take(self, index) -> Coefficients:
         """Gather rows: ``coef.take(type_index)`` gives one row per aircraft."""
@@ -151,5 +177,12 @@ def gather(models: list[AircraftModel], glob: GlobalValues, schedule: str = "AV"
         )
         for k, v in row.items():
             cols[k].append(v)
-    arrays = {k: np.asarray(v, dtype=np.int8 if k == "engine" else float) for k, v in cols.items()}
+    arrays = {k: np.asarray(v, dtype=np.int8 if k == "engine" else float) for k, v in cols.items()
+              if not k.startswith("h_x_")}
+    for name, cas, mach in (("cl", "v_cl2", "m_cl"), ("cr", "v_cr2", "m_cr"), ("des", "v_des2", "m_des")):
+        arrays[f"h_x_{name}"] = crossover_altitude(arrays[cas], arrays[mach]).reshape(-1)
     return Coefficients(**arrays)
+
+
+#: :class:`Coefficients` as a NamedTuple of the same fields (numba takes NamedTuples, not dataclasses)
+CoefTable = namedtuple("CoefTable", [f.name for f in fields(Coefficients)])

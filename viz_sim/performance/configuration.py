@@ -1,49 +1,54 @@
-"""BADA 3 aerodynamic configuration by altitude and speed (user manual 3.5), and minimum speeds."""
+"""BADA 3 aerodynamic configuration by altitude and speed (user manual 3.5), stall speeds, and the
+maximum altitude. Compiled functions of one aircraft (``co``, ``gv``, row ``i``) and array forms."""
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from viz_sim import units
-from viz_sim.performance.coefficients import AP, CR, IC, LD, TO, Coefficients, GlobalValues
+from viz_sim.performance.codes import AP, CLIMB, CR, DESCENT, IC, LD, TO
+from viz_sim.physics.jit import jit, per_aircraft
 
-CLIMB, CRUISE, DESCENT = 0, 1, 2
+TEN_KT = 10.0 * units.KT
 
 
-def stall_speed(coef: Coefficients, config, mass):
+@jit
+def stall_speed_s(co, i, config, mass):
     """Stall CAS at the actual mass: V_stall,ref sqrt(m / m_ref) (BADA 3.5-2)."""
-    rows = np.arange(len(coef))
-    config = np.broadcast_to(np.asarray(config, dtype=np.intp), rows.shape)
-    return coef.vstall[rows, config] * np.sqrt(mass / coef.mass_ref)
+    return co.vstall[i, config] * math.sqrt(mass / co.mass_ref[i])
 
 
-def minimum_speed(coef: Coefficients, glob: GlobalValues, config, mass):
-    """BADA 3.5-1: 1.2 V_stall in take-off, 1.3 V_stall otherwise."""
-    c = np.where(np.asarray(config) == TO, glob.c_v_min_to, glob.c_v_min)
-    return c * stall_speed(coef, config, mass)
-
-
-def configuration(coef: Coefficients, glob: GlobalValues, phase, h_agl, cas, mass):
-    """Configuration code per aircraft (BADA 3 user manual 3.5, "aerodynamic configuration").
+@jit
+def configuration_s(co, gv, i, phase, h_agl, cas, mass):
+    """Configuration code (BADA 3 user manual 3.5, "aerodynamic configuration").
 
     Climb: TO up to H_max_TO (400 ft), IC up to H_max_IC (2,000 ft), then clean. Descent: landing
     below H_max_LD (3,000 ft) when CAS < V_min,AP + 10 kt; approach below H_max_AP (8,000 ft) when
-    CAS < V_min,CR + 10 kt; clean otherwise. Cruise is clean.
+    CAS < V_min,CR + 10 kt (V_min = C_v_min V_stall, BADA 3.5-1); clean otherwise. Cruise is clean.
     """
-    phase = np.asarray(phase)
-    h_agl = np.asarray(h_agl, dtype=float)
-    ten_kt = 10.0 * units.KT
-    vmin_cr = glob.c_v_min * stall_speed(coef, CR, mass)
-    vmin_ap = glob.c_v_min * stall_speed(coef, AP, mass)
-    climb = np.where(h_agl <= glob.h_max_to_m, TO, np.where(h_agl < glob.h_max_ic_m, IC, CR))
-    ld = (h_agl < glob.h_max_ld_m) & (cas < vmin_ap + ten_kt)
-    ap = (h_agl < glob.h_max_app_m) & (cas < vmin_cr + ten_kt)
-    descent = np.where(ld, LD, np.where(ap, AP, CR))
-    return np.select([phase == CLIMB, phase == DESCENT], [climb, descent], default=CR)
+    if phase == CLIMB:
+        if h_agl <= gv.h_max_to:
+            return TO
+        return IC if h_agl < gv.h_max_ic else CR
+    if phase == DESCENT:
+        if h_agl < gv.h_max_ld and cas < gv.c_v_min * stall_speed_s(co, i, AP, mass) + TEN_KT:
+            return LD
+        if h_agl < gv.h_max_app and cas < gv.c_v_min * stall_speed_s(co, i, CR, mass) + TEN_KT:
+            return AP
+    return CR
 
 
-def max_altitude(coef: Coefficients, mass, dt_isa=0.0):
+@jit
+def max_altitude_s(co, i, mass, dti):
     """Maximum altitude (BADA 3.5-4): min(h_MO, h_max + G_t (dT - Ctc4) + G_w (m_max - m))."""
-    dt_eff = np.maximum(dt_isa - coef.ctc4, 0.0)
-    h = coef.hmax + coef.temp_grad * dt_eff + coef.mass_grad * (coef.mass_max - mass)
-    return np.where(coef.hmax > 0, np.minimum(coef.hmo, h), coef.hmo)
+    if co.hmax[i] <= 0.0:
+        return co.hmo[i]
+    h = (co.hmax[i] + co.temp_grad[i] * max(dti - co.ctc4[i], 0.0)
+         + co.mass_grad[i] * (co.mass_max[i] - mass))
+    return min(co.hmo[i], h)
+
+
+# array forms: f(coef, [glob,] *arrays), one element per row of coef
+stall_speed = per_aircraft(stall_speed_s)
+configuration = per_aircraft(configuration_s, with_glob=True, dtypes=(int,))
+max_altitude = per_aircraft(max_altitude_s, defaults=(0.0,))

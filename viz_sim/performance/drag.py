@@ -2,36 +2,29 @@
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from viz_sim.performance.coefficients import Coefficients
 from viz_sim.physics.atmosphere import G0
+from viz_sim.physics.jit import jit, per_aircraft
 
 
-def polar(coef: Coefficients, config):
-    """CD0 and CD2 of each aircraft's configuration (integer codes of CONFIGS)."""
-    rows = np.arange(len(coef))
-    config = np.broadcast_to(np.asarray(config, dtype=np.intp), rows.shape)
-    return coef.cd0[rows, config], coef.cd2[rows, config]
-
-
-def lift_coefficient(mass, rho, tas, wing_area, bank=0.0):
-    """C_L = 2 m g / (rho V^2 S cos(bank)) (BADA 3.6-1)."""
-    return 2.0 * mass * G0 / (rho * tas * tas * wing_area * np.cos(bank))
-
-
-def drag(coef: Coefficients, config, mass, rho, tas, drho_dh, dtas_dh, bank=0.0):
+@jit
+def drag_s(co, i, config, mass, rho, tas, drho_dh, dtas_dh, bank):
     """Drag D = C_D rho V^2 S / 2 (paper Eq. 5) and dD/dh along the path, N and N/m.
 
-    With q = rho V^2 / 2 and L = m g / cos(bank): D = q S CD0 + CD2 L^2 / (q S), so
-    dD/dh = q' (S CD0 - CD2 L^2 / (q^2 S)) with q' = rho' V^2 / 2 + rho V V'. The paper drops this
-    term (q is constant at constant CAS under its Eq. 6); it is not zero in general.
+    With q = rho V^2 / 2, L = m g / cos(bank) and C_L = L / (q S) (BADA 3.6-1), C_D = CD0 + CD2 C_L^2
+    (3.6-2) gives D = q S CD0 + CD2 L^2 / (q S), so dD/dh = q' (S CD0 - CD2 L^2 / (q^2 S)) with
+    q' = rho' V^2 / 2 + rho V V'. The paper drops this term (q is constant at constant CAS under its
+    Eq. 6); it is not zero in general. CD0 and CD2 are the configuration's (BADA 3.6-3..5).
     """
-    cd0, cd2 = polar(coef, config)
-    s = coef.wing_area
+    s = co.wing_area[i]
     q = 0.5 * rho * tas * tas
-    lift = mass * G0 / np.cos(bank)
-    d = q * s * cd0 + cd2 * lift * lift / (q * s)
+    lift = mass * G0 if bank == 0.0 else mass * G0 / math.cos(bank)
+    c0, c2 = co.cd0[i, config], co.cd2[i, config]
+    d = q * s * c0 + c2 * lift * lift / (q * s)
     dq = 0.5 * drho_dh * tas * tas + rho * tas * dtas_dh
-    dd = dq * (s * cd0 - cd2 * lift * lift / (q * q * s))
-    return d, dd
+    return d, dq * (s * c0 - c2 * lift * lift / (q * q * s))
+
+
+# array form: drag(coef, config, mass, rho, tas, drho_dh, dtas_dh, bank) -> (D, dD/dh)
+drag = per_aircraft(drag_s, 2, defaults=(0.0,))

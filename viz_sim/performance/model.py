@@ -9,8 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-#: BADA 3 configuration names in the order of the OPF's "Configuration characteristics" block.
-CONFIGS = ("CR", "IC", "TO", "AP", "LD")
+from viz_sim.performance.codes import CONFIGS  # noqa: F401 - the OPF block's order, re-exported
 
 
 @dataclass(frozen=True)

@@ -1,82 +1,102 @@
 """BADA 3 airline procedure speed schedules (user manual 4.1-4.3) as CAS or Mach per altitude.
 
-:func:`scheduled_speed` returns the speed to hold at each pressure altitude and whether it is a
-Mach number (above the CAS/Mach crossover). Below 10,000 ft the CAS is limited to 250 kt, and close
-to the ground it follows BADA's increments over the take-off or landing minimum speed.
+:func:`scheduled_speed_s` returns the speed to hold at a pressure altitude and whether it is a Mach
+number (above the CAS/Mach crossover). Below 10,000 ft the CAS is limited to 250 kt, and close to
+the ground it follows BADA's increments over the take-off or landing minimum speed. Compiled
+functions of one aircraft (``co``, ``gv``, row ``i``) and their array forms.
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from viz_sim import units
-from viz_sim.performance.coefficients import JET, LD, PISTON, TO, Coefficients, GlobalValues
-from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT, stall_speed
-from viz_sim.physics.airspeed import crossover_altitude
+from viz_sim.performance.codes import CLIMB, DESCENT, JET, LD, PISTON, TO
+from viz_sim.performance.configuration import stall_speed_s
+from viz_sim.physics.jit import jit, per_aircraft
 
-_FT = units.FT
+FT = units.FT
 KT250 = 250.0 * units.KT
+KT220 = 220.0 * units.KT
+H_FL100 = 10000.0 * FT  # below it the CAS is at most 250 kt
+H_DES_220 = 6000.0 * FT  # a jet's descent below it is at most 220 kt
+#: altitudes (ft) below which BADA's low-altitude increments apply, in order (4.1, 4.3)
+JET_CLIMB_EDGES_FT = (1500.0, 3000.0, 4000.0, 5000.0, 6000.0)
+PROP_CLIMB_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
+JET_DESCENT_EDGES_FT = (1000.0, 1500.0, 2000.0, 3000.0, 0.0)
+PISTON_DESCENT_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
 
 
-def _steps(h, edges_ft, speeds, above):
-    """Piecewise-constant speed: speeds[i] below edges_ft[i], ``above`` past the last edge."""
-    out = above
-    for edge, v in zip(reversed(edges_ft), reversed(speeds), strict=True):
-        out = np.where(h < edge * _FT, v, out)
-    return out
+@jit
+def capped_increment_s(h, base, increments, first, n_inc, edges_ft, cap):
+    """BADA's increments over a minimum speed below the edges: ``base + increments[first + k]`` below
+    ``edges_ft[k]``, each no faster than the next one up and the last capped at ``cap``; -1 above the
+    last edge."""
+    for k in range(n_inc):
+        if h < edges_ft[k] * FT:
+            s = min(base + increments[first + n_inc - 1], cap)
+            for q in range(n_inc - 2, k - 1, -1):
+                s = min(base + increments[first + q], s)
+            return s
+    return -1.0
 
 
-def _capped(base, increments, cap):
-    """BADA's increments over a minimum speed, each no faster than the one above it."""
-    speeds = [base + dv for dv in increments]
-    out = [np.minimum(speeds[-1], cap)]
-    for v in reversed(speeds[:-1]):
-        out.insert(0, np.minimum(v, out[0]))
-    return out
+@jit
+def climb_cas_s(co, gv, i, h, mass):
+    """Climb CAS below the crossover (BADA 4.1: 250 kt below FL100, V_cl2 above; increments over
+    C_v_min V_stall,TO near the ground: V_cl_1..5 for jets, V_cl_6..8 for the others)."""
+    base = gv.c_v_min * stall_speed_s(co, i, TO, mass)
+    v1 = min(co.v_cl1[i], KT250)
+    if co.engine[i] == JET:
+        s = capped_increment_s(h, base, gv.v_dcl, 0, 5, JET_CLIMB_EDGES_FT, v1)
+    else:
+        s = capped_increment_s(h, base, gv.v_dcl, 5, 3, PROP_CLIMB_EDGES_FT, v1)
+    if s >= 0.0:
+        return s
+    return v1 if h < H_FL100 else co.v_cl2[i]
 
 
-def climb_cas(coef: Coefficients, glob: GlobalValues, h, mass):
-    """Climb CAS below the crossover (BADA 4.1: 250 kt below FL100, V_cl2 above)."""
-    base = glob.c_v_min * stall_speed(coef, TO, mass)
-    v1 = np.minimum(coef.v_cl1, KT250)
-    jet = _steps(h, (1500, 3000, 4000, 5000, 6000, 10000),
-                 _capped(base, glob.v_dcl_ms[0:5], v1) + [v1], coef.v_cl2)
-    prop = _steps(h, (500, 1000, 1500, 10000),
-                  _capped(base, glob.v_dcl_ms[5:8], v1) + [v1], coef.v_cl2)
-    return np.where(coef.engine == JET, jet, prop)
-
-
-def descent_cas(coef: Coefficients, glob: GlobalValues, h, mass):
+@jit
+def descent_cas_s(co, gv, i, h, mass):
     """Descent CAS below the crossover (BADA 4.3: V_des1 capped at 220 kt below 6,000 ft and 250 kt
-    below 10,000 ft; increments over 1.3 V_stall,LD near the ground)."""
-    base = glob.c_v_min * stall_speed(coef, LD, mass)
-    v1 = np.minimum(coef.v_des1, KT250)
-    v220 = np.minimum(v1, 220.0 * units.KT)
-    jet = _steps(h, (1000, 1500, 2000, 3000, 6000, 10000),
-                 _capped(base, glob.v_ddes_ms[0:4], v220) + [v220, v1], coef.v_des2)
-    piston = _steps(h, (500, 1000, 1500, 10000),
-                    _capped(base, glob.v_ddes_ms[4:7], v1) + [v1], coef.v_des2)
-    return np.where(coef.engine == PISTON, piston, jet)
+    below 10,000 ft; increments over C_v_min V_stall,LD near the ground)."""
+    base = gv.c_v_min * stall_speed_s(co, i, LD, mass)
+    v1 = min(co.v_des1[i], KT250)
+    if co.engine[i] == PISTON:
+        s = capped_increment_s(h, base, gv.v_ddes, 4, 3, PISTON_DESCENT_EDGES_FT, v1)
+        if s >= 0.0:
+            return s
+        return v1 if h < H_FL100 else co.v_des2[i]
+    v220 = min(v1, KT220)
+    s = capped_increment_s(h, base, gv.v_ddes, 0, 4, JET_DESCENT_EDGES_FT, v220)
+    if s >= 0.0:
+        return s
+    if h < H_DES_220:
+        return v220
+    return v1 if h < H_FL100 else co.v_des2[i]
 
 
-def cruise_cas(coef: Coefficients, h):
+@jit
+def cruise_cas_s(co, i, h):
     """Cruise CAS below the crossover (BADA 4.2, simplified: V_cr1 below FL100 capped at 250 kt)."""
-    return np.where(np.asarray(h) < 10000 * _FT, np.minimum(coef.v_cr1, KT250), coef.v_cr2)
+    return min(co.v_cr1[i], KT250) if h < H_FL100 else co.v_cr2[i]
 
 
-def scheduled_speed(coef: Coefficients, glob: GlobalValues, phase, h, mass):
-    """(speed, mach_held): CAS in m/s below the crossover, the Mach number above it."""
-    phase = np.asarray(phase)
-    h = np.asarray(h, dtype=float)
-    cas = np.select(
-        [phase == CLIMB, phase == DESCENT],
-        [climb_cas(coef, glob, h, mass), descent_cas(coef, glob, h, mass)],
-        default=cruise_cas(coef, h),
-    )
-    cas_hi = np.select([phase == CLIMB, phase == DESCENT], [coef.v_cl2, coef.v_des2], coef.v_cr2)
-    mach = np.select([phase == CLIMB, phase == DESCENT], [coef.m_cl, coef.m_des], coef.m_cr)
-    mach_held = h >= crossover_altitude(cas_hi, mach)
-    return np.where(mach_held, mach, cas), mach_held
+@jit
+def scheduled_speed_s(co, gv, i, phase, h, mass):
+    """(speed, mach_held): the CAS (m/s) below the phase's crossover altitude, its Mach above."""
+    if phase == CLIMB:
+        if h >= co.h_x_cl[i]:
+            return co.m_cl[i], True
+        return climb_cas_s(co, gv, i, h, mass), False
+    if phase == DESCENT:
+        if h >= co.h_x_des[i]:
+            return co.m_des[i], True
+        return descent_cas_s(co, gv, i, h, mass), False
+    if h >= co.h_x_cr[i]:
+        return co.m_cr[i], True
+    return cruise_cas_s(co, i, h), False
 
 
-__all__ = ["CLIMB", "CRUISE", "DESCENT", "climb_cas", "cruise_cas", "descent_cas", "scheduled_speed"]
+# array forms: f(coef, glob, *arrays), one element per row of coef
+climb_cas = per_aircraft(climb_cas_s, with_glob=True)
+descent_cas = per_aircraft(descent_cas_s, with_glob=True)
+scheduled_speed = per_aircraft(scheduled_speed_s, 2, with_glob=True, dtypes=(float, bool))

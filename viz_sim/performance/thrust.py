@@ -1,64 +1,81 @@
 """BADA 3 thrust: maximum climb (paper Eq. 4, BADA 3.7-1..3.7-5) and descent (BADA 3.7-9..3.7-12).
 
-Each function returns the thrust and its total derivative along a climb or descent, d/dh at the
-given dV_TAS/dh (turboprop and piston thrust depend on TAS).
+Compiled functions of one aircraft (``co``: a coefficient table, ``i``: its row) and their array
+forms. Thrust comes with its total derivative along a climb or descent, d/dh at the given
+dV_TAS/dh (turboprop and piston thrust depend on TAS).
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from viz_sim import units
-from viz_sim.performance.coefficients import AP, CR, JET, LD, PISTON, TURBOPROP, Coefficients
+from viz_sim.performance.codes import AP, DESCENT, JET, LD, TURBOPROP
+from viz_sim.physics.jit import jit, per_aircraft
 
 
-def temperature_factor(coef: Coefficients, dt_isa):
+@jit
+def temperature_factor_s(co, i, dti):
     """BADA 3.7-4/3.7-5: ``1 - Ctc5 (dT_ISA - Ctc4)``, the correction limited to [0, 0.4]."""
-    ctc5 = np.maximum(coef.ctc5, 0.0)
-    return 1.0 - np.clip(ctc5 * (dt_isa - coef.ctc4), 0.0, 0.4)
+    return 1.0 - min(max(max(co.ctc5[i], 0.0) * (dti - co.ctc4[i]), 0.0), 0.4)
 
 
-def max_climb(coef: Coefficients, h, tas, dtas_dh, dt_isa=0.0):
+@jit
+def max_climb_s(co, i, h, tas, dtas, dti):
     """Maximum climb thrust and d/dh, N and N/m (paper Eq. 4 for jets; BADA 3.7-1..3.7-3).
 
     Jet: ``Ctc1 (1 - h/Ctc2 + Ctc3 h^2)``; turboprop: ``Ctc1/V_kt (1 - h/Ctc2) + Ctc3``;
-    piston: ``Ctc1 (1 - h/Ctc2) + Ctc3/V_kt``, times :func:`temperature_factor`.
+    piston: ``Ctc1 (1 - h/Ctc2) + Ctc3/V_kt``, times :func:`temperature_factor_s`.
     """
-    h = np.asarray(h, dtype=float)
-    v_kt = np.asarray(tas, dtype=float) / units.KT
-    dv_kt = np.asarray(dtas_dh, dtype=float) / units.KT
-    lin = 1.0 - h / coef.ctc2
-    jet = coef.ctc1 * (lin + coef.ctc3 * h * h)
-    djet = coef.ctc1 * (-1.0 / coef.ctc2 + 2.0 * coef.ctc3 * h)
-    tp = coef.ctc1 / v_kt * lin + coef.ctc3
-    dtp = -coef.ctc1 / (v_kt * v_kt) * dv_kt * lin - coef.ctc1 / (v_kt * coef.ctc2)
-    pi = coef.ctc1 * lin + coef.ctc3 / v_kt
-    dpi = -coef.ctc1 / coef.ctc2 - coef.ctc3 / (v_kt * v_kt) * dv_kt
-    e = coef.engine
-    thr = np.select([e == JET, e == TURBOPROP, e == PISTON], [jet, tp, pi])
-    dthr = np.select([e == JET, e == TURBOPROP, e == PISTON], [djet, dtp, dpi])
-    k = temperature_factor(coef, dt_isa)
+    c1, c2, c3 = co.ctc1[i], co.ctc2[i], co.ctc3[i]
+    v_kt, dv_kt = tas / units.KT, dtas / units.KT
+    lin = 1.0 - h / c2
+    engine = co.engine[i]
+    if engine == JET:
+        thr, dthr = c1 * (lin + c3 * h * h), c1 * (-1.0 / c2 + 2.0 * c3 * h)
+    elif engine == TURBOPROP:
+        thr = c1 / v_kt * lin + c3
+        dthr = -c1 / (v_kt * v_kt) * dv_kt * lin - c1 / (v_kt * c2)
+    else:
+        thr = c1 * lin + c3 / v_kt
+        dthr = -c1 / c2 - c3 / (v_kt * v_kt) * dv_kt
+    k = temperature_factor_s(co, i, dti)
     return thr * k, dthr * k
 
 
-def descent_ratio(coef: Coefficients, h, config):
+@jit
+def descent_ratio_s(co, i, h, config):
     """Descent (idle) thrust as a fraction of max climb thrust (BADA 3.7-9..3.7-12).
 
     Above Hp_des: Ctdes_high. Below: Ctdes_low in the clean configuration, Ctdes_app in approach,
     Ctdes_ld in landing. These steps make the paper's jumps in Vv and av near 10,000 and 8,000 ft.
     """
-    h = np.asarray(h, dtype=float)
-    config = np.asarray(config)
-    low = np.select(
-        [config == AP, config == LD], [coef.ctdes_app, coef.ctdes_ld], default=coef.ctdes_low
-    )
-    return np.where(h > coef.hp_des, coef.ctdes_high, low)
+    if h > co.hp_des[i]:
+        return co.ctdes_high[i]
+    if config == AP:
+        return co.ctdes_app[i]
+    if config == LD:
+        return co.ctdes_ld[i]
+    return co.ctdes_low[i]
 
 
-def reduced_climb_power(coef: Coefficients, h, mass, h_ceiling):
+@jit
+def phase_thrust_s(co, i, phase, h, tas, dtas, dti, config):
+    """Thrust of the climb or descent phase and d/dh: max climb thrust, times the descent ratio in
+    descent (cruise thrust equals drag: see :func:`viz_sim.performance.vertical.vertical_s`)."""
+    tmax, dtmax = max_climb_s(co, i, h, tas, dtas, dti)
+    ratio = descent_ratio_s(co, i, h, config) if phase == DESCENT else 1.0
+    return ratio * tmax, ratio * dtmax
+
+
+@jit
+def reduced_climb_power_s(co, i, h, mass, h_ceiling):
     """BADA 3.8-3: ``1 - C_red (m_max - m)/(m_max - m_min)`` below 0.8 of the maximum altitude."""
-    red = 1.0 - coef.c_red * (coef.mass_max - mass) / (coef.mass_max - coef.mass_min)
-    return np.where(np.asarray(h) < 0.8 * h_ceiling, red, 1.0)
+    if h < 0.8 * h_ceiling:
+        return 1.0 - co.c_red[i] * (co.mass_max[i] - mass) / (co.mass_max[i] - co.mass_min[i])
+    return 1.0
 
 
-__all__ = ["CR", "descent_ratio", "max_climb", "reduced_climb_power", "temperature_factor"]
+# array forms: f(coef, *arrays), one element per row of coef
+temperature_factor = per_aircraft(temperature_factor_s, defaults=(0.0,))
+max_climb = per_aircraft(max_climb_s, 2, defaults=(0.0,))
+descent_ratio = per_aircraft(descent_ratio_s)
+reduced_climb_power = per_aircraft(reduced_climb_power_s)

@@ -2,64 +2,87 @@
 
 BADA 3 user manual Eq. 3.1-23 (CAS -> TAS), 3.1-24 (TAS -> CAS), 3.1-26 (Mach) and 3.1-27..29
 (crossover). IAS is taken equal to CAS, as the paper does. Altitudes are pressure altitudes (m).
+Compiled scalar functions (``*_s``) and their array forms (same names without ``_s``).
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from viz_sim.physics import atmosphere as atm
+from viz_sim.physics.jit import elementwise, jit
 
-_MU = atm.MU
-
-
-def impact_pressure_ratio(cas):
-    """qc/p0 for a calibrated airspeed (constant along a constant-CAS climb)."""
-    cas = np.asarray(cas, dtype=float)
-    return np.power(1.0 + 0.5 * _MU * atm.RHO0_ISA / atm.P0_ISA * cas * cas, 1.0 / _MU) - 1.0
+MU = atm.MU
+assert abs(1.0 / MU - 3.5) < 1e-15  # pow_inv_mu_s below is x ** 3.5, i.e. kappa = 1.4
 
 
-def cas_to_tas(cas, h, dt_isa=0.0):
-    """TAS from CAS, m/s (BADA 3.1-23 / the paper's Eq. A-4 at any altitude)."""
-    p = atm.pressure(h)
-    rho = atm.density(h, dt_isa)
-    inner = np.power(1.0 + atm.P0_ISA / p * impact_pressure_ratio(cas), _MU) - 1.0
-    return np.sqrt(2.0 / _MU * p / rho * inner)
+@jit
+def pow_inv_mu_s(x):
+    """x ** (1/mu) = x ** 3.5 for kappa = 1.4, without a general pow."""
+    return x * x * x * math.sqrt(x)
 
 
-def tas_to_cas(tas, h, dt_isa=0.0):
+@jit
+def impact_pressure_ratio_s(cas):
+    """qc/p0 for a calibrated airspeed (constant along a constant-CAS climb; BADA 3.1-23's bracket)."""
+    return pow_inv_mu_s(1.0 + 0.5 * MU * atm.RHO0_ISA / atm.P0_ISA * cas * cas) - 1.0
+
+
+@jit
+def cas_to_tas_s(cas, h, dti):
+    """TAS from CAS, m/s (BADA 3.1-23 / the paper's Eq. A-4 at any altitude): with p/rho = R T,
+    V^2 = (2/mu) R T ((1 + p0/p qc/p0)^mu - 1)."""
+    u = 1.0 + atm.P0_ISA / atm.pressure_s(h) * impact_pressure_ratio_s(cas)
+    return math.sqrt(2.0 / MU * atm.R_AIR * atm.temperature_s(h, dti) * (u ** MU - 1.0))
+
+
+@jit
+def tas_to_cas_s(tas, h, dti):
     """CAS from TAS, m/s (BADA 3.1-24)."""
-    tas = np.asarray(tas, dtype=float)
-    p = atm.pressure(h)
-    rho = atm.density(h, dt_isa)
-    qc_over_p = np.power(1.0 + 0.5 * _MU * rho / p * tas * tas, 1.0 / _MU) - 1.0
-    inner = np.power(1.0 + p / atm.P0_ISA * qc_over_p, _MU) - 1.0
-    return np.sqrt(2.0 / _MU * atm.P0_ISA / atm.RHO0_ISA * inner)
+    p = atm.pressure_s(h)
+    rho = atm.density_p_s(p, h, dti)
+    qcp = pow_inv_mu_s(1.0 + 0.5 * MU * rho / p * tas * tas) - 1.0
+    return math.sqrt(2.0 / MU * atm.P0_ISA / atm.RHO0_ISA * ((1.0 + p / atm.P0_ISA * qcp) ** MU - 1.0))
 
 
-def tas_to_mach(tas, h, dt_isa=0.0):
-    return np.asarray(tas, dtype=float) / atm.speed_of_sound(h, dt_isa)
+@jit
+def tas_to_mach_s(tas, h, dti):
+    """Mach number of a TAS (BADA 3.1-26)."""
+    return tas / atm.speed_of_sound_s(h, dti)
 
 
-def mach_to_tas(mach, h, dt_isa=0.0):
-    return np.asarray(mach, dtype=float) * atm.speed_of_sound(h, dt_isa)
+@jit
+def mach_to_tas_s(mach, h, dti):
+    return mach * atm.speed_of_sound_s(h, dti)
 
 
-def cas_to_mach(cas, h, dt_isa=0.0):
-    return tas_to_mach(cas_to_tas(cas, h, dt_isa), h, dt_isa)
+@jit
+def cas_to_mach_s(cas, h, dti):
+    return tas_to_mach_s(cas_to_tas_s(cas, h, dti), h, dti)
 
 
-def mach_to_cas(mach, h, dt_isa=0.0):
-    return tas_to_cas(mach_to_tas(mach, h, dt_isa), h, dt_isa)
+@jit
+def mach_to_cas_s(mach, h, dti):
+    return tas_to_cas_s(mach_to_tas_s(mach, h, dti), h, dti)
 
 
-def crossover_altitude(cas, mach):
+@jit
+def crossover_altitude_s(cas, mach):
     """Pressure altitude (m) at which a CAS and a Mach number give the same TAS (BADA 3.1-27).
 
     At constant CAS and Mach the ratio p/p0 there is fixed, so on the pressure-altitude scale the
     crossover does not depend on dT_ISA.
     """
-    mach = np.asarray(mach, dtype=float)
-    qc_cas = impact_pressure_ratio(cas)
-    qc_mach = np.power(1.0 + 0.5 * (atm.KAPPA - 1.0) * mach * mach, 1.0 / _MU) - 1.0
-    return atm.pressure_altitude_of(atm.P0_ISA * qc_cas / qc_mach)
+    qc_mach = pow_inv_mu_s(1.0 + 0.5 * (atm.KAPPA - 1.0) * mach * mach) - 1.0
+    return atm.pressure_altitude_of_s(atm.P0_ISA * impact_pressure_ratio_s(cas) / qc_mach)
+
+
+# array forms (dT_ISA defaults to 0)
+impact_pressure_ratio = elementwise(impact_pressure_ratio_s)
+cas_to_tas = elementwise(cas_to_tas_s, defaults=(0.0,))
+tas_to_cas = elementwise(tas_to_cas_s, defaults=(0.0,))
+tas_to_mach = elementwise(tas_to_mach_s, defaults=(0.0,))
+mach_to_tas = elementwise(mach_to_tas_s, defaults=(0.0,))
+cas_to_mach = elementwise(cas_to_mach_s, defaults=(0.0,))
+mach_to_cas = elementwise(mach_to_cas_s, defaults=(0.0,))
+crossover_altitude = elementwise(crossover_altitude_s)

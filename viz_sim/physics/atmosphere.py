@@ -8,13 +8,16 @@ Conventions (BADA 3 user manual section 3.1, and the paper's VERTICAL VELOCITY s
   ``h_trop = 11,000 m + dT_ISA / B`` (where it reaches 216.65 K), isothermal at 216.65 K above.
 * Density is the gas law ``p / (R T)``; speed of sound ``sqrt(kappa R T)``.
 
-With ``dT_ISA = 0`` all of this is the ICAO standard atmosphere (Doc 7488). Every function takes
-and returns numpy arrays (broadcasting), never loops.
+With ``dT_ISA = 0`` all of this is the ICAO standard atmosphere (Doc 7488). Each formula is a
+compiled scalar function (``*_s``, called by the step); the names without ``_s`` are their array
+forms (:func:`viz_sim.physics.jit.elementwise`).
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
+from viz_sim.physics.jit import elementwise, jit
 
 # ICAO / BADA 3 physical constants (BADA 3 user manual 3.1-1..3.1-3)
 KAPPA = 1.4  # isentropic exponent of air
@@ -24,92 +27,117 @@ B_LAPSE = 0.0065  # K/m, tropospheric lapse rate (-beta_T)
 T0_ISA = 288.15  # K
 P0_ISA = 101325.0  # Pa
 RHO0_ISA = P0_ISA / (R_AIR * T0_ISA)  # 1.225 kg/m^3
-A0_ISA = float(np.sqrt(KAPPA * R_AIR * T0_ISA))  # 340.294 m/s
+A0_ISA = math.sqrt(KAPPA * R_AIR * T0_ISA)  # 340.294 m/s
 T_TROP = 216.65  # K, temperature of the (isothermal) lower stratosphere
 H_TROP_ISA = 11000.0  # m
 MU = (KAPPA - 1.0) / KAPPA  # the paper's mu = (gamma - 1)/gamma
 PRESSURE_EXP = G0 / (B_LAPSE * R_AIR)  # 5.25588: p/p0 = (T/T0)^this in the ISA troposphere
 P_TROP_ISA = P0_ISA * (T_TROP / T0_ISA) ** PRESSURE_EXP  # 22632 Pa
+STRAT_B = G0 / (R_AIR * T_TROP)  # 1/m, the stratosphere's pressure decay (the paper's b)
 
 
-def tropopause(dt_isa=0.0):
+@jit
+def tropopause_s(dti):
     """Tropopause pressure altitude, m: ``11,000 + dT_ISA / 0.0065`` (the paper, after Eq. 5)."""
-    return H_TROP_ISA + np.asarray(dt_isa, dtype=float) / B_LAPSE
+    return H_TROP_ISA + dti / B_LAPSE
 
 
-def std_temperature(h):
+@jit
+def std_temperature_s(h):
     """ICAO standard temperature at pressure altitude h (defines the pressure-altitude scale), K."""
-    h = np.asarray(h, dtype=float)
-    return np.where(h < H_TROP_ISA, T0_ISA - B_LAPSE * h, T_TROP)
+    return T0_ISA - B_LAPSE * h if h < H_TROP_ISA else T_TROP
 
 
-def std_temperature_dh(h):
+@jit
+def std_temperature_dh_s(h):
     """d(std_temperature)/dh, K/m."""
-    h = np.asarray(h, dtype=float)
-    return np.where(h < H_TROP_ISA, -B_LAPSE, 0.0)
+    return -B_LAPSE if h < H_TROP_ISA else 0.0
 
 
-def temperature(h, dt_isa=0.0):
-    """Static air temperature at pressure altitude h with deviation dT_ISA, K (Eq. A-2 ground)."""
-    h = np.asarray(h, dtype=float)
-    return np.maximum(T0_ISA + dt_isa - B_LAPSE * h, T_TROP)
+@jit
+def temperature_s(h, dti):
+    """Static air temperature at pressure altitude h with deviation dT_ISA, K (Eq. A-2 at ground)."""
+    return max(T0_ISA + dti - B_LAPSE * h, T_TROP)
 
 
-def temperature_dh(h, dt_isa=0.0):
+@jit
+def temperature_dh_s(h, dti):
     """dT/dh, K/m: -B below the tropopause, 0 above."""
-    h = np.asarray(h, dtype=float)
-    return np.where(h < tropopause(dt_isa), -B_LAPSE, 0.0)
+    return -B_LAPSE if h < tropopause_s(dti) else 0.0
 
 
-def pressure(h):
+@jit
+def pressure_s(h):
     """Static pressure at pressure altitude h, Pa (BADA 3.1-18 / 3.1-20). Independent of dT_ISA."""
-    h = np.asarray(h, dtype=float)
-    tropo = P0_ISA * np.power(np.maximum(1.0 - B_LAPSE * h / T0_ISA, 1e-9), PRESSURE_EXP)
-    strato = P_TROP_ISA * np.exp(-G0 / (R_AIR * T_TROP) * (h - H_TROP_ISA))
-    return np.where(h < H_TROP_ISA, tropo, strato)
+    if h < H_TROP_ISA:
+        return P0_ISA * max(1.0 - B_LAPSE * h / T0_ISA, 1e-9) ** PRESSURE_EXP
+    return P_TROP_ISA * math.exp(-STRAT_B * (h - H_TROP_ISA))
 
 
-def pressure_dh(h):
-    """dp/dh, Pa/m: the hydrostatic law on the pressure-altitude scale, -p g / (R T_std)."""
-    return -pressure(h) * G0 / (R_AIR * std_temperature(h))
+@jit
+def density_p_s(p, h, dti):
+    """Air density, kg/m^3, from the static pressure p at h: the gas law p / (R T) (BADA 3.1-21)."""
+    return p / (R_AIR * temperature_s(h, dti))
 
 
-def density(h, dt_isa=0.0):
-    """Air density, kg/m^3: the gas law p / (R T) (BADA 3.1-21)."""
-    return pressure(h) / (R_AIR * temperature(h, dt_isa))
+@jit
+def density_s(h, dti):
+    """Air density at pressure altitude h, kg/m^3."""
+    return density_p_s(pressure_s(h), h, dti)
 
 
-def density_dh(h, dt_isa=0.0):
-    """d(rho)/dh, kg/m^4, analytic: rho * (p'/p - T'/T)."""
-    t = temperature(h, dt_isa)
-    rho = pressure(h) / (R_AIR * t)
-    return rho * (-G0 / (R_AIR * std_temperature(h)) - temperature_dh(h, dt_isa) / t)
+@jit
+def density_dh_p_s(rho, h, dti):
+    """d(rho)/dh, kg/m^4, for density rho at h: rho (p'/p - T'/T), p'/p = -g / (R T_std)."""
+    return rho * (-G0 / (R_AIR * std_temperature_s(h)) - temperature_dh_s(h, dti) / temperature_s(h, dti))
 
 
-def speed_of_sound(h, dt_isa=0.0):
+@jit
+def density_dh_s(h, dti):
+    return density_dh_p_s(density_s(h, dti), h, dti)
+
+
+@jit
+def speed_of_sound_s(h, dti):
     """Speed of sound, m/s (BADA 3.1-22)."""
-    return np.sqrt(KAPPA * R_AIR * temperature(h, dt_isa))
+    return math.sqrt(KAPPA * R_AIR * temperature_s(h, dti))
 
 
-def geometric_factor(h, dt_isa=0.0):
+@jit
+def geometric_factor_s(h, dti):
     """``(T - dT_ISA)/T`` generalised: T_std(h)/T(h) = dh_pressure/dz_geopotential.
 
-    This is BADA 3's factor (user manual Eq. 3.2-1a/3.8-1) that turns the energy balance, written for
+    BADA 3's factor (user manual Eq. 3.2-1a/3.8-1) that turns the energy balance, written for
     geopotential height, into the rate of pressure altitude.
     """
-    return std_temperature(h) / temperature(h, dt_isa)
+    return std_temperature_s(h) / temperature_s(h, dti)
 
 
-def geometric_factor_dh(h, dt_isa=0.0):
-    """d/dh of :func:`geometric_factor`, 1/m (analytic quotient rule)."""
-    t = temperature(h, dt_isa)
-    ts = std_temperature(h)
-    return (std_temperature_dh(h) * t - ts * temperature_dh(h, dt_isa)) / (t * t)
+@jit
+def geometric_factor_dh_s(h, dti):
+    """d/dh of :func:`geometric_factor_s`, 1/m (quotient rule)."""
+    t = temperature_s(h, dti)
+    return (std_temperature_dh_s(h) * t - std_temperature_s(h) * temperature_dh_s(h, dti)) / (t * t)
 
 
-def pressure_altitude_of(p):
-    """Inverse of :func:`pressure`: the pressure altitude at which the static pressure is p, m."""
-    p = np.asarray(p, dtype=float)
-    tropo = T0_ISA / B_LAPSE * (1.0 - np.power(p / P0_ISA, 1.0 / PRESSURE_EXP))
-    strato = H_TROP_ISA - R_AIR * T_TROP / G0 * np.log(p / P_TROP_ISA)
-    return np.where(p > P_TROP_ISA, tropo, strato)
+@jit
+def pressure_altitude_of_s(p):
+    """Inverse of :func:`pressure_s`: the pressure altitude at which the static pressure is p, m."""
+    if p > P_TROP_ISA:
+        return T0_ISA / B_LAPSE * (1.0 - (p / P0_ISA) ** (1.0 / PRESSURE_EXP))
+    return H_TROP_ISA - R_AIR * T_TROP / G0 * math.log(p / P_TROP_ISA)
+
+
+# array forms (the same functions over numpy arrays; dT_ISA defaults to 0)
+tropopause = elementwise(tropopause_s, defaults=(0.0,))
+std_temperature = elementwise(std_temperature_s)
+std_temperature_dh = elementwise(std_temperature_dh_s)
+temperature = elementwise(temperature_s, defaults=(0.0,))
+temperature_dh = elementwise(temperature_dh_s, defaults=(0.0,))
+density = elementwise(density_s, defaults=(0.0,))
+density_dh = elementwise(density_dh_s, defaults=(0.0,))
+speed_of_sound = elementwise(speed_of_sound_s, defaults=(0.0,))
+geometric_factor = elementwise(geometric_factor_s, defaults=(0.0,))
+geometric_factor_dh = elementwise(geometric_factor_dh_s, defaults=(0.0,))
+pressure = elementwise(pressure_s)
+pressure_altitude_of = elementwise(pressure_altitude_of_s)

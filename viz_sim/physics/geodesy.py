@@ -1,89 +1,160 @@
 """WGS-84 geodesy for the position integrator: radii of curvature, a midpoint position step, ECEF and ENU.
 
-Everything is vectorised over aircraft (numpy broadcasting, no loops); angles are radians, lengths metres.
-Formulas: NIMA TR8350.2 (WGS-84 definition, radii of curvature and geodetic->ECEF, ch. 3-4) and
-Torge & Mueller, *Geodesy* (4th ed.) 6.2 for M and N; the ENU rotation is the standard one
-(e.g. Hofmann-Wellenhof et al., *GNSS*, local-level frame).
+Angles are radians, lengths metres. Formulas: NIMA TR8350.2 (WGS-84 definition, radii of curvature
+and geodetic->ECEF, ch. 3-4) and Torge & Mueller, *Geodesy* (4th ed.) 6.2 for M and N; the ENU
+rotation is the standard one (e.g. Hofmann-Wellenhof et al., *GNSS*, local-level frame). Compiled
+scalar functions (``*_s``, what the step calls) and their array forms.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
+from viz_sim.physics.jit import elementwise, jit
 
 # WGS-84 defining parameters (NIMA TR8350.2)
 A_WGS84 = 6378137.0  # m, semi-major axis
 F_WGS84 = 1.0 / 298.257223563  # flattening
 E2_WGS84 = F_WGS84 * (2.0 - F_WGS84)  # first eccentricity squared
 B_WGS84 = A_WGS84 * (1.0 - F_WGS84)  # m, semi-minor axis
-
-TWO_PI = 2.0 * np.pi
-
-
-def radii(lat_rad):
-    """Meridional (M) and prime-vertical (N) radii of curvature, m, at geodetic latitude ``lat_rad``.
-
-    ``N = a / sqrt(1 - e^2 sin^2 phi)``, ``M = a (1 - e^2) / (1 - e^2 sin^2 phi)^(3/2)``
-    (TR8350.2 ch. 4; Torge & Mueller 6.2).
-    """
-    s = np.sin(np.asarray(lat_rad, dtype=float))
-    w2 = 1.0 - E2_WGS84 * s * s
-    n = A_WGS84 / np.sqrt(w2)
-    m = n * (1.0 - E2_WGS84) / w2
-    return m, n
+TWO_PI = 2.0 * math.pi
 
 
-def wrap_lon_rad(lon_rad):
-    """Longitude wrapped to [-pi, pi)."""
-    return np.mod(np.asarray(lon_rad, dtype=float) + np.pi, TWO_PI) - np.pi
+@jit
+def mod_s(x, m):
+    """Python's x % m for m > 0, without the slow generic float modulo."""
+    return x - m * math.floor(x / m)
 
 
-def advance(lat_rad, lon_rad, h_m, v_north, v_east, dt):
-    """Second-order (midpoint) step of geodetic position under a ground velocity, returns ``(lat_rad, lon_rad)``.
+@jit
+def wrap_pi_s(a):
+    """Angle (difference) wrapped to [-pi, pi)."""
+    return mod_s(a + math.pi, TWO_PI) - math.pi
+
+
+@jit
+def wrap_2pi_s(a):
+    return mod_s(a, TWO_PI)
+
+
+@jit
+def radii_s(sin_lat):
+    """Meridional (M) and prime-vertical (N) radii of curvature, m, from s = sin(geodetic latitude):
+    ``N = a / sqrt(1 - e^2 s^2)``, ``M = a (1 - e^2) / (1 - e^2 s^2)^(3/2)`` (TR8350.2 ch. 4)."""
+    w2 = 1.0 - E2_WGS84 * sin_lat * sin_lat
+    n = A_WGS84 / math.sqrt(w2)
+    return n * (1.0 - E2_WGS84) / w2, n
+
+
+@jit
+def sin_cos_add_s(s, c, d):
+    """sin, cos of (x + d) from s = sin x, c = cos x, for |d| < ~1e-3 rad (a step's change of
+    latitude is ~1e-5 rad): the series are then exact to rounding."""
+    d2 = d * d
+    sin_d, cos_d = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)), 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0)
+    return s * cos_d + c * sin_d, c * cos_d - s * sin_d
+
+
+@jit
+def advance_sc_s(lat, lon, s0, c0, h, v_north, v_east, dt):
+    """Second-order (midpoint) step of geodetic position under a ground velocity, given s0, c0 =
+    sin, cos of ``lat``: ``(lat_new, lon_new, lat_mid, sin and cos of lat_mid)``.
 
     The kinematic equations on the ellipsoid at height h (e.g. Farrell, *Aided Navigation*, ch. 2):
-    ``dphi/dt = v_n / (M + h)``, ``dlambda/dt = v_e / ((N + h) cos phi)``. The radii depend on latitude only,
-    so a half step with the radii at the start latitude gives the mid latitude, and the full step uses the
-    radii and cos(phi) there (explicit midpoint rule, local error O(dt^3)). ``v_north``/``v_east`` (m/s) are the
-    components the caller evaluated at mid-step (so the whole scheme is RK2 when the velocity depends on
-    position). Not defined at the geographic poles (cos phi = 0); the longitude is wrapped to [-pi, pi).
+    ``dphi/dt = v_n / (M + h)``, ``dlambda/dt = v_e / ((N + h) cos phi)``. The radii depend on
+    latitude only, so a half step with the radii at the start gives the mid latitude, and the full
+    step uses the radii and cos(phi) there (explicit midpoint rule, local error O(dt^3)); v_n, v_e are
+    the mid-step velocity. Not defined at the poles; the longitude is wrapped to [-pi, pi).
     """
-    lat_rad = np.asarray(lat_rad, dtype=float)
-    h_m = np.asarray(h_m, dtype=float)
-    m0, _ = radii(lat_rad)
-    lat_mid = lat_rad + 0.5 * dt * v_north / (m0 + h_m)
-    m_mid, n_mid = radii(lat_mid)
-    lat_new = lat_rad + dt * v_north / (m_mid + h_m)
-    lon_new = np.asarray(lon_rad, dtype=float) + dt * v_east / ((n_mid + h_m) * np.cos(lat_mid))
-    return lat_new, wrap_lon_rad(lon_new)
+    lat_mid = lat + 0.5 * dt * v_north / (radii_s(s0)[0] + h)
+    s_mid, c_mid = sin_cos_add_s(s0, c0, lat_mid - lat)
+    m_mid, n_mid = radii_s(s_mid)
+    lat_new = lat + dt * v_north / (m_mid + h)
+    lon_new = wrap_pi_s(lon + dt * v_east / ((n_mid + h) * c_mid))
+    return lat_new, lon_new, lat_mid, s_mid, c_mid
 
 
-def ecef(lat_rad, lon_rad, h_m):
-    """Geodetic -> Earth-centred Earth-fixed (x, y, z), m (TR8350.2 ch. 4)."""
-    lat_rad = np.asarray(lat_rad, dtype=float)
-    lon_rad = np.asarray(lon_rad, dtype=float)
-    h_m = np.asarray(h_m, dtype=float)
-    _, n = radii(lat_rad)
-    cos_lat = np.cos(lat_rad)
-    x = (n + h_m) * cos_lat * np.cos(lon_rad)
-    y = (n + h_m) * cos_lat * np.sin(lon_rad)
-    z = (n * (1.0 - E2_WGS84) + h_m) * np.sin(lat_rad)
-    return x, y, z
+@jit
+def advance_s(lat, lon, h, v_north, v_east, dt):
+    """:func:`advance_sc_s` from the latitude alone: ``(lat_new, lon_new)``."""
+    r = advance_sc_s(lat, lon, math.sin(lat), math.cos(lat), h, v_north, v_east, dt)
+    return r[0], r[1]
 
 
-def enu(lat_rad, lon_rad, h_m, lat0_rad, lon0_rad, h0_m):
-    """Local east-north-up coordinates (e, n, u), m, of points about the origin (lat0, lon0, h0).
+@jit
+def ecef_sc_s(sp, cp, sl, cl, h):
+    """Geodetic -> Earth-centred Earth-fixed (x, y, z), m, from the sines and cosines of latitude
+    and longitude (TR8350.2 ch. 4)."""
+    n = A_WGS84 / math.sqrt(1.0 - E2_WGS84 * sp * sp)
+    return (n + h) * cp * cl, (n + h) * cp * sl, (n * (1.0 - E2_WGS84) + h) * sp
 
-    Closed form: ECEF difference rotated into the origin's local frame
-    ``e = -sin l0 dx + cos l0 dy``, ``n = -sin p0 cos l0 dx - sin p0 sin l0 dy + cos p0 dz``,
-    ``u = cos p0 cos l0 dx + cos p0 sin l0 dy + sin p0 dz`` (Hofmann-Wellenhof et al.).
-    This is the same as PROJ's ``+proj=topocentric``.
-    """
-    x, y, z = ecef(lat_rad, lon_rad, h_m)
-    x0, y0, z0 = ecef(lat0_rad, lon0_rad, h0_m)
+
+@jit
+def ecef_s(lat, lon, h):
+    return ecef_sc_s(math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon), h)
+
+
+@jit
+def enu_velocity_to_ecef_s(sp, cp, sl, cl, v_north, v_east):
+    """A horizontal velocity (north, east) at a point, in ECEF axes (the local-level rotation)."""
+    return -sp * cl * v_north - sl * v_east, -sp * sl * v_north + cl * v_east, cp * v_north
+
+
+@jit
+def ground_ecef_sc_s(sp, cp, sl, cl, v_north, v_east):
+    """The separation monitor's input for one aircraft: its ground point (h = 0) and ground
+    velocity in ECEF, ``(x, y, z, vx, vy, vz)``."""
+    x, y, z = ecef_sc_s(sp, cp, sl, cl, 0.0)
+    vx, vy, vz = enu_velocity_to_ecef_s(sp, cp, sl, cl, v_north, v_east)
+    return x, y, z, vx, vy, vz
+
+
+@jit
+def ground_ecef_s(lat, lon, track, gs):
+    return ground_ecef_sc_s(math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon),
+                            gs * math.cos(track), gs * math.sin(track))
+
+
+@jit
+def enu_s(lat, lon, h, lat0, lon0, h0):
+    """Local east-north-up coordinates (e, n, u), m, of a point about the origin (lat0, lon0, h0):
+    the ECEF difference rotated into the origin's local frame (Hofmann-Wellenhof et al.; the same
+    as PROJ's ``+proj=topocentric``)."""
+    x, y, z = ecef_s(lat, lon, h)
+    x0, y0, z0 = ecef_s(lat0, lon0, h0)
     dx, dy, dz = x - x0, y - y0, z - z0
-    sp, cp = np.sin(lat0_rad), np.cos(lat0_rad)
-    sl, cl = np.sin(lon0_rad), np.cos(lon0_rad)
-    e = -sl * dx + cl * dy
-    n = -sp * cl * dx - sp * sl * dy + cp * dz
-    u = cp * cl * dx + cp * sl * dy + sp * dz
-    return e, n, u
+    sp, cp = math.sin(lat0), math.cos(lat0)
+    sl, cl = math.sin(lon0), math.cos(lon0)
+    return (-sl * dx + cl * dy, -sp * cl * dx - sp * sl * dy + cp * dz,
+            cp * cl * dx + cp * sl * dy + sp * dz)
+
+
+@jit
+def local_offset_s(lat, lon, lat_to, lon_to):
+    """(north, east) metres from (lat, lon) to (lat_to, lon_to) in the local tangent frame on the
+    WGS-84 radii at (lat, lon): exact to well under 0.1 % over the tens of NM guidance looks ahead."""
+    m, n = radii_s(math.sin(lat))
+    return (lat_to - lat) * m, wrap_pi_s(lon_to - lon) * n * math.cos(lat)
+
+
+@jit
+def bearing_distance_s(lat, lon, lat_to, lon_to):
+    """True bearing (rad) and distance (m) to a point, local tangent frame."""
+    dn, de = local_offset_s(lat, lon, lat_to, lon_to)
+    return wrap_2pi_s(math.atan2(de, dn)), math.hypot(dn, de)
+
+
+@jit
+def _radii_lat(lat):
+    return radii_s(math.sin(lat))
+
+
+# array forms
+radii = elementwise(_radii_lat, 2)
+wrap_lon_rad = elementwise(wrap_pi_s)
+advance = elementwise(advance_s, 2)
+ecef = elementwise(ecef_s, 3)
+enu = elementwise(enu_s, 3)
+ground_ecef = elementwise(ground_ecef_s, 6)
+local_offset = elementwise(local_offset_s, 2)
+bearing_distance = elementwise(bearing_distance_s, 2)

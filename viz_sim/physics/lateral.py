@@ -10,59 +10,77 @@ the commanded heading with the wings (nearly) level snaps onto it.
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from viz_sim.physics.atmosphere import G0
+from viz_sim.physics.geodesy import TWO_PI, mod_s, wrap_pi_s
+from viz_sim.physics.jit import elementwise, jit
 
-TWO_PI = 2.0 * np.pi
-
-
-def wrap_pi(angle):
-    """Angle difference wrapped to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % TWO_PI - np.pi
+CAPTURE_TOL_RAD = 1e-4  # heading error and bank below which the heading is captured
 
 
-def wrap_2pi(angle):
-    return np.asarray(angle) % TWO_PI
+@jit
+def sign_s(x):
+    return 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
 
 
-def turn_radius(tas, bank):
+@jit
+def turn_radius_s(tas, bank):
     """Radius of a coordinated level turn, m: V^2 / (g tan(bank))."""
-    return tas * tas / (G0 * np.tan(bank))
+    return tas * tas / (G0 * math.tan(bank))
 
 
-def bank_command(heading_error, tas, bank_nom, roll_rate, bank=0.0, dt=0.0):
-    """Commanded bank (rad, signed like the heading error) with roll-out anticipation.
-
-    ``bank``/``dt``: the current bank and the step; the heading change the current turn makes
-    during this step is taken off the error first (the bank can only follow one step later).
-    """
-    err = np.abs(heading_error)
-    v = np.maximum(tas, 1.0)
-    toward = np.maximum(np.sign(heading_error) * G0 * np.tan(bank) / v, 0.0)
-    left = np.maximum(err - toward * dt, 0.0)
+@jit
+def bank_command_s(heading_error, tas, bank_nom, roll_rate, bank, dt):
+    """Commanded bank (rad, signed like the heading error) with roll-out anticipation; the heading
+    change the current bank makes during this step is taken off the error first."""
+    v = max(tas, 1.0)
+    sg = sign_s(heading_error)
+    left = max(abs(heading_error) - max(sg * G0 * math.tan(bank) / v, 0.0) * dt, 0.0)
     # arccos(exp(-x)), written 2 atan(sqrt(tanh(x/2))) to stay well conditioned near x = 0
-    allow = 2.0 * np.arctan(np.sqrt(np.tanh(0.5 * left * roll_rate * v / G0)))
-    return np.sign(heading_error) * np.minimum(bank_nom, allow)
+    return sg * min(bank_nom, 2.0 * math.atan(math.sqrt(math.tanh(0.5 * left * roll_rate * v / G0))))
 
 
-def roll(bank, bank_cmd, roll_rate, dt):
+@jit
+def roll_s(bank, bank_cmd, roll_rate, dt):
     """Bank angle after dt, moving toward the command at no more than the roll rate."""
     step = roll_rate * dt
-    return bank + np.clip(bank_cmd - bank, -step, step)
+    return bank + min(max(bank_cmd - bank, -step), step)
 
 
-def turn(heading, bank_start, bank_end, tas, dt):
-    """Heading after dt and the mid-step heading, with the turn rate at the mean bank (midpoint)."""
-    rate = G0 * np.tan(0.5 * (bank_start + bank_end)) / np.maximum(tas, 1.0)
-    return wrap_2pi(heading + rate * dt), wrap_2pi(heading + 0.5 * rate * dt)
+@jit
+def turn_s(heading, bank_start, bank_end, tas, dt):
+    """Heading after dt and the mid-step heading, turning at the mean bank's rate (midpoint)."""
+    rate = G0 * math.tan(0.5 * (bank_start + bank_end)) / max(tas, 1.0)
+    return mod_s(heading + rate * dt, TWO_PI), mod_s(heading + 0.5 * rate * dt, TWO_PI)
 
 
-def capture(heading_before, heading, bank, heading_cmd, roll_rate, dt, tol=1e-4):
-    """Snap onto the commanded heading (no limit cycles): once within ``tol`` with wings level, or
-    when this step crossed the command with a bank the roll rate can take out in one step."""
-    e0 = wrap_pi(heading_cmd - heading_before)
-    e1 = wrap_pi(heading_cmd - heading)
-    crossed = (e0 * e1 <= 0.0) & (np.abs(e0) < 0.5 * np.pi) & (np.abs(bank) <= roll_rate * dt)
-    done = ((np.abs(e1) < tol) & (np.abs(bank) < tol)) | crossed
-    return np.where(done, heading_cmd, heading), np.where(done, 0.0, bank)
+@jit
+def capture_s(heading_before, heading, bank, heading_cmd, roll_rate, dt):
+    """Snap onto the commanded heading (no limit cycles): once within CAPTURE_TOL_RAD with wings
+    level, or when this step crossed the command with a bank the roll rate takes out in one step."""
+    e0 = wrap_pi_s(heading_cmd - heading_before)
+    e1 = wrap_pi_s(heading_cmd - heading)
+    if (abs(e1) < CAPTURE_TOL_RAD and abs(bank) < CAPTURE_TOL_RAD) or (
+            e0 * e1 <= 0.0 and abs(e0) < 0.5 * math.pi and abs(bank) <= roll_rate * dt):
+        return heading_cmd, 0.0
+    return heading, bank
+
+
+@jit
+def lateral_step_s(heading, bank, heading_cmd, tas, bank_nom, roll_rate, dt):
+    """One step of the lateral law: ``(bank_cmd, bank_new, heading_new, heading_mid)``."""
+    err = wrap_pi_s(heading_cmd - heading)
+    if err == 0.0 and bank == 0.0:  # straight and level: every term below is exactly zero
+        return 0.0, 0.0, heading_cmd, heading
+    bank_cmd = bank_command_s(err, tas, bank_nom, roll_rate, bank, dt)
+    bank_new = roll_s(bank, bank_cmd, roll_rate, dt)
+    hdg_new, hdg_mid = turn_s(heading, bank, bank_new, tas, dt)
+    hdg_new, bank_new = capture_s(heading, hdg_new, bank_new, heading_cmd, roll_rate, dt)
+    return bank_cmd, bank_new, hdg_new, hdg_mid
+
+
+# array forms
+wrap_pi = elementwise(wrap_pi_s)
+turn_radius = elementwise(turn_radius_s)
+lateral_step = elementwise(lateral_step_s, 4)

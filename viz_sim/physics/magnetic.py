@@ -15,13 +15,16 @@ the magnetic poles), then takes atan2.
 from __future__ import annotations
 
 import datetime as _dt
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from typing import NamedTuple
 
 import numpy as np
 
-from viz_sim.physics.geodesy import A_WGS84, E2_WGS84
+from viz_sim.physics.geodesy import A_WGS84, E2_WGS84, mod_s
+from viz_sim.physics.jit import jit
 from viz_sim.units import DEG
 
 WMM_FILE = "WMM_2025.COF"
@@ -252,48 +255,86 @@ class DeclinationGrid:
         max_err = float(err_deg[ok].max()) if ok.any() else 0.0
         return cls(year, lat_min_deg, lon_min_deg, step, n_lat, n_lon, alt, x, y, max_err)
 
+    def table(self) -> DeclinationTable:
+        """The grid as the step takes it (a NamedTuple of arrays)."""
+        return DeclinationTable(np.array([self.lat0_deg, self.lon0_deg, self.step_deg, self.n_lat, self.n_lon,
+                                          1.0 / self.step_deg], float),
+                                np.ascontiguousarray(self.alt_layers_m, dtype=float),
+                                np.ascontiguousarray(self.x_nt, dtype=float),
+                                np.ascontiguousarray(self.y_nt, dtype=float))
+
     def declination_rad(self, lat_rad, lon_rad, h_m):
-        """Interpolated declination, radians east of true north, at geodetic lat/lon (rad) and height h_m (m)."""
-        lat_deg = np.asarray(lat_rad, dtype=float) / DEG
-        # longitude modulo 360 from the box's west edge, so boxes across the antimeridian work
-        lon_deg = self.lon0_deg + np.mod(np.asarray(lon_rad, dtype=float) / DEG - self.lon0_deg, 360.0)
-        fi = (lat_deg - self.lat0_deg) / self.step_deg
-        fj = (lon_deg - self.lon0_deg) / self.step_deg
-        eps = 1e-9  # round-off on the edges
-        if np.any((fi < -eps) | (fi > self.n_lat - 1 + eps) | (fj > self.n_lon - 1 + eps)):
+        """Interpolated declination, radians east of true north, at geodetic lat/lon (rad) and height h_m (m)
+        (:func:`declination_s` over arrays); a point outside the box raises ``ValueError``."""
+        lat, lon, h = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (lat_rad, lon_rad, h_m)))
+        out = np.empty(lat.shape)
+        flat = [np.array(a, dtype=float).reshape(-1) for a in (lat, lon, h)]  # (copies: broadcast views are read-only)
+        _declination_loop(*flat, self.table(), out.reshape(-1))
+        if np.isnan(out).any():
             raise ValueError(
                 f"point outside the declination grid lat [{self.lat0_deg}, {self.lat_max_deg}] "
                 f"lon [{self.lon0_deg}, {self.lon_max_deg}] deg"
             )
-        i = np.clip(np.floor(fi).astype(np.intp), 0, self.n_lat - 2)
-        j = np.clip(np.floor(fj).astype(np.intp), 0, self.n_lon - 2)
-        wi = fi - i
-        wj = fj - j
+        return out
 
-        alt = self.alt_layers_m
-        if alt.size == 1:
-            k = np.zeros(np.shape(fi), dtype=np.intp)
-            wk = np.zeros(np.shape(fi))
-            k1 = k
-        else:
-            h_m = np.asarray(h_m, dtype=float)
-            k = np.clip(np.searchsorted(alt, h_m) - 1, 0, alt.size - 2)
-            wk = np.clip((h_m - alt[k]) / (alt[k + 1] - alt[k]), 0.0, 1.0)  # clamped outside the layers
-            k1 = k + 1
-        k, k1, wk = np.broadcast_arrays(k, k1, wk)
 
-        # flat indices of the 4 corners in the two bracketing layers
-        nl = self.n_lon
-        plane = self.n_lat * nl
-        base0 = k * plane + i * nl + j
-        base1 = k1 * plane + i * nl + j
-        w00 = (1.0 - wi) * (1.0 - wj)
-        w01 = (1.0 - wi) * wj
-        w10 = wi * (1.0 - wj)
-        w11 = wi * wj
-        out = []
-        for table in (self.x_nt.ravel(), self.y_nt.ravel()):
-            lo = w00 * table[base0] + w01 * table[base0 + 1] + w10 * table[base0 + nl] + w11 * table[base0 + nl + 1]
-            hi = w00 * table[base1] + w01 * table[base1 + 1] + w10 * table[base1 + nl] + w11 * table[base1 + nl + 1]
-            out.append(lo + wk * (hi - lo))
-        return np.arctan2(out[1], out[0])
+class DeclinationTable(NamedTuple):
+    """A :class:`DeclinationGrid` for compiled code: ``grid`` = (lat0, lon0, step, n_lat, n_lon,
+    1/step) in degrees; ``alt`` the layers (m); ``x``, ``y`` the field (n_alt, n_lat, n_lon), nT."""
+
+    grid: np.ndarray
+    alt: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+
+@jit
+def _bilinear_s(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
+    lo = (w00 * tab[k, ii, jj] + w01 * tab[k, ii, jj + 1] + w10 * tab[k, ii + 1, jj]
+          + w11 * tab[k, ii + 1, jj + 1])
+    hi = (w00 * tab[k1, ii, jj] + w01 * tab[k1, ii, jj + 1] + w10 * tab[k1, ii + 1, jj]
+          + w11 * tab[k1, ii + 1, jj + 1])
+    return lo + wk * (hi - lo)
+
+
+@jit
+def declination_s(lat, lon, h, dec):
+    """Declination (rad east of true north) at geodetic lat/lon (rad) and height h (m): X and Y
+    bilinear in latitude/longitude and linear in altitude (clamped outside the layers), then atan2.
+    NaN outside the box (longitudes are taken modulo 360 from its west edge). ``dec``: a
+    :class:`DeclinationTable`."""
+    g, alt = dec.grid, dec.alt
+    inv = g[5]
+    n_lat, n_lon = int(g[3]), int(g[4])
+    fi = (lat / DEG - g[0]) * inv
+    fj = mod_s(lon / DEG - g[1], 360.0) * inv
+    if fi < -1e-9 or fi > n_lat - 1 + 1e-9 or fj > n_lon - 1 + 1e-9:
+        return np.nan
+    # floor by truncation: fi > -1e-9 and fj >= 0, and the clip below maps -1 to 0 anyway
+    ii = min(max(int(fi), 0), n_lat - 2)
+    jj = min(max(int(fj), 0), n_lon - 2)
+    wi, wj = fi - ii, fj - jj
+    na = alt.size
+    if na == 2:  # the common case: two layers
+        k, k1 = 0, 1
+        wk = min(max((h - alt[0]) / (alt[1] - alt[0]), 0.0), 1.0)
+    elif na == 1:
+        k, k1, wk = 0, 0, 0.0
+    else:  # searchsorted(alt, h) - 1, clipped
+        k = na - 2
+        for q in range(na):
+            if h <= alt[q]:
+                k = q - 1
+                break
+        k = min(max(k, 0), na - 2)
+        k1 = k + 1
+        wk = min(max((h - alt[k]) / (alt[k1] - alt[k]), 0.0), 1.0)
+    w00, w01, w10, w11 = (1 - wi) * (1 - wj), (1 - wi) * wj, wi * (1 - wj), wi * wj
+    return math.atan2(_bilinear_s(dec.y, k, k1, ii, jj, w00, w01, w10, w11, wk),
+                      _bilinear_s(dec.x, k, k1, ii, jj, w00, w01, w10, w11, wk))
+
+
+@jit
+def _declination_loop(lat, lon, h, dec, out):
+    for i in range(lat.size):
+        out[i] = declination_s(lat[i], lon[i], h[i], dec)

@@ -8,21 +8,26 @@ changes by Eq. 12: dh = a_v dt^2 / 2 + V_v dt.
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
+from viz_sim.physics.jit import elementwise, jit
+from viz_sim.physics.lateral import sign_s
 
 
-def vertical_turn(vv, vv_cmd, av_mag, dt):
+@jit
+def vertical_turn_s(vv, vv_cmd, av_mag, dt):
     """Vertical acceleration that moves Vv toward its command without overshoot (Eq. 11)."""
-    diff = vv_cmd - vv
-    return np.clip(diff / dt, -av_mag, av_mag)
+    return min(max((vv_cmd - vv) / dt, -av_mag), av_mag)
 
 
-def altitude_step(h, vv, av, dt):
+@jit
+def altitude_step_s(h, vv, av, dt):
     """Eq. 12: the altitude after dt at constant vertical acceleration, and Vv(dt) by Eq. 11."""
     return h + vv * dt + 0.5 * av * dt * dt, vv + av * dt
 
 
-def level_off_vv(h, h_target, vv, av_mag, vv_now=0.0, dt=0.0):
+@jit
+def level_off_vv_s(h, h_target, vv, av_mag, vv_now, dt):
     """Commanded Vv for capturing a cleared altitude, never reversing.
 
     The command is the Vv wanted at the end of this step. From there a vertical roll-out at av_mag
@@ -31,7 +36,12 @@ def level_off_vv(h, h_target, vv, av_mag, vv_now=0.0, dt=0.0):
     the continuous sqrt(2 av |dh|).
     """
     dh = h_target - h
-    left = np.maximum(np.abs(dh) - 0.5 * np.abs(vv_now) * dt, 0.0)
     half = 0.5 * av_mag * dt
-    limit = np.sqrt(half * half + 2.0 * av_mag * left) - half
-    return np.sign(dh) * np.minimum(np.abs(vv), limit)
+    left = max(abs(dh) - 0.5 * abs(vv_now) * dt, 0.0)
+    return sign_s(dh) * min(abs(vv), math.sqrt(half * half + 2.0 * av_mag * left) - half)
+
+
+# array forms
+vertical_turn = elementwise(vertical_turn_s)
+altitude_step = elementwise(altitude_step_s, 2)
+level_off_vv = elementwise(level_off_vv_s, defaults=(0.0, 0.0))

@@ -17,6 +17,7 @@ from viz_sim.performance.coefficients import GlobalValues, gather
 from viz_sim.physics.magnetic import DeclinationGrid
 from viz_sim.scenario.schema import Scenario
 from viz_sim.sim import commands as cmd
+from viz_sim.sim.guidance import APPROACH_DIRECT, APPROACH_GLIDE_PATH
 from viz_sim.sim.state import (
     APPROACH,
     BADA,
@@ -29,9 +30,11 @@ from viz_sim.sim.state import (
     ROUTE,
     FleetSetup,
     FleetState,
+    StepConfig,
 )
-from viz_sim.stepper import StepConfig
+from viz_sim.sim.step import initialise
 
+APPROACH_MODES = {"glide_path": APPROACH_GLIDE_PATH, "direct": APPROACH_DIRECT}
 PHASE_CODES = {"climb": CLIMB, "cruise": CRUISE, "descent": DESCENT, "approach": APPROACH}
 #: Margin around the scenario's points for the declination grid: the farthest an airliner can go.
 MAX_GROUND_SPEED_MS = 320.0
@@ -205,6 +208,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         rwy_elev=np.array([r.elevation_m for r in rw]), rwy_course_mag=rwy_course_mag,
         rwy_course_true=np.mod(rwy_course_mag + rwy_decl, 2 * np.pi),
         rwy_glide=np.array([r.glide_rad for r in rw]),
+        rwy_mode=np.array([APPROACH_MODES[getattr(r, "approach_mode", "direct")] for r in rw], dtype=np.int64),
     )
     wp_shift = offs * n_wp
     z = np.zeros(N)
@@ -243,29 +247,3 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
     state = initialise(state, setup, cfg)
     return Simulation(scn, setup, state, cfg, table, tuple(f.callsign for f in flights),
                       tuple(f.type for f in flights), tuple(models[k].code for k in type_idx), R)
-
-
-def initialise(state: FleetState, setup: FleetSetup, cfg: StepConfig) -> FleetState:
-    """Fill what the scenario leaves to the model: scheduled IAS, BADA Vv/av, TAS, ground speed."""
-    from viz_sim.performance.configuration import configuration
-    from viz_sim.performance.vertical import vertical
-    from viz_sim.physics import tas_model as tm
-    from viz_sim.sim import guidance as gd
-
-    ias = state.ias
-    if np.isnan(ias).any():
-        sched, _ = gd.speed_target(state.replace(ias=np.where(np.isnan(ias), 1e9, ias)), setup,
-                                   cfg.glob, state.h, cfg.dt_isa)
-        ias = np.where(np.isnan(ias), sched, ias)
-    tas = tm.cas_hold(ias, state.h, cfg.dt_isa, cfg.tas_model)[0]
-    phase_perf = np.minimum(state.phase, DESCENT)
-    config = configuration(setup.coef, cfg.glob, phase_perf, state.h, ias, setup.mass)
-    v = vertical(setup.coef, cfg.glob, phase_perf, state.h, ias, np.zeros(len(ias), bool),
-                 setup.mass, cfg.dt_isa, cfg.tas_model)
-    use = ((state.phase == CLIMB) | (state.phase == DESCENT)) & cfg.bada_vertical
-    vn = tas * np.cos(state.hdg_true) + cfg.wind_n
-    ve = tas * np.sin(state.hdg_true) + cfg.wind_e
-    return state.replace(ias=ias, tas=tas, gs=np.hypot(vn, ve),
-                         track_true=np.mod(np.arctan2(ve, vn), 2 * np.pi),
-                         vv=np.where(use, v.vv, 0.0), av=np.where(use, v.av, 0.0),
-                         config=config.astype(np.int8))

@@ -16,7 +16,6 @@ import numpy as np
 from viz_sim.separation.monitor import SeparationMonitor
 from viz_sim.sim import commands
 from viz_sim.sim.build import Simulation
-from viz_sim.stepper import step
 
 
 @dataclass
@@ -47,15 +46,11 @@ def n_steps(sim: Simulation) -> int:
     return int(round(sim.scenario.duration_s / sim.config.dt))
 
 
-def stepper_for(sim: Simulation, backend: str = "numba"):
-    """The step function: the compiled kernel (default) or the numpy reference."""
-    if backend == "numba":
-        from viz_sim.sim.step import CompiledStep
+def stepper_for(sim: Simulation):
+    """The step of this simulation (:class:`viz_sim.sim.step.Stepper`)."""
+    from viz_sim.sim.step import Stepper
 
-        return CompiledStep(sim.setup, sim.config)
-    if backend != "numpy":
-        raise ValueError(f"backend must be 'numba' or 'numpy', got {backend!r}")
-    return lambda s: step(s, sim.setup, sim.config)
+    return Stepper(sim.setup, sim.config)
 
 
 def _same_motion(a, b) -> bool:
@@ -83,8 +78,7 @@ class _DeferredInterrupt:
             self._old = None
 
 
-def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True,
-        backend: str = "numba") -> RunResult:
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, backend="numba") -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
@@ -95,7 +89,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
                                 sim.n_reps, predict) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
-    advance = stepper_for(sim, backend)
+    advance = stepper_for(sim)
     total = n_steps(sim)
     t0 = time.perf_counter()
     ac_steps = 0

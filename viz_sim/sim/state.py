@@ -12,20 +12,51 @@ parameters (type coefficients, mass, roll rate, nominal bank, route, runway) liv
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass, fields, replace
+from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 
-from viz_sim.performance.coefficients import Coefficients
+from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, PHASE_NAMES, Phase
+from viz_sim.performance.coefficients import Coefficients, GlobalValues
 
-# flight phases (CLIMB/CRUISE/DESCENT share the codes of performance.configuration)
-CLIMB, CRUISE, DESCENT, APPROACH, LANDED = 0, 1, 2, 3, 4
-PHASE_NAMES = ("climb", "cruise", "descent", "approach", "landed")
-# vertical source: the paper's flip-flop between BADA and the kinematic (commanded) values
-BADA, KINEMATIC = 0, 1
-VSRC_NAMES = ("bada", "kinematic")
-# lateral modes
-HDG, ROUTE, LOC = 0, 1, 2
+__all__ = ["APPROACH", "BADA", "CLIMB", "CRUISE", "DESCENT", "HDG", "KINEMATIC", "LANDED", "LOC", "PHASE_NAMES",
+           "ROUTE", "VSRC_NAMES", "FleetSetup", "FleetState", "LateralMode", "Phase", "StepConfig",
+           "VerticalSource"]
+
+
+class VerticalSource(IntEnum):
+    """Where Vv and av come from: the paper's flip-flop between BADA and the kinematic values."""
+
+    BADA = 0
+    KINEMATIC = 1
+
+
+class LateralMode(IntEnum):
+    HDG = 0  # fly the commanded heading
+    ROUTE = 1  # fly the route's legs
+    LOC = 2  # intercept and follow the final approach course
+
+
+BADA, KINEMATIC = (int(v) for v in VerticalSource)
+VSRC_NAMES = tuple(v.name.lower() for v in VerticalSource)
+HDG, ROUTE, LOC = (int(m) for m in LateralMode)
+
+
+@dataclass(frozen=True)
+class StepConfig:
+    """Scenario-wide settings the step needs (SI)."""
+
+    dt: float
+    glob: GlobalValues
+    declination: object  # a DeclinationGrid (has .table() and .declination_rad(lat, lon, h))
+    dt_isa: float | np.ndarray = 0.0  # K: one value, or one per aircraft (Monte Carlo replications)
+    tas_model: str = "bada"
+    bada_vertical: bool = True  # False: ``vertical_model: kinematic``
+    wind_n: float = 0.0  # m/s, the wind blows toward north
+    wind_e: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -55,6 +86,7 @@ class FleetSetup:
     rwy_course_mag: np.ndarray  # rad
     rwy_course_true: np.ndarray  # rad
     rwy_glide: np.ndarray  # rad
+    rwy_mode: np.ndarray  # int: guidance.APPROACH_GLIDE_PATH or APPROACH_DIRECT
 
     def __len__(self) -> int:
         return len(self.rep)
@@ -110,3 +142,71 @@ class FleetState:
             f.name: (getattr(self, f.name) if f.name == "t" else getattr(self, f.name)[index])
             for f in fields(self)
         })
+
+    def arrays(self) -> StateArrays:
+        """The state's arrays as the step kernel takes them (a NamedTuple, no copy)."""
+        return StateArrays(*(getattr(self, k) for k in StateArrays._fields))
+
+    @classmethod
+    def from_arrays(cls, t: float, a: StateArrays) -> FleetState:
+        return cls(t, *a)
+
+    def empty_like(self) -> StateArrays:
+        """Uninitialised arrays of this state's shapes and dtypes, for the step to write."""
+        return StateArrays(*(np.empty_like(getattr(self, k)) for k in StateArrays._fields))
+
+
+#: :class:`FleetState` without the clock, as a NamedTuple of its arrays (numba takes NamedTuples)
+StateArrays = namedtuple("StateArrays", [f.name for f in fields(FleetState) if f.name != "t"])
+
+
+class AircraftTable(NamedTuple):
+    """Per-aircraft constants of :class:`FleetSetup` the step reads, plus the step's dT_ISA."""
+
+    mass: np.ndarray
+    spawn_t: np.ndarray
+    bank_nom: np.ndarray
+    bank_nom_low: np.ndarray
+    roll_rate: np.ndarray
+    av_cmd: np.ndarray
+    acc_long: np.ndarray
+    dt_isa: np.ndarray  # K
+
+
+class RouteTable(NamedTuple):
+    """The flat waypoint table (rad, m, m/s; NaN: no constraint)."""
+
+    lat: np.ndarray
+    lon: np.ndarray
+    alt: np.ndarray
+    ias: np.ndarray
+
+
+class RunwayTable(NamedTuple):
+    lat: np.ndarray
+    lon: np.ndarray
+    elev: np.ndarray
+    course_true: np.ndarray
+    course_mag: np.ndarray
+    glide: np.ndarray
+    mode: np.ndarray
+
+
+def _c(a, dtype=float):
+    return np.ascontiguousarray(a, dtype=dtype)
+
+
+def aircraft_table(setup: FleetSetup, dt_isa) -> AircraftTable:
+    n = len(setup)
+    return AircraftTable(_c(setup.mass), _c(setup.spawn_t), _c(setup.bank_nom), _c(setup.bank_nom_low),
+                         _c(setup.roll_rate), _c(setup.av_cmd), _c(setup.acc_long),
+                         _c(np.broadcast_to(np.asarray(dt_isa, dtype=float), (n,))))
+
+
+def route_table(setup: FleetSetup) -> RouteTable:
+    return RouteTable(_c(setup.wp_lat), _c(setup.wp_lon), _c(setup.wp_alt), _c(setup.wp_ias))
+
+
+def runway_table(setup: FleetSetup) -> RunwayTable:
+    return RunwayTable(_c(setup.rwy_lat), _c(setup.rwy_lon), _c(setup.rwy_elev), _c(setup.rwy_course_true),
+                       _c(setup.rwy_course_mag), _c(setup.rwy_glide), _c(setup.rwy_mode, np.int64))

@@ -1,840 +1,486 @@
-"""The compiled twin of :func:`viz_sim.stepper.step`: the same step, one aircraft at a time, in numba.
+"""One step of the hybrid kinematic/kinetic model for the whole fleet (all replications at once).
 
-The numpy modules (atmosphere, tas_model, performance, kinematics, guidance, stepper) are the
-readable reference: vectorised, each tested against independent computations. This module compiles
-exactly the same equations into one fused loop over aircraft (``prange``: both cores), because a
-step of 5,000-10,000 aircraft through ~1,000 numpy array operations costs ~10 ms while the fused loop
-costs well under 1 ms. ``tests/test_kernel.py`` holds the two to agreement (1e-9 relative) on every
-state variable, for every phase and both TAS models, so the twin cannot drift from the reference.
+:func:`step_kernel` is one compiled loop over aircraft (``prange``: both cores). For each aircraft
+it composes the physics functions in the order of the paper's model; it holds no physics of its own
+beyond the flip-flop wiring:
 
-Each helper below names the reference function it mirrors.
+1. spawn; cleared altitudes turn cruise into climb/descent;
+2. lateral guidance (heading, route fly-by, approach intercept) -> commanded heading and bank;
+3. speed: target CAS (command or BADA/APF schedule), flown at a bounded longitudinal acceleration
+   that takes its share of the excess power (BADA's energy share);
+4. vertical: BADA Vv/av (Eq. 2-10) in climb and descent, with the commanded Vv set to BADA's; the
+   vertical-turning code (Eq. 11) for a commanded Vv and for level-off at a cleared altitude; the
+   kinematic approach glide onto the runway threshold; Eq. 12 for the altitude;
+5. roll and turn (bank angle and roll rate only), magnetic -> true heading with the local WMM
+   declination, wind, and the midpoint position update on the WGS-84 radii;
+6. touchdown at the threshold.
+
+Every structure is named: the state (:class:`~viz_sim.sim.state.StateArrays`, in and out), the
+aircraft constants (:class:`~viz_sim.sim.state.AircraftTable`), their BADA coefficients
+(:class:`~viz_sim.performance.coefficients.CoefTable`) and GPF values, the route and runway tables,
+the declination grid, the step's settings, a per-aircraft cache and the monitor's ECEF output.
+:class:`Stepper` builds them once and calls the kernel like a function of the state.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import config as numba_config
+from numba import prange
 
 from viz_sim import units
-from viz_sim.performance.configuration import max_altitude
+from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LD, TO
+from viz_sim.performance.configuration import configuration_s, max_altitude_s
+from viz_sim.performance.energy_share import speed_change_s
+from viz_sim.performance.schedule import scheduled_speed_s
+from viz_sim.performance.vertical import vertical_s
 from viz_sim.physics import atmosphere as atm
-from viz_sim.physics.airspeed import crossover_altitude
-from viz_sim.sim.guidance import DESCENT_FLOOR_M, INTERCEPT_LENGTH_M
-from viz_sim.sim.state import APPROACH, BADA, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LANDED, LOC, ROUTE
-from viz_sim.stepper import (
-    CAPTURE_TOL_M,
-    GO_AROUND_HEIGHT_M,
-    KINEMATIC_CLIMB_VV,
-    KINEMATIC_DESCENT_VV,
-    LANDING_XTE_M,
-    LEVEL_VV_MS,
-    SPEED_SHARE,
+from viz_sim.physics.airspeed import mach_to_cas_s, tas_to_cas_s
+from viz_sim.physics.geodesy import (
+    TWO_PI,
+    advance_sc_s,
+    ground_ecef_s,
+    ground_ecef_sc_s,
+    mod_s,
+    sin_cos_add_s,
+    wrap_pi_s,
+)
+from viz_sim.physics.jit import FAST
+from viz_sim.physics.lateral import lateral_step_s, sign_s
+from viz_sim.physics.magnetic import declination_s
+from viz_sim.physics.tas_model import cas_hold_s, mach_hold_s
+from viz_sim.physics.vertical_turn import altitude_step_s, level_off_vv_s, vertical_turn_s
+from viz_sim.sim.guidance import (
+    altitude_target_s,
+    approach_geometry_s,
+    approach_vv_s,
+    phase_after_clearance_s,
+    route_track_s,
+    speed_target_s,
+    wind_correction_s,
+)
+from viz_sim.sim.state import (
+    BADA,
+    HDG,
+    KINEMATIC,
+    LOC,
+    ROUTE,
     FleetState,
+    aircraft_table,
+    route_table,
+    runway_table,
 )
 
-#: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
-FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
-KAPPA, R, G, B = atm.KAPPA, atm.R_AIR, atm.G0, atm.B_LAPSE
-T0, P0, RHO0, TT, HT, MU = atm.T0_ISA, atm.P0_ISA, atm.RHO0_ISA, atm.T_TROP, atm.H_TROP_ISA, atm.MU
-PEXP, PT = atm.PRESSURE_EXP, atm.P_TROP_ISA
-FT, KT = units.FT, units.KT
-TWO_PI = 2.0 * math.pi
-RAD2DEG = 180.0 / math.pi
-CR, IC, TO, AP, LD = 0, 1, 2, 3, 4
-JET, TURBOPROP, PISTON = 0, 1, 2
-A_WGS, E2_WGS = 6378137.0, (1.0 / 298.257223563) * (2.0 - 1.0 / 298.257223563)
-
-# GlobalValues packed into one float array (see pack_globals)
-(G_HTO, G_HIC, G_HAPP, G_HLD, G_CVMIN, G_CVMINTO) = range(6)
-G_VDCL = 6  # 8 values
-G_VDDES = 14  # 7 values
-G_N = 21
-
-# per-aircraft float parameters, columns of P (see pack_setup)
-(P_MASS, P_MREF, P_MMIN, P_MMAX, P_VMO, P_S, P_CTC1, P_CTC2, P_CTC3, P_CTC4, P_CTC5, P_CTDL,
- P_CTDH, P_HPDES, P_CTDAPP, P_CTDLD, P_VCL1, P_VCL2, P_MCL, P_VCR1, P_VCR2, P_MCR, P_MDES, P_VDES2,
- P_VDES1, P_CRED, P_CEIL, P_XCL, P_XCR, P_XDES, P_BANK, P_BANKLOW, P_ROLL, P_AVCMD, P_ACC,
- P_SPAWN, P_SQM, P_DTI) = range(38)
-P_N = 38  # P_SQM: sqrt(mass / mass_ref), the stall speeds' mass factor (mass is constant); P_DTI: dT_ISA, K
+#: Kinematic-only defaults (``vertical_model: kinematic``): the paper's mean climb Vv (Fig. 1).
+KINEMATIC_CLIMB_VV = 2500.0 * units.FPM
+KINEMATIC_DESCENT_VV = -1500.0 * units.FPM
+CAPTURE_TOL_M = 0.3  # snap onto a cleared altitude once this close and level
+LEVEL_VV_MS = 0.01  # "level" for that snap (2 ft/min)
+LANDING_XTE_M = 150.0  # a threshold crossing further off the centreline is a go-around
+GO_AROUND_HEIGHT_M = 3000.0 * units.FT
+SPAWN_TOL_S = 1e-9  # an aircraft spawned at t is there in the state of time t
 
 
-#: columns of the kernel's per-aircraft cache: h, CAS -> p, V, dV/dh, d2V/dh2, dV/dCAS; and
-#: h, phase -> scheduled speed, Mach-held flag, scheduled CAS; lat -> sin, cos; lon -> sin, cos.
-#: The sines and cosines of the new position come from the last step's by angle addition (a step
-#: moves ~1e-5 rad): each adds ~1e-16 of rounding, some 1e-12 over 10^4 steps (micrometres).
-CACHE_N = 18
-
-# ----------------------------------------------------------------------------- atmosphere
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _std_t(h):
-    return T0 - B * h if h < HT else TT
+class StepSettings(NamedTuple):
+    dt: float  # s
+    paper: bool  # the paper's TAS model (Eq. 6-7) instead of BADA's exact one
+    bada_vertical: bool  # False: ``vertical_model: kinematic``
+    wind_n: float  # m/s, the uniform wind blows toward north
+    wind_e: float
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _std_t_dh(h):
-    return -B if h < HT else 0.0
+class StepCache(NamedTuple):
+    """Per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed
+    of an unchanged (h, schedule phase), and the sines and cosines of the position (the next step's
+    come from these by angle addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN
+    keys (never equal) force the computation."""
+
+    h: np.ndarray  # key of the air data
+    ias: np.ndarray  # key of the air data
+    p: np.ndarray
+    tas: np.ndarray
+    dtas: np.ndarray
+    d2tas: np.ndarray
+    dtas_dcas: np.ndarray
+    sched_h: np.ndarray  # key of the scheduled speed
+    sched_phase: np.ndarray  # key of the scheduled speed
+    sched: np.ndarray  # CAS or Mach
+    sched_held: np.ndarray  # 1.0: a Mach
+    sched_cas: np.ndarray
+    lat: np.ndarray  # key of the two below
+    sin_lat: np.ndarray
+    cos_lat: np.ndarray
+    lon: np.ndarray
+    sin_lon: np.ndarray
+    cos_lon: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int) -> StepCache:
+        return cls(*(np.full(n, np.nan) for _ in cls._fields))
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _temp(h, dti):
-    return max(T0 + dti - B * h, TT)
+class GroundEcef(NamedTuple):
+    """The separation monitor's input: ground position and ground velocity, ECEF (m, m/s)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    vz: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int) -> GroundEcef:
+        return cls(*(np.empty(n) for _ in cls._fields))
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _temp_dh(h, dti):
-    return -B if h < HT + dti / B else 0.0
+def _kernel(fn):
+    if numba_config.DISABLE_JIT:
+        return fn
+    from numba import njit
+
+    return njit(cache=True, parallel=True, error_model="numpy", fastmath=set(FAST))(fn)
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _sound(h, dti):
-    """atmosphere.speed_of_sound (only the Mach-held aircraft need it)."""
-    return math.sqrt(KAPPA * R * _temp(h, dti))
+def _jit(fn):
+    from viz_sim.physics.jit import jit
+
+    return jit(fn, inline="always")
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _pressure(h):
-    if h < HT:
-        return P0 * max(1.0 - B * h / T0, 1e-9) ** PEXP
-    return PT * math.exp(-G / (R * TT) * (h - HT))
+def _jitf(fn):
+    from viz_sim.physics.jit import jit
+
+    return jit(fn)
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _pow35(x):
-    """x ** (1/mu) = x ** 3.5 for kappa = 1.4, without a general pow."""
-    return x * x * x * math.sqrt(x)
+@_jit
+def _write(g, i, sp, cp, sl, cl, v_n, v_e):
+    x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
+    g.x[i], g.y[i], g.z[i], g.vx[i], g.vy[i], g.vz[i] = x, y, z, vx, vy, vz
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _tas_to_cas_p(tas, h, dti, p):
-    """airspeed.tas_to_cas with the static pressure p = pressure(h) already known."""
-    rho = p / (R * _temp(h, dti))
-    qcp = _pow35(1.0 + 0.5 * MU * rho / p * tas * tas) - 1.0
-    return math.sqrt(2.0 / MU * P0 / RHO0 * ((1.0 + p / P0 * qcp) ** MU - 1.0))
+@_jit
+def _write_ground(g, i, lat, lon, track, gs):
+    x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
+    g.x[i], g.y[i], g.z[i], g.vx[i], g.vy[i], g.vz[i] = x, y, z, vx, vy, vz
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _paper_ratio(h, dti):
-    """tas_model._paper_pressure_ratio."""
-    h_trop = HT + dti / B
-    b = G / (R * TT)
-    return P0 / (_pressure(h_trop) * math.exp(-b * (h - h_trop)))
+@_jit
+def _copy(si, so, i):
+    so.lat[i], so.lon[i], so.h[i], so.hdg_mag[i] = si.lat[i], si.lon[i], si.h[i], si.hdg_mag[i]
+    so.ias[i], so.bank[i], so.roll_rate[i], so.vv[i], so.av[i] = (si.ias[i], si.bank[i], si.roll_rate[i],
+                                                                  si.vv[i], si.av[i])
+    so.phase[i], so.vsrc[i], so.config[i], so.spawned[i] = si.phase[i], si.vsrc[i], si.config[i], si.spawned[i]
+    so.bank_cmd[i], so.hdg_cmd[i], so.vv_cmd[i], so.vv_cmd_set[i] = (si.bank_cmd[i], si.hdg_cmd[i], si.vv_cmd[i],
+                                                                     si.vv_cmd_set[i])
+    so.alt_cmd[i], so.spd_cmd[i], so.spd_cmd_mach[i] = si.alt_cmd[i], si.spd_cmd[i], si.spd_cmd_mach[i]
+    so.lat_mode[i], so.wp_next[i], so.wp_end[i], so.rwy[i] = si.lat_mode[i], si.wp_next[i], si.wp_end[i], si.rwy[i]
+    so.hdg_true[i], so.tas[i], so.gs[i], so.track_true[i] = si.hdg_true[i], si.tas[i], si.gs[i], si.track_true[i]
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _cas_hold(cas, h, dti, paper, p):
-    """tas_model.cas_hold and tas_model.tas_per_cas together (shared powers):
-    (V, dV/dh, d2V/dh2, dV/dCAS) at a held CAS; p = pressure(h), already known."""
-    k = 0.5 * MU * RHO0 / P0
-    base = 1.0 + k * cas * cas
-    c = _pow35(base) - 1.0
-    dc = c + 1.0
-    dc = dc / base * 2.0 * k * cas / MU  # base^(1/mu - 1) 2 k cas / mu
-    if paper and h < HT + dti / B:  # Eq. 6, A-3, A-7
-        n = 0.5 * (PEXP - 1.0)
-        bt = B / (T0 + dti)
-        x = 1.0 - bt * h
-        xn = x ** (-n)
-        v = cas * xn
-        return v, n * xn / x * bt * cas, n * (n + 1.0) * xn / (x * x) * bt * bt * cas, v / cas
-    if paper:  # Eq. 7, A-5, A-8..A-10
-        b = G / (R * TT)
-        aeb = _paper_ratio(h, dti)
-        a1 = 2.0 / MU * R * TT
-        w = 1.0 + c * aeb
-        wmu = w ** MU
-        s = wmu - 1.0
-        sa1 = math.sqrt(a1)
-        g1 = MU * wmu / w * c * aeb * b
-        e = sa1 * (-0.25) * s ** (-1.5) * g1 * g1
-        f = sa1 * 0.5 / math.sqrt(s) * (MU * (MU - 1.0) * wmu / (w * w) * (c * aeb * b) ** 2
-                                        + MU * wmu / w * c * aeb * b * b)
-        dvdc = sa1 * 0.5 * MU * wmu / w * aeb * dc / math.sqrt(s)
-        return sa1 * math.sqrt(s), sa1 * 0.5 * g1 / math.sqrt(s), e + f, dvdc
-    t, dt_ = _temp(h, dti), _temp_dh(h, dti)
-    ts, dts = _std_t(h), _std_t_dh(h)
-    pt = P0 / p
-    k1 = G / (R * ts)
-    dpt = pt * k1
-    d2pt = pt * k1 * k1 - pt * k1 * dts / ts
-    u = 1.0 + c * pt
-    umu = u ** MU
-    f = umu - 1.0
-    df = MU * umu / u * c * dpt
-    d2f = MU * (MU - 1.0) * umu / (u * u) * (c * dpt) ** 2 + MU * umu / u * c * d2pt
-    kk = 2.0 * R / MU
-    w = kk * t * f
-    dw = kk * (dt_ * f + t * df)
-    d2w = kk * (2.0 * dt_ * df + t * d2f)
-    v = math.sqrt(w)
-    dv = dw / (2.0 * v)
-    dvdc = kk * t * MU * umu / u * pt * dc / (2.0 * v)
-    return v, dv, (d2w - 2.0 * dv * dv) / (2.0 * v), dvdc
+@_jit
+def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, av_mag, vv_app, dt,
+                         bada_vertical):
+    """The paper's flip-flop of the vertical source, Eq. 11-12 and the level-off:
+    ``(h_new, vv_new, av, vv_cmd_new, reached, use_bada)``.
 
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _mach_hold(mach, h, dti):
-    """tas_model.mach_hold."""
-    t, dt_ = _temp(h, dti), _temp_dh(h, dti)
-    v = mach * math.sqrt(KAPPA * R * t)
-    return v, v * dt_ / (2.0 * t), -v * dt_ * dt_ / (4.0 * t * t)
-
-
-# ----------------------------------------------------------------------------- BADA performance
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _vstall(vst, i, config, P):
-    """configuration.stall_speed."""
-    return vst[i, config] * P[i, P_SQM]
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _configuration(phase, h_agl, cas, vst, i, P, Gv):
-    """configuration.configuration."""
-    if phase == CLIMB:
-        if h_agl <= Gv[G_HTO]:
-            return TO
-        return IC if h_agl < Gv[G_HIC] else CR
-    if phase == DESCENT:
-        ten = 10.0 * KT
-        vmin_cr = Gv[G_CVMIN] * _vstall(vst, i, CR, P)
-        vmin_ap = Gv[G_CVMIN] * _vstall(vst, i, AP, P)
-        if h_agl < Gv[G_HLD] and cas < vmin_ap + ten:
-            return LD
-        if h_agl < Gv[G_HAPP] and cas < vmin_cr + ten:
-            return AP
-    return CR
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _capped_step(h, base, Gv, first, n_inc, edges, cap, above):
-    """schedule._steps(_capped(...)): increments over base below the edges (ft), capped."""
-    # speeds[k] = min(base + inc[k], speeds[k+1]) with speeds[n_inc-1] capped at `cap`
-    for k in range(n_inc):
-        if h < edges[k] * FT:
-            # walk down from the last increment to k, keeping each no faster than the next
-            s = min(base + Gv[first + n_inc - 1], cap)
-            for q in range(n_inc - 2, k - 1, -1):
-                s = min(base + Gv[first + q], s)
-            return s
-    return above
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _climb_cas(h, engine, vst, i, P, Gv):
-    base = Gv[G_CVMIN] * _vstall(vst, i, TO, P)
-    v1 = min(P[i, P_VCL1], 250.0 * KT)
-    if engine == JET:
-        edges = (1500.0, 3000.0, 4000.0, 5000.0, 6000.0)
-        s = _capped_step(h, base, Gv, G_VDCL, 5, edges, v1, -1.0)
+    In climb and descent Vv is BADA's (and the commanded Vv is set to it, which disables the
+    vertical-turning code) unless a Vv command is in force or the cleared altitude is being
+    captured; then the vertical-turning code (Eq. 11) flies toward the commanded Vv, or toward the
+    level-off Vv that stops on the cleared altitude. In approach Vv is the kinematic glide
+    (``vv_app``, constant over the step); in cruise the aircraft is level.
+    """
+    in_bada = phase == CLIMB or phase == DESCENT
+    if vv_set:
+        vv_free = vv_cmd
+    elif bada_vertical:
+        vv_free = vv_bada
     else:
-        edges = (500.0, 1000.0, 1500.0, 0.0, 0.0)
-        s = _capped_step(h, base, Gv, G_VDCL + 5, 3, edges, v1, -1.0)
-    if s >= 0.0:
-        return s
-    return v1 if h < 10000.0 * FT else P[i, P_VCL2]
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _descent_cas(h, engine, vst, i, P, Gv):
-    base = Gv[G_CVMIN] * _vstall(vst, i, LD, P)
-    v1 = min(P[i, P_VDES1], 250.0 * KT)
-    if engine == PISTON:
-        edges = (500.0, 1000.0, 1500.0, 0.0, 0.0)
-        s = _capped_step(h, base, Gv, G_VDDES + 4, 3, edges, v1, -1.0)
-        if s >= 0.0:
-            return s
-        return v1 if h < 10000.0 * FT else P[i, P_VDES2]
-    v220 = min(v1, 220.0 * KT)
-    edges = (1000.0, 1500.0, 2000.0, 3000.0, 0.0)
-    s = _capped_step(h, base, Gv, G_VDDES, 4, edges, v220, -1.0)
-    if s >= 0.0:
-        return s
-    if h < 6000.0 * FT:
-        return v220
-    return v1 if h < 10000.0 * FT else P[i, P_VDES2]
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _scheduled(phase, h, engine, vst, i, P, Gv):
-    """schedule.scheduled_speed: (CAS or Mach, mach_held)."""
-    if phase == CLIMB:
-        if h >= P[i, P_XCL]:
-            return P[i, P_MCL], True
-        return _climb_cas(h, engine, vst, i, P, Gv), False
-    if phase == DESCENT:
-        if h >= P[i, P_XDES]:
-            return P[i, P_MDES], True
-        return _descent_cas(h, engine, vst, i, P, Gv), False
-    if h >= P[i, P_XCR]:
-        return P[i, P_MCR], True
-    return (min(P[i, P_VCR1], 250.0 * KT) if h < 10000.0 * FT else P[i, P_VCR2]), False
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _max_climb(engine, h, tas, dtas, dti, i, P):
-    """thrust.max_climb: thrust and d/dh."""
-    c1, c2, c3 = P[i, P_CTC1], P[i, P_CTC2], P[i, P_CTC3]
-    v_kt, dv_kt = tas / KT, dtas / KT
-    lin = 1.0 - h / c2
-    if engine == JET:
-        thr, dthr = c1 * (lin + c3 * h * h), c1 * (-1.0 / c2 + 2.0 * c3 * h)
-    elif engine == TURBOPROP:
-        thr = c1 / v_kt * lin + c3
-        dthr = -c1 / (v_kt * v_kt) * dv_kt * lin - c1 / (v_kt * c2)
+        vv_free = KINEMATIC_CLIMB_VV if phase == CLIMB else KINEMATIC_DESCENT_VV
+    toward = sign_s(h_tgt - h)
+    capturing = False
+    vv_target = 0.0
+    if in_bada:  # (only climb and descent capture a level)
+        vv_cap = level_off_vv_s(h, h_tgt, vv_free if toward * vv_free > 0 else 0.0, av_mag, vv, dt)
+        capturing = abs(vv_cap) < abs(vv_free) - 1e-9
+        vv_target = vv_cap if capturing else vv_free
+    use_bada = in_bada and bada_vertical and not vv_set and not capturing
+    if phase == APPROACH:
+        vv_target = vv_app
+    if use_bada:
+        vv_now, av_now = vv_bada, av_bada
+    elif phase == APPROACH:
+        vv_now, av_now = vv_app, 0.0
     else:
-        thr = c1 * lin + c3 / v_kt
-        dthr = -c1 / c2 - c3 / (v_kt * v_kt) * dv_kt
-    k = 1.0 - min(max(max(P[i, P_CTC5], 0.0) * (dti - P[i, P_CTC4]), 0.0), 0.4)
-    return thr * k, dthr * k
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _vertical(phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, dti, engine, vst, cd0, cd2, i,
-              P, Gv):
-    """performance.vertical.vertical for one aircraft, given the held speed's TAS and its altitude
-    derivatives: (vv, av, thrust, drag, config, f_mach)."""
-    m = P[i, P_MASS]
-    t = _temp(h, dti)
-    ts = _std_t(h)
-    rho = p / (R * t)
-    drho = rho * (-G / (R * ts) - _temp_dh(h, dti) / t)
-    config = _configuration(phase, h - h_ground, cas, vst, i, P, Gv)
-    s = P[i, P_S]
-    q = 0.5 * rho * tas * tas
-    lift = m * G if bank == 0.0 else m * G / math.cos(bank)
-    c0, c2 = cd0[i, config], cd2[i, config]
-    d = q * s * c0 + c2 * lift * lift / (q * s)
-    dq = 0.5 * drho * tas * tas + rho * tas * dtas
-    dd = dq * (s * c0 - c2 * lift * lift / (q * q * s))
-    tmax, dtmax = _max_climb(engine, h, tas, dtas, dti, i, P)
-    ratio = 1.0
-    if phase == DESCENT:
-        if h > P[i, P_HPDES]:
-            ratio = P[i, P_CTDH]
-        elif config == AP:
-            ratio = P[i, P_CTDAPP]
-        elif config == LD:
-            ratio = P[i, P_CTDLD]
-        else:
-            ratio = P[i, P_CTDL]
+        vv_now, av_now = vv, vertical_turn_s(vv, vv_target, av_mag, dt)
+    h_new, vv_new = altitude_step_s(h, vv_now, av_now, dt)  # Eq. 12 and Eq. 11
+    # reached the cleared altitude: crossed it, or within CAPTURE_TOL_M slowly enough to stop
+    crossed = in_bada and (h_new - h_tgt) * toward >= 0.0 and toward != 0
+    near = in_bada and abs(vv_new) <= LEVEL_VV_MS and (
+        abs(h_tgt - h_new) <= CAPTURE_TOL_M or abs(h_tgt - h) <= CAPTURE_TOL_M)
+    reached = crossed or near
+    if reached:
+        h_new = h_tgt
+    if reached or phase == CRUISE:
+        vv_new = 0.0
     if phase == CRUISE:
-        thr, dthr = d, dd
-    else:
-        thr, dthr = ratio * tmax, ratio * dtmax
-    c_pow = 1.0
-    if phase == CLIMB and h < 0.8 * P[i, P_CEIL]:
-        c_pow = 1.0 - P[i, P_CRED] * (P[i, P_MMAX] - m) / (P[i, P_MMAX] - P[i, P_MMIN])
-    theta = ts / t
-    dtheta = (_std_t_dh(h) * t - ts * _temp_dh(h, dti)) / (t * t)
-    mg = m * G
-    e = c_pow * (thr - d) * tas / mg
-    de = c_pow * (dthr * tas + (thr - d) * dtas - dd * tas) / mg
-    f = 1.0 / (1.0 + theta * tas * dtas / G)
-    df = -f * f * (dtheta * tas * dtas + theta * (dtas * dtas + tas * d2tas)) / G
-    vv = theta * e * f
-    dvv = dtheta * e * f + theta * de * f + theta * e * df
-    if phase == CRUISE:
-        vv, dvv = 0.0, 0.0
-    return vv, vv * dvv, thr, d, config, f
+        av_now = 0.0
+    return h_new, vv_new, av_now, (vv_bada if use_bada else vv_target), reached, use_bada
 
 
-# ----------------------------------------------------------------------------- geometry
+@_kernel
+def step_kernel(t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
+    """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
+    the monitor's input to ``ground``; returns how many aircraft left the declination grid.
 
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _mod(x, m):
-    """Python's x % m for m > 0, without the slow generic float modulo."""
-    return x - m * math.floor(x / m)
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _radii(lat):
-    return _radii_sin(math.sin(lat))
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _radii_sin(s):
-    """geodesy.radii from s = sin(lat): (meridional M, prime-vertical N)."""
-    w2 = 1.0 - E2_WGS * s * s
-    n = A_WGS / math.sqrt(w2)
-    return n * (1.0 - E2_WGS) / w2, n
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _wrap_pi(a):
-    return _mod(a + math.pi, TWO_PI) - math.pi
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _offset(lat, lon, lat_to, lon_to):
-    """guidance.local_offset (h = 0): (north, east) metres."""
-    m, n = _radii(lat)
-    return (lat_to - lat) * m, _wrap_pi(lon_to - lon) * n * math.cos(lat)
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _bearing_dist(lat, lon, lat_to, lon_to):
-    dn, de = _offset(lat, lon, lat_to, lon_to)
-    return _mod(math.atan2(de, dn), TWO_PI), math.hypot(dn, de)
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST, inline="always")
-def _declination(lat, lon, h, grid, gx, gy, alt):
-    """magnetic.DeclinationGrid.declination_rad (grid = lat0, lon0, step, n_lat, n_lon, 1/step)."""
-    inv = grid[5]
-    n_lat, n_lon = int(grid[3]), int(grid[4])
-    fi = (lat * RAD2DEG - grid[0]) * inv
-    fj = _mod(lon * RAD2DEG - grid[1], 360.0) * inv
-    if fi < -1e-9 or fi > n_lat - 1 + 1e-9 or fj > n_lon - 1 + 1e-9:
-        return np.nan
-    # floor by truncation: fi > -1e-9 and fj >= 0, and the clip below maps -1 to 0 anyway
-    ii = min(max(int(fi), 0), n_lat - 2)
-    jj = min(max(int(fj), 0), n_lon - 2)
-    wi, wj = fi - ii, fj - jj
-    na = alt.size
-    if na == 2:  # the common case: two layers
-        k, k1 = 0, 1
-        wk = min(max((h - alt[0]) / (alt[1] - alt[0]), 0.0), 1.0)
-    elif na == 1:
-        k, k1, wk = 0, 0, 0.0
-    else:  # searchsorted(alt, h) - 1, clipped
-        k = na - 2
-        for q in range(na):
-            if h <= alt[q]:
-                k = q - 1
-                break
-        k = min(max(k, 0), na - 2)
-        k1 = k + 1
-        wk = min(max((h - alt[k]) / (alt[k1] - alt[k]), 0.0), 1.0)
-    w00, w01, w10, w11 = (1 - wi) * (1 - wj), (1 - wi) * wj, wi * (1 - wj), wi * wj
-    x = _bilinear(gx, k, k1, ii, jj, w00, w01, w10, w11, wk)
-    y = _bilinear(gy, k, k1, ii, jj, w00, w01, w10, w11, wk)
-    return math.atan2(y, x)
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _bilinear(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
-    lo = (w00 * tab[k, ii, jj] + w01 * tab[k, ii, jj + 1] + w10 * tab[k, ii + 1, jj]
-          + w11 * tab[k, ii + 1, jj + 1])
-    hi = (w00 * tab[k1, ii, jj] + w01 * tab[k1, ii, jj + 1] + w10 * tab[k1, ii + 1, jj]
-          + w11 * tab[k1, ii + 1, jj + 1])
-    return lo + wk * (hi - lo)
-
-
-# ----------------------------------------------------------------------------- the step
-
-
-@njit(cache=True, parallel=True, error_model="numpy", fastmath=FAST)
-def step_kernel(t, F, IB, IW, Fo, IBo, IWo, E, C, P, engine, vst, cd0, cd2, Gv, wp, rwy_tab, grid, gx, gy, alt,
-                dt, paper, bada_vertical, wind_n, wind_e):
-    """One step for all aircraft. F, IB, IW: the float, int8 and int64 state columns in (see
-    STATE_F, STATE_B, STATE_W); Fo, IBo, IWo: out;
-    E: out, the new ground position and ground velocity in ECEF (monitor.ground_ecef).
-    C: per-aircraft cache kept between calls (see CACHE_N): the air data of (h, CAS), the
-    scheduled speed of (h, phase), the sine and cosine of the position; NaN keys (never equal)
-    force their computation."""
-    n = F.shape[0]
-    n_wp = wp.shape[0]
-    n_rwy = rwy_tab.shape[0]
+    (The body is a function of its own: numba 0.68's parfors mis-compile stores through NamedTuple
+    fields written inside a ``prange`` body, while a called function handles them correctly.)"""
     bad = 0
-    calm = wind_n == 0.0 and wind_e == 0.0
-    for i in prange(n):
-        dti = P[i, P_DTI]  # dT_ISA of this aircraft's replication (K)
-        lat, lon, h, hdg, ias, bank = F[i, 0], F[i, 1], F[i, 2], F[i, 3], F[i, 4], F[i, 5]
-        vv = F[i, 7]
-        hdg_cmd, vv_cmd, alt_cmd, spd_cmd = F[i, 10], F[i, 11], F[i, 12], F[i, 13]
-        gs, track = F[i, 16], F[i, 17]
-        phase, vsrc, config, spawned = IB[i, 0], IB[i, 1], IB[i, 2], IB[i, 3]
-        vv_set, spd_mach, lat_mode = IB[i, 4], IB[i, 5], IB[i, 6]
-        wp_next, wp_end, rwy = IW[i, 0], IW[i, 1], IW[i, 2]
-        for c in range(F.shape[1]):
-            Fo[i, c] = F[i, c]
-        for c in range(IB.shape[1]):
-            IBo[i, c] = IB[i, c]
-        for c in range(IW.shape[1]):
-            IWo[i, c] = IW[i, c]
-        IBo[i, 3] = 1 if (spawned == 1 or P[i, P_SPAWN] <= t + dt + 1e-9) else 0
-        Fo[i, 6] = 0.0
-        if spawned == 0 or phase == LANDED:  # frozen, but still the monitor's input
-            _ground_ecef(lat, lon, track, gs, E, i)
-            continue
-        # phase_after_clearance
-        if (phase == CRUISE or phase == CLIMB or phase == DESCENT) and not math.isnan(alt_cmd):
-            if alt_cmd > h + 15.0:
-                phase = CLIMB
-            elif alt_cmd < h - 15.0:
-                phase = DESCENT
-        eng = engine[i]
-        decl = _declination(lat, lon, h, grid, gx, gy, alt)
-        if math.isnan(decl):
-            bad += 1
-            decl = 0.0
-        if h == C[i, 0] and ias == C[i, 1]:  # level at a steady speed: same air data as before
-            p_h, tas0, dtas0, d2tas0, v_per_cas = C[i, 2], C[i, 3], C[i, 4], C[i, 5], C[i, 6]
-        else:
-            p_h = _pressure(h)
-            tas0, dtas0, d2tas0, v_per_cas = _cas_hold(ias, h, dti, paper, p_h)
-            C[i, 0], C[i, 1], C[i, 2], C[i, 3] = h, ias, p_h, tas0
-            C[i, 4], C[i, 5], C[i, 6] = dtas0, d2tas0, v_per_cas
-        gs0 = max(gs, 1.0)
-        bank_nom = P[i, P_BANKLOW] if (config == TO or config == LD) else P[i, P_BANK]
-        # ---- lateral guidance (guidance.route_track, approach_geometry)
-        flying_route = lat_mode == ROUTE and wp_next < wp_end
-        passed = False
-        r_track = 0.0
-        wp_new = wp_next
-        if flying_route:  # (the reference computes this for everyone and discards it)
-            k = wp_next
-            k = min(k, n_wp - 1)
-            brg, dist = _bearing_dist(lat, lon, wp[k, 0], wp[k, 1])
-            has_next = flying_route and k + 1 < wp_end
-            k2 = min(k + 1, n_wp - 1)
-            brg2 = _bearing_dist(wp[k, 0], wp[k, 1], wp[k2, 0], wp[k2, 1])[0]
-            turn = abs(_wrap_pi(brg2 - brg)) if has_next else 0.0
-            radius = gs0 * gs0 / (G * math.tan(bank_nom))
-            lead = radius * math.tan(0.5 * min(turn, math.radians(120.0)))
-            behind = abs(_wrap_pi(brg - track)) > 0.5 * math.pi and dist < 2.0 * radius
-            passed = flying_route and (dist <= max(lead, 0.5 * gs0 * 1.0 + 1.0) or behind)
-            if passed:
-                wp_new = wp_next + 1
-            r_track = (brg2 if has_next else track) if passed else brg
-        rr = max(rwy, 0)
-        to_go, xte, l_track, elev, crs_true, crs_mag = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        if n_rwy > 0:
-            elev, crs_true, crs_mag = rwy_tab[rr, 2], rwy_tab[rr, 3], rwy_tab[rr, 4]
-        if n_rwy > 0 and (lat_mode == LOC or phase == APPROACH):
-            dn, de = _offset(rwy_tab[rr, 0], rwy_tab[rr, 1], lat, lon)
-            along = de * math.sin(crs_true) + dn * math.cos(crs_true)
-            xte = de * math.cos(crs_true) - dn * math.sin(crs_true)
-            to_go = -along
-            l_track = _mod(crs_true - math.atan(xte / INTERCEPT_LENGTH_M), TWO_PI)
-        track_cmd = l_track if lat_mode == LOC else r_track
-        steer = flying_route or lat_mode == LOC
-        if steer:  # (guidance.wind_correction)
-            cross = wind_e * math.cos(track_cmd) - wind_n * math.sin(track_cmd)
-            hdg_true_cmd = _mod(
-                track_cmd - math.asin(min(max(cross / max(tas0, 1.0), -1.0), 1.0)), TWO_PI)
-            hdg_cmd = _mod(hdg_true_cmd - decl, TWO_PI)
-        if lat_mode == ROUTE and wp_new >= wp_end:
-            lat_mode = HDG
-        if passed and wp_new < wp_end and n_wp > 0:
-            kw = min(wp_new, n_wp - 1)
-            if not math.isnan(wp[kw, 2]):
-                alt_cmd = wp[kw, 2]
-            if not math.isnan(wp[kw, 3]):
-                spd_cmd, spd_mach = wp[kw, 3], 0
-        # ---- speed (guidance.speed_target)
-        h_ground = elev if phase == APPROACH else 0.0
-        ph_s = DESCENT if phase == APPROACH else min(phase, 2)
-        if h == C[i, 7] and ph_s == C[i, 8]:
-            sched, held, sched_cas = C[i, 9], C[i, 10] != 0.0, C[i, 11]
-        else:
-            sched, held = _scheduled(ph_s, h, eng, vst, i, P, Gv)
-            sched_cas = _tas_to_cas_p(sched * _sound(h, dti), h, dti, p_h) if held else sched
-            C[i, 7], C[i, 8], C[i, 9], C[i, 10], C[i, 11] = h, ph_s, sched, held, sched_cas
-        if phase == APPROACH:
-            target = min(ias, _descent_cas(h - elev, eng, vst, i, P, Gv))
-        else:
-            target = sched_cas
-        cmd = not math.isnan(spd_cmd)
-        if cmd:
-            target = _tas_to_cas_p(spd_cmd * _sound(h, dti), h, dti, p_h) if spd_mach else spd_cmd
-        target = min(target, P[i, P_VMO])
-        mach_target = held and not cmd
-        acc = P[i, P_ACC]
-        dcas = target - ias
-        mach_held = mach_target and abs(dcas) <= acc * dt
-        # ---- vertical
-        if not math.isnan(alt_cmd):
-            h_tgt = alt_cmd
-        else:
-            h_tgt = P[i, P_CEIL] if phase == CLIMB else DESCENT_FLOOR_M
-        if phase == CRUISE:  # level at thrust = drag: no BADA vertical terms are used
-            v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
-        elif mach_held:  # the Mach of the current TAS, held: V = M a(h)
-            v_tas, v_dtas, v_d2tas = _mach_hold(tas0 / _sound(h, dti), h, dti)
-            v_cas = _tas_to_cas_p(v_tas, h, dti, p_h)
-        else:
-            v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
-        if phase == CRUISE:
-            v_vv, v_av, v_f = 0.0, 0.0, 1.0
-        else:
-            v_vv, v_av, _t, _d, _g, v_f = _vertical(
-                min(phase, DESCENT), h, v_tas, v_dtas, v_d2tas, v_cas, p_h, bank, h_ground, dti,
-                eng, vst, cd0, cd2, i, P, Gv)
-        in_bada = phase == CLIMB or phase == DESCENT
-        theta_f = _std_t(h) / _temp(h, dti) * v_f
-        a_energy = v_vv / theta_f * G / (v_tas * v_per_cas)
-        bada_now = in_bada and bada_vertical and vv_set == 0
-        split = bada_now and not mach_held  # (a Mach hold's CAS change is in f_mach already)
-        upper = min(SPEED_SHARE * abs(a_energy), acc) if split else acc  # (BADA ESF 0.3 / 1.7)
-        a_cas = min(max(dcas / dt, -upper), upper)
-        vv_bada = v_vv - theta_f * v_tas / G * v_per_cas * (a_cas if split else 0.0)
-        if vv_set == 1:
-            vv_free = vv_cmd
-        elif bada_vertical:
-            vv_free = vv_bada
-        else:
-            vv_free = KINEMATIC_CLIMB_VV if phase == CLIMB else KINEMATIC_DESCENT_VV
-        dh = h_tgt - h
-        toward = 1.0 if dh > 0 else (-1.0 if dh < 0 else 0.0)
-        vv_in = vv_free if toward * vv_free > 0 else 0.0
-        vv_cap, capturing = 0.0, False
-        if in_bada:  # (only climb and descent capture)
-            half = 0.5 * P[i, P_AVCMD] * dt
-            left = max(abs(dh) - 0.5 * abs(vv) * dt, 0.0)
-            vv_cap = toward * min(abs(vv_in), math.sqrt(half * half + 2.0 * P[i, P_AVCMD] * left)
-                                  - half)
-            capturing = abs(vv_cap) < abs(vv_free) - 1e-9
-        use_bada = in_bada and bada_vertical and vv_set == 0 and not capturing
-        vv_target = (vv_cap if capturing else vv_free) if in_bada else 0.0
-        vv_app = 0.0
-        if phase == APPROACH:  # (the reference computes this for everyone and discards it)
-            gs_along = max(gs0 * (math.cos(track - crs_true) if n_rwy > 0 else 1.0), 1.0)
-            t_to_go = max(math.hypot(to_go, xte), 1.0) / gs_along
-            vv_app = -(h - elev) / t_to_go
-            vv_target = vv_app
-        av_mag = P[i, P_AVCMD]
-        av_kin = min(max((vv_target - vv) / dt, -av_mag), av_mag)
-        if use_bada:
-            vv_now, av_now = vv_bada, v_av
-        elif phase == APPROACH:
-            vv_now, av_now = vv_app, 0.0
-        else:
-            vv_now, av_now = vv, av_kin
-        vsrc = BADA if (use_bada or (phase == CRUISE and bada_vertical)) else KINEMATIC
-        h_new = h + vv_now * dt + 0.5 * av_now * dt * dt
-        vv_new = vv_now + av_now * dt
-        crossed = in_bada and (h_new - h_tgt) * toward >= 0.0 and toward != 0
-        near = in_bada and abs(vv_new) <= LEVEL_VV_MS and (
-            abs(h_tgt - h_new) <= CAPTURE_TOL_M or abs(h_tgt - h) <= CAPTURE_TOL_M)
-        reached = crossed or near
-        if reached:
-            h_new = h_tgt
-        if reached or phase == CRUISE:
-            vv_new = 0.0
-        if phase == CRUISE:
-            av_now = 0.0
-        phase_new = CRUISE if reached else phase
-        if reached:
-            vv_set = 0
-        vv_cmd = vv_bada if use_bada else vv_target
-        # ---- roll, turn, position (kinematics.lateral, geodesy.advance)
-        herr = _wrap_pi(hdg_cmd - hdg)
-        roll = P[i, P_ROLL]
-        if herr == 0.0 and bank == 0.0:  # straight and level: every term below is exactly zero
-            bank_cmd, bank_new, hdg_new, hdg_mid = 0.0, 0.0, hdg_cmd, hdg
-        else:
-            vt = max(tas0, 1.0)
-            sg = 1.0 if herr > 0 else (-1.0 if herr < 0 else 0.0)
-            left = max(abs(herr) - max(sg * G * math.tan(bank) / vt, 0.0) * dt, 0.0)
-            bank_cmd = sg * min(bank_nom, 2.0 * math.atan(math.sqrt(math.tanh(
-                0.5 * left * roll * vt / G))))
-            step_b = roll * dt
-            bank_new = bank + min(max(bank_cmd - bank, -step_b), step_b)
-            rate = G * math.tan(0.5 * (bank + bank_new)) / vt
-            hdg_new = _mod(hdg + rate * dt, TWO_PI)
-            hdg_mid = _mod(hdg + 0.5 * rate * dt, TWO_PI)
-            e0, e1 = _wrap_pi(hdg_cmd - hdg), _wrap_pi(hdg_cmd - hdg_new)
-            if (abs(e1) < 1e-4 and abs(bank_new) < 1e-4) or (
-                    e0 * e1 <= 0.0 and abs(e0) < 0.5 * math.pi and abs(bank_new) <= roll * dt):
-                hdg_new, bank_new = hdg_cmd, 0.0
-        ias_new = ias + a_cas * dt
-        # TAS at the end of the step, first order in the (small) CAS and altitude changes
-        tas_mid = tas0 + 0.5 * (v_per_cas * (ias_new - ias) + dtas0 * (h_new - h))
-        ht = hdg_mid + decl
-        v_n = tas_mid * math.cos(ht) + wind_n
-        v_e = tas_mid * math.sin(ht) + wind_e
-        hm = 0.5 * (h + h_new)
-        if lat == C[i, 12]:  # sin, cos of this latitude: the last step's, kept
-            s0, c0 = C[i, 13], C[i, 14]
-        else:
-            s0, c0 = math.sin(lat), math.cos(lat)
-        m0 = _radii_sin(s0)[0]
-        lat_mid = lat + 0.5 * dt * v_n / (m0 + hm)
-        s_mid, c_mid = _sin_cos_add(s0, c0, lat_mid - lat)  # (shared with the ECEF below)
-        m_mid, n_mid = _radii_sin(s_mid)
-        lat_new = lat + dt * v_n / (m_mid + hm)
-        lon_new = _mod(lon + dt * v_e / ((n_mid + hm) * c_mid) + math.pi, TWO_PI) - math.pi
-        # ---- touchdown
-        touch = False
-        if phase == APPROACH and n_rwy > 0:
-            dn, de = _offset(rwy_tab[rr, 0], rwy_tab[rr, 1], lat_new, lon_new)
-            to_go_new = -(de * math.sin(crs_true) + dn * math.cos(crs_true))
-            if to_go_new <= 0.0:
-                if abs(xte) <= LANDING_XTE_M:
-                    touch = True
-                    frac = min(max(to_go / max(to_go - to_go_new, 1e-9), 0.0), 1.0)
-                    lat_new = lat + frac * (lat_new - lat)
-                    lon_new = lon + frac * _wrap_pi(lon_new - lon)
-                    h_new = elev
-                    phase_new = LANDED
-                else:  # go-around
-                    phase_new = CLIMB
-                    alt_cmd = elev + GO_AROUND_HEIGHT_M
-                    lat_mode = HDG
-                    hdg_cmd = crs_mag
-                    IWo[i, 2] = -1
-        ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
-        hg = elev if phase_new == APPROACH else h_ground
-        cfg_new = _configuration(ph_c, h_new - hg, ias_new, vst, i, P, Gv)
-        Fo[i, 0], Fo[i, 1], Fo[i, 2], Fo[i, 3] = lat_new, lon_new, h_new, hdg_new
-        Fo[i, 4], Fo[i, 5], Fo[i, 6] = ias_new, bank_new, (bank_new - bank) / dt
-        Fo[i, 7] = 0.0 if touch else vv_new
-        Fo[i, 8] = 0.0 if touch else av_now
-        Fo[i, 9], Fo[i, 10], Fo[i, 11], Fo[i, 12] = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
-        Fo[i, 13] = spd_cmd
-        Fo[i, 14] = _mod(hdg_new + decl, TWO_PI)
-        Fo[i, 15] = tas_mid
-        if calm and tas_mid > 0.0:  # atan2(v_e, v_n) = ht and |(v_n, v_e)| = tas_mid (to rounding)
-            Fo[i, 16], Fo[i, 17] = tas_mid, _mod(ht, TWO_PI)
-        else:
-            Fo[i, 16], Fo[i, 17] = math.sqrt(v_n * v_n + v_e * v_e), _mod(math.atan2(v_e, v_n), TWO_PI)
-        IBo[i, 0], IBo[i, 1], IBo[i, 2] = phase_new, vsrc, cfg_new
-        IBo[i, 4], IBo[i, 5], IBo[i, 6], IWo[i, 0] = vv_set, spd_mach, lat_mode, wp_new
-        # the monitor's input, in this loop rather than a second pass over the new state
-        if touch:
-            _ground_ecef(lat_new, lon_new, Fo[i, 17], Fo[i, 16], E, i)
-        else:  # sin, cos of lat_new from lat_mid's by angle addition (d ~ 1e-5 rad: the series
-            # are exact to rounding), and the ground velocity is (v_n, v_e) itself, not gs, track
-            s_new, c_new = _sin_cos_add(s_mid, c_mid, lat_new - lat_mid)
-            d_lon = _wrap_pi(lon_new - lon)
-            if lon == C[i, 15] and abs(d_lon) < 1e-3:  # (not so near a pole that d_lon is large)
-                sl, cl = _sin_cos_add(C[i, 16], C[i, 17], d_lon)
-            else:
-                sl, cl = math.sin(lon_new), math.cos(lon_new)
-            _ecef_sc(s_new, c_new, sl, cl, v_n, v_e, E, i)
-            C[i, 12], C[i, 13], C[i, 14] = lat_new, s_new, c_new
-            C[i, 15], C[i, 16], C[i, 17] = lon_new, sl, cl
+    for i in prange(si.lat.size):
+        bad += step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
     return bad
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _sin_cos_add(s, c, d):
-    """sin, cos of (x + d) from s = sin x, c = cos x, for |d| < ~1e-3 rad (a step's change of
-    latitude is ~1e-5 rad): the series are then exact to rounding."""
-    d2 = d * d
-    sin_d, cos_d = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)), 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0)
-    return s * cos_d + c * sin_d, c * cos_d - s * sin_d
+@_jitf
+def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
+    """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid."""
+    n_wp = route.lat.size
+    n_rwy = rwy_tab.lat.size
+    dt = cfg.dt
+    calm = cfg.wind_n == 0.0 and cfg.wind_e == 0.0
+    bad = 0
+    _copy(si, so, i)
+    so.spawned[i] = si.spawned[i] or ac.spawn_t[i] <= t + dt + SPAWN_TOL_S
+    so.roll_rate[i] = 0.0
+    phase = si.phase[i]
+    if not si.spawned[i] or phase == LANDED:  # frozen, but still the monitor's input
+        _write_ground(ground, i, si.lat[i], si.lon[i], si.track_true[i], si.gs[i])
+        return 0
+    dti, mass = ac.dt_isa[i], ac.mass[i]
+    lat, lon, h, hdg, ias, bank, vv = (si.lat[i], si.lon[i], si.h[i], si.hdg_mag[i], si.ias[i], si.bank[i],
+                                      si.vv[i])
+    hdg_cmd, alt_cmd, spd_cmd, spd_mach = si.hdg_cmd[i], si.alt_cmd[i], si.spd_cmd[i], si.spd_cmd_mach[i]
+    lat_mode, wp_next, rwy = si.lat_mode[i], si.wp_next[i], si.rwy[i]
+    phase = phase_after_clearance_s(phase, h, alt_cmd)
+    decl = declination_s(lat, lon, h, dec)
+    if math.isnan(decl):
+        bad += 1
+        decl = 0.0
+    # ---- air data at the start of the step (kept while h and CAS are unchanged: level flight)
+    if h == cache.h[i] and ias == cache.ias[i]:
+        p_h, tas0, dtas0, d2tas0, dtas_dcas = (cache.p[i], cache.tas[i], cache.dtas[i], cache.d2tas[i],
+                                               cache.dtas_dcas[i])
+    else:
+        p_h = atm.pressure_s(h)
+        tas0, dtas0, d2tas0, dtas_dcas = cas_hold_s(ias, h, dti, cfg.paper, p_h)
+        cache.h[i], cache.ias[i], cache.p[i], cache.tas[i] = h, ias, p_h, tas0
+        cache.dtas[i], cache.d2tas[i], cache.dtas_dcas[i] = dtas0, d2tas0, dtas_dcas
+    gs0 = max(si.gs[i], 1.0)
+    config = si.config[i]
+    bank_nom = ac.bank_nom_low[i] if (config == TO or config == LD) else ac.bank_nom[i]
+    # ---- lateral guidance -> commanded magnetic heading
+    flying_route = lat_mode == ROUTE and wp_next < si.wp_end[i]
+    passed = False
+    track_cmd = 0.0
+    wp_new = wp_next
+    if flying_route:
+        track_cmd, wp_new, passed = route_track_s(lat, lon, si.track_true[i], gs0, bank_nom, wp_next,
+                                                  si.wp_end[i], route, dt)
+    r = max(rwy, 0)
+    to_go, xte, elev, crs_true, crs_mag = 0.0, 0.0, 0.0, 0.0, 0.0
+    if n_rwy > 0:
+        elev, crs_true, crs_mag = rwy_tab.elev[r], rwy_tab.course_true[r], rwy_tab.course_mag[r]
+    if n_rwy > 0 and (lat_mode == LOC or phase == APPROACH):
+        to_go, xte, l_track = approach_geometry_s(lat, lon, rwy_tab.lat[r], rwy_tab.lon[r], crs_true)
+        if lat_mode == LOC:
+            track_cmd = l_track
+    if flying_route or lat_mode == LOC:
+        hdg_cmd = mod_s(wind_correction_s(track_cmd, tas0, cfg.wind_n, cfg.wind_e) - decl, TWO_PI)
+    if lat_mode == ROUTE and wp_new >= si.wp_end[i]:
+        lat_mode = HDG
+    if passed and wp_new < si.wp_end[i] and n_wp > 0:  # the new leg's constraints become clearances
+        kw = min(wp_new, n_wp - 1)
+        if not math.isnan(route.alt[kw]):
+            alt_cmd = route.alt[kw]
+        if not math.isnan(route.ias[kw]):
+            spd_cmd, spd_mach = route.ias[kw], False
+    # ---- speed: target CAS (the schedule's is kept while h and its phase are unchanged)
+    h_ground = elev if phase == APPROACH else 0.0
+    ph_s = DESCENT if phase == APPROACH else min(phase, DESCENT)
+    if h == cache.sched_h[i] and ph_s == cache.sched_phase[i]:
+        held, sched_cas = cache.sched_held[i] != 0.0, cache.sched_cas[i]
+    else:
+        sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
+        sched_cas = mach_to_cas_s(sched, h, dti) if held else sched
+        cache.sched_h[i], cache.sched_phase[i], cache.sched[i] = h, ph_s, sched
+        cache.sched_held[i], cache.sched_cas[i] = held, sched_cas
+    target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev,
+                                         mass, dti)
+    acc = ac.acc_long[i]
+    dcas = target - ias
+    mach_held = mach_target and abs(dcas) <= acc * dt
+    # ---- vertical: BADA (Eq. 2-10) at the held CAS or Mach, or kinematic (Eq. 11), flip-flop
+    ceiling = max_altitude_s(co, i, mass, dti)
+    h_tgt = altitude_target_s(phase, alt_cmd, ceiling)
+    v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
+    if mach_held and phase != CRUISE:  # the Mach of the current TAS, held: V = M a(h)
+        v_tas, v_dtas, v_d2tas = mach_hold_s(tas0 / atm.speed_of_sound_s(h, dti), h, dti)
+        v_cas = tas_to_cas_s(v_tas, h, dti)
+    v_vv, v_av, v_f = 0.0, 0.0, 1.0
+    in_bada = phase == CLIMB or phase == DESCENT
+    if in_bada:
+        v_vv, v_av, _t, _d, _c, v_f = vertical_s(co, gv, i, phase, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
+                                                 bank, h_ground, mass, dti, -1)
+    vv_set = si.vv_cmd_set[i]
+    split = in_bada and cfg.bada_vertical and not vv_set and not mach_held
+    a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
+                                    acc, split)
+    vv_app = 0.0
+    if phase == APPROACH:
+        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si.track_true[i] if n_rwy > 0 else crs_true,
+                               crs_true, rwy_tab.glide[r] if n_rwy > 0 else 0.0,
+                               rwy_tab.mode[r] if n_rwy > 0 else 1)
+    h_new, vv_new, av_now, vv_cmd, reached, use_bada = vertical_flip_flop_s(
+        phase, h, vv, vv_bada, v_av, si.vv_cmd[i], vv_set, h_tgt, ac.av_cmd[i], vv_app, dt,
+        cfg.bada_vertical)
+    vsrc = BADA if (use_bada or (phase == CRUISE and cfg.bada_vertical)) else KINEMATIC
+    phase_new = CRUISE if reached else phase
+    if reached:
+        vv_set = False
+    # ---- roll, turn, position
+    bank_cmd, bank_new, hdg_new, hdg_mid = lateral_step_s(hdg, bank, hdg_cmd, tas0, bank_nom, ac.roll_rate[i],
+                                                          dt)
+    ias_new = ias + a_cas * dt
+    # TAS at mid-step, first order in the (small) CAS and altitude changes
+    tas_mid = tas0 + 0.5 * (dtas_dcas * (ias_new - ias) + dtas0 * (h_new - h))
+    ht = hdg_mid + decl
+    v_n = tas_mid * math.cos(ht) + cfg.wind_n
+    v_e = tas_mid * math.sin(ht) + cfg.wind_e
+    if lat == cache.lat[i]:  # sin, cos of this latitude: the last step's, kept
+        s0, c0 = cache.sin_lat[i], cache.cos_lat[i]
+    else:
+        s0, c0 = math.sin(lat), math.cos(lat)
+    lat_new, lon_new, lat_mid, s_mid, c_mid = advance_sc_s(lat, lon, s0, c0, 0.5 * (h + h_new), v_n, v_e, dt)
+    # ---- touchdown: crossing the threshold in approach
+    touch = False
+    if phase == APPROACH and n_rwy > 0:
+        to_go_new = approach_geometry_s(lat_new, lon_new, rwy_tab.lat[r], rwy_tab.lon[r], crs_true)[0]
+        if to_go_new <= 0.0:
+            if abs(xte) <= LANDING_XTE_M:
+                touch = True
+                frac = min(max(to_go / max(to_go - to_go_new, 1e-9), 0.0), 1.0)
+                lat_new = lat + frac * (lat_new - lat)
+                lon_new = lon + frac * wrap_pi_s(lon_new - lon)
+                h_new = elev
+                phase_new = LANDED
+            else:  # go-around
+                phase_new = CLIMB
+                alt_cmd = elev + GO_AROUND_HEIGHT_M
+                lat_mode = HDG
+                hdg_cmd = crs_mag
+                so.rwy[i] = -1
+    ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
+    hg = elev if phase_new == APPROACH else h_ground
+    # ---- the new state
+    so.lat[i], so.lon[i], so.h[i], so.hdg_mag[i] = lat_new, lon_new, h_new, hdg_new
+    so.ias[i], so.bank[i], so.roll_rate[i] = ias_new, bank_new, (bank_new - bank) / dt
+    so.vv[i] = 0.0 if touch else vv_new
+    so.av[i] = 0.0 if touch else av_now
+    so.bank_cmd[i], so.hdg_cmd[i], so.vv_cmd[i], so.alt_cmd[i] = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
+    so.spd_cmd[i], so.spd_cmd_mach[i] = spd_cmd, spd_mach
+    so.hdg_true[i] = mod_s(hdg_new + decl, TWO_PI)
+    so.tas[i] = tas_mid
+    if calm and tas_mid > 0.0:  # atan2(v_e, v_n) = ht and |(v_n, v_e)| = tas_mid (to rounding)
+        so.gs[i], so.track_true[i] = tas_mid, mod_s(ht, TWO_PI)
+    else:
+        so.gs[i], so.track_true[i] = math.sqrt(v_n * v_n + v_e * v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
+    so.phase[i], so.vsrc[i] = phase_new, vsrc
+    so.config[i] = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
+    so.vv_cmd_set[i], so.lat_mode[i], so.wp_next[i] = vv_set, lat_mode, wp_new
+    # the monitor's input, in this loop rather than a second pass over the new state
+    if touch:
+        _write_ground(ground, i, lat_new, lon_new, so.track_true[i], so.gs[i])
+    else:  # sin, cos of lat_new from lat_mid's by angle addition; the ground velocity is (v_n, v_e)
+        s_new, c_new = sin_cos_add_s(s_mid, c_mid, lat_new - lat_mid)
+        d_lon = wrap_pi_s(lon_new - lon)
+        if lon == cache.lon[i] and abs(d_lon) < 1e-3:  # (not so near a pole that d_lon is large)
+            sl, cl = sin_cos_add_s(cache.sin_lon[i], cache.cos_lon[i], d_lon)
+        else:
+            sl, cl = math.sin(lon_new), math.cos(lon_new)
+        _write(ground, i, s_new, c_new, sl, cl, v_n, v_e)
+        cache.lat[i], cache.sin_lat[i], cache.cos_lat[i] = lat_new, s_new, c_new
+        cache.lon[i], cache.sin_lon[i], cache.cos_lon[i] = lon_new, sl, cl
+    return bad
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _ground_ecef(lat, lon, track, gs, E, i):
-    """monitor.ground_ecef for one aircraft."""
-    _ecef_sc(math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon), gs * math.cos(track),
-             gs * math.sin(track), E, i)
-
-
-@njit(cache=True, error_model="numpy", fastmath=FAST)
-def _ecef_sc(sp, cp, sl, cl, vn, ve, E, i):
-    """monitor.ground_ecef for one aircraft, given sin and cos of its latitude and longitude and
-    its ground velocity (v_n, v_e)."""
-    nn = A_WGS / math.sqrt(1.0 - E2_WGS * sp * sp)
-    E[i, 0], E[i, 1], E[i, 2] = nn * cp * cl, nn * cp * sl, nn * (1.0 - E2_WGS) * sp
-    E[i, 3], E[i, 4], E[i, 5] = -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
-
-
-# ----------------------------------------------------------------------------- packing
-
-STATE_F = ("lat", "lon", "h", "hdg_mag", "ias", "bank", "roll_rate", "vv", "av", "bank_cmd",
-           "hdg_cmd", "vv_cmd", "alt_cmd", "spd_cmd", "hdg_true", "tas", "gs", "track_true")
-#: int8 columns (the bool ones are viewed as bool) and int64 columns of the state
-STATE_B = ("phase", "vsrc", "config", "spawned", "vv_cmd_set", "spd_cmd_mach", "lat_mode")
-_BOOL = {"spawned", "vv_cmd_set", "spd_cmd_mach"}
-STATE_W = ("wp_next", "wp_end", "rwy")
-STATE_I = STATE_B + STATE_W
-
-
-def pack_globals(glob) -> np.ndarray:
-    g = np.zeros(G_N)
-    g[G_HTO], g[G_HIC], g[G_HAPP], g[G_HLD] = (glob.h_max_to_m, glob.h_max_ic_m, glob.h_max_app_m,
-                                               glob.h_max_ld_m)
-    g[G_CVMIN], g[G_CVMINTO] = glob.c_v_min, glob.c_v_min_to
-    g[G_VDCL:G_VDCL + 8] = glob.v_dcl_ms
-    g[G_VDDES:G_VDDES + 7] = glob.v_ddes_ms
-    return g
-
-
-class CompiledStep:
-    """Precomputed per-aircraft arrays for :func:`step_kernel`; call it like ``stepper.step``."""
+class Stepper:
+    """The step for one built fleet: the kernel's tables gathered once; call it with a state to get
+    the next (``ground_ecef``: the new state and the monitor's ECEF input of its position)."""
 
     def __init__(self, setup, cfg):
-        c = setup.coef
-        n = len(setup)
-        P = np.zeros((n, P_N))
-        cols = {P_MASS: setup.mass, P_MREF: c.mass_ref, P_MMIN: c.mass_min, P_MMAX: c.mass_max,
-                P_VMO: c.vmo, P_S: c.wing_area, P_CTC1: c.ctc1, P_CTC2: c.ctc2, P_CTC3: c.ctc3,
-                P_CTC4: c.ctc4, P_CTC5: c.ctc5, P_CTDL: c.ctdes_low, P_CTDH: c.ctdes_high,
-                P_HPDES: c.hp_des, P_CTDAPP: c.ctdes_app, P_CTDLD: c.ctdes_ld, P_VCL1: c.v_cl1,
-                P_VCL2: c.v_cl2, P_MCL: c.m_cl, P_VCR1: c.v_cr1, P_VCR2: c.v_cr2, P_MCR: c.m_cr,
-                P_MDES: c.m_des, P_VDES2: c.v_des2, P_VDES1: c.v_des1, P_CRED: c.c_red,
-                P_CEIL: max_altitude(c, setup.mass, cfg.dt_isa),
-                P_XCL: crossover_altitude(c.v_cl2, c.m_cl), P_XCR: crossover_altitude(c.v_cr2, c.m_cr),
-                P_XDES: crossover_altitude(c.v_des2, c.m_des), P_BANK: setup.bank_nom,
-                P_BANKLOW: setup.bank_nom_low, P_ROLL: setup.roll_rate, P_AVCMD: setup.av_cmd,
-                P_ACC: setup.acc_long, P_SPAWN: setup.spawn_t}
-        for k, v in cols.items():
-            P[:, k] = v
-        P[:, P_SQM] = np.sqrt(P[:, P_MASS] / P[:, P_MREF])
-        P[:, P_DTI] = np.broadcast_to(np.asarray(cfg.dt_isa, dtype=float), (n,))  # K, per aircraft
-        self.P = P
-        # air data and scheduled speed of the last step, reused while h and CAS (h and phase)
-        # are unchanged (most aircraft cruise level at a steady speed, and these cost powers), and
-        # the sine and cosine of the new position, which the next step starts from
-        self.C = np.full((n, CACHE_N), np.nan)
-        self.engine = np.ascontiguousarray(c.engine, dtype=np.int64)
-        self.vst, self.cd0, self.cd2 = (np.ascontiguousarray(a) for a in (c.vstall, c.cd0, c.cd2))
-        self.G = pack_globals(cfg.glob)
-        self.wp = np.ascontiguousarray(np.column_stack(
-            [setup.wp_lat, setup.wp_lon, setup.wp_alt, setup.wp_ias]).reshape(-1, 4))
-        self.rwy = np.ascontiguousarray(np.column_stack(
-            [setup.rwy_lat, setup.rwy_lon, setup.rwy_elev, setup.rwy_course_true,
-             setup.rwy_course_mag]).reshape(-1, 5))
-        d = cfg.declination
-        self.grid = np.array([d.lat0_deg, d.lon0_deg, d.step_deg, d.n_lat, d.n_lon,
-                              1.0 / d.step_deg], float)
-        self.gx = np.ascontiguousarray(d.x_nt, dtype=float)
-        self.gy = np.ascontiguousarray(d.y_nt, dtype=float)
-        self.alt = np.ascontiguousarray(d.alt_layers_m, dtype=float)
         self.cfg = cfg
-        self.paper = cfg.tas_model == "paper"
-        self._last = None
-        self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz)) of the last step
+        self.ac = aircraft_table(setup, cfg.dt_isa)
+        self.co = setup.coef.table()
+        self.gv = cfg.glob.table()
+        self.route = route_table(setup)
+        self.rwy = runway_table(setup)
+        self.dec = cfg.declination.table()
+        self.settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical),
+                                     float(cfg.wind_n), float(cfg.wind_e))
+        self.cache = StepCache.empty(len(setup))
+        self.ground_ecef = None  # (state, GroundEcef) of the last step
 
     def __call__(self, state: FleetState) -> FleetState:
-        F, IB, IW = self._packed(state)
-        Fo = np.empty(F.shape, order="F")  # column-major: each state field is a contiguous view
-        IBo = np.empty(IB.shape, dtype=np.int8, order="F")
-        IWo = np.empty(IW.shape, dtype=np.int64, order="F")
-        E = np.empty((F.shape[0], 6), order="F")
-        cfg = self.cfg
-        bad = step_kernel(state.t, F, IB, IW, Fo, IBo, IWo, E, self.C, self.P, self.engine, self.vst,
-                          self.cd0, self.cd2, self.G, self.wp, self.rwy, self.grid, self.gx, self.gy, self.alt, cfg.dt,
-                          self.paper, cfg.bada_vertical, cfg.wind_n, cfg.wind_e)
+        out = state.empty_like()
+        ground = GroundEcef.empty(len(state.lat))
+        bad = step_kernel(state.t, state.arrays(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec,
+                          self.settings, self.cache, ground)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
-        fields = {k: Fo[:, j] for j, k in enumerate(STATE_F)}
-        fields.update({k: IBo[:, j].view(np.bool_) if k in _BOOL else IBo[:, j]
-                       for j, k in enumerate(STATE_B)})  # (the kernel writes 0 or 1 to those)
-        fields.update({k: IWo[:, j] for j, k in enumerate(STATE_W)})
-        out = FleetState(t=state.t + cfg.dt, **fields)
-        self._last = (out, Fo, IBo, IWo)
-        self.ground_ecef = (out, tuple(E[:, j] for j in range(6)))
-        return out
+        new = FleetState.from_arrays(state.t + self.cfg.dt, out)
+        self.ground_ecef = (new, tuple(ground))
+        return new
 
-    def _packed(self, state):
-        """The state as (F, IB, IW) matrices: reused from the last step when the state is what
-        the kernel returned (no command changed it), packed afresh otherwise."""
-        if self._last is not None:
-            last, Fo, IBo, IWo = self._last
-            if all(getattr(state, k) is getattr(last, k) for k in STATE_F + STATE_I):
-                return Fo, IBo, IWo
-        F = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_F]), dtype=float)
-        IB = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_B]), dtype=np.int8)
-        IW = np.asfortranarray(np.column_stack([getattr(state, k) for k in STATE_W]), dtype=np.int64)
-        return F, IB, IW
+
+@_kernel
+def initial_kernel(si, so, ac, co, gv, cfg):
+    """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
+    BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track."""
+    for i in prange(si.lat.size):
+        initial_aircraft(i, si, so, ac, co, gv, cfg)
+
+
+@_jitf
+def initial_aircraft(i, si, so, ac, co, gv, cfg):
+    _copy(si, so, i)
+    h, phase, mass, dti = si.h[i], si.phase[i], ac.mass[i], ac.dt_isa[i]
+    ph = min(phase, DESCENT)
+    ias = si.ias[i]
+    if math.isnan(ias):
+        ph_s = DESCENT if phase == APPROACH else ph
+        sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
+        sched_cas = mach_to_cas_s(sched, h, dti) if held else sched
+        ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, 0.0, mass, dti)[0]
+    p = atm.pressure_s(h)
+    tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
+    vv, av, _t, _d, config, _f = vertical_s(co, gv, i, ph, h, tas, dtas, d2tas, ias, p, 0.0, 0.0, mass, dti, -1)
+    if not ((phase == CLIMB or phase == DESCENT) and cfg.bada_vertical):
+        vv, av = 0.0, 0.0
+    v_n = tas * math.cos(si.hdg_true[i]) + cfg.wind_n
+    v_e = tas * math.sin(si.hdg_true[i]) + cfg.wind_e
+    so.ias[i], so.tas[i], so.vv[i], so.av[i], so.config[i] = ias, tas, vv, av, config
+    so.gs[i], so.track_true[i] = math.hypot(v_n, v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
+
+
+def initialise(state: FleetState, setup, cfg) -> FleetState:
+    """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
+    out = state.empty_like()
+    settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
+                            float(cfg.wind_e))
+    initial_kernel(state.arrays(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
+                   settings)
+    return FleetState.from_arrays(state.t, out)

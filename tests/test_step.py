@@ -1,0 +1,93 @@
+"""The step's structure: one compiled loop over aircraft that also runs as plain Python
+(``NUMBA_DISABLE_JIT=1``), a dT_ISA per aircraft, and replications that do not see each other.
+
+The physics the step composes is held to independent references elsewhere (test_vertical: PTF
+tables, finite differences; test_stepper: pyproj, closed-form turns, the threshold; test_geodesy,
+test_magnetic, test_atmosphere). Here: the same code path gives the same numbers compiled and as
+Python, and the batching is invisible to the results."""
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.sim import commands
+from viz_sim.sim.build import build
+from viz_sim.sim.step import Stepper, initialise
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+PLAIN = r"""
+import json, sys
+import numpy as np
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.sim import commands
+from viz_sim.sim.build import build
+from viz_sim.sim.step import Stepper
+bada = load_bada_dir()
+text = open(sys.argv[1]).read()
+sim = build(load_scenario_text(text, "s.yaml", bada), bada)
+s = commands.apply(sim.state, sim.commands, -np.inf, 0.0)
+step = Stepper(sim.setup, sim.config)
+for _ in range(int(sys.argv[2])):
+    s = commands.apply(step(s), sim.commands, s.t, s.t + sim.config.dt)
+print(json.dumps({k: np.asarray(getattr(s, k), float).tolist() for k in ("lat", "lon", "h", "ias", "vv", "av",
+                  "hdg_mag", "bank", "phase", "wp_next")}))
+"""
+
+
+@pytest.fixture(scope="module")
+def bada():
+    return load_bada_dir()
+
+
+def _fly_in_subprocess(tmp_path, text, steps, disable_jit):
+    scn = tmp_path / "s.yaml"
+    scn.write_text(text)
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1" if disable_jit else "0"}
+    out = subprocess.run([sys.executable, "-c", PLAIN, str(scn), str(steps)], env=env, capture_output=True,
+                         text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def test_plain_python_runs_the_same_step(tmp_path):
+    """NUMBA_DISABLE_JIT=1 (the debugger's way in) flies the very same code: the arrival stream's
+    first 300 s (descent, routes, speed changes) agree with the compiled run to rounding."""
+    text = (SCENARIOS / "arrivals.yaml").read_text()
+    a = _fly_in_subprocess(tmp_path, text, 300, disable_jit=False)
+    b = _fly_in_subprocess(tmp_path, text, 300, disable_jit=True)
+    for k in a:
+        np.testing.assert_allclose(a[k], b[k], rtol=1e-9, atol=1e-9, err_msg=k)
+    assert len(set(a["phase"])) >= 1 and max(a["wp_next"]) > 0
+
+
+@pytest.mark.parametrize("tas_model", ["bada", "paper"])
+def test_dt_isa_per_aircraft_equals_runs_of_their_own(bada, tas_model):
+    """Monte Carlo replications each have their own dT_ISA: replications at -20, 0 and +20 K in one
+    batch each fly as a run of its own at that dT_ISA (the tropopause moves with it)."""
+    text = f"tas_model: {tas_model}\n" + (SCENARIOS / "departures.yaml").read_text()
+    sim = build(load_scenario_text(text, "departures.yaml", bada), bada, n_reps=3)
+    dti = np.repeat([-20.0, 0.0, 20.0], sim.n_per_rep)
+    cfg = dataclasses.replace(sim.config, dt_isa=dti)
+    s = commands.apply(initialise(sim.state, sim.setup, cfg), sim.commands, -np.inf, 0.0)
+    step = Stepper(sim.setup, cfg)
+    for _ in range(900):
+        s = commands.apply(step(s), sim.commands, s.t, s.t + cfg.dt)
+    n = sim.n_per_rep
+    for k, d in enumerate((-20, 0, 20)):
+        one = build(load_scenario_text(f"atmosphere: {{dt_isa_k: {d}}}\n" + text, "d.yaml", bada), bada)
+        s1 = commands.apply(one.state, one.commands, -np.inf, 0.0)
+        step1 = Stepper(one.setup, one.config)
+        for _ in range(900):
+            s1 = commands.apply(step1(s1), one.commands, s1.t, s1.t + one.config.dt)
+        np.testing.assert_allclose(s.h[k * n:(k + 1) * n], s1.h, rtol=1e-12)
+        np.testing.assert_allclose(s.ias[k * n:(k + 1) * n], s1.ias, rtol=1e-12)
+    assert not np.allclose(s.h[:n], s.h[2 * n:], rtol=1e-3)  # -20 K climbs differently from +20 K

@@ -1,0 +1,142 @@
+"""How the physics is compiled: every formula is a numba function of scalars, written once.
+
+The step loop (:mod:`viz_sim.sim.step`) calls these functions for one aircraft at a time; array
+callers (profiles, the fleet builder, reports, tests, ``bada/make_fleet.py``) reach the very same
+functions through :func:`elementwise`, which loops them over broadcast numpy arrays.
+
+``NUMBA_DISABLE_JIT=1`` runs all of it as plain Python (the readable reference, and the way in for a
+debugger): :func:`jit` then returns the function itself and :func:`elementwise` a Python loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import config, njit
+
+#: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
+FAST = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
+
+
+def jit(fn=None, *, inline: str = "never"):
+    """``njit`` with the project's options: cached, numpy's error model (x/0 -> inf, no exception),
+    FAST math. ``inline="always"`` inlines a small function into its callers' IR."""
+    def wrap(f):
+        return njit(cache=True, error_model="numpy", fastmath=set(FAST), inline=inline)(f)
+    return wrap(fn) if fn is not None else wrap
+
+
+_LOOPS: dict = {}
+
+
+def _loop(fn, n_in: int, n_out: int):
+    """A compiled loop ``loop(a0..a{n-1}, o0..o{m-1})`` calling ``fn`` elementwise on 1-D arrays.
+
+    Built from source once per (function, arity): numba cannot cache such generated functions on
+    disk, so each array wrapper compiles on its first call in a process (the step never uses them).
+    """
+    key = (fn, n_in, n_out)
+    if key not in _LOOPS:
+        args = ", ".join(f"a{k}" for k in range(n_in))
+        outs = ", ".join(f"o{k}" for k in range(n_out))
+        call = f"fn({', '.join(f'a{k}[i]' for k in range(n_in))})"
+        body = (f"        r = {call}\n" + "".join(f"        o{k}[i] = r[{k}]\n" for k in range(n_out))
+                if n_out > 1 else f"        o0[i] = {call}\n")
+        src = f"def loop({args}, {outs}):\n    for i in range(a0.size):\n{body}"
+        scope = {"fn": fn}
+        exec(src, scope)  # noqa: S102 - generated from the arity only
+        loop = scope["loop"]
+        _LOOPS[key] = loop if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(loop)
+    return _LOOPS[key]
+
+
+def elementwise(fn, n_out: int = 1, dtypes=None, defaults=()):
+    """Wrap a compiled scalar function for numpy arrays (broadcasting its arguments).
+
+    Returns a function of arrays giving one array (``n_out == 1``) or a tuple of ``n_out`` arrays,
+    each of the broadcast shape (0-d for scalar inputs). ``dtypes``: the outputs' dtypes (float);
+    ``defaults``: values of the last arguments when they are left out (e.g. ``dT_ISA = 0``).
+    """
+    dtypes = dtypes or (float,) * n_out
+    n_args = fn.py_func.__code__.co_argcount if hasattr(fn, "py_func") else fn.__code__.co_argcount
+
+    def wrapper(*args):
+        missing = n_args - len(args)
+        if missing < 0 or missing > len(defaults):
+            raise TypeError(f"{wrapper.__name__} takes {n_args} arguments ({len(defaults)} optional)")
+        args = args + tuple(defaults[len(defaults) - missing:]) if missing else args
+        arrs = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+        shape = arrs[0].shape
+        flat = [np.array(a).reshape(-1) for a in arrs]  # (copies: broadcast views are read-only)
+        outs = [np.empty(flat[0].size, dtype=d) for d in dtypes]
+        if flat[0].size:
+            _loop(fn, len(flat), n_out)(*flat, *outs)
+        res = tuple(o.reshape(shape) for o in outs)
+        return res[0] if n_out == 1 else res
+
+    wrapper.__name__ = getattr(fn, "__name__", "elementwise").removesuffix("_s")
+    wrapper.__doc__ = f"Array form of :func:`{wrapper.__name__}` (elementwise, broadcasting).\n\n" + (
+        getattr(fn, "__doc__", "") or "")
+    return wrapper
+
+
+def _row_loop(fn, n_in: int, n_out: int, with_glob: bool):
+    key = ("row", fn, n_in, n_out, with_glob)
+    if key not in _LOOPS:
+        args = ", ".join(f"a{k}" for k in range(n_in))
+        outs = ", ".join(f"o{k}" for k in range(n_out))
+        head = "co, gv, i" if with_glob else "co, i"
+        call = f"fn({head}, {', '.join(f'a{k}[i]' for k in range(n_in))})"
+        body = (f"        r = {call}\n" + "".join(f"        o{k}[i] = r[{k}]\n" for k in range(n_out))
+                if n_out > 1 else f"        o0[i] = {call}\n")
+        src = (f"def loop(co, gv, {args}, {outs}):\n    for i in range(o0.size):\n{body}")
+        scope = {"fn": fn}
+        exec(src, scope)  # noqa: S102 - generated from the arity only
+        loop = scope["loop"]
+        _LOOPS[key] = loop if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(loop)
+    return _LOOPS[key]
+
+
+def broadcast_rows(coef, *args):
+    """``(coef, n)``: the number of elements of a per-aircraft call, and a coefficient table with
+    one row per element (a one-row table is repeated, as numpy would broadcast it)."""
+    if len(coef) != 1:
+        return coef, len(coef)
+    n = max([1] + [int(np.size(a)) for a in args])
+    if n > 1:
+        coef = coef.take(np.zeros(n, dtype=np.intp))
+    return coef, n
+
+
+def per_aircraft(fn, n_out: int = 1, with_glob: bool = False, dtypes=None, defaults=()):
+    """Wrap a compiled function ``fn(co, [gv,] i, *scalars)`` of aircraft ``i`` of a coefficient
+    table for arrays: the wrapper takes ``(coef, [glob,] *arrays)`` (a :class:`Coefficients` with
+    one row per element and, with ``with_glob``, the :class:`GlobalValues`) and broadcasts the
+    arrays to ``len(coef)``. Integer and boolean arrays keep their kind (codes index tables);
+    ``defaults``: values of the last arguments when they are left out."""
+    dtypes = dtypes or (float,) * n_out
+    code = fn.py_func.__code__ if hasattr(fn, "py_func") else fn.__code__
+    n_args = code.co_argcount - (3 if with_glob else 2)
+
+    def wrapper(coef, *args):
+        gv = None
+        if with_glob:
+            gv, args = args[0].table(), args[1:]
+        missing = n_args - len(args)
+        if missing < 0 or missing > len(defaults):
+            raise TypeError(f"{wrapper.__name__} takes {n_args} arrays ({len(defaults)} optional)")
+        args = args + tuple(defaults[len(defaults) - missing:]) if missing else args
+        coef, n = broadcast_rows(coef, *args)
+        arrs = []
+        for a in args:
+            a = np.asarray(a)
+            a = a.astype(np.int64) if a.dtype.kind in "iub" else a.astype(float)
+            arrs.append(np.array(np.broadcast_to(a, (n,))))
+        outs = [np.empty(n, dtype=d) for d in dtypes]
+        if n:
+            _row_loop(fn, len(arrs), n_out, with_glob)(coef.table(), gv, *arrs, *outs)
+        return outs[0] if n_out == 1 else tuple(outs)
+
+    wrapper.__name__ = getattr(fn, "__name__", "per_aircraft").removesuffix("_s")
+    wrapper.__doc__ = f"Array form of :func:`{wrapper.__name__}` (one element per aircraft).\n\n" + (
+        getattr(fn, "__doc__", "") or "")
+    return wrapper
