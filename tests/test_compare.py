@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from viz_sim.errors import VizSimError
-from viz_sim.jobs.compare import COLUMNS, compare, compare_cmd, flight_times, parse_mix, scenario_with_mix
+from viz_sim.jobs.compare import COLUMNS, compare, flight_times
 from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.scenario.mixes import parse_mix, scenario_with_mix
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 STREAM = SCENARIOS / "mix_stream.yaml"
@@ -344,9 +345,8 @@ def test_failed_merge_leaves_no_recording(tmp_path, monkeypatch):
 
 @pytest.fixture()
 def main():
-    from viz_sim.cli import cli, main
+    from viz_sim.cli import main
 
-    cli.add_command(compare_cmd)
     return main
 
 

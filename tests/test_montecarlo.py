@@ -12,7 +12,10 @@ import pytest
 
 from viz_sim.cli import main
 from viz_sim.errors import VizSimError
-from viz_sim.jobs import montecarlo as mc
+from viz_sim.jobs import montecarlo as job
+from viz_sim.jobs import study as mc
+from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.scenario.stochastic import QUANTITIES
 
 ROOT = Path(__file__).resolve().parents[1]
 STREAM = ROOT / "scenarios" / "mix_stream.yaml"
@@ -49,15 +52,14 @@ def test_replication_results_do_not_depend_on_the_batch(stream_mc):
 
 
 def test_draws_follow_the_stream_of_their_replication(stream_mc):
-    from viz_sim.scenario.loader import load_scenario_with_bada
     from viz_sim.sim.build import build
 
     scn, bada = load_scenario_with_bada(stream_mc, None)
-    spec = mc.load_stochastic(stream_mc)
+    spec = scn.stochastic
     sim = build(scn, bada, n_reps=1)
     a = mc.draw(spec, sim, 7, [4])
     b = mc.draw(spec, sim, 7, [0, 1, 2, 3, 4])
-    for q in mc.QUANTITIES:
+    for q in QUANTITIES:
         np.testing.assert_array_equal(a[q][0], b[q][4])
     b77w = np.array(sim.types) == "B77W"
     assert np.all(a["ias_offset_kt"][0][b77w] == 0.0)  # per_type override
@@ -74,7 +76,7 @@ def test_same_seed_same_outputs_in_process_and_on_dask(stream_mc, tmp_path):
     outs = []
     for k, kw in enumerate([dict(chunk=5), dict(workers=1, chunk=12), dict(workers=2, chunk=3)]):
         out = tmp_path / f"o{k}"
-        mc.montecarlo(stream_mc, 12, seed=11, out_dir=out, progress=False, echo=lambda *_: None, **kw)
+        job.montecarlo(stream_mc, 12, seed=11, out_dir=out, progress=False, echo=lambda *_: None, **kw)
         outs.append(out)
     for out in outs[1:]:
         assert (out / "summary.json").read_bytes() == (outs[0] / "summary.json").read_bytes()
@@ -86,7 +88,7 @@ def test_same_seed_same_outputs_in_process_and_on_dask(stream_mc, tmp_path):
 
 
 def test_mix_study_heavy_slow_types_make_more_losses(stream_mc, tmp_path):
-    res = mc.montecarlo(stream_mc, 8, seed=3, mixes=["single=A320:1", "mixed=A320:0.5,B737:0.25,B77W:0.25"],
+    res = job.montecarlo(stream_mc, 8, seed=3, mixes=["single=A320:1", "mixed=A320:0.5,B737:0.25,B77W:0.25"],
                         out_dir=tmp_path, progress=False, echo=lambda *_: None)
     by = {r["mix"]: r for r in res["results"]}
     assert by["mixed"]["losses_of_separation"]["count"] > by["single"]["losses_of_separation"]["count"]
@@ -103,18 +105,18 @@ def test_a_failing_replication_is_reported_not_dropped(stream_mc, monkeypatch, t
     distributed = pytest.importorskip("distributed")
     log = tmp_path / "calls.txt"  # (the task is pickled: count its calls in a file, not a list)
 
-    def failing(path, bada_dir, seed, start, count, mix=None, backend="numba"):
+    def failing(path, bada_dir, seed, start, count, mix=None):
         with open(log, "a") as fh:
             fh.write(f"{start}\n")
         if start == 4:
             raise RuntimeError("worker lost")
-        return real(path, bada_dir, seed, start, count, mix, backend)
+        return real(path, bada_dir, seed, start, count, mix)
 
     real = mc.run_chunk
     monkeypatch.setattr(mc, "run_chunk", failing)
     with distributed.LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
         with pytest.raises(VizSimError, match=r"4 of 8 replications failed after 2 retries .*replications 4-7"):
-            mc.montecarlo(stream_mc, 8, scheduler=cluster.scheduler_address, chunk=4, progress=False,
+            job.montecarlo(stream_mc, 8, scheduler=cluster.scheduler_address, chunk=4, progress=False,
                           echo=lambda *_: None)
     assert log.read_text().split().count("4") == 3  # tried, then retried twice
 
@@ -125,7 +127,7 @@ def test_in_process_failure_fails_the_command(stream_mc, monkeypatch, tmp_path):
 
     monkeypatch.setattr(mc, "run_chunk", boom)
     with pytest.raises(RuntimeError):
-        mc.montecarlo(stream_mc, 3, out_dir=tmp_path, progress=False, echo=lambda *_: None)
+        job.montecarlo(stream_mc, 3, out_dir=tmp_path, progress=False, echo=lambda *_: None)
     assert not list(tmp_path.iterdir())  # no partial outputs
 
 
@@ -153,18 +155,19 @@ def test_record_worst_writes_the_closest_replications(stream_mc, tmp_path):
 def test_bad_stochastic_block_names_file_line_and_field(tmp_path, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text(STREAM.read_text() + "stochastic:\n  ias_offset_kt: {dist: normal, mean: 0}\n")
+    line = len(STREAM.read_text().splitlines()) + 2
     assert main(["montecarlo", str(path), "--runs", "2", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "bad.yaml:" in err and "stochastic.ias_offset_kt" in err
+    assert err == f"viz-sim: error: {path}:{line}: stochastic.ias_offset_kt.sd: missing required key 'sd'"
     path.write_text(STREAM.read_text() + "stochastic:\n  ias_kt: 3\n")
     assert main(["montecarlo", str(path), "--runs", "2", "--no-progress"]) == 2
-    assert "unknown quantity 'ias_kt'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"{path}:{line}: stochastic.ias_kt: unknown key 'ias_kt'; did you mean 'ias_offset_kt'?" in err
     assert main(["montecarlo", str(STREAM), "--runs", "2", "--workers", "1", "--scheduler", "tcp://x:1"]) == 2
 
 
 def test_paper_climb_vv_preset_flies_a_mean_of_2501_fpm(tmp_path):
     """The Table 1 climb Vv, drawn per flight and replication, is the Vv the climbers then hold."""
-    from viz_sim.scenario.loader import load_scenario_with_bada
     from viz_sim.scenario.stochastic import PRESETS
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
@@ -190,7 +193,7 @@ stochastic:
     path = tmp_path / "climb.yaml"
     path.write_text(text)
     scn, bada = load_scenario_with_bada(path, None)
-    spec = mc.load_stochastic(path)
+    spec = scn.stochastic
     R = 60
     sim = mc.perturbed(build(scn, bada, n_reps=R), spec, 5, range(R))
     drawn = mc.draw(spec, build(scn, bada, n_reps=1), 5, range(R))["climb_vv_fpm"].reshape(-1)
@@ -208,7 +211,7 @@ def test_schema_example_block_parses(tmp_path):
     block = doc[doc.index("## `stochastic`"):].split("```text\n", 1)[1].split("```", 1)[0]
     path = tmp_path / "s.yaml"
     path.write_text(STREAM.read_text() + block)
-    spec = mc.load_stochastic(path)
+    spec = load_scenario_with_bada(path)[0].stochastic
     assert set(spec.base) == {"spawn_offset_s", "ias_offset_kt", "climb_vv_fpm", "mass_fraction"}
     assert spec.base["climb_vv_fpm"].hi == 3108.9 and "B744" in spec.per_type
     assert main(["validate", str(path)]) == 0
@@ -221,17 +224,17 @@ def test_a_killed_worker_is_retried_and_the_results_are_whole(stream_mc, monkeyp
     marker = str(tmp_path / "killed-once")
     real = mc.run_chunk
 
-    def dies_once(path, bada_dir, seed, start, count, mix=None, backend="numba"):
+    def dies_once(path, bada_dir, seed, start, count, mix=None):
         import os
 
         if start == 0 and not os.path.exists(marker):
             open(marker, "w").close()
             os._exit(1)  # the worker process is gone, mid-task
-        return real(path, bada_dir, seed, start, count, mix, backend)
+        return real(path, bada_dir, seed, start, count, mix)
 
-    ref = mc.montecarlo(stream_mc, 6, seed=2, progress=False, echo=lambda *_: None)
+    ref = job.montecarlo(stream_mc, 6, seed=2, progress=False, echo=lambda *_: None)
     monkeypatch.setattr(mc, "run_chunk", dies_once)
-    got = mc.montecarlo(stream_mc, 6, seed=2, workers=1, progress=False, echo=lambda *_: None)
+    got = job.montecarlo(stream_mc, 6, seed=2, workers=1, progress=False, echo=lambda *_: None)
     assert Path(marker).exists()  # it did die
     assert got["results"] == ref["results"]
 
@@ -245,3 +248,33 @@ def test_a_task_carries_the_scenario_text_not_its_path(stream_mc, tmp_path):
     rows, _e, _k = mc.run_chunk(src, None, 7, 1, 2)
     ref, _e, _k = mc.run_chunk(stream_mc, None, 7, 1, 2)
     assert rows == ref
+
+
+def test_histogram_names_the_scenarios_own_minima():
+    from viz_sim.io.plots import min_separation_figure
+    from viz_sim.scenario.schema import Separation
+    from viz_sim.units import FT, NM
+
+    fig = min_separation_figure([(None, [2.0, 3.5]), ("mixed", [1.0])], 3, "t", Separation(3 * NM, 2000 * FT, 60))
+    ax = fig.axes[0]
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert ax.get_xlabel() == "closest horizontal approach within 2,000 ft per replication (NM)"
+    assert "3 NM minimum" in legend and "scenario (2 of 3)" in legend and "mixed (1 of 3)" in legend
+    assert not any("5 NM" in t or "1,000 ft" in t for t in [ax.get_xlabel(), *legend])
+    assert list(ax.lines[0].get_xdata()) == [3.0, 3.0]  # the minimum's line
+
+
+def test_the_study_draws_its_histogram_with_the_scenarios_minima(stream_mc, tmp_path, monkeypatch):
+    text = stream_mc.read_text().replace("separation: {horizontal_nm: 5, vertical_ft: 1000, lookahead_s: 120}",
+                                         "separation: {horizontal_nm: 8, vertical_ft: 2000, lookahead_s: 120}")
+    assert "horizontal_nm: 8" in text
+    path = tmp_path / "wide.yaml"
+    path.write_text(text)
+    figures = []
+    real = job.min_separation_figure
+    monkeypatch.setattr(job, "min_separation_figure", lambda *a, **k: figures.append(real(*a, **k)) or figures[-1])
+    job.montecarlo(path, 2, seed=1, out_dir=tmp_path / "out", progress=False, echo=lambda *_: None)
+    ax = figures[0].axes[0]
+    assert "within 2,000 ft" in ax.get_xlabel()
+    assert "8 NM minimum" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert (tmp_path / "out" / "min_separation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -256,6 +256,35 @@ def test_initial_bearing():
     assert float(initial_bearing_rad(0, 0, 0, -1)) == pytest.approx(1.5 * math.pi)
 
 
+# (lat1, lon1, lat2, lon2): an arrival stream into Heathrow, mid-latitude and long legs, across the
+# antimeridian, near a pole, southern hemisphere
+BEARING_CASES = [(51.6461, 0.1519, 51.4648, -0.4341), (50.0, 4.0, 50.3, 5.0), (49.0, -1.0, 52.0, 1.0),
+                 (10.0, 170.0, 12.0, -170.0), (80.0, 10.0, 85.0, 100.0), (-33.9, 151.2, -37.8, 144.9),
+                 (40.6, -73.8, 51.5, -0.5)]
+
+
+def test_initial_bearing_is_the_wgs84_geodesic_of_geographiclib():
+    """Against GeographicLib's own Python implementation (Karney), not our code; the spherical
+    bearing differs from it by up to ~0.2 deg at mid-latitudes, far above the tolerance."""
+    from geographiclib.geodesic import Geodesic
+
+    lat1, lon1, lat2, lon2 = (np.array(c) for c in zip(*BEARING_CASES, strict=True))
+    got = np.degrees(initial_bearing_rad(lat1, lon1, lat2, lon2))
+    ref = np.array([Geodesic.WGS84.Inverse(*c)["azi1"] % 360.0 for c in BEARING_CASES])
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9)
+    assert got.shape == (len(BEARING_CASES),) and np.all((got >= 0) & (got < 360))
+    assert float(np.degrees(initial_bearing_rad(*BEARING_CASES[0]))) == pytest.approx(ref[0], abs=1e-9)  # scalars
+
+
+def test_fleet_toward_flies_the_geodesic_bearing(bada):
+    from geographiclib.geodesic import Geodesic
+
+    text = FLEET.replace("heading: {heading_mag_deg: [10, 350]}", "heading: {approach: '09'}")
+    for f in load_scenario_text(text.replace("count: 1000", "count: 20"), FILE, bada).flights:
+        azi = Geodesic.WGS84.Inverse(f.lat_deg, f.lon_deg, 50.0, 5.0)["azi1"] % 360.0
+        assert math.degrees(f.heading_true_rad) == pytest.approx(azi, abs=1e-9)
+
+
 # ------------------------------------------------------------------ errors
 
 BASE = """\
@@ -363,7 +392,11 @@ ERRORS = [
     ("start_impossible_date", _edit(BASE, "start: 2024-06-01T12:00:00Z", "start: 2024-13-45T12:00:00Z  #!"),
      "start", "unreadable value '2024-13-45T12:00:00Z'"),
     ("mix_sum", BASE + _edit(FLEET_BLOCK, "mix: {A320: 0.5, B738: 0.5}", "mix: {A320: 0.5, B738: 0.4}  #!"),
-     "fleet.mix", "sum to 1"),
+     "fleet.mix", "sum to 1 (within 0.001), got a sum of 0.9"),
+    ("callsign_number", _edit(BASE, "callsign: AAA1", "callsign: -91  #!"),
+     "flights[0].callsign", "expected a callsign (text: quote a number, e.g. '-91'), got -91"),
+    ("callsign_whole_number", _edit(BASE, "callsign: AAA1", "callsign: 1234  #!"),
+     "flights[0].callsign", "got 1234"),
     ("fleet_window_beyond_duration", BASE + _edit(FLEET_BLOCK, "[0, 300]", "[0, 900]  #!"),
      "fleet.spawn_window_s[1]", "between 0 and 600, got 900"),
     ("fleet_region_and_entry", BASE + _edit(FLEET_BLOCK, "  alt_ft:", "  entry_fixes: [LAM]  #!\n  alt_ft:"),
@@ -382,6 +415,89 @@ ERRORS = [
     ("yaml_syntax", _edit(BASE, "phase: cruise", "phase: cruise: x  #!"),
      None, "YAML syntax error"),
 ]
+
+
+# errors in the stochastic block: read by the same reader, so FILE:LINE and the field named once
+STOCHASTIC_ERRORS = [
+    ("duplicate_quantity", BASE + "stochastic:\n  ias_offset_kt: 3\n  ias_offset_kt: 4  #!\n",
+     "stochastic.ias_offset_kt", "duplicate key 'ias_offset_kt' (first on line 21)"),
+    ("duplicate_parameter", BASE + "stochastic:\n  climb_vv_fpm:\n    preset: paper_climb_vv\n    min: 1400\n"
+     "    min: 1500  #!\n", "stochastic.climb_vv_fpm.min", "duplicate key 'min' (first on line 23)"),
+    ("duplicate_type", BASE + "stochastic:\n  per_type:\n    A320: {ias_offset_kt: 1}\n"
+     "    A320: {ias_offset_kt: 2}  #!\n", "stochastic.per_type.A320", "duplicate name 'A320'"),
+    ("number_read_as_text", BASE + "stochastic:\n  ias_offset_kt: {dist: normal, mean: 1e3, sd: 1}  #!\n",
+     "stochastic.ias_offset_kt.mean", "expected a number, got '1e3' (YAML reads 1e3 as text; write 1000.0)"),
+    ("quoted_number", BASE + "stochastic:\n  ias_offset_kt:\n    dist: uniform\n    low: '1e3'  #!\n    high: 2\n",
+     "stochastic.ias_offset_kt.low", "got '1e3'"),
+    ("unknown_quantity", BASE + "stochastic:\n  ias_kt: 3  #!\n", "stochastic.ias_kt", "did you mean 'ias_offset_kt'"),
+    ("per_replication_nested", BASE + "stochastic:\n  per_flight:\n    AAA1:\n      dt_isa_k: 3  #!\n",
+     "stochastic.per_flight.AAA1.dt_isa_k", "drawn once per replication"),
+    ("bad_parameter", BASE + "stochastic:\n  spawn_offset_s:\n    dist: normal  #!\n    mean: 0\n    sd: -1\n",
+     "stochastic.spawn_offset_s", "normal needs sd > 0, got sd -1"),
+    ("not_a_mapping", BASE + "stochastic: 3  #!\n", "stochastic", "expected a mapping of quantity: distribution"),
+]
+
+
+@pytest.mark.parametrize("text,field,words", [e[1:] for e in STOCHASTIC_ERRORS], ids=[e[0] for e in STOCHASTIC_ERRORS])
+def test_stochastic_errors_name_line_and_field_once(text, field, words):
+    line = _marked_line(text)
+    with pytest.raises(VizSimError) as ei:
+        load_scenario_text(text, FILE)
+    err = ei.value
+    assert (err.file, err.line, err.field) == (FILE, line, field), str(err)
+    assert str(err).startswith(f"{FILE}:{line}: {field}: ") and str(err).count(field) == 1, str(err)
+    assert words in str(err) and "\n" not in str(err), str(err)
+
+
+@pytest.mark.parametrize("fractions, ok", [((0.333, 0.333, 0.333), True), ((0.3335, 0.3335, 0.3335), True),
+                                           ((0.5, 0.4985), False), ((0.5, 0.5015), False)])
+def test_one_mix_sum_tolerance_for_the_fleet_block_and_mix(fractions, ok):
+    from viz_sim.scenario.mixes import parse_mix
+    from viz_sim.scenario.schema import MIX_SUM_TOL
+
+    assert MIX_SUM_TOL == 1e-3
+    types = ("A320", "B738", "E190")[: len(fractions)]
+    block = _edit(FLEET_BLOCK, "mix: {A320: 0.5, B738: 0.5}",
+                  "mix: {" + ", ".join(f"{t}: {f}" for t, f in zip(types, fractions, strict=True)) + "}")
+    cli = "m=" + ",".join(f"{t}:{f}" for t, f in zip(types, fractions, strict=True))
+    if ok:
+        assert load_scenario_text(BASE + block, FILE).fleet.mix == tuple(zip(types, fractions, strict=True))
+        assert parse_mix(cli)[1] == tuple(zip(types, fractions, strict=True))
+    else:
+        with pytest.raises(VizSimError, match=r"within 0\.001"):
+            load_scenario_text(BASE + block, FILE)
+        with pytest.raises(VizSimError, match=r"within 0\.001"):
+            parse_mix(cli)
+
+
+def test_validate_checks_the_stochastic_block_and_counts_it(tmp_path, capsys):
+    from viz_sim.cli import main
+
+    block = """stochastic:
+  spawn_offset_s: {dist: normal, mean: 0, sd: 15, min: -30, max: 30}
+  ias_offset_kt: {dist: uniform, low: -10, high: 10}
+  climb_vv_fpm: {preset: paper_climb_vv, min: 1442.8, max: 3108.9}
+  dt_isa_k: {dist: normal, mean: 0, sd: 8, min: -25, max: 25}
+  per_type:
+    B738: {ias_offset_kt: 0}
+  per_flight:
+    AAA1: {mass_fraction: {dist: uniform, low: 0.2, high: 0.8}, pilot_delay_s: 2}
+"""
+    path = tmp_path / "s.yaml"
+    path.write_text(BASE + block)
+    assert main(["validate", str(path)]) == 0
+    out = capsys.readouterr().out.strip()
+    assert out.startswith(f"{path}: ok: 'test'") and out.endswith(", 7 stochastic quantities")
+    path.write_text(BASE)
+    assert main(["validate", str(path)]) == 0
+    assert capsys.readouterr().out.strip().endswith(", 0 stochastic quantities")
+    bad = BASE + block.replace("high: 10}", "high: 1e3}")
+    path.write_text(bad)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    line = next(i for i, s in enumerate(bad.splitlines(), 1) if "1e3" in s)
+    assert err.strip() == (f"viz-sim: error: {path}:{line}: stochastic.ias_offset_kt.high: expected a number, "
+                           "got '1e3' (YAML reads 1e3 as text; write 1000.0)")
 
 
 def _marked_line(text: str) -> int:

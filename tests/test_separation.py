@@ -20,7 +20,7 @@ R_EARTH = 6371e3
 H_SEP = 5 * NM
 V_SEP = 1000 * FT
 
-BACKENDS = ["numpy"] + (["numba"] if sep.HAVE_NUMBA else [])
+BACKENDS = ["numpy", "numba"]
 
 
 def _sphere_fleet(n, n_rep, region_m, seed, alt_max=3000.0, lat0=50.0, lon0=8.0):

@@ -1,4 +1,5 @@
-"""Stochastic inputs: Johnson SB (Eq. A-1, Table 1) and the other families, truncation, parsing, streams."""
+"""Stochastic inputs: Johnson SB (Eq. A-1, Table 1) and the other families, truncation, reading
+(through the scenario loader, the one YAML reader), streams."""
 
 from __future__ import annotations
 
@@ -7,17 +8,54 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 from scipy import stats
 
+from viz_sim.errors import VizSimError
+from viz_sim.scenario.loader import load_scenario_text
 from viz_sim.scenario.stochastic import (
     FAMILIES,
     PRESETS,
     TABLE1_DATA_RANGE,
+    UNITS,
     Dist,
-    parse_dist,
+    StochasticSpec,
     spawn_streams,
     stream,
 )
+
+FILE = "mc.yaml"
+SCENARIO = """\
+name: t
+start: 2026-06-01T12:00:00Z
+duration_s: 60
+origin: {lat_deg: 50.0, lon_deg: 8.0}
+flights:
+  - {callsign: A1, type: A320, phase: cruise, position: {lat_deg: 50, lon_deg: 8, alt_ft: 30000},
+     heading_mag_deg: 90, ias_kt: 250}
+"""
+BLOCK_LINE = SCENARIO.count("\n") + 1  # the line of the one-line stochastic block below
+
+
+def quantity_for(node, unit: str | None) -> str:
+    """A quantity of the block written in ``unit`` (None: a preset's own unit, else no unit)."""
+    if unit is None:
+        preset = node.get("preset") if isinstance(node, dict) else None
+        unit = PRESETS[preset].unit if preset in PRESETS else ""
+    return next(q for q, u in UNITS.items() if u == unit and q != "dt_isa_k")
+
+
+def block_text(node, quantity: str) -> str:
+    """The scenario with ``stochastic: {quantity: node}`` on its last line (``node`` as YAML would hold it)."""
+    flow = yaml.safe_dump({quantity: node}, default_flow_style=True, width=10**9).strip()
+    return SCENARIO + f"stochastic: {flow}\n"
+
+
+def parse_dist(node, where: str = "t", unit: str | None = None) -> Dist:
+    """The distribution the scenario loader reads from ``node`` written as a quantity of the
+    ``stochastic`` block in ``unit`` (``where``: only for the caller's reading)."""
+    q = quantity_for(node, unit)
+    return load_scenario_text(block_text(node, q), FILE).stochastic.base[q]
 
 N = 200_000
 Z = 4.5  # tolerance in standard errors (false-failure odds ~1e-5 per check; and the seeds are fixed anyway)
@@ -265,7 +303,7 @@ def test_parse_dist_examples():
     assert bounded == dataclasses.replace(PRESETS["paper_climb_vv"], lo=1442.8, hi=3108.9)
     assert "truncated to [1442.8, 3108.9]" in str(bounded) and "lambda=4526.482" in str(bounded)
     assert parse_dist({"dist": "normal", "mean": 0, "sd": 1, "max": 0}, "t").hi == 0.0  # one bound only
-    assert parse_dist(np.float64(2.5), "t").params["value"] == 2.5
+    assert parse_dist(2.5, "t").params["value"] == 2.5
     assert len({PRESETS["paper_climb_vv"], dataclasses.replace(PRESETS["paper_climb_vv"])}) == 1  # hashable
 
 
@@ -277,65 +315,98 @@ def test_frozen_is_the_untruncated_scipy_distribution():
 
 
 KNOWN = ", ".join(FAMILIES)
+# (id, node, the field below stochastic.<quantity>, words the message must hold)
 BAD = [
-    ("not a number or mapping", "fast", "expected a number or a mapping"),
-    ("list", [1, 2], "expected a number or a mapping"),
-    ("None", None, "expected a number or a mapping"),
-    ("bool", True, "expected a number or a mapping"),
-    ("nan", float("nan"), "finite number"),
-    ("inf", math.inf, "finite number"),
-    ("neither", {"mean": 0, "sd": 1}, "expected exactly one of 'dist: <family>' or 'preset: <name>', got neither"),
-    ("both", {"dist": "normal", "preset": "paper_climb_vv"}, "got both"),
-    ("unknown family", {"dist": "lognormal", "mu": 0}, f"unknown distribution 'lognormal' (known: {KNOWN})"),
-    ("family not a string", {"dist": 3}, "unknown distribution 3"),
-    ("unknown preset", {"preset": "paper_vv"}, "unknown preset 'paper_vv' (known: paper_climb_vv, paper_takeoff_av)"),
-    ("missing key", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "epsilon": 0}, "missing lambda"),
-    ("missing two keys", {"dist": "normal"}, "normal needs mean, sd; missing mean, sd"),
-    ("extra key", {"dist": "normal", "mean": 0, "sd": 1, "sigma": 1}, "unexpected key(s) 'sigma' for normal"),
-    ("extra key on preset", {"preset": "paper_climb_vv", "gamma": 2}, "unexpected key(s) 'gamma' for preset"),
-    ("non-string key", {"dist": "normal", "mean": 0, "sd": 1, 3: 4}, "keys must be strings"),
-    ("string value", {"dist": "normal", "mean": "0", "sd": 1}, "mean must be a finite number, got '0'"),
-    ("bool value", {"dist": "uniform", "low": False, "high": 1}, "low must be a finite number"),
-    ("null value", {"dist": "constant", "value": None}, "value must be a finite number, got None"),
-    ("nan value", {"dist": "normal", "mean": float("nan"), "sd": 1}, "mean must be a finite number"),
-    ("non-numeric bound", {"dist": "normal", "mean": 0, "sd": 1, "min": "low"}, "min must be a finite number"),
-    ("infinite bound", {"dist": "normal", "mean": 0, "sd": 1, "max": math.inf}, "max must be a finite number"),
-    ("sd zero", {"dist": "normal", "mean": 0, "sd": 0}, "normal needs sd > 0, got sd 0"),
-    ("sd negative", {"dist": "normal", "mean": 0, "sd": -1}, "sd > 0"),
-    ("delta zero", {"dist": "johnson_sb", "gamma": 1, "delta": 0, "lambda": 1, "epsilon": 0}, "delta > 0"),
-    ("lambda negative", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "lambda": -1, "epsilon": 0}, "lambda > 0"),
-    ("low == high", {"dist": "uniform", "low": 1, "high": 1}, "uniform needs low < high"),
-    ("low > high", {"dist": "uniform", "low": 2, "high": 1}, "uniform needs low < high"),
-    ("min == max", {"dist": "normal", "mean": 0, "sd": 1, "min": 1, "max": 1}, "needs min < max"),
-    ("min > max", {"preset": "paper_climb_vv", "min": 3000, "max": 2000}, "min 3000 ft/min and max 2000 ft/min"),
-    ("bounds off the support", {"preset": "paper_climb_vv", "min": 6000, "max": 7000}, "zero probability"),
-    ("below the support", {"preset": "paper_takeoff_av", "max": 80}, "zero probability"),
-    ("uniform bounds outside", {"dist": "uniform", "low": 0, "high": 10, "min": 20}, "zero probability"),
-    ("constant outside bounds", {"dist": "constant", "value": 3, "min": 4}, "zero probability"),
-    ("normal mass underflows", {"dist": "normal", "mean": 0, "sd": 1, "min": 40, "max": 50}, "zero probability"),
+    ("not a number or mapping", "fast", "", "expected a number or a distribution ({dist: FAMILY, ...} or {preset"),
+    ("list", [1, 2], "", "expected a number or a distribution"),
+    ("None", None, "", "got null"),
+    ("bool", True, "", "got true"),
+    ("nan", float("nan"), "", "got .nan"),
+    ("inf", math.inf, "", "got .inf"),
+    ("neither", {"mean": 0, "sd": 1}, "", "expected exactly one of dist: FAMILY and preset: NAME, got neither"),
+    ("both", {"dist": "normal", "preset": "paper_climb_vv"}, "", "got both"),
+    ("unknown family", {"dist": "lognormal", "mu": 0}, ".dist", f"expected one of {KNOWN}, got 'lognormal'"),
+    ("family not a string", {"dist": 3}, ".dist", f"expected one of {KNOWN}, got 3"),
+    ("unknown preset", {"preset": "paper_vv"}, ".preset",
+     "expected one of paper_climb_vv, paper_takeoff_av, got 'paper_vv'"),
+    ("missing key", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "epsilon": 0}, ".lambda",
+     "missing required key 'lambda'"),
+    ("missing two keys", {"dist": "normal"}, ".mean", "missing required key 'mean'"),
+    ("extra key", {"dist": "normal", "mean": 0, "sd": 1, "sigma": 1}, ".sigma",
+     "unknown key 'sigma'; expected one of dist, mean, sd, min, max"),
+    ("key of another family", {"dist": "normal", "mean": 0, "sd": 1, "low": 1}, ".low", "unknown key 'low'"),
+    ("extra key on preset", {"preset": "paper_climb_vv", "gamma": 2}, ".gamma",
+     "unknown key 'gamma'; expected one of preset, min, max"),
+    ("non-string key", {"dist": "normal", "mean": 0, "sd": 1, 3: 4}, "", "expected a name, got 3"),
+    ("string value", {"dist": "normal", "mean": "0", "sd": 1}, ".mean", "expected a number, got '0'"),
+    ("number YAML reads as text", {"dist": "normal", "mean": "1e3", "sd": 1}, ".mean",
+     "expected a number, got '1e3' (YAML reads 1e3 as text; write 1000.0)"),
+    ("bool value", {"dist": "uniform", "low": False, "high": 1}, ".low", "expected a number, got false"),
+    ("null value", {"dist": "constant", "value": None}, ".value", "expected a number, got null"),
+    ("nan value", {"dist": "normal", "mean": float("nan"), "sd": 1}, ".mean", "got .nan"),
+    ("non-numeric bound", {"dist": "normal", "mean": 0, "sd": 1, "min": "low"}, ".min", "expected a number, got 'low'"),
+    ("infinite bound", {"dist": "normal", "mean": 0, "sd": 1, "max": math.inf}, ".max", "got .inf"),
+    ("sd zero", {"dist": "normal", "mean": 0, "sd": 0}, "", "normal needs sd > 0, got sd 0"),
+    ("sd negative", {"dist": "normal", "mean": 0, "sd": -1}, "", "sd > 0"),
+    ("delta zero", {"dist": "johnson_sb", "gamma": 1, "delta": 0, "lambda": 1, "epsilon": 0}, "", "delta > 0"),
+    ("lambda negative", {"dist": "johnson_sb", "gamma": 1, "delta": 1, "lambda": -1, "epsilon": 0}, "", "lambda > 0"),
+    ("low == high", {"dist": "uniform", "low": 1, "high": 1}, "", "uniform needs low < high"),
+    ("low > high", {"dist": "uniform", "low": 2, "high": 1}, "", "uniform needs low < high"),
+    ("min == max", {"dist": "normal", "mean": 0, "sd": 1, "min": 1, "max": 1}, "", "needs min < max"),
+    ("min > max", {"preset": "paper_climb_vv", "min": 3000, "max": 2000}, "", "min 3000 ft/min and max 2000 ft/min"),
+    ("bounds off the support", {"preset": "paper_climb_vv", "min": 6000, "max": 7000}, "", "zero probability"),
+    ("below the support", {"preset": "paper_takeoff_av", "max": 80}, "", "zero probability"),
+    ("uniform bounds outside", {"dist": "uniform", "low": 0, "high": 10, "min": 20}, "", "zero probability"),
+    ("constant outside bounds", {"dist": "constant", "value": 3, "min": 4}, "", "zero probability"),
+    ("normal mass underflows", {"dist": "normal", "mean": 0, "sd": 1, "min": 40, "max": 50}, "", "zero probability"),
 ]
 
 
-@pytest.mark.parametrize("node, fragment", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
-def test_parse_dist_rejects_bad_input_with_a_one_line_message(node, fragment):
-    where = "scenario.aircraft[2].climb_vv"
-    with pytest.raises(ValueError) as err:
-        parse_dist(node, where)
+@pytest.mark.parametrize("node, suffix, fragment", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_distributions_are_one_line_errors_naming_file_line_and_field_once(node, suffix, fragment):
+    q = quantity_for(node, None)
+    with pytest.raises(VizSimError) as err:
+        load_scenario_text(block_text(node, q), FILE)
+    field = f"stochastic.{q}{suffix}"
     msg = str(err.value)
-    assert msg.startswith(where + ": ") and "\n" not in msg
+    assert (err.value.file, err.value.line, err.value.field) == (FILE, BLOCK_LINE, field), msg
+    assert msg.startswith(f"{FILE}:{BLOCK_LINE}: {field}: ") and "\n" not in msg
+    assert msg.count(f"stochastic.{q}") == 1, msg  # the field named once
     assert fragment in msg, msg
 
 
-def test_parse_dist_refuses_a_preset_in_another_unit():
-    with pytest.raises(ValueError, match=r"^vv: preset paper_climb_vv is in ft/min, but this value is in m/s$"):
-        parse_dist({"preset": "paper_climb_vv"}, "vv", unit="m/s")
+def test_a_preset_in_another_unit_is_refused():
+    with pytest.raises(VizSimError) as err:
+        parse_dist({"preset": "paper_climb_vv"}, "vv", unit="kt")
+    assert str(err.value) == (f"{FILE}:{BLOCK_LINE}: stochastic.ias_offset_kt.preset: preset paper_climb_vv is in "
+                              "ft/min, but this value is in kt")
+    with pytest.raises(VizSimError, match="preset paper_takeoff_av is in ft/min/s, but this value is in no unit"):
+        parse_dist({"preset": "paper_takeoff_av"}, "mass", unit="")
     assert parse_dist({"preset": "paper_climb_vv"}, "vv", unit="ft/min").unit == "ft/min"
 
 
-def test_parse_dist_one_line_even_for_a_long_hostile_value():
-    with pytest.raises(ValueError) as err:
+def test_one_line_even_for_a_long_hostile_value():
+    with pytest.raises(VizSimError) as err:
         parse_dist({"dist": "normal", "mean": "x\n" * 500, "sd": 1}, "w")
     assert "\n" not in str(err.value) and len(str(err.value)) < 200
+
+
+def test_the_block_is_read_into_the_scenario():
+    text = SCENARIO + """stochastic:
+  spawn_offset_s: {dist: normal, mean: 0, sd: 10, min: -20, max: 20}
+  dt_isa_k: 3
+  per_type:
+    a320: {ias_offset_kt: {dist: uniform, low: -5, high: 5}}
+  per_flight:
+    A1: {ias_offset_kt: 2, mass_fraction: {dist: uniform, low: 0.2, high: 0.8}}
+"""
+    spec = load_scenario_text(text, FILE).stochastic
+    assert set(spec.base) == {"spawn_offset_s", "dt_isa_k"} and len(spec) == 5
+    assert spec.dist_for("ias_offset_kt", "A1", "A320").params["value"] == 2.0  # flight over type
+    assert spec.dist_for("ias_offset_kt", "B2", "A320").family == "uniform"  # per_type, upper-cased
+    assert spec.dist_for("ias_offset_kt", "B2", "B738") is None
+    assert spec.dist_for("spawn_offset_s", "A1", "A320") == Dist("normal", {"mean": 0, "sd": 10}, -20, 20, unit="s")
+    assert load_scenario_text(SCENARIO, FILE).stochastic == StochasticSpec() and len(StochasticSpec()) == 0
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
-"""The ``viz-sim`` command line: parse, call the library, report. Units at this edge are aviation
-units (ft, kt, ft/min); errors are one line on stderr and exit code 2."""
+"""The ``viz-sim`` command line, every command of it: parse, call the job, report. Units at this edge
+are aviation units (ft, kt, ft/min); errors are one line on stderr and exit code 2."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import click
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.rerun_out import DEFAULT_CONNECT
+from viz_sim.scenario.schema import MIX_SUM_TOL
 
 BADA_DIR = click.option(
     "--bada-dir",
@@ -123,8 +124,10 @@ def validate_cmd(scenario_file, bada_dir) -> None:
 
     scn, bada = load_scenario_with_bada(scenario_file, bada_dir)
     types = sorted({f.type for f in scn.flights})
+    n_stochastic = len(scn.stochastic)
     click.echo(f"{scenario_file}: ok: '{scn.name}', {len(scn.flights)} flights "
-               f"({', '.join(types)}), {scn.duration_s:g} s at dt {scn.dt_s:g} s, BADA {bada.path}")
+               f"({', '.join(types)}), {scn.duration_s:g} s at dt {scn.dt_s:g} s, BADA {bada.path}, "
+               f"{n_stochastic} stochastic quantit{'y' if n_stochastic == 1 else 'ies'}")
 
 
 @cli.command("run")
@@ -177,6 +180,26 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
                         echo=click.echo, picture=picture, record=record)
     if code:
         sys.exit(code)
+
+
+@cli.command("compare")
+@click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
+@click.option("--mix", "mixes", multiple=True, required=True, metavar="NAME=TYPE:FRACTION,...",
+              help="A fleet mix to fly the scenario's fleet under (repeat for each mix), e.g. "
+              f"jets=A320:0.6,B738:0.4; fractions sum to 1 (within {MIX_SUM_TOL:g}).")
+@click.option("--save", "save_path", type=click.Path(dir_okay=False), default=None,
+              help="Save one Rerun recording per mix in this .rrd file.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for compare.csv and compare.png.")
+@BADA_DIR
+@click.option("--progress/--no-progress", default=True, show_default=True)
+def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, progress) -> None:
+    """Fly the same traffic sample (the scenario's fleet) under several fleet mixes and compare
+    losses of separation, conflicts, closest approach and times to cruise and to land."""
+    from viz_sim.jobs.compare import compare
+
+    compare(scenario_file, mixes, save=save_path, out_dir=out_dir, bada_dir=bada_dir, progress=progress,
+            echo=click.echo)
 
 
 @cli.command("montecarlo")
@@ -233,18 +256,16 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
 @click.option("--n", "ns", default="100,1000,5000,10000", show_default=True,
               help="Comma-separated fleet sizes.")
 @click.option("--sim-s", type=click.FloatRange(min=1), default=3600.0, show_default=True)
-@click.option("--backend", type=click.Choice(["numba", "numpy"]), default="numba",
-              show_default=True, help="The compiled kernel or the numpy reference stepper.")
 @click.option("--record", is_flag=True, help="Also fly each N with the Rerun recording and report "
               "the time it adds, the .rrd size and the peak RSS.")
 @click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
               help="With --record: record every K-th step.")
 @click.option("--montecarlo", "mc", is_flag=True, help="Instead: --runs replications of the example "
-              "arrival stream (30 min), in-process (or --workers N Dask workers).")
+              "arrival stream (40 min), in-process (or --workers N Dask workers).")
 @click.option("--runs", type=click.IntRange(min=1), default=1000, show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, backend, record, record_every, mc, runs, workers, as_json) -> None:
+def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
     from viz_sim.jobs.bench import bench, bench_montecarlo
 
@@ -260,19 +281,10 @@ def bench_cmd(ns, sim_s, backend, record, record_every, mc, runs, workers, as_js
         raise VizSimError(f"expected comma-separated integers, got {ns!r}", field="--n") from exc
     if not sizes or min(sizes) < 1:
         raise VizSimError(f"expected positive fleet sizes, got {ns!r}", field="--n")
-    rows = bench(sizes, sim_s, backend, echo=click.echo, as_json=as_json,
+    rows = bench(sizes, sim_s, echo=click.echo, as_json=as_json,
                  record_every=record_every if record else 0)
     if as_json:
         click.echo(json.dumps(rows))
-
-
-def _register() -> None:
-    from viz_sim.jobs.compare import compare_cmd
-
-    cli.add_command(compare_cmd)
-
-
-_register()
 
 
 def main(argv=None) -> int:

@@ -1,20 +1,35 @@
-"""Pictures of results (matplotlib, off-screen). Units at this edge: ft, ft/min, ft/min/s, s."""
+"""Pictures of results, drawn off-screen with matplotlib's object API (a :class:`~matplotlib.figure.Figure`
+on its own Agg canvas: no pyplot, no global backend or figure state). Units at this edge: ft, NM,
+ft/min, ft/min/s, s."""
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from viz_sim import units
 from viz_sim.io.atomic import atomic_path
 
 
+def new_figure(**kwargs) -> Figure:
+    """A Figure on its own Agg canvas (``kwargs``: ``figsize``, ``layout``, ...)."""
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save_png(fig: Figure, target, dpi: int) -> None:
+    """Write ``fig`` to ``target`` as PNG, whole or not at all."""
+    with atomic_path(target, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+
+
 def profile_figure(profile, title: str, target) -> None:
     """The paper's Fig. 3 (altitude vs time), Fig. 4 (Vv vs altitude) and Fig. 5 (av vs altitude)."""
     alt_ft = units.m_to_ft(profile.h)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    fig = new_figure(figsize=(15, 4.6), layout="constrained")
+    axes = fig.subplots(1, 3)
     axes[0].plot(profile.t, alt_ft, color="tab:blue")
     axes[0].set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time (Fig. 3)")
     axes[1].plot(alt_ft, units.ms_to_fpm(profile.vv), color="tab:green")
@@ -25,33 +40,32 @@ def profile_figure(profile, title: str, target) -> None:
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
-    with atomic_path(target, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_png(fig, target, 110)
 
 
 def run_figure(trajectories, alerts, title: str, target) -> None:
     """Plan view of every track (LoS pairs' segments in red) and altitude vs time (the paper's
-    Fig. 6), from the recorded trajectory columns (aviation units)."""
-    import numpy as np
-
-    fig, (ax_map, ax_alt) = plt.subplots(1, 2, figsize=(15, 6), constrained_layout=True)
+    Fig. 6), from the recorded trajectory columns (aviation units) and the alert rows
+    (:class:`~viz_sim.io.tables.AlertRow`)."""
+    fig = new_figure(figsize=(15, 6), layout="constrained")
+    ax_map, ax_alt = fig.subplots(1, 2)
     cs = np.asarray(trajectories["callsign"])
     t = np.asarray(trajectories["t_s"])
     lat, lon = np.asarray(trajectories["lat_deg"]), np.asarray(trajectories["lon_deg"])
     alt = np.asarray(trajectories["alt_ft"])
     runs = np.asarray(trajectories["run"])
-    sel_run = runs == (runs.min() if runs.size else 0)
+    first_run = runs.min() if runs.size else 0
+    sel_run = runs == first_run
     for c in dict.fromkeys(cs[sel_run]):
         m = sel_run & (cs == c)
         line = ax_map.plot(lon[m], lat[m], lw=1.0)[0]
         ax_map.plot(lon[m][:1], lat[m][:1], "o", ms=3, color=line.get_color())
         ax_alt.plot(t[m], alt[m], lw=1.0, color=line.get_color(), label=str(c))
     for a in alerts:
-        if a[1] != "los" or a[0] != (runs.min() if runs.size else 0):
+        if a.kind != "los" or a.run != first_run:
             continue
-        for c in (a[2], a[3]):
-            m = sel_run & (cs == c) & (t >= a[4]) & (t <= a[5])
+        for c in (a.callsign_a, a.callsign_b):
+            m = sel_run & (cs == c) & (t >= a.start_s) & (t <= a.end_s)
             ax_map.plot(lon[m], lat[m], color="red", lw=2.5, alpha=0.6)
     ax_map.set(xlabel="longitude (deg)", ylabel="latitude (deg)",
                title="Tracks (red: during a loss of separation)")
@@ -62,6 +76,49 @@ def run_figure(trajectories, alerts, title: str, target) -> None:
     for ax in (ax_map, ax_alt):
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
-    with atomic_path(target, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
+    save_png(fig, target, 100)
+
+
+def compare_figure(series, title: str, target) -> None:
+    """Altitude (ft) vs time (s), every flight of each mix a thin line in the mix's colour (the
+    paper's Fig. 6 overlays types the same way), and beside it the ground distance flown (NM) vs
+    time: on a shared route, lines that cross are one flight overtaking another.
+    ``series``: ``(label, t_s, h_m, flown_m)`` per mix, the arrays (samples, flights)."""
+    fig = new_figure(figsize=(15, 6), layout="constrained")
+    ax_alt, ax_d = fig.subplots(1, 2)
+    for k, (label, t, h, flown) in enumerate(series):
+        colour = f"C{k % 10}"
+        if h.size:
+            ax_alt.plot(t, units.m_to_ft(h), color=colour, lw=0.8, alpha=0.75)
+            ax_d.plot(t, units.m_to_nm(flown), color=colour, lw=0.8, alpha=0.75)
+        ax_alt.plot([], [], color=colour, lw=2.0, label=label)  # one legend entry per mix
+    ax_alt.set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time, by fleet mix")
+    ax_d.set(xlabel="time (s)", ylabel="distance flown since spawn (NM)",
+             title="Distance flown (on a shared route, crossing lines = overtaking)")
+    for ax in (ax_alt, ax_d):
+        ax.grid(True, alpha=0.3)
+    ax_alt.legend(fontsize=8, loc="best")
+    fig.suptitle(title)
+    save_png(fig, target, 100)
+
+
+def min_separation_figure(values, runs: int, title: str, separation) -> Figure:
+    """Histogram of the closest horizontal approach within the vertical minimum per replication,
+    one per mix, and the horizontal minimum as a line; labelled with the scenario's own minima.
+    ``values``: ``(mix name or None, [NM, ...])`` per mix; ``separation``: the scenario's
+    :class:`~viz_sim.scenario.schema.Separation`."""
+    h_nm = float(units.m_to_nm(separation.horizontal_m))
+    v_ft = float(units.m_to_ft(separation.vertical_m))
+    fig = new_figure(figsize=(8, 4.5))
+    ax = fig.subplots()
+    allv = [v for _, vs in values for v in vs]
+    bins = np.linspace(0, max(allv + [1.2 * h_nm]), 40)
+    for name, v in values:
+        ax.hist(v, bins=bins, alpha=0.6, label=f"{name or 'scenario'} ({len(v)} of {runs})")
+    ax.axvline(h_nm, color="red", lw=1, ls="--", label=f"{h_nm:,.4g} NM minimum")
+    ax.set_xlabel(f"closest horizontal approach within {v_ft:,.6g} ft per replication (NM)")
+    ax.set_ylabel("replications")
+    ax.set_title(f"{title}: minimum separation")
+    ax.legend()
+    fig.tight_layout()
+    return fig

@@ -116,28 +116,3 @@ class Recording:
         if self._ctx is not None:
             self._ctx.__exit__(RuntimeError, RuntimeError("aborted"), None)
             self._ctx = None
-
-
-def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo=print,
-                 recording_name: str | None = None, backend: str = "numba"):
-    """Fly ``sim`` with ``observers`` and, when ``record`` is given, its Rerun recording (a
-    :class:`~viz_sim.io.rerun_sink.RerunRecorder` to a :class:`Recording`): ``(result,
-    recording)``. Every step and alert is sent; the caller closes the recording (or aborts it). On
-    an exception the recording is aborted."""
-    from viz_sim.io.rerun_sink import RerunRecorder
-    from viz_sim.sim.loop import run
-
-    recording = recorder = None
-    try:
-        if record is not None:
-            recording = Recording(sim, record, echo=echo, recording_name=recording_name)
-            recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
-        result = run(sim, observers=[*observers, *([recorder] if recorder else [])], progress=progress,
-                     backend=backend)
-        if recorder is not None:
-            recorder.finish(result.events)
-    except BaseException:
-        if recording is not None:
-            recording.abort()
-        raise
-    return result, recording

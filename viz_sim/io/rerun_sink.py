@@ -34,10 +34,11 @@ from collections import Counter
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
+from pyproj import Geod
 
 from viz_sim import units
 from viz_sim.io.tables import alert_rows
-from viz_sim.physics.geodesy import advance, enu
+from viz_sim.physics.geodesy import enu
 from viz_sim.sim.state import LANDED
 
 TIMELINE = "sim_time"
@@ -50,6 +51,9 @@ PALETTE = [(0, 114, 178), (0, 158, 115), (204, 121, 167), (86, 180, 233), (240, 
            (148, 103, 189), (140, 86, 75), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
 VIEW_3D, VIEW_PLAN, VIEW_MAP = "3D airspace", "Plan (top-down)", "Map"
 VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
+RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
+FINAL_NM = 10.0  # drawn length of the final approach course
+WGS84 = Geod(ellps="WGS84")
 
 
 def type_colours(types) -> dict[str, tuple[int, int, int]]:
@@ -177,17 +181,18 @@ class RerunRecorder:
     def _runways_and_fixes(self) -> None:
         rec, scn, su = self.rec, self.sim.scenario, self.sim.setup
         if scn.runways:
-            lat, lon = np.asarray(su.rwy_lat), np.asarray(su.rwy_lon)
-            z, crs = np.asarray(su.rwy_elev) * self.vz_scale, np.asarray(su.rwy_course_true)
+            lat, lon = np.asarray(su.rwy_lat, dtype=float), np.asarray(su.rwy_lon, dtype=float)
+            z, crs = np.asarray(su.rwy_elev) * self.vz_scale, np.asarray(su.rwy_course_true, dtype=float)
 
-            def along(d_m):  # the points d_m along each runway's course from its threshold
-                return advance(lat, lon, 0.0, d_m * np.cos(crs), d_m * np.sin(crs), 1.0)
+            def along(d_m):  # the points d_m along each runway's course (the WGS-84 geodesic) from its threshold
+                lon2, lat2, _ = WGS84.fwd(np.degrees(lon), np.degrees(lat), np.degrees(crs), np.full(lat.shape, d_m))
+                return np.radians(np.asarray(lat2, dtype=float)), np.radians(np.asarray(lon2, dtype=float))
 
             def local(la, lo):
                 e, n, _ = enu(la, lo, 0.0, self.lat0, self.lon0, 0.0)
                 return np.column_stack([e, n, z])
 
-            end, outer = along(3000.0), along(-10.0 * units.NM)  # a 3 km runway; the final, 10 NM out
+            end, outer = along(RUNWAY_LENGTH_M), along(-FINAL_NM * units.NM)
             p0 = local(lat, lon)
             names = list(scn.runways)
             rec.log("world/runways", rr.LineStrips3D(np.stack([p0, local(*end)], axis=1), labels=names,
@@ -320,17 +325,21 @@ class RerunRecorder:
         if not len(events):
             return
         events = events[np.isin(events["a"], np.asarray(self.sim.setup.ac_id)[self.sel])]
-        rows = [r for r in alert_rows(events, self.sim) if r[1:6] not in self._logged]
+        def key(r):
+            return r.kind, r.callsign_a, r.callsign_b, r.start_s, r.end_s
+
+        rows = [r for r in alert_rows(events, self.sim) if key(r) not in self._logged]
         if not rows:
             return
         t, text, level = [], [], []
-        for _run, kind, ca, cb, start, end, min_h, min_v, t_min in rows:
-            self._logged.add((kind, ca, cb, start, end))
-            what = "loss of separation" if kind == "los" else "predicted conflict"
-            t += [start, end]
-            text += [f"{what} {ca} / {cb} starts",
-                     f"{what} {ca} / {cb} ends after {end - start:g} s: min {min_h:.2f} NM / "
-                     f"{min_v:.0f} ft at t = {t_min:g} s"]
+        for r in rows:
+            self._logged.add(key(r))
+            what = "loss of separation" if r.kind == "los" else "predicted conflict"
+            pair = f"{r.callsign_a} / {r.callsign_b}"
+            t += [r.start_s, r.end_s]
+            text += [f"{what} {pair} starts",
+                     f"{what} {pair} ends after {r.end_s - r.start_s:g} s: min {r.min_h_nm:.2f} NM / "
+                     f"{r.min_v_ft:.0f} ft at t = {r.t_min_s:g} s"]
             level += ["WARN", "INFO"]
         order = np.argsort(np.asarray(t), kind="stable")
         self.rec.send_columns("alerts", indexes=self._times(np.asarray(t)[order]),

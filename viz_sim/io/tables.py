@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from typing import NamedTuple
 
 import numpy as np
 import pyarrow as pa
@@ -16,8 +17,23 @@ from viz_sim.sim.state import LANDED, PHASE_NAMES, VSRC_NAMES
 TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
                       "hdg_mag_deg", "hdg_true_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
                       "vv_fpm", "av_fpm_s", "phase", "vertical_source")
-ALERT_COLUMNS = ("run", "kind", "callsign_a", "callsign_b", "start_s", "end_s", "min_h_nm",
-                 "min_v_ft", "t_min_s")
+
+
+class AlertRow(NamedTuple):
+    """One separation event as a row of ``alerts.csv`` (aviation units)."""
+
+    run: int  # the replication (0 in a plain run)
+    kind: str  # "los" or "predicted"
+    callsign_a: str
+    callsign_b: str
+    start_s: float
+    end_s: float
+    min_h_nm: float
+    min_v_ft: float
+    t_min_s: float
+
+
+ALERT_COLUMNS = AlertRow._fields
 
 
 class TrajectoryWriter:
@@ -112,26 +128,27 @@ class TrajectoryWriter:
         self._ctx.__exit__(RuntimeError, RuntimeError("aborted"), None)
 
 
-def alert_rows(events, sim):
-    """Events as rows of ``alerts.csv`` (aviation units), sorted by run, start time, pair."""
+def alert_rows(events, sim) -> list[AlertRow]:
+    """Events as rows of ``alerts.csv`` (aviation units), sorted by run, start time, kind, pair."""
     n = sim.n_per_rep
     rows = []
     for e in events:
         a, b = int(e["a"]), int(e["b"])
-        rows.append((a // n, str(e["kind"]), sim.callsigns[a % n], sim.callsigns[b % n],
-                     float(e["start_s"]), float(e["end_s"]), float(e["min_h_m"]) / units.NM,
-                     float(e["min_v_m"]) / units.FT, float(e["t_min_s"])))
-    rows.sort(key=lambda r: (r[0], r[4], r[1], r[2], r[3]))
+        rows.append(AlertRow(run=a // n, kind=str(e["kind"]), callsign_a=sim.callsigns[a % n],
+                             callsign_b=sim.callsigns[b % n], start_s=float(e["start_s"]),
+                             end_s=float(e["end_s"]), min_h_nm=float(e["min_h_m"]) / units.NM,
+                             min_v_ft=float(e["min_v_m"]) / units.FT, t_min_s=float(e["t_min_s"])))
+    rows.sort(key=lambda r: (r.run, r.start_s, r.kind, r.callsign_a, r.callsign_b))
     return rows
 
 
-def write_alerts(path, rows) -> None:
+def write_alerts(path, rows: list[AlertRow]) -> None:
     with atomic_text(path) as fh:
         w = csv.writer(fh)
         w.writerow(ALERT_COLUMNS)
         for r in rows:
-            w.writerow([r[0], r[1], r[2], r[3], f"{r[4]:g}", f"{r[5]:g}", f"{r[6]:.4f}",
-                        f"{r[7]:.1f}", f"{r[8]:g}"])
+            w.writerow([r.run, r.kind, r.callsign_a, r.callsign_b, f"{r.start_s:g}", f"{r.end_s:g}",
+                        f"{r.min_h_nm:.4f}", f"{r.min_v_ft:.1f}", f"{r.t_min_s:g}"])
 
 
 def write_json(path, obj) -> None:

@@ -1,51 +1,123 @@
-"""``viz-sim bench``: aircraft-steps per second and peak memory for synthetic mixed fleets.
+"""``viz-sim bench``: the cost per aircraft-step and peak memory of synthetic mixed fleets.
 
 Each N runs in its own process (so its peak RSS is its own): a mixed fleet of open-fleet types,
-a third each climbing, cruising and descending, spread at a busy en-route density (one aircraft per
-250 NM^2, about twice core-Europe's peak), flown for ``sim_s`` at 1 s with separation detection
-(losses and predicted conflicts) on every step.
+a third each climbing, cruising and descending, at a busy en-route density (one aircraft per
+250 NM^2, about twice core-Europe's peak) at every N, flown for ``sim_s`` at 1 s with separation
+detection (losses and predicted conflicts) on every step.
+
+Layout of the synthetic fleet (:func:`fleet_disc`, :func:`fleet_layout`): one replication, one
+contiguous region, a spherical cap ("disc") of area ``N * 250 NM^2`` on a sphere of the Earth's mean
+radius, with the aircraft uniform by area on it (the cosine of the angular distance from the centre
+uniform, the bearing uniform), so the density is the same everywhere in the disc and at every N;
+altitudes uniform in 3,000-39,000 ft. The centre is 50 N 8 E while the disc fits under 60 N
+(N up to about 4,500), else it moves south just enough that its northern edge is at 60 N:
+
+=======  ===================  ==========  ================
+N        radius               centre      latitudes
+=======  ===================  ==========  ================
+1,000    4.7 deg (282 NM)     50.0 N 8 E  45.3 N to 54.7 N
+10,000   14.9 deg (894 NM)    45.1 N 8 E  30.2 N to 60 N
+50,000   33.7 deg (2,022 NM)  26.3 N 8 E  7.4 S to 60 N
+100,000  48.4 deg (2,905 NM)  11.6 N 8 E  36.8 S to 60 N
+=======  ===================  ==========  ================
+
+Every aircraft starts between -60 and +60 deg latitude, which holds the disc up to a radius of
+60 deg: at most :data:`MAX_N` (148,711) aircraft. Why one disc and not tiles: aircraft interact
+only within their replication, and one region has no tile borders across which neighbours would be
+missed; the separation search hashes the aircraft on the tangent plane at their mean position, and a
+disc about that point is the most compact shape for it (at the edge of the 100,000 disc cells are
+compressed by cos 48 deg = 0.66 radially, so hold up to 1.5 times the aircraft of a central cell);
+and the scenario builder's WMM declination grid over the disc's bounding box plus the distance an
+airliner flies in ``sim_s`` stays small (100,000 for 1 h: 120 x 167 nodes at 1 deg, some 0.3 s).
+The scenario's origin is the disc's centre and its ``fleet.region`` the disc's bounding box: the
+fleet generator draws the types, altitudes, headings and masses, and its positions (uniform in
+degrees over the box) are replaced by the disc's.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import resource
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from viz_sim import units
+from viz_sim.errors import VizSimError
 from viz_sim.performance.bada3 import load_bada_dir
 from viz_sim.scenario.loader import load_scenario_text
-from viz_sim.sim.build import build
+from viz_sim.sim.build import Simulation, build
 from viz_sim.sim.loop import run
 from viz_sim.sim.state import CLIMB, CRUISE, DESCENT
 
 MIX = {"A320": 0.25, "B738": 0.2, "E190": 0.15, "A321": 0.1, "A332": 0.1, "B772": 0.1, "B744": 0.1}
 NM2_PER_AIRCRAFT = 250.0
+#: the Earth's mean radius (IUGG), NM
+EARTH_RADIUS_NM = 6371.0088e3 / 1852.0
+#: the disc's centre while it fits under LAT_LIMIT_DEG
+CENTRE_LAT_DEG, CENTRE_LON_DEG = 50.0, 8.0
+#: every aircraft starts within +-LAT_LIMIT_DEG
+LAT_LIMIT_DEG = 60.0
+#: the most aircraft a disc within +-LAT_LIMIT_DEG holds at NM2_PER_AIRCRAFT (radius LAT_LIMIT_DEG)
+MAX_N = int(2 * math.pi * EARTH_RADIUS_NM**2 * (1 - math.cos(math.radians(LAT_LIMIT_DEG))) / NM2_PER_AIRCRAFT)
+
+
+def fleet_disc(n: int) -> tuple[float, float, float]:
+    """``(centre_lat_deg, centre_lon_deg, radius_deg)`` of the disc holding ``n`` aircraft at
+    :data:`NM2_PER_AIRCRAFT` (see the module docstring)."""
+    if not 1 <= n <= MAX_N:
+        raise VizSimError(f"expected 1 to {MAX_N:,} aircraft (one per {NM2_PER_AIRCRAFT:g} NM^2 within "
+                          f"+-{LAT_LIMIT_DEG:g} deg latitude), got {n:,}", field="--n")
+    area = n * NM2_PER_AIRCRAFT
+    radius = math.degrees(math.acos(1.0 - area / (2 * math.pi * EARTH_RADIUS_NM**2)))
+    return min(CENTRE_LAT_DEG, LAT_LIMIT_DEG - radius), CENTRE_LON_DEG, radius
+
+
+def fleet_layout(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``(lat_deg, lon_deg)`` of ``n`` aircraft uniform by area on :func:`fleet_disc` (a sphere)."""
+    lat_c, lon_c, radius = fleet_disc(n)
+    rng = np.random.default_rng(seed)
+    cos_d = rng.uniform(math.cos(math.radians(radius)), 1.0, n)
+    sin_d = np.sqrt(1.0 - cos_d**2)
+    bearing = rng.uniform(0.0, 2 * np.pi, n)
+    p = math.radians(lat_c)
+    sin_lat = np.clip(math.sin(p) * cos_d + math.cos(p) * sin_d * np.cos(bearing), -1.0, 1.0)
+    dlon = np.arctan2(np.sin(bearing) * sin_d * math.cos(p), cos_d - math.sin(p) * sin_lat)
+    return np.degrees(np.arcsin(sin_lat)), lon_c + np.degrees(dlon)
+
+
+def disc_box(n: int) -> tuple[float, float, float, float]:
+    """``(lat_min, lat_max, lon_min, lon_max)`` (deg) bounding :func:`fleet_disc`."""
+    lat_c, lon_c, radius = fleet_disc(n)
+    half_lon = math.degrees(math.asin(min(1.0, math.sin(math.radians(radius)) / math.cos(math.radians(lat_c)))))
+    return lat_c - radius, lat_c + radius, lon_c - half_lon, lon_c + half_lon
 
 
 def synthetic_scenario(n: int, sim_s: float, seed: int = 0) -> str:
-    side_nm = (n * NM2_PER_AIRCRAFT) ** 0.5
-    dlat = side_nm / 60.0
-    dlon = dlat / np.cos(np.radians(50.0))
+    """The bench's scenario text: origin at the disc's centre, ``fleet.region`` its bounding box
+    (:func:`synthetic_simulation` moves the aircraft onto the disc)."""
+    lat_c, lon_c, _ = fleet_disc(n)
+    lat_lo, lat_hi, lon_lo, lon_hi = disc_box(n)
     mix = ", ".join(f"{k}: {v}" for k, v in MIX.items())
     return f"""name: bench {n}
 start: 2026-06-01T12:00:00Z
 duration_s: {sim_s}
 dt_s: 1
-origin: {{lat_deg: 50.0, lon_deg: 8.0}}
+origin: {{lat_deg: {lat_c:.4f}, lon_deg: {lon_c:.4f}}}
 seed: {seed}
 fleet:
   count: {n}
   mix: {{{mix}}}
   spawn_window_s: [0, 0]
-  region: {{lat_min_deg: {50 - dlat / 2:.4f}, lat_max_deg: {50 + dlat / 2:.4f},
-           lon_min_deg: {8 - dlon / 2:.4f}, lon_max_deg: {8 + dlon / 2:.4f}}}
+  region: {{lat_min_deg: {lat_lo:.4f}, lat_max_deg: {lat_hi:.4f},
+           lon_min_deg: {lon_lo:.4f}, lon_max_deg: {lon_hi:.4f}}}
   alt_ft: [3000, 39000]
   phase: cruise
   heading: {{heading_mag_deg: [0, 360]}}
@@ -53,94 +125,122 @@ fleet:
 """
 
 
-def bench_one(n: int, sim_s: float, backend: str = "numba", record_every: int = 0) -> dict:
-    """Build and fly one synthetic fleet; returns the measured figures. ``record_every`` > 0: with
-    the Rerun recording (every K-th step) to a temporary .rrd, whose size is reported."""
-    bada = load_bada_dir()
-    scn = load_scenario_text(synthetic_scenario(n, sim_s), f"<bench {n}>", bada)
-    sim = build(scn, bada)
+def synthetic_simulation(n: int, sim_s: float, bada, seed: int = 0) -> Simulation:
+    """The bench's fleet built: :func:`synthetic_scenario` with the aircraft on :func:`fleet_layout`
+    (the declination grid is built over where they are), a third each climbing to 39,000 ft, cruising
+    and descending to 3,000 ft."""
+    scn = load_scenario_text(synthetic_scenario(n, sim_s, seed), f"<bench {n}>", bada)
+    lat, lon = fleet_layout(n, seed)
+    flights = tuple(replace(f, lat_deg=float(a), lon_deg=float(b)) for f, a, b in zip(scn.flights, lat, lon,
+                                                                                       strict=True))
+    sim = build(replace(scn, flights=flights), bada)
     rng = np.random.default_rng(1)
     phase = rng.choice([CLIMB, CRUISE, DESCENT], size=n).astype(np.int8)
     alt_cmd = np.where(phase == CLIMB, 39000 * units.FT,
                        np.where(phase == DESCENT, 3000 * units.FT, np.nan))
-    sim = type(sim)(**{**sim.__dict__, "state": sim.state.replace(phase=phase, alt_cmd=alt_cmd)})
-    warm = type(sim)(**{**sim.__dict__, "scenario": _short(scn)})
-    run(warm, backend=backend)  # compile / warm the caches outside the timing
+    return replace(sim, state=sim.state.replace(phase=phase, alt_cmd=alt_cmd))
+
+
+def bench_one(n: int, sim_s: float, record_every: int = 0) -> dict:
+    """Build and fly one synthetic fleet; returns the measured figures. ``record_every`` > 0: with
+    the Rerun recording (every K-th step) to a temporary .rrd, whose size is reported."""
+    bada = load_bada_dir()
+    sim = synthetic_simulation(n, sim_s, bada)
+    warm = replace(sim, scenario=replace(sim.scenario, duration_s=5.0))
+    run(warm)  # compile / warm the caches outside the timing
     rrd_mb = None
     if record_every:
-        from viz_sim.io.rerun_out import RecordTo, run_recorded
+        from viz_sim.io.rerun_out import RecordTo
+        from viz_sim.jobs.common import run_recorded
 
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "bench.rrd"
             t0 = time.perf_counter()
-            res, recording = run_recorded(sim, RecordTo(save=path, every=record_every), echo=lambda *_: None,
-                                          backend=backend)
+            res, recording = run_recorded(sim, RecordTo(save=path, every=record_every), echo=lambda *_: None)
             recording.close()
             wall = time.perf_counter() - t0
             rrd_mb = round(path.stat().st_size / 1e6, 1)
     else:
         t0 = time.perf_counter()
-        res = run(sim, backend=backend)
+        res = run(sim)
         wall = time.perf_counter() - t0
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    lat_c, _, radius = fleet_disc(n)
     return {"n": n, "sim_s": sim_s, "wall_s": round(wall, 3), "record_every": record_every, "rrd_mb": rrd_mb,
             "aircraft_steps": res.aircraft_steps,
             "aircraft_steps_per_s": round(res.aircraft_steps / wall, 1),
+            "ns_per_aircraft_step": round(wall * 1e9 / max(res.aircraft_steps, 1), 1),
             "peak_rss_mb": round(rss_mb, 1), "losses_of_separation": int(
                 np.count_nonzero(res.events["kind"] == "los")) if len(res.events) else 0,
-            "backend": backend}
+            "disc_centre_lat_deg": round(lat_c, 2), "disc_radius_deg": round(radius, 2)}
 
 
-def _short(scn):
-    from dataclasses import replace
-
-    return replace(scn, duration_s=5.0)
-
-
-def _measure(n, sim_s, backend, record_every=0) -> dict:
-    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), backend, str(record_every)]
+def _measure(n, sim_s, record_every=0) -> dict:
+    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), str(record_every)]
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def bench(ns, sim_s, backend="numba", echo=print, as_json=False, record_every=0) -> list[dict]:
+def bench(ns, sim_s, echo=print, as_json=False, record_every=0) -> list[dict]:
     """Run each N in a fresh process; print a table (or collect JSON). ``record_every`` > 0: also
-    fly each N with the Rerun recording, in its own process, and report what it adds."""
+    fly each N with the Rerun recording, in its own process, and report what it adds. The wall time
+    (and so aircraft-steps/s and ns per aircraft-step) covers the steps and the separation
+    detection, not building the fleet nor compiling."""
+    for n in ns:
+        fleet_disc(n)  # a size the layout cannot hold fails here, before any run
     rows = []
     if not as_json:
-        head = f"{'N':>7} {'sim_s':>6} {'wall_s':>8} {'aircraft-steps/s':>17} {'peak RSS MB':>12}"
+        head = (f"{'N':>7} {'sim_s':>6} {'wall_s':>8} {'aircraft-steps/s':>17} {'ns/aircraft-step':>17} "
+                f"{'peak RSS MB':>12}")
         if record_every:
             head += f" {'record +s':>10} {'rrd MB':>7} {'RSS rec MB':>11}"
         echo(head)
     for n in ns:
-        row = _measure(n, sim_s, backend)
+        row = _measure(n, sim_s)
         if record_every:
-            rec = _measure(n, sim_s, backend, record_every)
+            rec = _measure(n, sim_s, record_every)
             row.update(record_every=record_every, record_extra_s=round(rec["wall_s"] - row["wall_s"], 3),
                        rrd_mb=rec["rrd_mb"], record_peak_rss_mb=rec["peak_rss_mb"])
         rows.append(row)
         if not as_json:
             line = (f"{n:>7} {sim_s:>6g} {row['wall_s']:>8.2f} {row['aircraft_steps_per_s']:>17,.0f} "
-                    f"{row['peak_rss_mb']:>12.0f}")
+                    f"{row['ns_per_aircraft_step']:>17,.0f} {row['peak_rss_mb']:>12.0f}")
             if record_every:
                 line += f" {row['record_extra_s']:>10.2f} {row['rrd_mb']:>7.1f} {row['record_peak_rss_mb']:>11.0f}"
             echo(line)
     return rows
 
 
-ARRIVALS = Path(__file__).resolve().parents[1] / "scenarios" / "arrivals.yaml"
+#: the example scenarios ship in the wheel as ``viz_sim/_scenarios`` (pyproject: force-include of scenarios/)
+SCENARIOS_PACKAGE, SCENARIOS_DIR = "viz_sim", "_scenarios"
+
+
+def packaged_scenario(name: str):
+    """The example scenario ``name``: the wheel's copy (``viz_sim/_scenarios``, through
+    importlib.resources), else the source checkout's ``scenarios/`` (an editable install imports
+    viz_sim from the repository), as the open fleet is found."""
+    wheel = resources.files(SCENARIOS_PACKAGE).joinpath(SCENARIOS_DIR, name)
+    if wheel.is_file():
+        return wheel
+    return Path(__file__).resolve().parents[2] / "scenarios" / name
+
+
+ARRIVALS = packaged_scenario("arrivals.yaml")
 
 
 def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) -> dict:
     """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s), in-process
     (or on ``workers`` local Dask workers): wall time, runs/s and aircraft-steps/s."""
-    from viz_sim.jobs.montecarlo import montecarlo
+    if not ARRIVALS.is_file():
+        raise VizSimError(f"the example scenario {ARRIVALS.name} is not installed with viz_sim (no {ARRIVALS})",
+                          field="--montecarlo")
+    from viz_sim.jobs.study import run_study
 
-    montecarlo(ARRIVALS, 2, progress=False, echo=lambda *_: None)  # compile / warm outside the timing
+    run_study(ARRIVALS, 2, progress=False)  # compile / warm outside the timing
     t0 = time.perf_counter()
-    res = montecarlo(ARRIVALS, runs, workers=workers, progress=False, echo=lambda *_: None)
+    res = run_study(ARRIVALS, runs, workers=workers, progress=False).report()
     wall = time.perf_counter() - t0
     sim_s = res["duration_s"]
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -156,6 +256,5 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) 
     return row
 
 
-if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S BACKEND [RECORD_EVERY]
-    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), sys.argv[3],
-                               int(sys.argv[4]) if len(sys.argv) > 4 else 0)))
+if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S [RECORD_EVERY]
+    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]) if len(sys.argv) > 3 else 0)))

@@ -1,9 +1,9 @@
 """The ``compare`` job: one traffic sample flown under several fleet mixes.
 
-The scenario's ``fleet`` block is re-drawn with each mix (same count and seed). The generator draws
-the type permutation first and everything else (spawn times, positions, altitudes, headings) after
-it from the same stream, so the mixes fly the same sample: only the types, and what follows from
-them (scheduled speeds, masses, performance), differ. Written flights are kept as they are.
+The scenario's ``fleet`` block is re-drawn with each mix (same count and seed:
+:func:`viz_sim.scenario.mixes.scenario_with_mix`), so the mixes fly the same sample: only the
+types, and what follows from them (scheduled speeds, masses, performance), differ. Written flights
+are kept as they are.
 
 Per mix: losses of separation, predicted conflicts, the closest approach, the mean time to cruise
 (flights that started in climb) and to land, and the altitude and distance flown of every flight
@@ -15,7 +15,6 @@ Outputs: a table on stdout, ``DIR/compare.csv`` and ``DIR/compare.png`` (``--out
 from __future__ import annotations
 
 import csv
-import dataclasses
 import math
 import re
 import shutil
@@ -23,103 +22,25 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-import click
 import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
+from viz_sim.io.plots import compare_figure
+from viz_sim.io.rerun_out import RecordTo
+from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
+from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
+from viz_sim.sim.build import build, declination_grid
+from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import CLIMB, CRUISE, LANDED
 
-#: Fractions of one mix must sum to 1 within this (three decimals: 0.333 x 3 is accepted).
-MIX_SUM_TOL = 1e-3
 #: Columns of compare.csv, in order: the keys of each row returned by :func:`compare`.
 COLUMNS = ("mix", "types", "flights", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
            "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed")
 #: Samples kept per mix for the picture (flights x recorded steps); beyond it, decimated in time.
 MAX_PICTURE_SAMPLES = 2_000_000
-_NAME = re.compile(r"[^\s=,:]+")
-_EXAMPLE = "e.g. jets=A320:0.6,B738:0.4"
-
-
-# ---------------------------------------------------------------------------------------- mixes
-
-
-def parse_mix(text: str) -> tuple[str, tuple[tuple[str, float], ...]]:
-    """``NAME=TYPE:FRACTION,TYPE:FRACTION,...`` -> ``(name, ((TYPE, fraction), ...))``.
-
-    Types are upper-cased; each fraction is > 0 and <= 1, a type appears once, and the fractions
-    sum to 1 within :data:`MIX_SUM_TOL`. Anything else raises a one-line VizSimError (``--mix``).
-    """
-    def bad(why: str) -> VizSimError:
-        return VizSimError(f"expected NAME=TYPE:FRACTION,TYPE:FRACTION,... ({_EXAMPLE}); {why}", field="--mix")
-
-    name, sep, body = str(text).partition("=")
-    name = name.strip()
-    if not sep or not _NAME.fullmatch(name):
-        raise bad(f"got {text!r}: no NAME= before the mix" if not sep else
-                  f"got the name {name!r} (a name is one word without '=', ',' or ':')")
-    if not body.strip():
-        raise bad(f"mix {name!r} lists no TYPE:FRACTION")
-    mix: list[tuple[str, float]] = []
-    for item in body.split(","):
-        code, colon, frac_text = item.strip().partition(":")
-        code = code.strip().upper()
-        if not colon or not code or any(c.isspace() for c in code):
-            raise bad(f"mix {name!r}: got {item.strip()!r}, not TYPE:FRACTION")
-        try:
-            frac = float(frac_text)
-        except ValueError:
-            raise bad(f"mix {name!r}: the fraction of {code} is {frac_text.strip()!r}, not a number") from None
-        if not (math.isfinite(frac) and 0.0 < frac <= 1.0):
-            raise bad(f"mix {name!r}: the fraction of {code} is {frac_text.strip()}, not in (0, 1]")
-        if code in (c for c, _ in mix):
-            raise bad(f"mix {name!r}: type {code} listed twice")
-        mix.append((code, frac))
-    total = math.fsum(f for _, f in mix)
-    if abs(total - 1.0) > MIX_SUM_TOL:
-        raise bad(f"mix {name!r}: the fractions sum to {total:.6g}, not to 1 (within {MIX_SUM_TOL:g})")
-    return name, tuple(mix)
-
-
-def mix_label(mix) -> str:
-    """``((A320, 0.6), (B738, 0.4))`` -> ``"A320:0.6 B738:0.4"``."""
-    return " ".join(f"{code}:{frac:g}" for code, frac in mix)
-
-
-def named_mixes(mixes) -> list[tuple[str, tuple[tuple[str, float], ...]]]:
-    """Parse ``NAME=...`` strings (or take ``(name, mix)`` pairs); at least one, names unique."""
-    out = [parse_mix(m if isinstance(m, str) else f"{m[0]}=" + ",".join(f"{c}:{f!r}" for c, f in m[1]))
-           for m in mixes]
-    if not out:
-        raise VizSimError(f"expected at least one --mix NAME=TYPE:FRACTION,... ({_EXAMPLE})", field="--mix")
-    seen: set[str] = set()
-    for name, _ in out:
-        if name in seen:
-            raise VizSimError(f"mix name {name!r} given twice; each --mix needs its own name", field="--mix")
-        seen.add(name)
-    return out
-
-
-def scenario_with_mix(scn, bada, mix):
-    """The scenario with its ``fleet`` re-drawn under ``mix`` (``((TYPE, fraction), ...)``).
-
-    Same count, seed, window and geometry, so the same traffic sample with other types. The
-    written flights are kept; every type must be known to ``bada``.
-    """
-    from viz_sim.scenario.fleet import expand_fleet
-    if scn.fleet is None:
-        raise VizSimError("expected a fleet block (a random fleet to re-draw under each mix); this "
-                          "scenario has written flights only", file=scn.file, field="fleet")
-    for code, _ in mix:
-        try:
-            bada.resolve(code)
-        except VizSimError as exc:
-            raise VizSimError(f"in the mix {mix_label(mix)}: {exc.message}", field="--mix") from None
-    spec = dataclasses.replace(scn.fleet, mix=tuple(mix))
-    written = tuple(f for f in scn.flights if not f.generated)
-    generated = expand_fleet(spec, fixes=scn.fixes, runways=scn.runways, bada=bada, dt_isa_k=scn.dt_isa_k)
-    return dataclasses.replace(scn, flights=written + generated, fleet=spec)
 
 
 # ---------------------------------------------------------------------------------------- metrics
@@ -245,32 +166,6 @@ def write_csv(target, rows) -> None:
             w.writerow([_cell(r[k]) for k in COLUMNS])
 
 
-def compare_figure(series, title: str, target) -> None:
-    """Altitude (ft) vs time (s), every flight of each mix a thin line in the mix's colour (the
-    paper's Fig. 6 overlays types the same way), and beside it the ground distance flown (NM) vs
-    time: on a shared route, lines that cross are one flight overtaking another.
-    ``series``: ``(label, t_s, h_m, flown_m)`` per mix, the arrays (samples, flights)."""
-    from viz_sim.io.plots import plt  # the project's matplotlib set-up (Agg backend
-
-    fig, (ax_alt, ax_d) = plt.subplots(1, 2, figsize=(15, 6), constrained_layout=True)
-    for k, (label, t, h, flown) in enumerate(series):
-        colour = f"C{k % 10}"
-        if h.size:
-            ax_alt.plot(t, units.m_to_ft(h), color=colour, lw=0.8, alpha=0.75)
-            ax_d.plot(t, units.m_to_nm(flown), color=colour, lw=0.8, alpha=0.75)
-        ax_alt.plot([], [], color=colour, lw=2.0, label=label)  # one legend entry per mix
-    ax_alt.set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time, by fleet mix")
-    ax_d.set(xlabel="time (s)", ylabel="distance flown since spawn (NM)",
-             title="Distance flown (on a shared route, crossing lines = overtaking)")
-    for ax in (ax_alt, ax_d):
-        ax.grid(True, alpha=0.3)
-    ax_alt.legend(fontsize=8, loc="best")
-    fig.suptitle(title)
-    with atomic_path(target, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
-
-
 def _strip_ansi(text: str) -> str:
     return re.sub(r"\x1b\[[0-9;]*m", "", text)
 
@@ -328,10 +223,6 @@ def _parts_dir(save: Path) -> Path:
 def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
     path): ``(result, log)``. An interrupted run's recording is removed."""
-    from viz_sim.io.rerun_out import RecordTo, run_recorded
-    from viz_sim.jobs.run import progress_bar
-    from viz_sim.sim.loop import n_steps
-
     log = FlightLog(sim)
     bar = progress_bar(n_steps(sim), progress, label)
     try:
@@ -356,15 +247,11 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     Every mix is checked before the first one flies. On Ctrl-C the mixes finished so far are
     written, then KeyboardInterrupt is raised again.
     """
-    from viz_sim.jobs.run import _output_dir
-    from viz_sim.scenario.loader import load_scenario_with_bada
-    from viz_sim.sim.build import build, declination_grid
-
     named = named_mixes(mixes)
     save = _check_save(save)
     scn, bada = load_scenario_with_bada(path, bada_dir)
     variants = [(name, mix, scenario_with_mix(scn, bada, mix)) for name, mix in named]
-    out = _output_dir(out_dir) if out_dir is not None else None
+    out = output_dir(out_dir) if out_dir is not None else None
     decl = declination_grid(variants[0][2])  # the same points under every mix
     rows, series, parts = [], [], []
     parts_dir = _parts_dir(save) if save is not None else None
@@ -408,27 +295,5 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     return rows
 
 
-# ---------------------------------------------------------------------------------------- CLI
-
-
-@click.command("compare")
-@click.argument("scenario_file", metavar="FILE", type=click.Path(dir_okay=False))
-@click.option("--mix", "mixes", multiple=True, required=True, metavar="NAME=TYPE:FRACTION,...",
-              help="A fleet mix to fly the scenario's fleet under (repeat for each mix), e.g. "
-              "jets=A320:0.6,B738:0.4; fractions sum to 1 (within 0.001).")
-@click.option("--save", "save_path", type=click.Path(dir_okay=False), default=None,
-              help="Save one Rerun recording per mix in this .rrd file.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Folder for compare.csv and compare.png.")
-@click.option("--bada-dir", type=click.Path(file_okay=False, dir_okay=True), envvar="VIZ_SIM_BADA_DIR",
-              default=None, help="BADA 3 directory; default: $VIZ_SIM_BADA_DIR or the open fleet.")
-@click.option("--progress/--no-progress", default=True, show_default=True)
-def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, progress) -> None:
-    """Fly the same traffic sample (the scenario's fleet) under several fleet mixes and compare
-    losses of separation, conflicts, closest approach and times to cruise and to land."""
-    compare(scenario_file, mixes, save=save_path, out_dir=out_dir, bada_dir=bada_dir, progress=progress,
-            echo=click.echo)
-
-
-__all__ = ["COLUMNS", "FlightLog", "compare", "compare_cmd", "compare_figure", "flight_times", "merge_recordings",
-           "mix_label", "mix_row", "named_mixes", "parse_mix", "scenario_with_mix", "table_lines", "write_csv"]
+__all__ = ["COLUMNS", "FlightLog", "compare", "flight_times", "merge_recordings", "mix_row", "table_lines",
+           "write_csv"]

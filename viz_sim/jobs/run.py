@@ -2,37 +2,25 @@
 
 from __future__ import annotations
 
-import os
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from viz_sim import units
-from viz_sim.errors import VizSimError
-from viz_sim.io.tables import TrajectoryWriter, alert_rows, write_alerts, write_json
+from viz_sim.io.tables import AlertRow, TrajectoryWriter, alert_rows, write_alerts, write_json
+from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
 from viz_sim.scenario.loader import load_scenario_with_bada
 from viz_sim.sim.build import build
 from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import LANDED
 
 
-def progress_bar(total: int, enabled: bool, desc: str, unit: str = "step"):
-    """A tqdm bar on stderr (rate and ETA), or None."""
-    if not enabled:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
-                mininterval=0.5, smoothing=0.1)
-
-
-def summary(sim, result, alerts, build_s) -> dict:
+def summary(sim, result, alerts: list[AlertRow], build_s) -> dict:
     """Counts, minimum separations and speed, as plain JSON types (aviation units)."""
     st = result.state
-    los = [a for a in alerts if a[1] == "los"]
-    pred = [a for a in alerts if a[1] == "predicted"]
+    los = [a for a in alerts if a.kind == "los"]
+    pred = [a for a in alerts if a.kind == "predicted"]
     landed = int(np.count_nonzero(st.phase == LANDED))
     min_h = float(np.min(result.min_h_m)) if np.isfinite(result.min_h_m).any() else None
     return {
@@ -49,8 +37,8 @@ def summary(sim, result, alerts, build_s) -> dict:
         "min_separation": {
             "horizontal_nm_within_vertical_minimum":
                 None if min_h is None else min_h / units.NM,
-            "in_loss_min_h_nm": min((a[6] for a in los), default=None),
-            "in_loss_min_v_ft": min((a[7] for a in los), default=None),
+            "in_loss_min_h_nm": min((a.min_h_nm for a in los), default=None),
+            "in_loss_min_v_ft": min((a.min_v_ft for a in los), default=None),
         },
         "landed": landed,
         "steps": result.steps,
@@ -60,18 +48,6 @@ def summary(sim, result, alerts, build_s) -> dict:
         "first_step_s": round(result.first_step_s, 4),  # (compiling, on a first run)
         "aircraft_steps_per_s": round(result.aircraft_steps_per_s, 1),  # (after the first step)
     }
-
-
-def _output_dir(out_dir):
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise VizSimError(f"cannot create the output folder: {exc.strerror}", file=str(out),
-                          field="--out") from exc
-    if not os.access(out, os.W_OK):
-        raise VizSimError("the output folder is not writable", file=str(out), field="--out")
-    return out
 
 
 def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo=print,
@@ -84,9 +60,7 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     scn, bada = load_scenario_with_bada(path, bada_dir)
     sim = build(scn, bada)
     build_s = time.perf_counter() - t0
-    out = _output_dir(out_dir) if out_dir is not None else None
-    from viz_sim.io.rerun_out import run_recorded
-
+    out = output_dir(out_dir) if out_dir is not None else None
     writer = bar = None
     try:
         writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None

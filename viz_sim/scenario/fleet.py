@@ -21,10 +21,13 @@ at least three digits.
 from __future__ import annotations
 
 import numpy as np
+from pyproj import Geod
 
-from viz_sim.scenario.loader import DEFAULTS
-from viz_sim.scenario.schema import Command, Fix, FleetSpec, Flight, Runway, Waypoint
+from viz_sim.scenario.schema import DEFAULTS, Command, Fix, FleetSpec, Flight, Runway, Waypoint
 from viz_sim.units import DEG, FPM_S
+
+#: the WGS-84 ellipsoid's geodesics (PROJ's implementation of Karney's algorithms)
+WGS84 = Geod(ellps="WGS84")
 
 _DEFAULT_ROLL_RATE_DEG_S = DEFAULTS["roll_rate_deg_s"]
 _DEFAULT_AV_CMD_FPM_S = DEFAULTS["av_cmd_fpm_s"]
@@ -43,19 +46,19 @@ def allocate(fractions, count: int) -> np.ndarray:
 
 
 def initial_bearing_rad(lat1_deg, lon1_deg, lat2_deg, lon2_deg) -> np.ndarray:
-    """Great-circle initial true bearing (sphere), radians in [0, 2 pi)."""
-    p1, p2 = np.radians(lat1_deg), np.radians(lat2_deg)
-    dl = np.radians(np.asarray(lon2_deg) - np.asarray(lon1_deg))
-    y = np.sin(dl) * np.cos(p2)
-    x = np.cos(p1) * np.sin(p2) - np.sin(p1) * np.cos(p2) * np.cos(dl)
-    return np.mod(np.arctan2(y, x), 2 * np.pi)
+    """Initial true bearing of the WGS-84 geodesic from point 1 to point 2 (pyproj ``Geod.inv``'s
+    forward azimuth), radians in [0, 2 pi); the arguments broadcast against each other."""
+    lat1, lon1, lat2, lon2 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
+                                                   (lat1_deg, lon1_deg, lat2_deg, lon2_deg)))
+    az12, _az21, _dist = WGS84.inv(lon1.ravel(), lat1.ravel(), lon2.ravel(), lat2.ravel())
+    return np.mod(np.radians(np.asarray(az12, dtype=float)), 2 * np.pi).reshape(lat1.shape)
 
 
 def schedule_ias(bada, models, phases, alt_m, mass_kg, dt_isa_k: float = 0.0) -> np.ndarray:
     """BADA APF (AV line) schedule CAS in m/s for each flight; above the crossover the CAS of the
     scheduled Mach. ``approach`` uses the descent schedule."""
+    from viz_sim.performance.codes import CLIMB, CRUISE, DESCENT
     from viz_sim.performance.coefficients import GlobalValues, gather
-    from viz_sim.performance.configuration import CLIMB, CRUISE, DESCENT
     from viz_sim.performance.schedule import scheduled_speed
     from viz_sim.physics.airspeed import mach_to_cas
 

@@ -5,12 +5,15 @@ hand, so that every error names the line of the offending node; scalars are reso
 SafeLoader's own constructors. Every error is a :class:`~viz_sim.errors.VizSimError` with
 ``file`` = the scenario path, ``line`` = the 1-based line, ``field`` = a dotted path such as
 ``flights[2].position.alt_ft``. Units are converted to SI here, with :mod:`viz_sim.units`.
+This is the scenario's one YAML reader: the ``stochastic`` block (Monte Carlo inputs) is read here
+too, into ``Scenario.stochastic``.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
+import reprlib
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -18,7 +21,11 @@ import yaml
 
 from viz_sim import units
 from viz_sim.errors import UnknownAircraftError, VizSimError
+from viz_sim.scenario.fleet import expand_fleet, schedule_ias
 from viz_sim.scenario.schema import (
+    APPROACH_MODES,
+    DEFAULTS,
+    MIX_SUM_TOL,
     PHASES,
     TAS_MODELS,
     VERTICAL_MODELS,
@@ -34,6 +41,18 @@ from viz_sim.scenario.schema import (
     Waypoint,
     Wind,
 )
+from viz_sim.scenario.stochastic import (
+    BOUND_KEYS,
+    FAMILIES,
+    OVERRIDES,
+    PER_REPLICATION,
+    PRESETS,
+    QUANTITIES,
+    UNITS,
+    Dist,
+    StochasticSpec,
+    problem,
+)
 
 # Ranges (YAML units); SCHEMA.md documents the same numbers.
 LAT = (-90.0, 90.0)
@@ -45,24 +64,18 @@ VV_FPM = (-10000.0, 10000.0)
 DT_ISA_K = (-50.0, 50.0)
 WIND_KT = (0.0, 300.0)
 DT_S_MAX = 60.0
-MIX_TOL = 1e-6
 FLEET_COUNT_MAX = 100000
-DEFAULTS = {
-    "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
-    "vertical_model": "bada", "tas_model": "bada", "seed": 0, "glide_deg": 3.0, "spawn_s": 0.0,
-    "roll_rate_deg_s": 3.0, "av_cmd_fpm_s": 200.0, "callsign_prefix": "GEN",
-}
 
 #: Every mapping the loader reads and its keys (the SCHEMA.md test checks each one is documented).
 KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "start", "duration_s", "dt_s", "origin", "atmosphere", "wind", "separation",
                  "vertical_model", "tas_model", "bada_dir", "seed", "runways", "fixes", "flights",
-                 "fleet", "stochastic"),  # (stochastic: read by viz_sim.montecarlo.load_stochastic)
+                 "fleet", "stochastic"),
     "point": ("lat_deg", "lon_deg"),
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),
     "separation": ("horizontal_nm", "vertical_ft", "lookahead_s"),
-    "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg"),
+    "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode"),
     "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
                "mass_fraction", "spawn_s", "route", "cleared_alt_ft", "commands", "bank_nom_deg",
                "roll_rate_deg_s", "av_cmd_fpm_s"),
@@ -73,6 +86,10 @@ KEYS: dict[str, tuple[str, ...]] = {
               "heading", "route", "mass_fraction", "callsign_prefix", "seed"),
     "region": ("lat_min_deg", "lat_max_deg", "lon_min_deg", "lon_max_deg"),
     "heading": ("heading_mag_deg", "toward", "approach"),
+    "stochastic": (*QUANTITIES, *OVERRIDES),
+    # a distribution: dist: FAMILY and that family's parameters, or preset: NAME; min/max bounds
+    "distribution": ("dist", "preset", *dict.fromkeys(k for names in FAMILIES.values() for k in names),
+                     *BOUND_KEYS),
 }
 _ACTIONS = ("heading_mag_deg", "ias_kt", "alt_ft", "vv_fpm", "direct_to", "approach")
 
@@ -81,12 +98,34 @@ def _line(node) -> int:
     return node.start_mark.line + 1
 
 
+_short = reprlib.Repr()
+_short.maxstring = _short.maxother = 60
+
+
 def _got(node) -> str:
+    """What a node holds, for a message: short and on one line whatever the file holds."""
     if isinstance(node, yaml.MappingNode):
         return "a mapping"
     if isinstance(node, yaml.SequenceNode):
         return "a list"
-    return repr(node.value) if node.tag == "tag:yaml.org,2002:str" else str(node.value) or "nothing"
+    if node.tag == "tag:yaml.org,2002:str":
+        return _short.repr(node.value)
+    return _short.repr(node.value)[1:-1] or "nothing"  # (an int, a float, a bool: the text as written)
+
+
+def _as_text_hint(value) -> str:
+    """For a number that YAML read as text (``1e3``: YAML 1.1 wants a point and a signed exponent), how
+    to write it; else ''."""
+    if not isinstance(value, str):
+        return ""
+    try:
+        x = float(value)
+    except ValueError:
+        return ""
+    if not math.isfinite(x):
+        return ""
+    written = yaml.safe_dump(x).split("\n", 1)[0]
+    return f" (YAML reads {value.strip()} as text; write {written})"
 
 
 def _fmt(x: float) -> str:
@@ -128,14 +167,15 @@ class _Reader:
                 raise self.err(f"missing required key {key!r}", node, f"{path}.{key}" if path else key)
         return {k: v for k, (_, v) in out.items()}
 
-    def named_map(self, node, path: str) -> list[tuple[str, object, object]]:
-        """A mapping NAME -> value: [(name, key node, value node)], rejecting duplicate names."""
+    def named_map(self, node, path: str, allow_int: bool = True) -> list[tuple[str, object, object]]:
+        """A mapping NAME -> value: [(name, key node, value node)], rejecting duplicate names.
+        ``allow_int``: a name written as a whole number (a runway ``27``) is taken as its text."""
         if not isinstance(node, yaml.MappingNode):
             raise self.err(f"expected a mapping of names, got {_got(node)}", node, path)
         seen: dict[str, object] = {}
         out = []
         for knode, vnode in node.value:
-            name = self.key(knode, path, allow_int=True)
+            name = self.key(knode, path, allow_int=allow_int)
             if name in seen:
                 raise self.err(f"duplicate name {name!r} (first on line {_line(seen[name])})", knode,
                                f"{path}.{name}")
@@ -184,7 +224,7 @@ class _Reader:
         msg = f"expected {what}{rng}, got {_got(node)}"
         v = self.value(node, path) if isinstance(node, yaml.ScalarNode) else None
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise self.err(msg, node, path)
+            raise self.err(msg + _as_text_hint(v), node, path)
         if integer and not isinstance(v, int):
             raise self.err(msg, node, path)
         if not math.isfinite(v):
@@ -195,10 +235,15 @@ class _Reader:
             raise self.err(msg, node, path)
         return v if integer else float(v)
 
-    def string(self, node, path: str, what: str = "a string") -> str:
+    def string(self, node, path: str, what: str = "a string", allow_int: bool = True) -> str:
+        """Non-blank text, stripped. ``allow_int``: a whole number is taken as written (a runway
+        called 27, a fix called 123); without it a number is an error (quote it)."""
         v = self.value(node, path) if isinstance(node, yaml.ScalarNode) else None
         if isinstance(v, int) and not isinstance(v, bool) and isinstance(node, yaml.ScalarNode):
-            v = node.value  # e.g. a runway called 27 or a fix called 123
+            if not allow_int:
+                raise self.err(f"expected {what} (text: quote a number, e.g. '{node.value}'), got {_got(node)}",
+                               node, path)
+            v = node.value
         if not isinstance(v, str) or not v.strip():
             raise self.err(f"expected {what}, got {_got(node)}", node, path)
         return v.strip()
@@ -358,7 +403,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
     r = c.r
     m = r.mapping(node, path, KEYS["flight"],
                   ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt"), "a flight mapping")
-    callsign = r.string(m["callsign"], f"{path}.callsign", "a callsign")
+    callsign = r.string(m["callsign"], f"{path}.callsign", "a callsign", allow_int=False)
     if any(ch.isspace() for ch in callsign):
         raise r.err(f"expected a callsign without spaces, got {callsign!r}", m["callsign"], f"{path}.callsign")
     code, model = c.model(m["type"], f"{path}.type")
@@ -417,8 +462,6 @@ def _flight(c: _Context, node, path: str) -> Flight:
     av = r.number(m["av_cmd_fpm_s"], f"{path}.av_cmd_fpm_s", "a vertical acceleration in ft/min per s",
                   0.0, 2000.0, lo_open=True) if "av_cmd_fpm_s" in m else DEFAULTS["av_cmd_fpm_s"]
     if ias is None and model is not None:
-        from viz_sim.scenario.fleet import schedule_ias
-
         ias = float(schedule_ias(c.bada, [model], [phase], [alt], [mass_kg], 0.0)[0])
     return Flight(
         callsign=callsign, type=code, bada_code=None if model is None else model.code, phase=phase,
@@ -447,8 +490,8 @@ def _fleet(c: _Context, node, seed: int) -> tuple[FleetSpec, dict]:
     if not mix:
         raise r.err("expected at least one TYPE: fraction entry", m["mix"], f"{p}.mix")
     total = math.fsum(f for _, f in mix)
-    if abs(total - 1.0) > MIX_TOL:
-        raise r.err(f"expected fractions that sum to 1 (within {MIX_TOL:g}), got a sum of {total:.9g}",
+    if abs(total - 1.0) > MIX_SUM_TOL:
+        raise r.err(f"expected fractions that sum to 1 (within {MIX_SUM_TOL:g}), got a sum of {total:.9g}",
                     m["mix"], f"{p}.mix")
     window = r.range2(m["spawn_window_s"], f"{p}.spawn_window_s", "times in seconds", 0.0, c.duration_s)
     if ("region" in m) == ("entry_fixes" in m):
@@ -514,6 +557,71 @@ def _fleet(c: _Context, node, seed: int) -> tuple[FleetSpec, dict]:
         mass_fraction_range=mf, callsign_prefix=prefix, seed=fseed, line=_line(node),
     )
     return spec, models
+
+
+_DIST = "a number or a distribution ({dist: FAMILY, ...} or {preset: NAME})"
+
+
+def _dist(r: _Reader, node, path: str, unit: str) -> Dist:
+    """One distribution of the ``stochastic`` block: a bare number (a constant), ``{dist: FAMILY,
+    <its parameters>}`` or ``{preset: NAME}``, either with optional ``min``/``max`` bounds."""
+    if isinstance(node, yaml.ScalarNode):
+        return Dist("constant", {"value": r.number(node, path, _DIST)}, unit=unit)
+    if not isinstance(node, yaml.MappingNode):
+        raise r.err(f"expected {_DIST}, got {_got(node)}", node, path)
+    given = {}  # dist / preset -> its value node (the first, if written twice: mapping() rejects that)
+    for knode, vnode in node.value:
+        if isinstance(knode, yaml.ScalarNode) and knode.value in ("dist", "preset"):
+            given.setdefault(knode.value, vnode)
+    if len(given) != 1:
+        raise r.err("expected exactly one of dist: FAMILY and preset: NAME, got "
+                    f"{'both' if given else 'neither'}", node, path)
+    if "dist" in given:
+        family = r.choice(given["dist"], f"{path}.dist", tuple(FAMILIES))
+        names = FAMILIES[family]
+        m = r.mapping(node, path, ("dist", *names, *BOUND_KEYS), ("dist", *names))
+        params = {k: r.number(m[k], f"{path}.{k}", "a number") for k in names}
+    else:
+        name = r.choice(given["preset"], f"{path}.preset", tuple(PRESETS))
+        m = r.mapping(node, path, ("preset", *BOUND_KEYS), ("preset",))
+        preset = PRESETS[name]
+        if preset.unit != unit:
+            raise r.err(f"preset {name} is in {preset.unit or 'no unit'}, but this value is in {unit or 'no unit'}",
+                        m["preset"], f"{path}.preset")
+        family, params = preset.family, dict(preset.params)
+    lo, hi = (r.number(m[k], f"{path}.{k}", "a number") if k in m else None for k in BOUND_KEYS)
+    why = problem(family, params, lo, hi, unit)
+    if why:
+        raise r.err(why, node, path)
+    return Dist(family, params, lo, hi, unit=unit)
+
+
+def _quantities(r: _Reader, node, path: str, keys: tuple[str, ...]) -> dict[str, object]:
+    """A mapping quantity -> value node of the block (``keys``: the quantities allowed there)."""
+    if isinstance(node, yaml.MappingNode):
+        for knode, _v in node.value:
+            if isinstance(knode, yaml.ScalarNode) and knode.value in PER_REPLICATION and knode.value not in keys:
+                raise r.err(f"{knode.value} is drawn once per replication: give it at the top of the block",
+                            knode, f"{path}.{knode.value}")
+    return r.mapping(node, path, keys, (), "a mapping of quantity: distribution")
+
+
+def _stochastic(r: _Reader, node) -> StochasticSpec:
+    """The ``stochastic`` block: distributions for all flights, ``per_type`` and ``per_flight``."""
+    p = "stochastic"
+    top = _quantities(r, node, p, KEYS["stochastic"])
+    base = {q: _dist(r, v, f"{p}.{q}", UNITS[q]) for q, v in top.items() if q not in OVERRIDES}
+    nested: dict[str, dict] = {k: {} for k in OVERRIDES}
+    per_flight_keys = tuple(q for q in QUANTITIES if q not in PER_REPLICATION)
+    for over in OVERRIDES:
+        if over not in top:
+            continue
+        for name, _k, v in r.named_map(top[over], f"{p}.{over}", allow_int=over == "per_type"):
+            where = f"{p}.{over}.{name}"
+            table = _quantities(r, v, where, per_flight_keys)
+            name = name.upper() if over == "per_type" else name  # types are read upper-cased everywhere
+            nested[over][name] = {q: _dist(r, d, f"{where}.{q}", UNITS[q]) for q, d in table.items()}
+    return StochasticSpec(base, nested["per_type"], nested["per_flight"])
 
 
 # -------------------------------------------------------------------- entry points
@@ -595,7 +703,9 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
             runways[rname] = Runway(
                 rname, _point(r, rw["threshold"], f"{p}.threshold"),
                 r.number(rw["elevation_ft"], f"{p}.elevation_ft", "an elevation in feet", *ELEV_FT) * units.FT,
-                _heading(r, rw["course_mag_deg"], f"{p}.course_mag_deg"), glide * units.DEG, _line(v))
+                _heading(r, rw["course_mag_deg"], f"{p}.course_mag_deg"), glide * units.DEG, _line(v),
+                r.choice(rw["approach_mode"], f"{p}.approach_mode", APPROACH_MODES)
+                if "approach_mode" in rw else DEFAULTS["approach_mode"])
 
     c = _Context(r, duration, fixes, runways, bada)
     flights: list[Flight] = []
@@ -611,8 +721,6 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
             flights.append(f)
     spec = None
     if "fleet" in top:
-        from viz_sim.scenario.fleet import expand_fleet
-
         spec, models = _fleet(c, top["fleet"], seed)
         generated = expand_fleet(spec, fixes=fixes, runways=runways, bada=bada, dt_isa_k=dt_isa)
         for f in generated:
@@ -623,14 +731,16 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
         flights.extend(generated)
     if not flights:
         raise r.err("no flights: give flights, fleet or both", root, "flights")
+    stochastic = _stochastic(r, top["stochastic"]) if "stochastic" in top else StochasticSpec()
     return Scenario(
         name=name, file=file, start=start, duration_s=duration, dt_s=dt, origin=origin, dt_isa_k=dt_isa,
         wind=wind, separation=separation, vertical_model=vmodel, tas_model=tmodel, bada_dir=bada_dir,
-        seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec,
+        seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec, stochastic=stochastic,
     )
 
 
-def _read(path) -> str:
+def read_scenario_file(path) -> str:
+    """The text of a scenario file; a missing or unreadable file is a VizSimError naming it."""
     p = Path(path)
     if not p.exists():
         raise VizSimError("no such scenario file", file=str(path))
@@ -644,15 +754,21 @@ def _read(path) -> str:
 
 def load_scenario(path, bada=None) -> Scenario:
     """Load and validate a scenario file. ``bada``: a BadaDirectory (validates types, resolves masses)."""
-    return load_scenario_text(_read(path), str(path), bada)
+    return load_scenario_text(read_scenario_file(path), str(path), bada)
+
+
+def load_scenario_text_with_bada(text: str, filename: str = "<scenario>", bada_dir=None, *, base_dir=None):
+    """(Scenario, BadaDirectory) of scenario text: the BADA directory is ``bada_dir`` (e.g.
+    ``--bada-dir``), else the scenario's ``bada_dir``, else
+    :func:`~viz_sim.performance.bada3.default_bada_dir`. ``base_dir`` as for :func:`load_scenario_text`."""
+    from viz_sim.performance.bada3 import load_bada_dir
+
+    first = load_scenario_text(text, filename, base_dir=base_dir) if bada_dir is None else None
+    bada = load_bada_dir(bada_dir if bada_dir is not None else first.bada_dir)
+    return load_scenario_text(text, filename, bada, base_dir=base_dir), bada
 
 
 def load_scenario_with_bada(path, bada_dir=None):
-    """(Scenario, BadaDirectory): the BADA directory is ``bada_dir`` (e.g. ``--bada-dir``), else the
-    scenario's ``bada_dir``, else :func:`~viz_sim.performance.bada3.default_bada_dir`."""
-    from viz_sim.performance.bada3 import load_bada_dir
-
-    text = _read(path)
-    first = load_scenario_text(text, str(path)) if bada_dir is None else None
-    bada = load_bada_dir(bada_dir if bada_dir is not None else first.bada_dir)
-    return load_scenario_text(text, str(path), bada), bada
+    """(Scenario, BadaDirectory) of a scenario file, the BADA directory chosen as by
+    :func:`load_scenario_text_with_bada`."""
+    return load_scenario_text_with_bada(read_scenario_file(path), str(path), bada_dir)

@@ -13,15 +13,30 @@ The documented schema (SCHEMA.md) is returned by :func:`schema_text`.
 from __future__ import annotations
 
 import importlib.resources
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
+
+from viz_sim.scenario.stochastic import StochasticSpec
 
 PHASES = ("climb", "cruise", "descent", "approach")
 VERTICAL_MODELS = ("bada", "kinematic")
 TAS_MODELS = ("bada", "paper")
 #: Command kinds, one per command (``alt`` may also carry ``vv_ms``).
 COMMAND_KINDS = ("heading", "ias", "alt", "vv", "direct_to", "approach")
+#: The fractions of a fleet mix (the ``fleet`` block's ``mix`` and ``--mix NAME=TYPE:FRACTION,...``)
+#: must sum to 1 within this: three decimals, so 0.333 + 0.333 + 0.333 is accepted.
+MIX_SUM_TOL = 1e-3
+#: runway approach_mode: the glide path at the runway's angle (default), or the paper's straight glide
+#: from wherever the clearance finds the aircraft to the threshold
+APPROACH_MODES = ("glide_path", "direct")
+#: Defaults of the optional fields (YAML units; SCHEMA.md documents each).
+DEFAULTS = {
+    "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
+    "vertical_model": "bada", "tas_model": "bada", "seed": 0, "glide_deg": 3.0, "approach_mode": "glide_path",
+    "spawn_s": 0.0,
+    "roll_rate_deg_s": 3.0, "av_cmd_fpm_s": 200.0, "callsign_prefix": "GEN",
+}
 
 
 @dataclass(frozen=True)
@@ -53,6 +68,7 @@ class Runway:
     course_mag_rad: float
     glide_rad: float
     line: int
+    approach_mode: str = "glide_path"  # APPROACH_MODES: follow the glide path, or the paper's direct glide
 
 
 @dataclass(frozen=True)
@@ -99,7 +115,7 @@ class Flight:
     """One aircraft. Written flights and those expanded from ``fleet`` (``generated=True``) alike.
 
     Exactly one of ``heading_mag_rad`` (written flights, fleet heading ranges) and
-    ``heading_true_rad`` (fleet ``toward``/``approach``: initial great-circle bearing) is set.
+    ``heading_true_rad`` (fleet ``toward``/``approach``: initial bearing of the WGS-84 geodesic) is set.
     ``ias_ms`` is None only for ``ias_kt: schedule`` when no BADA directory was given to the loader
     (then: the BADA AV-mass schedule for the phase at the spawn altitude). ``mass_kg`` is always set
     when a BADA directory was given (from ``mass_fraction`` or the reference mass).
@@ -179,6 +195,8 @@ class Scenario:
     fixes: dict[str, Fix]
     flights: tuple[Flight, ...]  # written flights in file order, then generated ones by spawn time
     fleet: FleetSpec | None
+    #: the ``stochastic`` block (Monte Carlo inputs; empty when the file has none)
+    stochastic: StochasticSpec = field(default_factory=StochasticSpec)
 
 
 def schema_text() -> str:

@@ -1,4 +1,5 @@
-"""The stochastic inputs of Monte Carlo studies: distributions, the paper's presets, parsing, streams.
+"""The stochastic inputs of Monte Carlo studies: the ``stochastic`` block, distributions, the paper's
+presets, streams.
 
 The paper (Fairley & McGovern, IMECE2008-66430) models the climb vertical velocity and the take-off
 vertical acceleration of a passenger jet with a Johnson SB PDF, its Eq. A-1::
@@ -9,7 +10,7 @@ vertical acceleration of a passenger jet with a Johnson SB PDF, its Eq. A-1::
 with the parameters of its Table 1 (see ``PRESETS``). That is ``scipy.stats.johnsonsb(a=gamma,
 b=delta, loc=epsilon, scale=lambda)``, which this module uses; it hand-writes nothing scipy has.
 
-Families and their YAML keys (``parse_dist``), each optionally truncated to ``min``/``max``:
+Families and their YAML keys (``FAMILIES``), each optionally truncated to ``min``/``max``:
 
 * ``johnson_sb``: ``gamma``, ``delta`` (> 0), ``lambda`` (> 0), ``epsilon`` (Eq. A-1).
 * ``normal``: ``mean``, ``sd`` (> 0).
@@ -17,10 +18,15 @@ Families and their YAML keys (``parse_dist``), each optionally truncated to ``mi
 * ``constant``: ``value`` (also written as a bare number).
 * ``preset: NAME`` (one of ``PRESETS``), optionally with ``min``/``max``.
 
+The block is read, with the rest of the scenario, by :mod:`viz_sim.scenario.loader` into a
+:class:`StochasticSpec` (``Scenario.stochastic``); this module holds what it is made of.
+
 Sampling is by inverse CDF and consumes exactly one uniform per sample whatever the family or
 truncation (even for ``constant``), so the number of draws per replication is fixed and adding,
 removing or changing one stochastic input never shifts the draws of the others. Each replication has
 its own generator (``stream``/``spawn_streams``), independent of how many replications run together.
+scipy is imported when a distribution first needs it (loading a scenario without bounded
+distributions does not pay its import).
 """
 
 from __future__ import annotations
@@ -29,11 +35,23 @@ import math
 import numbers
 import reprlib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
-from scipy import integrate, stats
+
+#: the quantities of the ``stochastic`` block, in draw order (fixed: streams stay aligned)
+QUANTITIES = ("spawn_offset_s", "position_offset_nm", "position_bearing_deg", "ias_offset_kt",
+              "climb_vv_fpm", "av_cmd_fpm_s", "mass_fraction", "pilot_delay_s", "dt_isa_k")
+#: drawn once per replication (its first uniform), for every flight of it: top level of the block only
+PER_REPLICATION = ("dt_isa_k",)
+#: the unit each quantity is written in (a preset in another unit is refused)
+UNITS: Mapping[str, str] = MappingProxyType({
+    "spawn_offset_s": "s", "position_offset_nm": "NM", "position_bearing_deg": "deg", "ias_offset_kt": "kt",
+    "climb_vv_fpm": "ft/min", "av_cmd_fpm_s": "ft/min/s", "mass_fraction": "", "pilot_delay_s": "s",
+    "dt_isa_k": "K"})
+#: the overriding tables of the block: ``per_type: {TYPE: {...}}`` and ``per_flight: {CALLSIGN: {...}}``
+OVERRIDES = ("per_type", "per_flight")
 
 # family -> its parameter names, in the order they are written (Eq. A-1's symbols for johnson_sb)
 FAMILIES: Mapping[str, tuple[str, ...]] = MappingProxyType(
@@ -62,6 +80,8 @@ def _is_number(x) -> bool:
 
 def _scipy(family: str, p: Mapping[str, float]):
     """The untruncated scipy frozen distribution of a family (validated parameters)."""
+    from scipy import stats
+
     if family == "johnson_sb":  # Eq. A-1
         return stats.johnsonsb(a=p["gamma"], b=p["delta"], loc=p["epsilon"], scale=p["lambda"])
     if family == "normal":
@@ -77,8 +97,10 @@ def _mass(frozen, lo: float, hi: float) -> float:
     return float(max(frozen.cdf(hi) - frozen.cdf(lo), frozen.sf(lo) - frozen.sf(hi)))
 
 
-def _problem(family: str, p: Mapping[str, float], lo: float | None, hi: float | None, unit: str) -> str | None:
-    """What is wrong with a (family, params, bounds), or None. Keys and types are already right."""
+def problem(family: str, p: Mapping[str, float], lo: float | None, hi: float | None, unit: str = "") -> str | None:
+    """What is wrong with a (family, params, bounds), or None. Keys and types are already right
+    (the reader checked them): ``sd`` > 0, ``low`` < ``high``, ``min`` < ``max``, bounds that hold
+    some probability, ..."""
     if family == "normal" and not p["sd"] > 0:
         return f"normal needs sd > 0, got sd {_fmt(p['sd'])}"
     if family == "johnson_sb":
@@ -147,9 +169,9 @@ class Dist:
                 if not (_is_number(v) and math.isfinite(v)):
                     raise ValueError(f"{where}: bound {k} must be a finite number or None, got {_short.repr(v)}")
                 object.__setattr__(self, k, float(v))
-        problem = _problem(self.family, self.params, self.lo, self.hi, self.unit)
-        if problem:
-            raise ValueError(f"{where}: {problem}")
+        why = problem(self.family, self.params, self.lo, self.hi, self.unit)
+        if why:
+            raise ValueError(f"{where}: {why}")
 
     def __hash__(self) -> int:
         return hash((self.family, tuple(self.params.items()), self.lo, self.hi))
@@ -210,6 +232,8 @@ class Dist:
         return np.clip(np.asarray(x, dtype=float), a, b)  # rounding only
 
     def _moments(self) -> tuple[float, float]:
+        from scipy import integrate, stats
+
         p = self.params
         if self.family == "constant":
             return p["value"], 0.0
@@ -268,79 +292,6 @@ PRESETS: Mapping[str, Dist] = MappingProxyType(
 e.g. to the data range in ``TABLE1_DATA_RANGE``: ``{preset: paper_climb_vv, min: 1442.8, max: 3108.9}``."""
 
 
-def _number(node: Mapping, key: str, where: str) -> float:
-    v = node[key]
-    if not (_is_number(v) and math.isfinite(v)):
-        raise ValueError(f"{where}: {key} must be a finite number, got {_short.repr(v)}")
-    return float(v)
-
-
-def parse_dist(node, where: str, unit: str = "") -> Dist:
-    """A ``Dist`` from a YAML-like node: a bare number (a constant) or a mapping with either
-    ``dist: FAMILY`` and that family's keys (module docstring) or ``preset: NAME``, and optionally
-    ``min`` and/or ``max`` (truncation). Examples::
-
-        {dist: johnson_sb, gamma: 2.592, delta: 2.185, lambda: 4526.482, epsilon: 1400}   # Eq. A-1
-        {dist: normal, mean: 0, sd: 5, min: -10, max: 10}
-        {dist: uniform, low: 0, high: 10}
-        {dist: constant, value: 3}      # or just 3
-        {preset: paper_climb_vv, min: 1442.8, max: 3108.9}                                 # Table 1
-
-    ``unit`` is the unit the field is expressed in (for messages); a preset in another unit is
-    refused. Any bad input raises ``ValueError`` with a one-line message starting with ``where``.
-    """
-    if _is_number(node):
-        if not math.isfinite(node):
-            raise ValueError(f"{where}: expected a finite number, got {node!r}")
-        return Dist("constant", {"value": float(node)}, unit=unit)
-    if not isinstance(node, Mapping):
-        raise ValueError(
-            f"{where}: expected a number or a mapping with 'dist: <family>' or 'preset: <name>', "
-            f"got {type(node).__name__} {_short.repr(node)}"
-        )
-    bad = [k for k in node if not isinstance(k, str)]
-    if bad:
-        raise ValueError(f"{where}: keys must be strings, got {_short.repr(bad[0])}")
-    if ("dist" in node) == ("preset" in node):
-        both = "both" if "dist" in node else "neither"
-        raise ValueError(f"{where}: expected exactly one of 'dist: <family>' or 'preset: <name>', got {both}")
-
-    if "preset" in node:
-        name = node["preset"]
-        if not (isinstance(name, str) and name in PRESETS):
-            raise ValueError(f"{where}: unknown preset {_short.repr(name)} (known: {', '.join(PRESETS)})")
-        allowed = ("preset", *BOUND_KEYS)
-        family_desc = f"preset {name}"
-    else:
-        family = node["dist"]
-        if not (isinstance(family, str) and family in FAMILIES):
-            raise ValueError(f"{where}: unknown distribution {_short.repr(family)} (known: {', '.join(FAMILIES)})")
-        names = FAMILIES[family]
-        missing = [k for k in names if k not in node]
-        if missing:
-            raise ValueError(f"{where}: {family} needs {', '.join(names)}; missing {', '.join(missing)}")
-        allowed = ("dist", *names, *BOUND_KEYS)
-        family_desc = family
-    extra = [k for k in node if k not in allowed]
-    if extra:
-        keys = ", ".join(map(_short.repr, extra))
-        raise ValueError(f"{where}: unexpected key(s) {keys} for {family_desc} (allowed: {', '.join(allowed)})")
-    lo = _number(node, "min", where) if "min" in node else None
-    hi = _number(node, "max", where) if "max" in node else None
-
-    if "preset" in node:
-        base = PRESETS[name]
-        if unit and base.unit != unit:
-            raise ValueError(f"{where}: preset {name} is in {base.unit}, but this value is in {unit}")
-        family, params, unit = base.family, base.params, base.unit
-    else:
-        params = {k: _number(node, k, where) for k in names}
-    problem = _problem(family, params, lo, hi, unit)
-    if problem:
-        raise ValueError(f"{where}: {problem}")
-    return Dist(family, params, lo, hi, unit=unit)
-
-
 def _index(x, what: str) -> int:
     if not (isinstance(x, numbers.Integral) and not isinstance(x, bool)) or x < 0:
         raise ValueError(f"{what} must be a non-negative integer, got {_short.repr(x)}")
@@ -363,4 +314,27 @@ def stream(seed: int, k: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(k,))))
 
 
-__all__ = ["BOUND_KEYS", "FAMILIES", "PRESETS", "TABLE1_DATA_RANGE", "Dist", "parse_dist", "spawn_streams", "stream"]
+@dataclass(frozen=True)
+class StochasticSpec:
+    """The ``stochastic`` block: a :class:`Dist` per quantity (``QUANTITIES``), for all flights
+    (``base``), per type (``per_type[TYPE]``) and per flight (``per_flight[CALLSIGN]``)."""
+
+    base: dict[str, Dist] = field(default_factory=dict)
+    per_type: dict[str, dict[str, Dist]] = field(default_factory=dict)
+    per_flight: dict[str, dict[str, Dist]] = field(default_factory=dict)
+
+    def dist_for(self, quantity: str, callsign: str, typ: str) -> Dist | None:
+        """The distribution of ``quantity`` for one flight: its own, else its type's, else the
+        block's; None when the quantity is not perturbed."""
+        for table, key in ((self.per_flight, callsign), (self.per_type, typ)):
+            if quantity in table.get(key, {}):
+                return table[key][quantity]
+        return self.base.get(quantity)
+
+    def __len__(self) -> int:
+        """How many distributions the block gives (overrides included)."""
+        return len(self.base) + sum(len(t) for over in (self.per_type, self.per_flight) for t in over.values())
+
+
+__all__ = ["BOUND_KEYS", "FAMILIES", "OVERRIDES", "PER_REPLICATION", "PRESETS", "QUANTITIES", "TABLE1_DATA_RANGE",
+           "UNITS", "Dist", "StochasticSpec", "problem", "spawn_streams", "stream"]

@@ -4,11 +4,11 @@ turned into events, plus the closest approach per replication. Consumes states; 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from viz_sim.physics.geodesy import ecef
 from viz_sim.separation import search as sep
 from viz_sim.separation.pairlist import PairList
-from viz_sim.separation.search import njit
 
 #: Predicted conflicts run every PROBE_S seconds of simulated time, like a ground conflict probe on
 #: each radar update; losses of separation and the closest approach every step.

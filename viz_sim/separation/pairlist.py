@@ -18,9 +18,10 @@ search every probe.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, prange
 
 from viz_sim.separation import search as sep
-from viz_sim.separation.search import _EMPTY_F, _EMPTY_I, TOL_M, njit, prange
+from viz_sim.separation.search import _EMPTY_F, _EMPTY_I, TOL_M
 
 #: rounding allowance (m) on the displacement test
 _EPS_M = 1e-3

@@ -17,8 +17,9 @@ Pair search. Uniform spatial hashing on the ECEF coordinates: integer cell indic
 the aircraft are sorted by key, and each aircraft is compared only with the aircraft of its own cell
 and of the 13 "forward" neighbour cells (the other 13 of the 26 neighbours see it as their forward
 neighbour), so each candidate pair is examined once. Cost O(N log N) for bounded density, never an
-N x N matrix. The inner loops run in numba (``@njit(cache=True)``) when numba is importable; a
-vectorised numpy implementation of the same algorithm is used otherwise (same results, slower).
+N x N matrix. The inner loops run in numba (``@njit(cache=True)``); ``backend="numpy"`` runs a
+vectorised numpy implementation of the same algorithm instead (same results, slower; the tests hold
+both to a brute-force search).
 
 * :func:`losses` -- pairs currently closer than both minima (cell size = ``h_sep_m``).
 * :func:`predicted` -- pairs whose straight-line extrapolation violates both minima simultaneously
@@ -31,25 +32,7 @@ Run ``python -m viz_sim.separation.search`` for a timing benchmark.
 from __future__ import annotations
 
 import numpy as np
-
-try:  # numba is optional: the numpy path gives identical results, only slower
-    from numba import get_num_threads, njit, prange
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):
-        def wrap(f):
-            return f
-
-        return wrap
-
-    prange = range
-
-    def get_num_threads():
-        return 1
-
+from numba import get_num_threads, njit, prange
 
 #: Tolerance (m) subtracted from both separation minima before the strict comparison.
 TOL_M = 1e-6
@@ -133,7 +116,7 @@ def _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv):
     return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
 
 
-def _hash(x, y, z, rep, active, cell, cache=None, fast=HAVE_NUMBA):
+def _hash(x, y, z, rep, active, cell, cache=None, fast=True):
     """Sort the active aircraft by spatial-hash key.
 
     Returns ``(idx, keys, nz, nyz)``: ``idx`` the original indices of the active aircraft in key
@@ -605,11 +588,7 @@ def _order_pairs(ia, ib, *cols):
 
 
 def _use_numba(backend):
-    if backend is None:
-        return HAVE_NUMBA
-    if backend == "numba":
-        if not HAVE_NUMBA:
-            raise ImportError("numba is not installed")
+    if backend is None or backend == "numba":
         return True
     if backend == "numpy":
         return False
@@ -626,7 +605,7 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=N
     rep : (N,) int array, replication index; only aircraft of the same replication interact.
     active : (N,) bool array; inactive aircraft are ignored.
     h_sep_m, v_sep_m : horizontal and vertical minima (m).
-    backend : None (numba if installed, else numpy), ``"numba"`` or ``"numpy"``.
+    backend : None or ``"numba"`` (the compiled search) or ``"numpy"`` (the same, vectorised).
     cache : optional dict kept by the caller between calls (one per kind of search), to speed up
         the sort of the spatial hash; it does not change the results (see :func:`_hash`).
 
@@ -813,7 +792,7 @@ def _empty_open():
 
 
 @njit(cache=True)
-def _track(t, key, d_h, d_v, okey, ostart, olast, ominh, ominv, otmin):
+def _track(t, key, d_h, d_v, okey, ostart, ominh, ominv, otmin):
     """One :meth:`EventTracker.update` on sorted open events: returns the new open columns
     (key, start, last, min_h, min_v, t_min), sorted by key, and the positions of the open events
     that closed (their pair is absent). Duplicate pairs in the input keep the smallest distances."""
@@ -933,7 +912,7 @@ class EventTracker:
         if a.size and (a.min() < 0 or b.max() >= 1 << _ID_BITS):
             raise ValueError(f"aircraft ids must lie in [0, 2**{_ID_BITS})")
         o = self._open[kind]
-        cols = _track(t, (a << _ID_BITS) | b, d_h, d_v, o["key"], o["start"], o["last"], o["min_h"],
+        cols = _track(t, (a << _ID_BITS) | b, d_h, d_v, o["key"], o["start"], o["min_h"],
                       o["min_v"], o["t_min"])
         gone = cols[6]
         if gone.size:  # the events whose pair is absent now
@@ -1033,7 +1012,7 @@ def _bench():  # pragma: no cover - manual benchmark
             ts.append(time.perf_counter() - t0)
         return min(ts), out
 
-    print(f"numba: {HAVE_NUMBA}; region 400 NM square, h_sep 5 NM, v_sep 1000 ft, lookahead 120 s")
+    print("region 400 NM square, h_sep 5 NM, v_sep 1000 ft, lookahead 120 s")
     for n, n_rep in ((1_000, 1), (5_000, 1), (10_000, 1), (10_000, 10), (100_000, 1), (100_000, 100)):
         x, y, z, vx, vy, vz, alt, vv, rep, act, vmax = _random_fleet(n, n_rep=n_rep)
         args_l = (x, y, z, alt, rep, act, 5 * NM, 1000 * FT)

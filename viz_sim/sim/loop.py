@@ -78,7 +78,7 @@ class _DeferredInterrupt:
             self._old = None
 
 
-def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, backend="numba") -> RunResult:
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True) -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer

@@ -1,0 +1,354 @@
+"""The Monte Carlo study, shared by the ``montecarlo`` and ``bench --montecarlo`` jobs: R stochastic
+replications of one scenario, batched through the stepper on its replication axis, and their
+statistics (the paper's purpose: how often aircraft come close).
+
+* The scenario's ``stochastic`` block (``Scenario.stochastic``, read by the loader; the distributions
+  in :mod:`viz_sim.scenario.stochastic`) names distributions for the spawn time offset, a position
+  offset, the IAS offset, the commanded climb Vv and av, the mass fraction and a pilot delay of
+  every command; ``per_type`` and ``per_flight`` override them.
+* Replication k draws from its own stream ``stochastic.stream(seed, k)`` (numpy SeedSequence spawn
+  key k), one uniform per flight per quantity in a fixed order, so its inputs, and so its result,
+  do not depend on how many replications run together, on the chunking or on the worker count.
+* Replications run in chunks of ``chunk`` (one batch of arrays each, memory bounded); chunks run
+  in-process, on a local Dask cluster (``workers``) or on an existing one (``scheduler``).
+
+This module computes; writing the outputs and reporting is the jobs' part.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.tables import alert_rows
+from viz_sim.jobs.common import progress_bar
+from viz_sim.physics.geodesy import advance
+from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file
+from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
+from viz_sim.scenario.stochastic import PER_REPLICATION, QUANTITIES, StochasticSpec, stream
+from viz_sim.sim.build import build, initialise
+from viz_sim.sim.commands import CommandTable
+from viz_sim.sim.loop import run
+from viz_sim.sim.state import CLIMB, CRUISE, LANDED
+
+#: the columns of one replication's row (runs.parquet, with the mix's name before them)
+RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
+               "flights_completed", "flight_hours")
+
+
+@dataclasses.dataclass(frozen=True)
+class Source:
+    """A scenario as text, so a Dask task carries it to workers on other machines (which do not
+    see the submitting machine's files). ``base_dir`` anchors a relative ``bada_dir``."""
+
+    text: str
+    name: str
+    base_dir: str
+
+    @classmethod
+    def read(cls, path) -> Source:
+        return cls(read_scenario_file(path), str(path), str(Path(path).resolve().parent))
+
+    def load(self, bada_dir=None):
+        """(Scenario, BadaDirectory), as ``load_scenario_with_bada`` does for a file."""
+        return load_scenario_text_with_bada(self.text, self.name, bada_dir, base_dir=self.base_dir)
+
+
+def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
+    """Per-flight draws of replications ``reps`` (global indices): {quantity: (len(reps), n)}."""
+    n = sim.n_per_rep
+    out = {q: np.full((len(reps), n), np.nan) for q in QUANTITIES}
+    dists = {q: [spec.dist_for(q, cs, t) for cs, t in zip(sim.callsigns, sim.types, strict=True)]
+             for q in QUANTITIES}
+    groups = {}
+    for q in QUANTITIES:  # flights sharing one distribution are mapped together
+        by = {}
+        for i, d in enumerate(dists[q]):
+            if d is not None:
+                by.setdefault(id(d), (d, []))[1].append(i)
+        groups[q] = list(by.values())
+    for row, k in enumerate(reps):
+        rng = stream(seed, int(k))
+        for q in QUANTITIES:
+            u = rng.random(n)  # always n uniforms per quantity: the stream does not depend on the spec
+            for d, idx in groups[q]:
+                out[q][row, idx] = d.from_uniform(u[:1] if q in PER_REPLICATION else u[idx])
+    return out
+
+
+def perturbed(sim, spec: StochasticSpec, seed: int, reps):
+    """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied."""
+    n, R = sim.n_per_rep, len(reps)
+    if len(sim.setup.spawn_t) != R * n:
+        raise ValueError(f"the simulation holds {len(sim.setup.spawn_t) // n} replications, not {R}")
+    d = {q: v.reshape(-1) for q, v in draw(spec, sim, seed, reps).items()}  # flat: rep-major
+    st, su = sim.state, sim.setup
+
+    spawn = np.maximum(su.spawn_t + np.nan_to_num(d["spawn_offset_s"]), 0.0)
+    mass = np.where(np.isnan(d["mass_fraction"]), su.mass,
+                    su.coef.mass_min + d["mass_fraction"] * (su.coef.mass_max - su.coef.mass_min))
+    av_cmd = np.where(np.isnan(d["av_cmd_fpm_s"]), su.av_cmd, units.fpm_s_to_ms2(d["av_cmd_fpm_s"]))
+    su2 = dataclasses.replace(su, spawn_t=spawn, mass=mass, av_cmd=av_cmd)
+    # position: moved by the drawn distance toward the drawn true bearing (the stepper's WGS-84
+    # midpoint update, one "second" at that velocity)
+    dist_m = units.nm_to_m(np.nan_to_num(d["position_offset_nm"]))
+    brg = np.radians(np.nan_to_num(d["position_bearing_deg"]))
+    lat, lon = advance(st.lat, st.lon, 0.0, dist_m * np.cos(brg), dist_m * np.sin(brg), 1.0)
+    ias = st.ias + units.kt_to_ms(np.nan_to_num(d["ias_offset_kt"]))
+    vv_draw = units.fpm_to_ms(d["climb_vv_fpm"])
+    climb_cmd = ~np.isnan(vv_draw) & (st.phase == CLIMB)
+    st2 = st.replace(lat=lat, lon=lon, ias=ias, spawned=spawn <= 1e-9,
+                     vv_cmd=np.where(climb_cmd, vv_draw, st.vv_cmd),
+                     vv_cmd_set=st.vv_cmd_set | climb_cmd)
+    tab = sim.commands
+    delay = np.nan_to_num(d["pilot_delay_s"])[tab.ac] if tab.t.size else np.zeros(0)
+    tab2 = CommandTable.build(tab.t + np.maximum(delay, 0.0), tab.ac, tab.kind, tab.value, tab.value2)
+    cfg = sim.config
+    if not np.isnan(d["dt_isa_k"]).all():  # one temperature per replication (the kernel takes one per aircraft)
+        cfg = dataclasses.replace(cfg, dt_isa=np.where(np.isnan(d["dt_isa_k"]), cfg.dt_isa, d["dt_isa_k"]))
+    st2 = initialise(st2, su2, cfg)  # TAS, ground speed, BADA Vv/av of the drawn IAS, mass, dT_ISA
+    return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
+
+
+class _Tally:
+    """Per replication: flight time (active aircraft-steps) and completed flights."""
+
+    def __init__(self, sim):
+        self.rep = np.asarray(sim.setup.rep)
+        self.R = sim.n_reps
+        self.active_steps = np.zeros(self.R)
+        self.dt = sim.config.dt
+        self.climbing = np.asarray(sim.state.phase) == CLIMB
+        self.reached = np.zeros(len(self.rep), bool)
+        self.landed = np.zeros(len(self.rep), bool)
+
+    def __call__(self, state, monitor=None):
+        act = state.spawned & (state.phase != LANDED)
+        self.active_steps += np.bincount(self.rep[act], minlength=self.R)
+        self.reached |= self.climbing & (state.phase == CRUISE)
+        self.landed |= state.phase == LANDED
+
+    def completed(self):
+        return np.bincount(self.rep[self.reached | self.landed], minlength=self.R)
+
+
+def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
+    """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
+    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task)."""
+    source = source if isinstance(source, Source) else Source.read(source)
+    scn, bada = source.load(bada_dir)
+    if mix is not None:
+        scn = scenario_with_mix(scn, bada, mix)
+    sim = perturbed(build(scn, bada, n_reps=count), scn.stochastic, seed, range(start, start + count))
+    tally = _Tally(sim)
+    res = run(sim, observers=[tally])
+    if res.interrupted:
+        raise KeyboardInterrupt
+    n = sim.n_per_rep
+    ev = res.events
+    ev_rep = ev["a"] // n
+    los = np.bincount(ev_rep[ev["kind"] == "los"], minlength=count)
+    pred = np.bincount(ev_rep[ev["kind"] == "predicted"], minlength=count)
+    done = tally.completed()
+    rows = []
+    for r in range(count):
+        mh = res.min_h_m[r]
+        rows.append({"replication": start + r, "seed": int(seed), "losses_of_separation": int(los[r]),
+                     "predicted_conflicts": int(pred[r]),
+                     "min_separation_nm": float(units.m_to_nm(mh)) if np.isfinite(mh) else math.nan,
+                     "flights_completed": int(done[r]),
+                     "flight_hours": float(tally.active_steps[r] * tally.dt / 3600.0)})
+    # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
+    events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
+              for a in alert_rows(ev, sim)]
+    return rows, events, int(res.aircraft_steps)
+
+
+def chunks(runs: int, chunk: int):
+    return [(s, min(chunk, runs - s)) for s in range(0, runs, chunk)]
+
+
+def poisson_rate_ci(k: int, exposure_h: float, level: float = 0.95):
+    """Rate per flight hour and its exact (Garwood) confidence interval for a Poisson count."""
+    from scipy.stats import chi2
+
+    if exposure_h <= 0:
+        return None, None, None
+    a = 1.0 - level
+    lo = 0.0 if k == 0 else chi2.ppf(a / 2, 2 * k) / 2.0
+    hi = chi2.ppf(1 - a / 2, 2 * k + 2) / 2.0
+    return k / exposure_h, lo / exposure_h, hi / exposure_h
+
+
+def mean_ci(x, level: float = 0.95):
+    """Mean and Student-t confidence interval of the finite values of x."""
+    from scipy.stats import t as student
+
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return None, None, None
+    m = float(x.mean())
+    if x.size < 2:
+        return m, None, None
+    h = float(student.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size))
+    return m, m - h, m + h
+
+
+def summarise(rows, name=None) -> dict:
+    """Rates per flight hour with 95 % confidence intervals, and the minimum separation."""
+    los = sum(r["losses_of_separation"] for r in rows)
+    pred = sum(r["predicted_conflicts"] for r in rows)
+    hours = sum(r["flight_hours"] for r in rows)
+    out = {"replications": len(rows), "flight_hours": round(hours, 6)}
+    if name is not None:
+        out = {"mix": name, **out}
+    for key, k in (("losses_of_separation", los), ("predicted_conflicts", pred)):
+        rate, lo, hi = poisson_rate_ci(k, hours)
+        out[key] = {"count": k, "per_flight_hour": rate, "ci95": [lo, hi]}
+    m, lo, hi = mean_ci([r["min_separation_nm"] for r in rows])
+    mins = [r["min_separation_nm"] for r in rows if np.isfinite(r["min_separation_nm"])]
+    out["min_separation_nm"] = {"mean": m, "ci95": [lo, hi], "min": min(mins) if mins else None}
+    out["flights_completed_mean"] = float(np.mean([r["flights_completed"] for r in rows])) if rows else None
+    return out
+
+
+def _run_all(path, bada_dir, seed, runs, chunk, mix, client, bar):
+    """All chunks of one mix: rows sorted by replication, events, aircraft-steps. With a Dask
+    ``client`` the chunks are tasks (retried twice); a chunk that still fails stops the study."""
+    parts = chunks(runs, chunk)
+    results = {}
+    if client is None:
+        for start, count in parts:
+            results[start] = run_chunk(path, bada_dir, seed, start, count, mix)
+            if bar is not None:
+                bar.update(count)
+    else:
+        from distributed import as_completed
+
+        tag = uuid.uuid4().hex[:12]  # keys unique to this study on a shared scheduler
+        futs = {client.submit(run_chunk, path, bada_dir, seed, s, c, mix, key=f"viz-sim-mc-{tag}-{s}",
+                              retries=2, pure=False): (s, c) for s, c in parts}
+        failed = []
+        for fut in as_completed(futs):
+            s, c = futs[fut]
+            try:
+                results[s] = fut.result()
+            except Exception as exc:  # noqa: BLE001 (reported, not dropped)
+                failed.append((s, c, exc))
+                continue
+            if bar is not None:
+                bar.update(c)
+        if failed:
+            s, c, exc = failed[0]
+            missing = sum(c for _, c, _ in failed)
+            raise VizSimError(f"{missing} of {runs} replications failed after 2 retries (first: replications "
+                              f"{s}-{s + c - 1}: {type(exc).__name__}: {exc})", field="montecarlo")
+    rows, events, steps = [], [], 0
+    for s, _c in parts:
+        r, e, k = results[s]
+        rows += r
+        events += e
+        steps += k
+    if len(rows) != runs or [r["replication"] for r in rows] != list(range(runs)):
+        raise VizSimError(f"expected {runs} replications, got {len(rows)}", field="montecarlo")
+    return rows, events, steps
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """The replications of one study: the scenario (and its BADA directory), the seed, the mixes
+    flown (``(None, None)`` for the scenario's own), one row per replication and mix (:data:`RUN_COLUMNS`
+    and ``mix``), every event (the alert rows with ``replication`` and ``mix``), and the cost."""
+
+    scenario: object
+    bada: object
+    file: str
+    seed: int
+    runs: int
+    mixes: list
+    rows: list
+    events: list
+    aircraft_steps: int
+    wall_s: float
+
+    def summary(self) -> dict:
+        """Rates per flight hour with 95 % confidence intervals, per mix (plain JSON types; no
+        wall time, so the same seed gives the same summary)."""
+        scn = self.scenario
+        return {"scenario": scn.name, "file": self.file, "seed": self.seed, "runs": self.runs,
+                "flights_per_run": len(scn.flights), "duration_s": scn.duration_s,
+                "results": [summarise([r for r in self.rows if r["mix"] == (n or "")], n) for n, _ in self.mixes]}
+
+    def timing(self) -> dict:
+        return {"wall_s": round(self.wall_s, 3), "aircraft_steps": self.aircraft_steps,
+                "aircraft_steps_per_s": round(self.aircraft_steps / max(self.wall_s, 1e-9), 1)}
+
+    def report(self) -> dict:
+        """The summary and the timing (``"timing"``)."""
+        return {**self.summary(), "timing": self.timing()}
+
+
+def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, chunk: int = 250,
+              bada_dir=None, progress=True) -> Study:
+    """R = ``runs`` replications of the scenario file ``path`` (under each of ``mixes``, NAME=TYPE:FRACTION
+    strings, if given), in-process, on ``workers`` local Dask workers or on the Dask ``scheduler``.
+    ``seed``: default the scenario's. Every mix is checked before the first flies."""
+    if runs < 1:
+        raise VizSimError(f"expected at least one replication, got {runs}", field="--runs")
+    source = Source.read(path)  # the text travels with each task (workers may be elsewhere)
+    scn, bada = source.load(bada_dir)
+    seed = scn.seed if seed is None else int(seed)
+    named = [(None, None)]
+    if mixes:
+        named = named_mixes(mixes)
+        for _name, mix in named:
+            scenario_with_mix(scn, bada, mix)  # every mix checked before the first flies
+    client = cluster = None
+    if scheduler is not None or workers is not None:
+        from distributed import Client, LocalCluster
+
+        if scheduler is not None:
+            client = Client(scheduler)
+        else:
+            # one thread per worker process, numba's included: N workers on N cores, no oversubscription
+            cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                                   dashboard_address=None, host="127.0.0.1",
+                                   env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
+            client = Client(cluster)
+        # at least two chunks per worker, so every worker has work (results do not depend on it)
+        n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
+        chunk = max(1, min(chunk, math.ceil(runs / (2 * n_workers))))
+    t0 = time.perf_counter()
+    all_rows, all_events, steps = [], [], 0
+    bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")
+    try:
+        for name, mix in named:
+            rows, events, k = _run_all(source, bada_dir, seed, runs, chunk, mix, client, bar)
+            for r in rows:
+                r["mix"] = name or ""
+            for e in events:
+                e["mix"] = name or ""
+            all_rows += rows
+            all_events += events
+            steps += k
+    finally:
+        if bar is not None:
+            bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    return Study(scenario=scn, bada=bada, file=str(path), seed=seed, runs=runs, mixes=named, rows=all_rows,
+                 events=all_events, aircraft_steps=steps, wall_s=time.perf_counter() - t0)
+
+
+__all__ = ["RUN_COLUMNS", "Source", "Study", "chunks", "draw", "mean_ci", "perturbed", "poisson_rate_ci",
+           "run_chunk", "run_study", "summarise"]
