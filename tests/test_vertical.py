@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from viz_sim.performance import bada3
-from viz_sim.performance.coefficients import CR, GlobalValues, gather
 from viz_sim.performance.codes import CLIMB, CRUISE, DESCENT
+from viz_sim.performance.coefficients import CR, GlobalValues, gather
 from viz_sim.performance.drag import drag
 from viz_sim.performance.profile import fly_profile
 from viz_sim.performance.schedule import scheduled_speed

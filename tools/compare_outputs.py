@@ -1,7 +1,7 @@
 """Record the outputs of every example scenario (and of the pyBADA demo models), or compare two such
 records: the behaviour check around a refactoring.
 
-    python tools/compare_outputs.py record DIR [--dt 1,5,20] [--bada-dir D]   # `viz-sim run` on each scenario
+    python tools/compare_outputs.py record DIR [--dt 1,5,20] [--bada-dir D] [--approach-mode direct] [--nudge-deg X]
     python tools/compare_outputs.py diff BEFORE AFTER [--rtol 1e-9]
 
 ``record`` uses only the command line (``viz-sim run --out``), so a record made before a change of the
@@ -44,16 +44,19 @@ def scenarios(bada_dir: Path | None = None) -> list[tuple[str, Path, list[str]]]
     return out
 
 
-def record(dest: Path, dts: list[float], bada_dir: Path | None = None, nudge_deg: float = 0.0) -> None:
+def record(dest: Path, dts: list[float], bada_dir: Path | None = None, nudge_deg: float = 0.0,
+           approach_mode: str | None = None) -> None:
     """Fly every scenario at each step of ``dts``; ``nudge_deg`` moves every flight's start position
     (where given as lat_deg/lon_deg) that far north and east: a record of the same code with a nudge
-    of ~1e-12 deg (0.1 mm) shows how much the scenario itself amplifies rounding-level differences."""
+    of ~1e-12 deg (0.1 mm) shows how much the scenario itself amplifies rounding-level differences;
+    ``approach_mode`` sets every runway's (e.g. ``direct``, the paper's glide, to compare with a
+    record made before runways had the choice)."""
     dest.mkdir(parents=True, exist_ok=True)
     for name, path, extra in scenarios(bada_dir):
         for dt in dts:
             tag = name if dt == 1 else f"{name}@dt{dt:g}"
             src = path
-            if dt != 1 or nudge_deg:  # a copy with dt_s replaced, the positions nudged
+            if dt != 1 or nudge_deg or approach_mode:  # a copy: dt_s replaced, positions nudged, runways set
                 import yaml
 
                 doc = yaml.safe_load(path.read_text())
@@ -63,6 +66,9 @@ def record(dest: Path, dts: list[float], bada_dir: Path | None = None, nudge_deg
                     if "lat_deg" in pos:
                         pos["lat_deg"] += nudge_deg
                         pos["lon_deg"] += nudge_deg
+                for rw in (doc.get("runways") or {}).values():
+                    if approach_mode:
+                        rw["approach_mode"] = approach_mode
                 src = dest / f"{tag}.yaml"
                 src.write_text(yaml.safe_dump(doc, sort_keys=False))
             cmd = ["viz-sim", "run", str(src), "--out", str(dest / tag), "--no-record", "--no-png",
@@ -164,13 +170,14 @@ def main(argv=None) -> int:
     r.add_argument("--dt", default="1", help="comma-separated steps, s (default 1)")
     r.add_argument("--bada-dir", type=Path, help="fly the example scenarios with this fleet")
     r.add_argument("--nudge-deg", type=float, default=0.0, help="move the start positions by this much")
+    r.add_argument("--approach-mode", choices=("glide_path", "direct"), help="set every runway's approach mode")
     d = sub.add_parser("diff")
     d.add_argument("before", type=Path)
     d.add_argument("after", type=Path)
     d.add_argument("--rtol", type=float, default=1e-9)
     args = ap.parse_args(argv)
     if args.cmd == "record":
-        record(args.dir, [float(x) for x in args.dt.split(",")], args.bada_dir, args.nudge_deg)
+        record(args.dir, [float(x) for x in args.dt.split(",")], args.bada_dir, args.nudge_deg, args.approach_mode)
         return 0
     status = 0
     for tag in sorted(p.name for p in args.before.iterdir() if p.is_dir()):

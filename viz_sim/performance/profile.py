@@ -14,8 +14,8 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
-from viz_sim.performance.coefficients import CONFIG_INDEX, GlobalValues, gather
 from viz_sim.performance.codes import CLIMB, DESCENT
+from viz_sim.performance.coefficients import CONFIG_INDEX, GlobalValues, gather
 from viz_sim.performance.configuration import max_altitude
 from viz_sim.performance.model import AircraftModel
 from viz_sim.performance.schedule import scheduled_speed

@@ -208,7 +208,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         rwy_elev=np.array([r.elevation_m for r in rw]), rwy_course_mag=rwy_course_mag,
         rwy_course_true=np.mod(rwy_course_mag + rwy_decl, 2 * np.pi),
         rwy_glide=np.array([r.glide_rad for r in rw]),
-        rwy_mode=np.array([APPROACH_MODES[getattr(r, "approach_mode", "direct")] for r in rw], dtype=np.int64),
+        rwy_mode=np.array([APPROACH_MODES[r.approach_mode] for r in rw], dtype=np.int64),
     )
     wp_shift = offs * n_wp
     z = np.zeros(N)
