@@ -7,9 +7,7 @@ GPF values that the physics needs are converted to SI once in :class:`GlobalValu
 
 from __future__ import annotations
 
-from collections import namedtuple
 from dataclasses import dataclass, fields
-from typing import NamedTuple
 
 import numpy as np
 
@@ -19,21 +17,14 @@ from viz_sim.performance.model import AircraftModel
 from viz_sim.physics.airspeed import crossover_altitude
 
 __all__ = ["AP", "CR", "IC", "JET", "LD", "PISTON", "TO", "TURBOPROP", "CONFIG_INDEX", "Coefficients",
-           "GlobalValues", "GlobTable", "gather"]
+           "GlobalValues", "GLOB_DTYPE", "COEF_DTYPE", "gather"]
 CONFIG_INDEX = {name: i for i, name in enumerate(CONFIGS)}
 
 
-class GlobTable(NamedTuple):
-    """The GPF values compiled code reads (SI); see :class:`GlobalValues`."""
-
-    h_max_to: float
-    h_max_ic: float
-    h_max_app: float
-    h_max_ld: float
-    c_v_min: float
-    c_v_min_to: float
-    v_dcl: np.ndarray  # V_cl_1..8
-    v_ddes: np.ndarray  # V_des_1..7
+#: the GPF values compiled code reads (SI), one record; see :class:`GlobalValues`
+GLOB_DTYPE = np.dtype([("h_max_to", np.float64), ("h_max_ic", np.float64), ("h_max_app", np.float64),
+                       ("h_max_ld", np.float64), ("c_v_min", np.float64), ("c_v_min_to", np.float64),
+                       ("v_dcl", np.float64, (8,)), ("v_ddes", np.float64, (7,))], align=True)
 
 
 @dataclass(frozen=True)
@@ -82,9 +73,13 @@ class GlobalValues:
             bank_nom_rad=gpf.get("ang_bank_nom", phase="cr") * units.DEG,
         )
 
-    def table(self) -> GlobTable:
-        return GlobTable(self.h_max_to_m, self.h_max_ic_m, self.h_max_app_m, self.h_max_ld_m, self.c_v_min,
-                         self.c_v_min_to, np.array(self.v_dcl_ms, float), np.array(self.v_ddes_ms, float))
+    def table(self) -> np.ndarray:
+        """The values compiled code reads, as a one-record array (``gv = table[0]``; ``gv.c_v_min``,
+        ``gv.v_dcl[k]``)."""
+        rec = np.zeros(1, dtype=GLOB_DTYPE).view(np.recarray)
+        rec[0] = (self.h_max_to_m, self.h_max_ic_m, self.h_max_app_m, self.h_max_ld_m, self.c_v_min,
+                  self.c_v_min_to, self.v_dcl_ms, self.v_ddes_ms)
+        return rec
 
 
 @dataclass(frozen=True)
@@ -130,9 +125,14 @@ class Coefficients:
     h_x_cr: np.ndarray
     h_x_des: np.ndarray
 
-    def table(self):
-        """The same arrays as a NamedTuple, the form compiled code takes (``co.cd0[i, config]``)."""
-        return CoefTable(*(getattr(self, f.name) for f in fields(self)))
+    def table(self) -> np.ndarray:
+        """The same values as one structured array, a record per aircraft with these fields: the form
+        compiled code takes (``co[i].ctc1``, ``co[i].cd0[config]``). One array, not a tuple of them:
+        a function of one aircraft then receives a single argument, however many fields there are."""
+        out = np.zeros(len(self), dtype=COEF_DTYPE).view(np.recarray)  # (a[i].field in plain Python too)
+        for f in fields(self):
+            out[f.name] = getattr(self, f.name)
+        return out
 
     def take(self, index) -> Coefficients:
         """Gather rows: ``coef.take(type_index)`` gives one row per aircraft."""
@@ -184,5 +184,8 @@ def gather(models: list[AircraftModel], glob: GlobalValues, schedule: str = "AV"
     return Coefficients(**arrays)
 
 
-#: :class:`Coefficients` as a NamedTuple of the same fields (numba takes NamedTuples, not dataclasses)
-CoefTable = namedtuple("CoefTable", [f.name for f in fields(Coefficients)])
+#: the record of one aircraft in :meth:`Coefficients.table`: the dataclass's fields, (5,) for the
+#: per-configuration ones
+COEF_DTYPE = np.dtype([(f.name, np.int64 if f.name == "engine" else np.float64,
+                        (len(CONFIGS),) if f.name in ("vstall", "cd0", "cd2") else ())
+                       for f in fields(Coefficients)], align=True)

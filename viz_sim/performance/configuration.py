@@ -12,13 +12,13 @@ from viz_sim.physics.jit import jit, per_aircraft
 TEN_KT = 10.0 * units.KT
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def stall_speed_s(co, i, config, mass):
     """Stall CAS at the actual mass: V_stall,ref sqrt(m / m_ref) (BADA 3.5-2)."""
-    return co.vstall[i, config] * math.sqrt(mass / co.mass_ref[i])
+    return co[i].vstall[config] * math.sqrt(mass / co[i].mass_ref)
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     """Configuration code (BADA 3 user manual 3.5, "aerodynamic configuration").
 
@@ -38,14 +38,14 @@ def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     return CR
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def max_altitude_s(co, i, mass, dti):
     """Maximum altitude (BADA 3.5-4): min(h_MO, h_max + G_t (dT - Ctc4) + G_w (m_max - m))."""
-    if co.hmax[i] <= 0.0:
-        return co.hmo[i]
-    h = (co.hmax[i] + co.temp_grad[i] * max(dti - co.ctc4[i], 0.0)
-         + co.mass_grad[i] * (co.mass_max[i] - mass))
-    return min(co.hmo[i], h)
+    if co[i].hmax <= 0.0:
+        return co[i].hmo
+    h = (co[i].hmax + co[i].temp_grad * max(dti - co[i].ctc4, 0.0)
+         + co[i].mass_grad * (co[i].mass_max - mass))
+    return min(co[i].hmo, h)
 
 
 # array forms: f(coef, [glob,] *arrays), one element per row of coef

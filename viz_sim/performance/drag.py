@@ -8,7 +8,7 @@ from viz_sim.physics.atmosphere import G0
 from viz_sim.physics.jit import jit, per_aircraft
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def drag_s(co, i, config, mass, rho, tas, drho_dh, dtas_dh, bank):
     """Drag D = C_D rho V^2 S / 2 (paper Eq. 5) and dD/dh along the path, N and N/m.
 
@@ -17,10 +17,10 @@ def drag_s(co, i, config, mass, rho, tas, drho_dh, dtas_dh, bank):
     q' = rho' V^2 / 2 + rho V V'. The paper drops this term (q is constant at constant CAS under its
     Eq. 6); it is not zero in general. CD0 and CD2 are the configuration's (BADA 3.6-3..5).
     """
-    s = co.wing_area[i]
+    s = co[i].wing_area
     q = 0.5 * rho * tas * tas
     lift = mass * G0 if bank == 0.0 else mass * G0 / math.cos(bank)
-    c0, c2 = co.cd0[i, config], co.cd2[i, config]
+    c0, c2 = co[i].cd0[config], co[i].cd2[config]
     d = q * s * c0 + c2 * lift * lift / (q * s)
     dq = 0.5 * drho_dh * tas * tas + rho * tas * dtas_dh
     return d, dq * (s * c0 - c2 * lift * lift / (q * q * s))

@@ -25,7 +25,7 @@ JET_DESCENT_EDGES_FT = (1000.0, 1500.0, 2000.0, 3000.0, 0.0)
 PISTON_DESCENT_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def capped_increment_s(h, base, increments, first, n_inc, edges_ft, cap):
     """BADA's increments over a minimum speed below the edges: ``base + increments[first + k]`` below
     ``edges_ft[k]``, each no faster than the next one up and the last capped at ``cap``; -1 above the
@@ -39,60 +39,60 @@ def capped_increment_s(h, base, increments, first, n_inc, edges_ft, cap):
     return -1.0
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def climb_cas_s(co, gv, i, h, mass):
     """Climb CAS below the crossover (BADA 4.1: 250 kt below FL100, V_cl2 above; increments over
     C_v_min V_stall,TO near the ground: V_cl_1..5 for jets, V_cl_6..8 for the others)."""
     base = gv.c_v_min * stall_speed_s(co, i, TO, mass)
-    v1 = min(co.v_cl1[i], KT250)
-    if co.engine[i] == JET:
+    v1 = min(co[i].v_cl1, KT250)
+    if co[i].engine == JET:
         s = capped_increment_s(h, base, gv.v_dcl, 0, 5, JET_CLIMB_EDGES_FT, v1)
     else:
         s = capped_increment_s(h, base, gv.v_dcl, 5, 3, PROP_CLIMB_EDGES_FT, v1)
     if s >= 0.0:
         return s
-    return v1 if h < H_FL100 else co.v_cl2[i]
+    return v1 if h < H_FL100 else co[i].v_cl2
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def descent_cas_s(co, gv, i, h, mass):
     """Descent CAS below the crossover (BADA 4.3: V_des1 capped at 220 kt below 6,000 ft and 250 kt
     below 10,000 ft; increments over C_v_min V_stall,LD near the ground)."""
     base = gv.c_v_min * stall_speed_s(co, i, LD, mass)
-    v1 = min(co.v_des1[i], KT250)
-    if co.engine[i] == PISTON:
+    v1 = min(co[i].v_des1, KT250)
+    if co[i].engine == PISTON:
         s = capped_increment_s(h, base, gv.v_ddes, 4, 3, PISTON_DESCENT_EDGES_FT, v1)
         if s >= 0.0:
             return s
-        return v1 if h < H_FL100 else co.v_des2[i]
+        return v1 if h < H_FL100 else co[i].v_des2
     v220 = min(v1, KT220)
     s = capped_increment_s(h, base, gv.v_ddes, 0, 4, JET_DESCENT_EDGES_FT, v220)
     if s >= 0.0:
         return s
     if h < H_DES_220:
         return v220
-    return v1 if h < H_FL100 else co.v_des2[i]
+    return v1 if h < H_FL100 else co[i].v_des2
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def cruise_cas_s(co, i, h):
     """Cruise CAS below the crossover (BADA 4.2, simplified: V_cr1 below FL100 capped at 250 kt)."""
-    return min(co.v_cr1[i], KT250) if h < H_FL100 else co.v_cr2[i]
+    return min(co[i].v_cr1, KT250) if h < H_FL100 else co[i].v_cr2
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def scheduled_speed_s(co, gv, i, phase, h, mass):
     """(speed, mach_held): the CAS (m/s) below the phase's crossover altitude, its Mach above."""
     if phase == CLIMB:
-        if h >= co.h_x_cl[i]:
-            return co.m_cl[i], True
+        if h >= co[i].h_x_cl:
+            return co[i].m_cl, True
         return climb_cas_s(co, gv, i, h, mass), False
     if phase == DESCENT:
-        if h >= co.h_x_des[i]:
-            return co.m_des[i], True
+        if h >= co[i].h_x_des:
+            return co[i].m_des, True
         return descent_cas_s(co, gv, i, h, mass), False
-    if h >= co.h_x_cr[i]:
-        return co.m_cr[i], True
+    if h >= co[i].h_x_cr:
+        return co[i].m_cr, True
     return cruise_cas_s(co, i, h), False
 
 

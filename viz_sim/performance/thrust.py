@@ -12,23 +12,23 @@ from viz_sim.performance.codes import AP, DESCENT, JET, LD, TURBOPROP
 from viz_sim.physics.jit import jit, per_aircraft
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def temperature_factor_s(co, i, dti):
     """BADA 3.7-4/3.7-5: ``1 - Ctc5 (dT_ISA - Ctc4)``, the correction limited to [0, 0.4]."""
-    return 1.0 - min(max(max(co.ctc5[i], 0.0) * (dti - co.ctc4[i]), 0.0), 0.4)
+    return 1.0 - min(max(max(co[i].ctc5, 0.0) * (dti - co[i].ctc4), 0.0), 0.4)
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def max_climb_s(co, i, h, tas, dtas, dti):
     """Maximum climb thrust and d/dh, N and N/m (paper Eq. 4 for jets; BADA 3.7-1..3.7-3).
 
     Jet: ``Ctc1 (1 - h/Ctc2 + Ctc3 h^2)``; turboprop: ``Ctc1/V_kt (1 - h/Ctc2) + Ctc3``;
     piston: ``Ctc1 (1 - h/Ctc2) + Ctc3/V_kt``, times :func:`temperature_factor_s`.
     """
-    c1, c2, c3 = co.ctc1[i], co.ctc2[i], co.ctc3[i]
+    c1, c2, c3 = co[i].ctc1, co[i].ctc2, co[i].ctc3
     v_kt, dv_kt = tas / units.KT, dtas / units.KT
     lin = 1.0 - h / c2
-    engine = co.engine[i]
+    engine = co[i].engine
     if engine == JET:
         thr, dthr = c1 * (lin + c3 * h * h), c1 * (-1.0 / c2 + 2.0 * c3 * h)
     elif engine == TURBOPROP:
@@ -41,23 +41,23 @@ def max_climb_s(co, i, h, tas, dtas, dti):
     return thr * k, dthr * k
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def descent_ratio_s(co, i, h, config):
     """Descent (idle) thrust as a fraction of max climb thrust (BADA 3.7-9..3.7-12).
 
     Above Hp_des: Ctdes_high. Below: Ctdes_low in the clean configuration, Ctdes_app in approach,
     Ctdes_ld in landing. These steps make the paper's jumps in Vv and av near 10,000 and 8,000 ft.
     """
-    if h > co.hp_des[i]:
-        return co.ctdes_high[i]
+    if h > co[i].hp_des:
+        return co[i].ctdes_high
     if config == AP:
-        return co.ctdes_app[i]
+        return co[i].ctdes_app
     if config == LD:
-        return co.ctdes_ld[i]
-    return co.ctdes_low[i]
+        return co[i].ctdes_ld
+    return co[i].ctdes_low
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def phase_thrust_s(co, i, phase, h, tas, dtas, dti, config):
     """Thrust of the climb or descent phase and d/dh: max climb thrust, times the descent ratio in
     descent (cruise thrust equals drag: see :func:`viz_sim.performance.vertical.vertical_s`)."""
@@ -66,11 +66,11 @@ def phase_thrust_s(co, i, phase, h, tas, dtas, dti, config):
     return ratio * tmax, ratio * dtmax
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def reduced_climb_power_s(co, i, h, mass, h_ceiling):
     """BADA 3.8-3: ``1 - C_red (m_max - m)/(m_max - m_min)`` below 0.8 of the maximum altitude."""
     if h < 0.8 * h_ceiling:
-        return 1.0 - co.c_red[i] * (co.mass_max[i] - mass) / (co.mass_max[i] - co.mass_min[i])
+        return 1.0 - co[i].c_red * (co[i].mass_max - mass) / (co[i].mass_max - co[i].mass_min)
     return 1.0
 
 

@@ -66,7 +66,7 @@ def energy_rate_s(thrust, dthrust, drag_, ddrag, tas, dtas, d2tas, mass, theta_r
 energy_rate = elementwise(energy_rate_s, 3, defaults=(1.0,))
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def vertical_s(co, gv, i, phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, mass, dti, config):
     """BADA Vv and av (Eq. 2-10) of aircraft i holding its speed (TAS and its altitude derivatives
     given; ``cas`` the CAS it flies, ``p`` the pressure at h): max climb thrust in climb, BADA
@@ -110,7 +110,7 @@ def vertical(coef, glob, phase, h, speed, mach_held, mass, dt_isa=0.0, tas_model
         return np.array(np.broadcast_to(np.asarray(a, dtype=dtype), (n,)))
 
     out = np.empty((9, n))
-    _vertical_loop(coef.table(), glob.table(), col(phase, np.int64), col(h), col(speed), col(mach_held, bool),
+    _vertical_loop(coef.table(), glob.table()[0], col(phase, np.int64), col(h), col(speed), col(mach_held, bool),
                    col(mass), col(dt_isa), paper, col(bank), col(h_ground),
                    col(-1 if config is None else config, np.int64), out)
     return Vertical(*out[:7], out[7].astype(np.int64), out[8])

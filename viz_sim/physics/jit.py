@@ -120,7 +120,7 @@ def per_aircraft(fn, n_out: int = 1, with_glob: bool = False, dtypes=None, defau
     def wrapper(coef, *args):
         gv = None
         if with_glob:
-            gv, args = args[0].table(), args[1:]
+            gv, args = args[0].table()[0], args[1:]
         missing = n_args - len(args)
         if missing < 0 or missing > len(defaults):
             raise TypeError(f"{wrapper.__name__} takes {n_args} arrays ({len(defaults)} optional)")

@@ -46,7 +46,7 @@ def phase_after_clearance_s(phase, h, alt_cmd):
     return phase
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def route_track_s(lat, lon, track, gs, bank_nom, wp_next, wp_end, route, dt):
     """Desired true track along the route and the next waypoint after fly-by sequencing:
     ``(track, wp_next, passed)``.
@@ -56,12 +56,12 @@ def route_track_s(lat, lon, track, gs, bank_nom, wp_next, wp_end, route, dt):
     within 2 R (a waypoint the turn could not reach exactly must not make it circle back). After the
     last waypoint it holds the track flown (the bearing to a point just passed is noise).
     """
-    n_wp = route.lat.size
+    n_wp = route.size
     k = min(wp_next, n_wp - 1)
-    brg, dist = bearing_distance_s(lat, lon, route.lat[k], route.lon[k])
+    brg, dist = bearing_distance_s(lat, lon, route[k].lat, route[k].lon)
     has_next = k + 1 < wp_end
     k2 = min(k + 1, n_wp - 1)
-    brg2 = bearing_distance_s(route.lat[k], route.lon[k], route.lat[k2], route.lon[k2])[0]
+    brg2 = bearing_distance_s(route[k].lat, route[k].lon, route[k2].lat, route[k2].lon)[0]
     turn = abs(wrap_pi_s(brg2 - brg)) if has_next else 0.0
     radius = turn_radius_s(gs, bank_nom)
     lead = radius * math.tan(0.5 * min(turn, MAX_ANTICIPATED_TURN_RAD))
@@ -114,7 +114,7 @@ def wind_correction_s(track, tas, wind_n, wind_e):
     return mod_s(track - math.asin(min(max(cross / max(tas, 1.0), -1.0), 1.0)), TWO_PI)
 
 
-@jit
+@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
 def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev, mass, dti):
     """Target CAS (m/s) and whether it is the schedule's Mach: a command, else the BADA/APF
     schedule for the phase (``sched_cas``: its CAS, of a Mach where ``held``), never above V_MO.
@@ -129,7 +129,7 @@ def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach,
         target = min(ias, descent_cas_s(co, gv, i, h - elev, mass))
     else:
         target = sched_cas
-    return min(target, co.vmo[i]), held and not cmd
+    return min(target, co[i].vmo), held and not cmd
 
 
 @jit

@@ -12,10 +12,9 @@ parameters (type coefficients, mass, roll rate, nominal bank, route, runway) liv
 
 from __future__ import annotations
 
-from collections import namedtuple
 from dataclasses import dataclass, fields, replace
 from enum import IntEnum
-from typing import NamedTuple
+from functools import cached_property
 
 import numpy as np
 
@@ -128,7 +127,7 @@ class FleetState:
     gs: np.ndarray
     track_true: np.ndarray
 
-    @property
+    @cached_property  # (a state never changes: replace() makes a new one)
     def active(self) -> np.ndarray:
         """Flying aircraft: spawned and not landed (the separation check uses these)."""
         return self.spawned & (self.phase != LANDED)
@@ -143,70 +142,74 @@ class FleetState:
             for f in fields(self)
         })
 
-    def arrays(self) -> StateArrays:
-        """The state's arrays as the step kernel takes them (a NamedTuple, no copy)."""
-        return StateArrays(*(getattr(self, k) for k in StateArrays._fields))
+    def records(self) -> np.ndarray:
+        """The state as the step kernel takes it: one structured array, a record per aircraft with
+        these fields (:data:`STATE_DTYPE`). A state the step returned is its own records (its fields
+        are views of them); any other is packed afresh."""
+        rec = self.__dict__.get("_records")
+        if rec is not None:
+            return rec
+        rec = np.empty(len(self.lat), dtype=STATE_DTYPE).view(np.recarray)
+        for k in STATE_DTYPE.names:
+            rec[k] = getattr(self, k)
+        return rec
 
     @classmethod
-    def from_arrays(cls, t: float, a: StateArrays) -> FleetState:
-        return cls(t, *a)
-
-    def empty_like(self) -> StateArrays:
-        """Uninitialised arrays of this state's shapes and dtypes, for the step to write."""
-        return StateArrays(*(np.empty_like(getattr(self, k)) for k in StateArrays._fields))
-
-
-#: :class:`FleetState` without the clock, as a NamedTuple of its arrays (numba takes NamedTuples)
-StateArrays = namedtuple("StateArrays", [f.name for f in fields(FleetState) if f.name != "t"])
+    def from_records(cls, t: float, rec: np.ndarray) -> FleetState:
+        """The state whose fields are views of ``rec`` (what the step wrote)."""
+        plain = rec.view(np.ndarray)  # (field views through ndarray's C path, not recarray's Python one)
+        state = cls(t, *(plain[k] for k in STATE_DTYPE.names))
+        object.__setattr__(state, "_records", rec)  # (replace() makes a new state, without it)
+        return state
 
 
-class AircraftTable(NamedTuple):
-    """Per-aircraft constants of :class:`FleetSetup` the step reads, plus the step's dT_ISA."""
-
-    mass: np.ndarray
-    spawn_t: np.ndarray
-    bank_nom: np.ndarray
-    bank_nom_low: np.ndarray
-    roll_rate: np.ndarray
-    av_cmd: np.ndarray
-    acc_long: np.ndarray
-    dt_isa: np.ndarray  # K
+_INT8 = ("phase", "vsrc", "config", "lat_mode")
+_BOOL = ("spawned", "vv_cmd_set", "spd_cmd_mach")
+_INT64 = ("wp_next", "wp_end", "rwy")
+#: one aircraft's record in the step (:meth:`FleetState.records`): the state's fields, SI
+STATE_DTYPE = np.dtype([(f.name, np.int8 if f.name in _INT8 else np.bool_ if f.name in _BOOL
+                         else np.int64 if f.name in _INT64 else np.float64)
+                        for f in fields(FleetState) if f.name != "t"], align=True)
 
 
-class RouteTable(NamedTuple):
-    """The flat waypoint table (rad, m, m/s; NaN: no constraint)."""
-
-    lat: np.ndarray
-    lon: np.ndarray
-    alt: np.ndarray
-    ias: np.ndarray
+def records(dtype, n: int, zero: bool = True) -> np.recarray:
+    """``n`` records of ``dtype``, as a recarray: compiled code reads ``a[i].field``, and so does
+    plain Python (``NUMBA_DISABLE_JIT=1``), where a plain structured array's items have no attributes.
+    ``zero=False``: uninitialised, for outputs the step writes whole."""
+    return (np.zeros if zero else np.empty)(n, dtype=dtype).view(np.recarray)
 
 
-class RunwayTable(NamedTuple):
-    lat: np.ndarray
-    lon: np.ndarray
-    elev: np.ndarray
-    course_true: np.ndarray
-    course_mag: np.ndarray
-    glide: np.ndarray
-    mode: np.ndarray
+def _table(dtype, n, **columns) -> np.ndarray:
+    out = records(dtype, n)
+    for k, v in columns.items():
+        out[k] = v
+    return out
 
 
-def _c(a, dtype=float):
-    return np.ascontiguousarray(a, dtype=dtype)
+#: per-aircraft constants of :class:`FleetSetup` the step reads, plus the step's dT_ISA (K)
+AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "bank_nom", "bank_nom_low", "roll_rate",
+                                                     "av_cmd", "acc_long", "dt_isa")], align=True)
+#: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
+ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64)],
+                       align=True)
+#: a runway (rad, m; ``mode``: guidance.APPROACH_GLIDE_PATH or APPROACH_DIRECT)
+RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.float64),
+                         ("course_true", np.float64), ("course_mag", np.float64), ("glide", np.float64),
+                         ("mode", np.int64)], align=True)
 
 
-def aircraft_table(setup: FleetSetup, dt_isa) -> AircraftTable:
-    n = len(setup)
-    return AircraftTable(_c(setup.mass), _c(setup.spawn_t), _c(setup.bank_nom), _c(setup.bank_nom_low),
-                         _c(setup.roll_rate), _c(setup.av_cmd), _c(setup.acc_long),
-                         _c(np.broadcast_to(np.asarray(dt_isa, dtype=float), (n,))))
+def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
+    return _table(AIRCRAFT_DTYPE, len(setup), mass=setup.mass, spawn_t=setup.spawn_t, bank_nom=setup.bank_nom,
+                  bank_nom_low=setup.bank_nom_low, roll_rate=setup.roll_rate, av_cmd=setup.av_cmd,
+                  acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float))
 
 
-def route_table(setup: FleetSetup) -> RouteTable:
-    return RouteTable(_c(setup.wp_lat), _c(setup.wp_lon), _c(setup.wp_alt), _c(setup.wp_ias))
+def route_table(setup: FleetSetup) -> np.ndarray:
+    return _table(ROUTE_DTYPE, len(setup.wp_lat), lat=setup.wp_lat, lon=setup.wp_lon, alt=setup.wp_alt,
+                  ias=setup.wp_ias)
 
 
-def runway_table(setup: FleetSetup) -> RunwayTable:
-    return RunwayTable(_c(setup.rwy_lat), _c(setup.rwy_lon), _c(setup.rwy_elev), _c(setup.rwy_course_true),
-                       _c(setup.rwy_course_mag), _c(setup.rwy_glide), _c(setup.rwy_mode, np.int64))
+def runway_table(setup: FleetSetup) -> np.ndarray:
+    return _table(RUNWAY_DTYPE, len(setup.rwy_lat), lat=setup.rwy_lat, lon=setup.rwy_lon, elev=setup.rwy_elev,
+                  course_true=setup.rwy_course_true, course_mag=setup.rwy_course_mag, glide=setup.rwy_glide,
+                  mode=setup.rwy_mode)

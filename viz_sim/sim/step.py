@@ -15,10 +15,13 @@ beyond the flip-flop wiring:
    declination, wind, and the midpoint position update on the WGS-84 radii;
 6. touchdown at the threshold.
 
-Every structure is named: the state (:class:`~viz_sim.sim.state.StateArrays`, in and out), the
-aircraft constants (:class:`~viz_sim.sim.state.AircraftTable`), their BADA coefficients
-(:class:`~viz_sim.performance.coefficients.CoefTable`) and GPF values, the route and runway tables,
-the declination grid, the step's settings, a per-aircraft cache and the monitor's ECEF output.
+Every structure is named: each is a structured array, a record per aircraft (or waypoint, runway)
+with named fields: the state (:data:`~viz_sim.sim.state.STATE_DTYPE`, in and out), the aircraft
+constants (:data:`~viz_sim.sim.state.AIRCRAFT_DTYPE`), their BADA coefficients
+(:meth:`~viz_sim.performance.coefficients.Coefficients.table`) and GPF values, the route and
+runway tables, the declination grid, the step's settings, a per-aircraft cache and the monitor's ECEF output.
+(Records, not NamedTuples of arrays: compiled code reads a record's fields without the reference
+counting that every array taken out of a tuple costs, which made the step three times slower.)
 :class:`Stepper` builds them once and calls the kernel like a function of the state.
 """
 
@@ -68,8 +71,10 @@ from viz_sim.sim.state import (
     KINEMATIC,
     LOC,
     ROUTE,
+    STATE_DTYPE,
     FleetState,
     aircraft_table,
+    records,
     route_table,
     runway_table,
 )
@@ -82,6 +87,8 @@ LEVEL_VV_MS = 0.01  # "level" for that snap (2 ft/min)
 LANDING_XTE_M = 150.0  # a threshold crossing further off the centreline is a go-around
 GO_AROUND_HEIGHT_M = 3000.0 * units.FT
 SPAWN_TOL_S = 1e-9  # an aircraft spawned at t is there in the state of time t
+#: the step's loop runs over this many chunks of aircraft (at most), spread over the threads
+CHUNKS = 256
 
 
 class StepSettings(NamedTuple):
@@ -92,49 +99,24 @@ class StepSettings(NamedTuple):
     wind_e: float
 
 
-class StepCache(NamedTuple):
-    """Per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed
-    of an unchanged (h, schedule phase), and the sines and cosines of the position (the next step's
-    come from these by angle addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN
-    keys (never equal) force the computation."""
-
-    h: np.ndarray  # key of the air data
-    ias: np.ndarray  # key of the air data
-    p: np.ndarray
-    tas: np.ndarray
-    dtas: np.ndarray
-    d2tas: np.ndarray
-    dtas_dcas: np.ndarray
-    sched_h: np.ndarray  # key of the scheduled speed
-    sched_phase: np.ndarray  # key of the scheduled speed
-    sched: np.ndarray  # CAS or Mach
-    sched_held: np.ndarray  # 1.0: a Mach
-    sched_cas: np.ndarray
-    lat: np.ndarray  # key of the two below
-    sin_lat: np.ndarray
-    cos_lat: np.ndarray
-    lon: np.ndarray
-    sin_lon: np.ndarray
-    cos_lon: np.ndarray
-
-    @classmethod
-    def empty(cls, n: int) -> StepCache:
-        return cls(*(np.full(n, np.nan) for _ in cls._fields))
+#: per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed of
+#: an unchanged (h, schedule phase), and the sines and cosines of the position (the next step's come
+#: from these by angle addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN keys
+#: (never equal) force the computation.
+CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
+    "h", "ias",  # keys of the air data below
+    "p", "tas", "dtas", "d2tas", "dtas_dcas",
+    "sched_h", "sched_phase",  # keys of the scheduled speed below
+    "sched", "sched_held", "sched_cas",  # CAS or Mach, 1.0 if a Mach, its CAS
+    "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon")], align=True)
+#: the separation monitor's input per aircraft: ground position and ground velocity, ECEF (m, m/s)
+GROUND_DTYPE = np.dtype([(k, np.float64) for k in ("x", "y", "z", "vx", "vy", "vz")], align=True)
 
 
-class GroundEcef(NamedTuple):
-    """The separation monitor's input: ground position and ground velocity, ECEF (m, m/s)."""
-
-    x: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    vz: np.ndarray
-
-    @classmethod
-    def empty(cls, n: int) -> GroundEcef:
-        return cls(*(np.empty(n) for _ in cls._fields))
+def empty_cache(n: int) -> np.ndarray:
+    out = records(CACHE_DTYPE, n)
+    out.view(np.float64)[:] = np.nan
+    return out
 
 
 def _kernel(fn):
@@ -160,26 +142,13 @@ def _jitf(fn):
 @_jit
 def _write(g, i, sp, cp, sl, cl, v_n, v_e):
     x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
-    g.x[i], g.y[i], g.z[i], g.vx[i], g.vy[i], g.vz[i] = x, y, z, vx, vy, vz
+    g[i].x, g[i].y, g[i].z, g[i].vx, g[i].vy, g[i].vz = x, y, z, vx, vy, vz
 
 
 @_jit
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
-    g.x[i], g.y[i], g.z[i], g.vx[i], g.vy[i], g.vz[i] = x, y, z, vx, vy, vz
-
-
-@_jit
-def _copy(si, so, i):
-    so.lat[i], so.lon[i], so.h[i], so.hdg_mag[i] = si.lat[i], si.lon[i], si.h[i], si.hdg_mag[i]
-    so.ias[i], so.bank[i], so.roll_rate[i], so.vv[i], so.av[i] = (si.ias[i], si.bank[i], si.roll_rate[i],
-                                                                  si.vv[i], si.av[i])
-    so.phase[i], so.vsrc[i], so.config[i], so.spawned[i] = si.phase[i], si.vsrc[i], si.config[i], si.spawned[i]
-    so.bank_cmd[i], so.hdg_cmd[i], so.vv_cmd[i], so.vv_cmd_set[i] = (si.bank_cmd[i], si.hdg_cmd[i], si.vv_cmd[i],
-                                                                     si.vv_cmd_set[i])
-    so.alt_cmd[i], so.spd_cmd[i], so.spd_cmd_mach[i] = si.alt_cmd[i], si.spd_cmd[i], si.spd_cmd_mach[i]
-    so.lat_mode[i], so.wp_next[i], so.wp_end[i], so.rwy[i] = si.lat_mode[i], si.wp_next[i], si.wp_end[i], si.rwy[i]
-    so.hdg_true[i], so.tas[i], so.gs[i], so.track_true[i] = si.hdg_true[i], si.tas[i], si.gs[i], si.track_true[i]
+    g[i].x, g[i].y, g[i].z, g[i].vx, g[i].vy, g[i].vz = x, y, z, vx, vy, vz
 
 
 @_jit
@@ -233,94 +202,109 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 
 
 @_kernel
-def step_kernel(t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
+def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
     the monitor's input to ``ground``; returns how many aircraft left the declination grid.
 
-    (The body is a function of its own: numba 0.68's parfors mis-compile stores through NamedTuple
-    fields written inside a ``prange`` body, while a called function handles them correctly.)"""
+    (The body is a function of its own, called per chunk of aircraft: numba 0.68's parfors
+    mis-compile stores through NamedTuple fields written inside a ``prange`` body, while a called
+    function handles them correctly; a call per chunk, not per aircraft, passes the structures once.)"""
+    n = si.size
+    n_chunks = min(n, CHUNKS)
     bad = 0
-    for i in prange(si.lat.size):
-        bad += step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
+    for c in prange(n_chunks):
+        bad += step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab, dec,
+                          cfg, cache, ground)
     return bad
 
 
 @_jitf
+def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
+    """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
+    ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
+    gv = gva[0]
+    bad = 0
+    for i in range(lo, hi):
+        bad += step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
+    return bad
+
+
+@_jit
 def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
     """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid."""
-    n_wp = route.lat.size
-    n_rwy = rwy_tab.lat.size
+    n_wp = route.size
+    n_rwy = rwy_tab.size
     dt = cfg.dt
     calm = cfg.wind_n == 0.0 and cfg.wind_e == 0.0
     bad = 0
-    _copy(si, so, i)
-    so.spawned[i] = si.spawned[i] or ac.spawn_t[i] <= t + dt + SPAWN_TOL_S
-    so.roll_rate[i] = 0.0
-    phase = si.phase[i]
-    if not si.spawned[i] or phase == LANDED:  # frozen, but still the monitor's input
-        _write_ground(ground, i, si.lat[i], si.lon[i], si.track_true[i], si.gs[i])
+    so[i] = si[i]
+    so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
+    so[i].roll_rate = 0.0
+    phase = si[i].phase
+    if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
+        _write_ground(ground, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
         return 0
-    dti, mass = ac.dt_isa[i], ac.mass[i]
-    lat, lon, h, hdg, ias, bank, vv = (si.lat[i], si.lon[i], si.h[i], si.hdg_mag[i], si.ias[i], si.bank[i],
-                                      si.vv[i])
-    hdg_cmd, alt_cmd, spd_cmd, spd_mach = si.hdg_cmd[i], si.alt_cmd[i], si.spd_cmd[i], si.spd_cmd_mach[i]
-    lat_mode, wp_next, rwy = si.lat_mode[i], si.wp_next[i], si.rwy[i]
+    dti, mass = ac[i].dt_isa, ac[i].mass
+    lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
+                                      si[i].vv)
+    hdg_cmd, alt_cmd, spd_cmd, spd_mach = si[i].hdg_cmd, si[i].alt_cmd, si[i].spd_cmd, si[i].spd_cmd_mach
+    lat_mode, wp_next, rwy = si[i].lat_mode, si[i].wp_next, si[i].rwy
     phase = phase_after_clearance_s(phase, h, alt_cmd)
     decl = declination_s(lat, lon, h, dec)
     if math.isnan(decl):
         bad += 1
         decl = 0.0
     # ---- air data at the start of the step (kept while h and CAS are unchanged: level flight)
-    if h == cache.h[i] and ias == cache.ias[i]:
-        p_h, tas0, dtas0, d2tas0, dtas_dcas = (cache.p[i], cache.tas[i], cache.dtas[i], cache.d2tas[i],
-                                               cache.dtas_dcas[i])
+    if h == cache[i].h and ias == cache[i].ias:
+        p_h, tas0, dtas0, d2tas0, dtas_dcas = (cache[i].p, cache[i].tas, cache[i].dtas, cache[i].d2tas,
+                                               cache[i].dtas_dcas)
     else:
         p_h = atm.pressure_s(h)
         tas0, dtas0, d2tas0, dtas_dcas = cas_hold_s(ias, h, dti, cfg.paper, p_h)
-        cache.h[i], cache.ias[i], cache.p[i], cache.tas[i] = h, ias, p_h, tas0
-        cache.dtas[i], cache.d2tas[i], cache.dtas_dcas[i] = dtas0, d2tas0, dtas_dcas
-    gs0 = max(si.gs[i], 1.0)
-    config = si.config[i]
-    bank_nom = ac.bank_nom_low[i] if (config == TO or config == LD) else ac.bank_nom[i]
+        cache[i].h, cache[i].ias, cache[i].p, cache[i].tas = h, ias, p_h, tas0
+        cache[i].dtas, cache[i].d2tas, cache[i].dtas_dcas = dtas0, d2tas0, dtas_dcas
+    gs0 = max(si[i].gs, 1.0)
+    config = si[i].config
+    bank_nom = ac[i].bank_nom_low if (config == TO or config == LD) else ac[i].bank_nom
     # ---- lateral guidance -> commanded magnetic heading
-    flying_route = lat_mode == ROUTE and wp_next < si.wp_end[i]
+    flying_route = lat_mode == ROUTE and wp_next < si[i].wp_end
     passed = False
     track_cmd = 0.0
     wp_new = wp_next
     if flying_route:
-        track_cmd, wp_new, passed = route_track_s(lat, lon, si.track_true[i], gs0, bank_nom, wp_next,
-                                                  si.wp_end[i], route, dt)
+        track_cmd, wp_new, passed = route_track_s(lat, lon, si[i].track_true, gs0, bank_nom, wp_next,
+                                                  si[i].wp_end, route, dt)
     r = max(rwy, 0)
     to_go, xte, elev, crs_true, crs_mag = 0.0, 0.0, 0.0, 0.0, 0.0
     if n_rwy > 0:
-        elev, crs_true, crs_mag = rwy_tab.elev[r], rwy_tab.course_true[r], rwy_tab.course_mag[r]
+        elev, crs_true, crs_mag = rwy_tab[r].elev, rwy_tab[r].course_true, rwy_tab[r].course_mag
     if n_rwy > 0 and (lat_mode == LOC or phase == APPROACH):
-        to_go, xte, l_track = approach_geometry_s(lat, lon, rwy_tab.lat[r], rwy_tab.lon[r], crs_true)
+        to_go, xte, l_track = approach_geometry_s(lat, lon, rwy_tab[r].lat, rwy_tab[r].lon, crs_true)
         if lat_mode == LOC:
             track_cmd = l_track
     if flying_route or lat_mode == LOC:
         hdg_cmd = mod_s(wind_correction_s(track_cmd, tas0, cfg.wind_n, cfg.wind_e) - decl, TWO_PI)
-    if lat_mode == ROUTE and wp_new >= si.wp_end[i]:
+    if lat_mode == ROUTE and wp_new >= si[i].wp_end:
         lat_mode = HDG
-    if passed and wp_new < si.wp_end[i] and n_wp > 0:  # the new leg's constraints become clearances
+    if passed and wp_new < si[i].wp_end and n_wp > 0:  # the new leg's constraints become clearances
         kw = min(wp_new, n_wp - 1)
-        if not math.isnan(route.alt[kw]):
-            alt_cmd = route.alt[kw]
-        if not math.isnan(route.ias[kw]):
-            spd_cmd, spd_mach = route.ias[kw], False
+        if not math.isnan(route[kw].alt):
+            alt_cmd = route[kw].alt
+        if not math.isnan(route[kw].ias):
+            spd_cmd, spd_mach = route[kw].ias, False
     # ---- speed: target CAS (the schedule's is kept while h and its phase are unchanged)
     h_ground = elev if phase == APPROACH else 0.0
     ph_s = DESCENT if phase == APPROACH else min(phase, DESCENT)
-    if h == cache.sched_h[i] and ph_s == cache.sched_phase[i]:
-        held, sched_cas = cache.sched_held[i] != 0.0, cache.sched_cas[i]
+    if h == cache[i].sched_h and ph_s == cache[i].sched_phase:
+        held, sched_cas = cache[i].sched_held != 0.0, cache[i].sched_cas
     else:
         sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
         sched_cas = mach_to_cas_s(sched, h, dti) if held else sched
-        cache.sched_h[i], cache.sched_phase[i], cache.sched[i] = h, ph_s, sched
-        cache.sched_held[i], cache.sched_cas[i] = held, sched_cas
+        cache[i].sched_h, cache[i].sched_phase, cache[i].sched = h, ph_s, sched
+        cache[i].sched_held, cache[i].sched_cas = held, sched_cas
     target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev,
                                          mass, dti)
-    acc = ac.acc_long[i]
+    acc = ac[i].acc_long
     dcas = target - ias
     mach_held = mach_target and abs(dcas) <= acc * dt
     # ---- vertical: BADA (Eq. 2-10) at the held CAS or Mach, or kinematic (Eq. 11), flip-flop
@@ -335,24 +319,24 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     if in_bada:
         v_vv, v_av, _t, _d, _c, v_f = vertical_s(co, gv, i, phase, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
                                                  bank, h_ground, mass, dti, -1)
-    vv_set = si.vv_cmd_set[i]
+    vv_set = si[i].vv_cmd_set
     split = in_bada and cfg.bada_vertical and not vv_set and not mach_held
     a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
                                     acc, split)
     vv_app = 0.0
     if phase == APPROACH:
-        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si.track_true[i] if n_rwy > 0 else crs_true,
-                               crs_true, rwy_tab.glide[r] if n_rwy > 0 else 0.0,
-                               rwy_tab.mode[r] if n_rwy > 0 else 1)
+        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si[i].track_true if n_rwy > 0 else crs_true,
+                               crs_true, rwy_tab[r].glide if n_rwy > 0 else 0.0,
+                               rwy_tab[r].mode if n_rwy > 0 else 1)
     h_new, vv_new, av_now, vv_cmd, reached, use_bada = vertical_flip_flop_s(
-        phase, h, vv, vv_bada, v_av, si.vv_cmd[i], vv_set, h_tgt, ac.av_cmd[i], vv_app, dt,
+        phase, h, vv, vv_bada, v_av, si[i].vv_cmd, vv_set, h_tgt, ac[i].av_cmd, vv_app, dt,
         cfg.bada_vertical)
     vsrc = BADA if (use_bada or (phase == CRUISE and cfg.bada_vertical)) else KINEMATIC
     phase_new = CRUISE if reached else phase
     if reached:
         vv_set = False
     # ---- roll, turn, position
-    bank_cmd, bank_new, hdg_new, hdg_mid = lateral_step_s(hdg, bank, hdg_cmd, tas0, bank_nom, ac.roll_rate[i],
+    bank_cmd, bank_new, hdg_new, hdg_mid = lateral_step_s(hdg, bank, hdg_cmd, tas0, bank_nom, ac[i].roll_rate,
                                                           dt)
     ias_new = ias + a_cas * dt
     # TAS at mid-step, first order in the (small) CAS and altitude changes
@@ -360,15 +344,15 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     ht = hdg_mid + decl
     v_n = tas_mid * math.cos(ht) + cfg.wind_n
     v_e = tas_mid * math.sin(ht) + cfg.wind_e
-    if lat == cache.lat[i]:  # sin, cos of this latitude: the last step's, kept
-        s0, c0 = cache.sin_lat[i], cache.cos_lat[i]
+    if lat == cache[i].lat:  # sin, cos of this latitude: the last step's, kept
+        s0, c0 = cache[i].sin_lat, cache[i].cos_lat
     else:
         s0, c0 = math.sin(lat), math.cos(lat)
     lat_new, lon_new, lat_mid, s_mid, c_mid = advance_sc_s(lat, lon, s0, c0, 0.5 * (h + h_new), v_n, v_e, dt)
     # ---- touchdown: crossing the threshold in approach
     touch = False
     if phase == APPROACH and n_rwy > 0:
-        to_go_new = approach_geometry_s(lat_new, lon_new, rwy_tab.lat[r], rwy_tab.lon[r], crs_true)[0]
+        to_go_new = approach_geometry_s(lat_new, lon_new, rwy_tab[r].lat, rwy_tab[r].lon, crs_true)[0]
         if to_go_new <= 0.0:
             if abs(xte) <= LANDING_XTE_M:
                 touch = True
@@ -382,38 +366,38 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
                 alt_cmd = elev + GO_AROUND_HEIGHT_M
                 lat_mode = HDG
                 hdg_cmd = crs_mag
-                so.rwy[i] = -1
+                so[i].rwy = -1
     ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
     hg = elev if phase_new == APPROACH else h_ground
     # ---- the new state
-    so.lat[i], so.lon[i], so.h[i], so.hdg_mag[i] = lat_new, lon_new, h_new, hdg_new
-    so.ias[i], so.bank[i], so.roll_rate[i] = ias_new, bank_new, (bank_new - bank) / dt
-    so.vv[i] = 0.0 if touch else vv_new
-    so.av[i] = 0.0 if touch else av_now
-    so.bank_cmd[i], so.hdg_cmd[i], so.vv_cmd[i], so.alt_cmd[i] = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
-    so.spd_cmd[i], so.spd_cmd_mach[i] = spd_cmd, spd_mach
-    so.hdg_true[i] = mod_s(hdg_new + decl, TWO_PI)
-    so.tas[i] = tas_mid
+    so[i].lat, so[i].lon, so[i].h, so[i].hdg_mag = lat_new, lon_new, h_new, hdg_new
+    so[i].ias, so[i].bank, so[i].roll_rate = ias_new, bank_new, (bank_new - bank) / dt
+    so[i].vv = 0.0 if touch else vv_new
+    so[i].av = 0.0 if touch else av_now
+    so[i].bank_cmd, so[i].hdg_cmd, so[i].vv_cmd, so[i].alt_cmd = bank_cmd, hdg_cmd, vv_cmd, alt_cmd
+    so[i].spd_cmd, so[i].spd_cmd_mach = spd_cmd, spd_mach
+    so[i].hdg_true = mod_s(hdg_new + decl, TWO_PI)
+    so[i].tas = tas_mid
     if calm and tas_mid > 0.0:  # atan2(v_e, v_n) = ht and |(v_n, v_e)| = tas_mid (to rounding)
-        so.gs[i], so.track_true[i] = tas_mid, mod_s(ht, TWO_PI)
+        so[i].gs, so[i].track_true = tas_mid, mod_s(ht, TWO_PI)
     else:
-        so.gs[i], so.track_true[i] = math.sqrt(v_n * v_n + v_e * v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
-    so.phase[i], so.vsrc[i] = phase_new, vsrc
-    so.config[i] = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
-    so.vv_cmd_set[i], so.lat_mode[i], so.wp_next[i] = vv_set, lat_mode, wp_new
+        so[i].gs, so[i].track_true = math.sqrt(v_n * v_n + v_e * v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
+    so[i].phase, so[i].vsrc = phase_new, vsrc
+    so[i].config = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
+    so[i].vv_cmd_set, so[i].lat_mode, so[i].wp_next = vv_set, lat_mode, wp_new
     # the monitor's input, in this loop rather than a second pass over the new state
     if touch:
-        _write_ground(ground, i, lat_new, lon_new, so.track_true[i], so.gs[i])
+        _write_ground(ground, i, lat_new, lon_new, so[i].track_true, so[i].gs)
     else:  # sin, cos of lat_new from lat_mid's by angle addition; the ground velocity is (v_n, v_e)
         s_new, c_new = sin_cos_add_s(s_mid, c_mid, lat_new - lat_mid)
         d_lon = wrap_pi_s(lon_new - lon)
-        if lon == cache.lon[i] and abs(d_lon) < 1e-3:  # (not so near a pole that d_lon is large)
-            sl, cl = sin_cos_add_s(cache.sin_lon[i], cache.cos_lon[i], d_lon)
+        if lon == cache[i].lon and abs(d_lon) < 1e-3:  # (not so near a pole that d_lon is large)
+            sl, cl = sin_cos_add_s(cache[i].sin_lon, cache[i].cos_lon, d_lon)
         else:
             sl, cl = math.sin(lon_new), math.cos(lon_new)
         _write(ground, i, s_new, c_new, sl, cl, v_n, v_e)
-        cache.lat[i], cache.sin_lat[i], cache.cos_lat[i] = lat_new, s_new, c_new
-        cache.lon[i], cache.sin_lon[i], cache.cos_lon[i] = lon_new, sl, cl
+        cache[i].lat, cache[i].sin_lat, cache[i].cos_lat = lat_new, s_new, c_new
+        cache[i].lon, cache[i].sin_lon, cache[i].cos_lon = lon_new, sl, cl
     return bad
 
 
@@ -431,35 +415,36 @@ class Stepper:
         self.dec = cfg.declination.table()
         self.settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical),
                                      float(cfg.wind_n), float(cfg.wind_e))
-        self.cache = StepCache.empty(len(setup))
-        self.ground_ecef = None  # (state, GroundEcef) of the last step
+        self.cache = empty_cache(len(setup))
+        self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz)) of the last step
 
     def __call__(self, state: FleetState) -> FleetState:
-        out = state.empty_like()
-        ground = GroundEcef.empty(len(state.lat))
-        bad = step_kernel(state.t, state.arrays(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec,
+        out = records(STATE_DTYPE, len(state.lat), zero=False)
+        ground = records(GROUND_DTYPE, len(state.lat), zero=False)
+        bad = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec,
                           self.settings, self.cache, ground)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
-        new = FleetState.from_arrays(state.t + self.cfg.dt, out)
-        self.ground_ecef = (new, tuple(ground))
+        new = FleetState.from_records(state.t + self.cfg.dt, out)
+        g = ground.view(np.ndarray)
+        self.ground_ecef = (new, tuple(np.ascontiguousarray(g[k]) for k in GROUND_DTYPE.names))
         return new
 
 
 @_kernel
-def initial_kernel(si, so, ac, co, gv, cfg):
+def initial_kernel(si, so, ac, co, gva, cfg):
     """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
     BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track."""
-    for i in prange(si.lat.size):
-        initial_aircraft(i, si, so, ac, co, gv, cfg)
+    for i in prange(si.size):
+        initial_aircraft(i, si, so, ac, co, gva[0], cfg)
 
 
 @_jitf
 def initial_aircraft(i, si, so, ac, co, gv, cfg):
-    _copy(si, so, i)
-    h, phase, mass, dti = si.h[i], si.phase[i], ac.mass[i], ac.dt_isa[i]
+    so[i] = si[i]
+    h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
     ph = min(phase, DESCENT)
-    ias = si.ias[i]
+    ias = si[i].ias
     if math.isnan(ias):
         ph_s = DESCENT if phase == APPROACH else ph
         sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
@@ -470,17 +455,17 @@ def initial_aircraft(i, si, so, ac, co, gv, cfg):
     vv, av, _t, _d, config, _f = vertical_s(co, gv, i, ph, h, tas, dtas, d2tas, ias, p, 0.0, 0.0, mass, dti, -1)
     if not ((phase == CLIMB or phase == DESCENT) and cfg.bada_vertical):
         vv, av = 0.0, 0.0
-    v_n = tas * math.cos(si.hdg_true[i]) + cfg.wind_n
-    v_e = tas * math.sin(si.hdg_true[i]) + cfg.wind_e
-    so.ias[i], so.tas[i], so.vv[i], so.av[i], so.config[i] = ias, tas, vv, av, config
-    so.gs[i], so.track_true[i] = math.hypot(v_n, v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
+    v_n = tas * math.cos(si[i].hdg_true) + cfg.wind_n
+    v_e = tas * math.sin(si[i].hdg_true) + cfg.wind_e
+    so[i].ias, so[i].tas, so[i].vv, so[i].av, so[i].config = ias, tas, vv, av, config
+    so[i].gs, so[i].track_true = math.hypot(v_n, v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
 
 
 def initialise(state: FleetState, setup, cfg) -> FleetState:
     """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
-    out = state.empty_like()
+    out = records(STATE_DTYPE, len(state.lat))
     settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
                             float(cfg.wind_e))
-    initial_kernel(state.arrays(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
+    initial_kernel(state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
                    settings)
-    return FleetState.from_arrays(state.t, out)
+    return FleetState.from_records(state.t, out)
