@@ -1,7 +1,11 @@
 """Generate the viz_sim open fleet: BADA 3 syntax OPF/APF files from OpenAP data.
 
-Run from the repository root with ``python bada/make_fleet.py`` (needs the optional
-``fleet`` extra, i.e. ``openap``; ``pybada`` is used for the self-check if installed).
+Run from the repository root with ``python bada/make_fleet.py`` (needs viz_sim installed with
+the optional ``fleet`` extra, i.e. ``openap``; ``pybada`` is used for the self-check if installed).
+
+The physics is viz_sim's own (atmosphere, airspeeds, BADA thrust, drag, maximum altitude, reduced
+climb power and the total-energy Vv), so the fleet is fitted in the model it is flown with; this
+script adds the OpenAP look-ups, the fits, the calibration and the file writing.
 
 The files written here are *not* EUROCONTROL BADA data.  Every coefficient is derived
 from OpenAP's open data (GPL-3.0) with the mapping rules and assumptions documented in
@@ -11,8 +15,9 @@ reruns produce byte-identical files (the only date is the fixed ``FLEET_DATE``).
 
 from __future__ import annotations
 
+import functools
 import math
-import sys
+import tempfile
 import warnings
 from dataclasses import dataclass, field
 from importlib.metadata import version
@@ -23,6 +28,18 @@ import openap
 from openap import prop
 from scipy import stats as sps
 from scipy.optimize import brentq, least_squares
+
+from viz_sim.performance.bada3 import parse_gpf
+from viz_sim.performance.codes import CLIMB
+from viz_sim.performance.coefficients import CR, Coefficients, GlobalValues, gather
+from viz_sim.performance.configuration import max_altitude
+from viz_sim.performance.drag import drag as bada_drag
+from viz_sim.performance.model import AeroConfig, AircraftModel, SpeedSchedule
+from viz_sim.performance.thrust import max_climb
+from viz_sim.performance.vertical import energy_rate, vertical
+from viz_sim.physics import atmosphere as atm
+from viz_sim.physics.airspeed import cas_to_tas, crossover_altitude, mach_to_tas
+from viz_sim.units import FPM, FT, KT
 
 warnings.simplefilter("ignore")  # after import: OpenAP warns on every synonym look-up
 
@@ -53,16 +70,6 @@ SYNONYMS = {
     "CRJ2": ("BOMBARDIER", "CRJ-200", "E145"),
     "SU95": ("SUKHOI", "Superjet 100-95", "E170"),
 }
-
-# ------------------------------- constants ----------------------------------------
-G0 = 9.80665
-R_AIR = 287.05287
-RHO0 = 1.225
-P0 = 101325.0
-T0 = 288.15
-KT = 0.514444
-FT = 0.3048
-FPM = FT / 60.0
 
 # ------------------------------- mapping rules ------------------------------------
 REF_MASS_FRACTION = 0.60  # m_ref = OEW + 0.60 (MTOW - OEW)
@@ -102,105 +109,115 @@ CALIB_K_MAX = 1.35
 CALIB_GRID_FT = 100.0
 
 
-# ------------------------------- ISA (pressure altitude) --------------------------
-def isa(hp_ft: np.ndarray | float, dT: float = 0.0) -> tuple:
-    """Return (p [Pa], rho [kg/m3], T [K]) at pressure altitude ``hp_ft`` and ISA+dT."""
-    h = np.asarray(hp_ft, dtype=float) * FT
-    t_isa = np.where(h < 11000.0, T0 - 0.0065 * h, 216.65)
-    p11 = P0 * (216.65 / T0) ** 5.25588
-    p = np.where(h < 11000.0, P0 * (t_isa / T0) ** 5.25588, p11 * np.exp(-G0 * (h - 11000.0) / (R_AIR * 216.65)))
-    temp = t_isa + dT
-    return p, p / (R_AIR * temp), temp
+# ------------------------------- viz_sim physics -----------------------------------
+# Every equation below the OpenAP look-ups is viz_sim's own, so the fleet is fitted in the
+# atmosphere and with the thrust, drag and energy model it is flown with: the ISA with dT_ISA
+# (viz_sim.physics.atmosphere), CAS/TAS/Mach and the crossover (viz_sim.physics.airspeed), BADA max
+# climb thrust, drag, reduced climb power, maximum altitude and the total-energy Vv
+# (viz_sim.performance).  They are SI array functions of a Coefficients struct with one row per
+# evaluation point; this script keeps BADA's file units (kg, kt, ft, ft/min) and converts at the call.
+@functools.cache
+def global_values() -> GlobalValues:
+    """viz_sim's GPF values (C_red, H_max_*, ...), parsed by viz_sim from the BADA.GPF this script writes."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "BADA.GPF"
+        path.write_text(gpf_text(), encoding="latin-1")
+        return GlobalValues.from_gpf(parse_gpf(path))
 
 
-def cas2tas(cas_kt, hp_ft, dT: float = 0.0):
-    """CAS (kt) -> TAS (kt), compressible (BADA formula)."""
-    p, rho, _ = isa(hp_ft, dT)
-    mu = 0.4 / 1.4
-    v = np.asarray(cas_kt) * KT
-    inner = (1.0 + mu / 2.0 * RHO0 / P0 * v**2) ** (1.0 / mu) - 1.0
-    tas = np.sqrt(2.0 / mu * p / rho * ((1.0 + P0 / p * inner) ** mu - 1.0))
-    return tas / KT
+@dataclass(frozen=True)
+class Airframe:
+    """What the fits hold fixed for one type, in the file's units (kg, kt, ft); ``coefficients``
+    turns a candidate (thrust and envelope) into viz_sim's model of it."""
 
+    icao: str
+    n_eng: int
+    masses: dict
+    vmo: float
+    mmo: float
+    max_alt: float
+    S: float
+    configs: dict  # phase -> (name, vstall kt, cd0, cd2)
+    cd0_gear: float
+    speeds: dict  # APF schedule: cl/cr (V1, V2, M), des (M, V2, V1)
 
-def mach2tas(mach, hp_ft, dT: float = 0.0):
-    """Mach -> TAS (kt)."""
-    _, _, temp = isa(hp_ft, dT)
-    return mach * np.sqrt(1.4 * R_AIR * temp) / KT
+    def model(self, ct, hmax=0.0, gw=0.0, gt=0.0, ct_des=(0.0, 0.0, 0.0, 0.0, 0.0)) -> AircraftModel:
+        """viz_sim's AircraftModel of the candidate: the values the OPF/APF would hold, in SI as
+        ``viz_sim.performance.bada3`` reads them.  ``hmax = 0``: no Hmax yet (the ceiling is MaxAlt).
+        Fuel and ground values play no part in the physics and are left at 0."""
+        (v_cl1, v_cl2, m_cl), (v_cr1, v_cr2, m_cr) = self.speeds["cl"], self.speeds["cr"]
+        m_des, v_des2, v_des1 = self.speeds["des"]
+        ms = self.masses
+        return AircraftModel(
+            code=self.icao.ljust(6, "_"), file="", n_engines=self.n_eng, engine_type="Jet", wake="M",
+            mass_ref_kg=ms["ref"], mass_min_kg=ms["min"], mass_max_kg=ms["max"], max_payload_kg=ms["payload"],
+            mass_grad_m=gw * FT, vmo_ms=self.vmo * KT, mmo=self.mmo, hmo_m=self.max_alt * FT, hmax_m=hmax * FT,
+            temp_grad_m_per_k=gt * FT, wing_area_m2=self.S, clbo=0.0, k_buffet=0.0, cm16=0.0,
+            configs={ph: AeroConfig(ph, name, vs * KT, cd0, cd2) for ph, (name, vs, cd0, cd2) in self.configs.items()},
+            cd0_gear=self.cd0_gear,
+            ctc1=ct[0], ctc2_m=ct[1] * FT, ctc3=ct[2] / FT**2, ctc4_k=ct[3], ctc5_per_k=ct[4],
+            ctdes_low=ct_des[0], ctdes_high=ct_des[1], hp_des_m=ct_des[2] * FT, ctdes_app=ct_des[3],
+            ctdes_ld=ct_des[4], vdes_ref_ms=v_des2 * KT, mdes_ref=m_des,
+            cf1=0.0, cf2_kt=0.0, cf3_kg_min=0.0, cf4_ft=0.0, cfcr=0.0, tol_m=0.0, ldl_m=0.0, span_m=0.0, length_m=0.0,
+            schedules={"AV": SpeedSchedule("AV", v_cl1 * KT, v_cl2 * KT, m_cl, v_cr1 * KT, v_cr2 * KT, m_cr,
+                                           m_des, v_des2 * KT, v_des1 * KT)},
+        )
+
+    def coefficients(self, n: int, ct, hmax=0.0, gw=0.0, gt=0.0) -> Coefficients:
+        """viz_sim's Coefficients of the candidate, ``n`` identical rows (one per evaluation point)."""
+        coef = gather([self.model(ct, hmax, gw, gt)], global_values())
+        return coef.take(np.zeros(n, dtype=np.intp))
 
 
 def crossover_ft(cas_kt: float, mach: float) -> float:
-    """Altitude (ft) where the CAS and the Mach give the same TAS (ISA)."""
-    grid = np.arange(0.0, 50001.0, 10.0)
-    diff = cas2tas(cas_kt, grid) - mach2tas(mach, grid)
-    return float(grid[np.argmax(diff >= 0.0)]) if np.any(diff >= 0.0) else 50000.0
+    """viz_sim's CAS/Mach crossover altitude, ft."""
+    return float(crossover_altitude(cas_kt * KT, mach)) / FT
 
 
 def schedule_tas(hp_ft, cas_kt: float, mach: float):
-    """TAS (kt) on a CAS/Mach schedule with the 250 kt limit below FL100."""
+    """TAS (kt) on a CAS/Mach schedule (ISA) with the 250 kt limit below FL100: the lower of the two."""
     hp = np.asarray(hp_ft, dtype=float)
     cas = np.where(hp < 10000.0, min(cas_kt, CAS_LIMIT_FL100), cas_kt)
-    return np.minimum(cas2tas(cas, hp), mach2tas(mach, hp))
+    return np.minimum(cas_to_tas(cas * KT, hp * FT), mach_to_tas(mach, hp * FT)) / KT
 
 
-# ------------------------------- BADA model formulas ------------------------------
-def bada_tmax(ct, hp_ft, dT: float = 0.0):
-    """BADA 3 jet max climb thrust (N) incl. the temperature correction."""
-    hp = np.asarray(hp_ft, dtype=float)
-    t_isa = ct[0] * (1.0 - hp / ct[1] + ct[2] * hp**2)
-    corr = np.clip(ct[4] * (dT - ct[3]), 0.0, 0.4)
-    return t_isa * (1.0 - corr)
+def tmax_n(af: Airframe, ct, hp_ft, tas_kt, dT: float = 0.0):
+    """viz_sim's BADA max climb thrust (N), temperature correction included."""
+    h = np.atleast_1d(np.asarray(hp_ft, dtype=float)) * FT
+    v = np.broadcast_to(np.asarray(tas_kt, dtype=float) * KT, h.shape)
+    return max_climb(af.coefficients(h.size, ct), h, v, np.zeros_like(h), dT)[0]
 
 
-def rocd_fpm(m: float, S: float, cd0: float, cd2: float, thrust, tas_kt, hp_ft, dT=0.0):
-    """Total-energy ROCD (ft/min) with energy share factor 1."""
-    _, rho, _ = isa(hp_ft, dT)
-    v = np.asarray(tas_kt) * KT
-    q_s = 0.5 * rho * v**2 * S
-    cl = m * G0 / q_s
-    drag = q_s * (cd0 + cd2 * cl**2)
-    return (thrust - drag) * v / (m * G0) / FPM
+def rocd_fpm(af: Airframe, ct, m: float, hp_ft, tas_kt, dT: float = 0.0):
+    """viz_sim's total-energy ROCD (ft/min) at max climb thrust, clean polar, energy share factor 1
+    (``energy_rate`` with dV/dh = 0: f = 1), and the thrust and drag (N)."""
+    h = np.atleast_1d(np.asarray(hp_ft, dtype=float)) * FT
+    v = np.broadcast_to(np.asarray(tas_kt, dtype=float) * KT, h.shape)
+    zero, mass = np.zeros_like(h), np.full(h.shape, float(m))
+    coef = af.coefficients(h.size, ct)
+    thrust = max_climb(coef, h, v, zero, dT)[0]
+    drag = bada_drag(coef, CR, mass, atm.density(h, dT), v, zero, zero, 0.0)[0]
+    vv = energy_rate(thrust, zero, drag, zero, v, zero, zero, mass, atm.geometric_factor(h, dT), zero)[0]
+    return vv / FPM, thrust, drag
 
 
-def climb_rocd_terms(m: float, S: float, cd0: float, cd2: float, hp_ft, cas_kt: float, mach: float):
-    """TAS (kt), drag (N), energy share factor and V/(m g) (m/s per N) on the climb schedule
-    (CAS below the crossover, 250 kt below FL100, Mach above), ISA, clean polar.
-
-    The energy share factor is f = (1 + V dV/dh / g)^-1 with dV/dh at the held CAS or Mach
-    (forward difference: at the tropopause itself the isothermal side applies, as in viz_sim),
-    i.e. BADA's ESF; in ISA viz_sim's ``vertical`` uses exactly this."""
-    hp = np.asarray(hp_ft, dtype=float)
-    h_x = crossover_ft(cas_kt, mach)
-    cas = np.where(hp < 10000.0, min(cas_kt, CAS_LIMIT_FL100), cas_kt)
-    mach_held = hp >= h_x
-
-    def tas_held(h):
-        return np.where(mach_held, mach2tas(mach, h), cas2tas(cas, h))
-
-    dh = 0.1  # ft
-    tas = tas_held(hp)
-    v = tas * KT
-    dv_dh = (tas_held(hp + dh) - tas) * KT / (dh * FT)
-    esf = 1.0 / (1.0 + v * dv_dh / G0)
-    _, rho, _ = isa(hp)
-    q_s = 0.5 * rho * v**2 * S
-    cl = m * G0 / q_s
-    drag = q_s * (cd0 + cd2 * cl**2)
-    return tas, drag, esf, v / (m * G0)
+def climb_vv_fpm(af: Airframe, ct, env, hp_ft):
+    """viz_sim's ``vertical`` Vv (ft/min) at m_ref, ISA, clean polar, on the climb schedule (Vcl2 CAS
+    below the crossover, 250 kt below FL100, Mcl above): C_pow (T - D) V/(m g) ESF, with the reduced
+    climb power below 0.8 of the candidate's maximum altitude ``env`` = (Hmax, G_w, G_t)."""
+    h = np.atleast_1d(np.asarray(hp_ft, dtype=float)) * FT
+    _, v_cl2, m_cl = af.speeds["cl"]
+    cas = np.where(h < 10000.0 * FT, min(v_cl2, CAS_LIMIT_FL100), v_cl2) * KT
+    held = h >= crossover_altitude(v_cl2 * KT, m_cl)
+    n = h.size
+    v = vertical(af.coefficients(n, ct, *env), global_values(), np.full(n, CLIMB), h,
+                 np.where(held, m_cl, cas), held, np.full(n, af.masses["ref"]), 0.0, config=np.full(n, CR))
+    return v.vv / FPM
 
 
-def reduced_power(masses: dict, hp_ft, h_ceiling_ft: float, c_red: float):
-    """BADA reduced climb power at m_ref: 1 - C_red (m_max - m)/(m_max - m_min) below 0.8 h_max."""
-    red = 1.0 - c_red * (masses["max"] - masses["ref"]) / (masses["max"] - masses["min"])
-    return np.where(np.asarray(hp_ft) < 0.8 * h_ceiling_ft, red, 1.0)
-
-
-def climb_rocd_fpm(ct, masses, S, cd0, cd2, cl_speeds, hp_ft, h_ceiling_ft, c_red):
-    """BADA total-energy ROCD (ft/min) at m_ref on the climb schedule (ISA, clean, max climb
-    thrust): C_pow (T - D) V/(m g) ESF -- the formula viz_sim's ``vertical`` evaluates."""
-    _, drag, esf, v_mg = climb_rocd_terms(masses["ref"], S, cd0, cd2, hp_ft, cl_speeds[1], cl_speeds[2])
-    c_pow = reduced_power(masses, hp_ft, h_ceiling_ft, c_red)
-    return c_pow * (bada_tmax(ct, hp_ft) - drag) * v_mg * esf / FPM
+def ceiling_ft(af: Airframe, ct, env, m: float, dT: float = 0.0) -> float:
+    """viz_sim's maximum altitude (BADA 3.5-4) of the candidate at mass m, ft."""
+    return float(max_altitude(af.coefficients(1, ct, *env), np.array([m]), dT)[0]) / FT
 
 
 def _calib_grid(lo_ft: float, hi_ft: float, step_ft: float, cl_speeds, h_ceiling_ft: float):
@@ -211,23 +228,27 @@ def _calib_grid(lo_ft: float, hi_ft: float, step_ft: float, cl_speeds, h_ceiling
     return np.unique(np.concatenate([np.arange(lo_ft, hi_ft, step_ft), [hi_ft], extra]))
 
 
-def required_k(ct, masses, S, cd0, cd2, cl_speeds, h_target_ft, h_ceiling_ft, c_red, seg) -> tuple:
+def required_k(af: Airframe, ct, env, h_target_ft, seg) -> tuple:
     """Ctc1 factors asked for by criteria (a) and (b) (see CALIB_*), for the fitted ``ct``.
 
-    (a) ROCD is linear in the factor at each altitude: the largest per-altitude factor that
-    gives CALIB_ROC_FPM from 0 ft up to ``h_target_ft``.  (b) ``seg`` = (h_start_ft, rate_fpm):
-    the factor whose time-mean ROCD from h_start to h_target equals rate (root search)."""
-    hp = _calib_grid(0.0, h_target_ft, CALIB_GRID_FT, cl_speeds, h_ceiling_ft)
-    _, drag, esf, v_mg = climb_rocd_terms(masses["ref"], S, cd0, cd2, hp, cl_speeds[1], cl_speeds[2])
-    c_pow = reduced_power(masses, hp, h_ceiling_ft, c_red)
-    k_a = float(np.max((CALIB_ROC_FPM * FPM / (c_pow * esf * v_mg) + drag) / bada_tmax(ct, hp)))
+    Vv is affine in the factor k on Ctc1 (thrust is proportional to Ctc1; drag, ESF and C_pow do
+    not depend on it): Vv(k) = Vv(0) + k (Vv(1) - Vv(0)), both from viz_sim's ``vertical``.
+    (a) the largest per-altitude factor that gives CALIB_ROC_FPM from 0 ft up to ``h_target_ft``.
+    (b) ``seg`` = (h_start_ft, rate_fpm): the factor whose time-mean ROCD from h_start to h_target
+    equals rate (root search)."""
+    h_ceiling = ceiling_ft(af, ct, env, af.masses["ref"])
+    ct0 = [0.0, *ct[1:]]
+    hp = _calib_grid(0.0, h_target_ft, CALIB_GRID_FT, af.speeds["cl"], h_ceiling)
+    vv0 = climb_vv_fpm(af, ct0, env, hp)
+    k_a = float(np.max((CALIB_ROC_FPM - vv0) / (climb_vv_fpm(af, ct, env, hp) - vv0)))
 
     h0 = min(seg[0], h_target_ft - 2000.0)
-    hs = _calib_grid(h0, h_target_ft, 50.0, cl_speeds, h_ceiling_ft)
+    hs = _calib_grid(h0, h_target_ft, 50.0, af.speeds["cl"], h_ceiling)
+    w0 = climb_vv_fpm(af, ct0, env, hs)
+    w1 = climb_vv_fpm(af, ct, env, hs) - w0
 
     def mean_rate(k):
-        roc = climb_rocd_fpm([k * ct[0], *ct[1:]], masses, S, cd0, cd2, cl_speeds, hs, h_ceiling_ft, c_red)
-        return (hs[-1] - hs[0]) / np.trapezoid(1.0 / roc, hs)
+        return (hs[-1] - hs[0]) / np.trapezoid(1.0 / (w0 + k * w1), hs)
 
     lo = k_a  # ROCD >= 300 ft/min on the whole segment: the mean is defined
     k_b = lo if mean_rate(lo) >= seg[1] else float(brentq(lambda k: mean_rate(k) - seg[1], lo, 5.0, xtol=1e-5))
@@ -298,6 +319,12 @@ class Model:
         """Six-character file stem, e.g. A320__."""
         return self.icao.ljust(6, "_")
 
+    @property
+    def airframe(self) -> Airframe:
+        """The fixed part of this model, for viz_sim's physics (``Airframe.coefficients``)."""
+        return Airframe(self.icao, self.n_eng, self.mass, self.vmo, self.mmo, self.max_alt, self.S, self.configs,
+                        self.cd0_gear, self.apf)
+
 
 # ------------------------------- OpenAP -> BADA mapping ---------------------------
 def wrap_default(wrap, var: str) -> float:
@@ -309,11 +336,6 @@ def wrap_mean(wrap, var: str) -> float:
     """Mean of WRAP's fitted statistical model of a variable (scipy.stats, WRAP's parameters)."""
     v = wrap._get_var(var)
     return float(getattr(sps, v["statmodel"])(*v["statmodel_params"]).mean())
-
-
-def gpf_value(name: str) -> float:
-    """The value of one BADA.GPF parameter (first row of that name)."""
-    return next(row[-1] for row in GPF_ROWS if row[1] == name)
 
 
 def derive_masses(ac: dict) -> dict:
@@ -352,10 +374,10 @@ def derive_speeds(wrap, vmo: float, mmo: float, notes: list) -> dict:
     }
 
 
-def fit_climb_thrust(thrust, wrap, speeds, ceiling_ft):
+def fit_climb_thrust(thrust, wrap, af: Airframe):
     """Fit Ctc1..3 to OpenAP climb thrust along the climb schedule (ISA)."""
-    v_cl, _, m_cl = speeds["cl"]
-    hp = np.arange(0.0, ceiling_ft + 1.0, 500.0)
+    v_cl, _, m_cl = af.speeds["cl"]
+    hp = np.arange(0.0, af.max_alt + 1.0, 500.0)
     tas = schedule_tas(hp, v_cl, m_cl)
     h_cas = wrap_default(wrap, "cl_h_cas_const") * 1000.0 / FT
     h_x = crossover_ft(v_cl, m_cl)
@@ -369,32 +391,33 @@ def fit_climb_thrust(thrust, wrap, speeds, ceiling_ft):
 
     def resid(x):
         ct = [x[0] * t0, x[1] * 1e4, x[2] * 1e-10, 0.0, 0.0]
-        return bada_tmax(ct, hp) / target - 1.0
+        return tmax_n(af, ct, hp, tas) / target - 1.0
 
     sol = least_squares(resid, [1.0, 5.0, 1.0], bounds=([0.1, 1.0, -50.0], [10.0, 100.0, 50.0]))
     ct = [sol.x[0] * t0, sol.x[1] * 1e4, sol.x[2] * 1e-10, CTC4, CTC5]
-    return ct, stats(bada_tmax(ct, hp), target), (hp, tas, roc, target)
+    return ct, stats(tmax_n(af, ct, hp, tas), target), (hp, tas, roc, target)
 
 
-def fit_descent_thrust(thrust, ct, speeds, ceiling_ft):
+def fit_descent_thrust(thrust, af: Airframe, ct):
     """Ctdes_low/high: relative least-squares ratios of OpenAP idle thrust to the fitted
     BADA max climb thrust below/above Hp_des, along the descent schedule (ISA).
 
     Hp_des rule: the altitude (500 ft grid, 5000 ft .. ceiling - 5000 ft) that minimises
     the total squared relative error of the two-level fit.
     """
-    m_des, v_des, _ = speeds["des"]
-    hp = np.arange(0.0, ceiling_ft + 1.0, 500.0)
+    m_des, v_des, _ = af.speeds["des"]
+    hp = np.arange(0.0, af.max_alt + 1.0, 500.0)
     tas = schedule_tas(hp, v_des, m_des)
     idle = np.asarray(thrust.descent_idle(tas=tas, alt=hp), dtype=float)
-    r = bada_tmax(ct, hp) / idle  # model/target for a unit coefficient
+    tmax = tmax_n(af, ct, hp, tas)
+    r = tmax / idle  # model/target for a unit coefficient
 
     def level(sel):
         c = float(np.sum(r[sel]) / np.sum(r[sel] ** 2))
         return c, float(np.sum((c * r[sel] - 1.0) ** 2))
 
     best = None
-    for h in np.arange(5000.0, ceiling_ft - 5000.0 + 1.0, HP_DES_GRID_FT):
+    for h in np.arange(5000.0, af.max_alt - 5000.0 + 1.0, HP_DES_GRID_FT):
         err = level(hp <= h)[1] + level(hp > h)[1]
         if best is None or err < best[0]:
             best = (err, float(h))
@@ -402,7 +425,7 @@ def fit_descent_thrust(thrust, ct, speeds, ceiling_ft):
     out = {}
     for key, sel in (("low", hp <= hp_des), ("high", hp > hp_des)):
         c = level(sel)[0]
-        out[key] = (c, stats(c * bada_tmax(ct, hp[sel]), idle[sel]))
+        out[key] = (c, stats(c * tmax[sel], idle[sel]))
     return out, hp_des, (hp, tas, idle)
 
 
@@ -427,7 +450,7 @@ def fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes):
     oew, mtow = masses["min"], masses["max"]
     ff_o, ff_b = [], []
     for m in (masses["ref"], oew + 0.3 * (mtow - oew), oew + 0.8 * (mtow - oew)):
-        v = mach2tas(m_cr, h_cr)
+        v = mach_to_tas(m_cr, h_cr * FT) / KT
         d = np.asarray(drag.clean(mass=m, tas=v, alt=h_cr), dtype=float)
         ff_o.append(np.asarray(fuel.at_thrust(d), dtype=float) * 60.0)
         ff_b.append(cf1 * (1.0 + v / cf2) * d / 1000.0)
@@ -450,31 +473,31 @@ def fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes):
     return [cf1, cf2], [cf3, cf4], cfcr, {"ff_cl": st_cl, "ff_cr": st_cr, "ff_idle": st_id}
 
 
-def max_altitude_ft(m, S, cd0, cd2, ct, cruise, dT, top_ft):
+def max_altitude_ft(af: Airframe, ct, m, dT, top_ft):
     """Highest Hp (<= top) up to which ROCD >= 300 ft/min holds at max climb thrust on
-    the cruise CAS/Mach schedule ``cruise`` = (Vcr1, Vcr2, Mcr); energy share factor 1."""
+    the cruise CAS/Mach schedule (Vcr2, Mcr), at ISA + dT; energy share factor 1."""
     hp = np.arange(10000.0, top_ft + 1.0, 50.0)
-    cas, mach = cruise[1], cruise[2]
-    tas = np.minimum(cas2tas(cas, hp, dT), mach2tas(mach, hp, dT))
-    roc = rocd_fpm(m, S, cd0, cd2, bada_tmax(ct, hp, dT), tas, hp, dT)
+    _, cas, mach = af.speeds["cr"]
+    tas = np.minimum(cas_to_tas(cas * KT, hp * FT, dT), mach_to_tas(mach, hp * FT, dT)) / KT
+    roc = rocd_fpm(af, ct, m, hp, tas, dT)[0]
     below = np.nonzero(roc < CEILING_ROC_FPM)[0]
     if below.size == 0:
         return float(top_ft)
     return float(hp[max(below[0] - 1, 0)])
 
 
-def derive_envelope(masses, S, cd0, cd2, ct, speeds, wrap, max_alt):
+def derive_envelope(af: Airframe, ct, wrap):
     """Hmax, G_w, G_t from the (calibrated) max climb thrust; returns (hmax, gw, gt, notes).
 
     Hmax = thrust-limited altitude at MTOW (ISA), raised to WRAP's lowest initial cruise
     altitude if lower; h(m_ref) is raised to WRAP's default maximum cruise altitude."""
     notes = []
+    masses, max_alt = af.masses, af.max_alt
     top = max_alt + 8000.0
-    cr = speeds["cr"]
-    h_mtow = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, 0.0, top)
-    h_ref = max_altitude_ft(masses["ref"], S, cd0, cd2, ct, cr, 0.0, top)
-    h_hot = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, CTC4 + GT_DELTA_K, top)
-    h_c4 = max_altitude_ft(masses["max"], S, cd0, cd2, ct, cr, CTC4, top)
+    h_mtow = max_altitude_ft(af, ct, masses["max"], 0.0, top)
+    h_ref = max_altitude_ft(af, ct, masses["ref"], 0.0, top)
+    h_hot = max_altitude_ft(af, ct, masses["max"], CTC4 + GT_DELTA_K, top)
+    h_c4 = max_altitude_ft(af, ct, masses["max"], CTC4, top)
     # WRAP floors (observed cruise altitudes): OpenAP's climb thrust is anchored at the
     # engine's cruise thrust, so the thrust-limited altitude at MTOW can be very low.
     floor_mtow = float(wrap._get_var("cr_h_init")["minimum"]) * 1000.0 / FT
@@ -499,7 +522,7 @@ def derive_configs(ac: dict, polar: dict, m_ref: float) -> dict:
     de_per_deg = 0.0046 if ac["engine"]["mount"] == "rear" else 0.0026
     out = {}
     for ph in ("CR", "IC", "TO", "AP", "LD"):
-        vs = math.sqrt(2.0 * m_ref * G0 / (RHO0 * S * CLMAX[ph])) / KT
+        vs = math.sqrt(2.0 * m_ref * atm.G0 / (atm.RHO0_ISA * S * CLMAX[ph])) / KT
         cd2 = 1.0 / (1.0 / k + math.pi * ar * de_per_deg * FLAP_DEG[ph])
         out[ph] = (CONFIG_NAME[ph], vs, cd0 + DCD0[ph], cd2)
     return out
@@ -526,23 +549,22 @@ def build_model(icao: str) -> Model:
     S = float(ac["wing"]["area"])
     configs = derive_configs(ac, drag.polar, masses["ref"])
     speeds = derive_speeds(wrap, vmo, mmo, notes)
+    af = Airframe(icao, int(ac["engine"]["number"]), masses, vmo, mmo, max_alt, S, configs,
+                  float(drag.polar["gears"]), speeds)
 
-    ct_fit, st_ct, climb_data = fit_climb_thrust(thrust, wrap, speeds, max_alt)
-    _, _, cd0_cr, cd2_cr = configs["CR"]
+    ct_fit, st_ct, climb_data = fit_climb_thrust(thrust, wrap, af)
 
     # Calibration (see CALIB_*): the smallest k >= 1 for which the aircraft at m_ref climbs at
     # >= 300 ft/min up to WRAP's mean initial cruise altitude.  The reduced-power band
     # (0.8 h_max) depends on the envelope, which depends on k: iterate (k only grows).
-    c_red = gpf_value("C_red_jet")
     h_target = min(wrap_mean(wrap, "cr_h_init") * 1000.0 / FT, max_alt)
     seg = (wrap_default(wrap, "cl_h_mach_const") * 1000.0 / FT,
            float(wrap._get_var("cl_vs_avg_mach_const")["minimum"]) / FPM)
     k = 1.0
     for _ in range(20):
         ct = [k * ct_fit[0], *ct_fit[1:]]
-        hmax, gw, gt, env_notes = derive_envelope(masses, S, cd0_cr, cd2_cr, ct, speeds, wrap, max_alt)
-        h_ceil_ref = min(max_alt, hmax + gw * (masses["max"] - masses["ref"]))
-        k_a, k_b = required_k(ct_fit, masses, S, cd0_cr, cd2_cr, speeds["cl"], h_target, h_ceil_ref, c_red, seg)
+        hmax, gw, gt, env_notes = derive_envelope(af, ct, wrap)
+        k_a, k_b = required_k(af, ct_fit, (hmax, gw, gt), h_target, seg)
         k_req = max(k_a, k_b)
         k_new = min(max(k, math.ceil(k_req * 1000.0) / 1000.0), CALIB_K_MAX)
         if k_new == k:
@@ -554,7 +576,7 @@ def build_model(icao: str) -> Model:
     if k_req > CALIB_K_MAX:
         notes.append(f"calibration k capped at {CALIB_K_MAX} (needs {k_req:.3f})")
 
-    des, hp_des, descent_data = fit_descent_thrust(thrust, ct, speeds, max_alt)
+    des, hp_des, descent_data = fit_descent_thrust(thrust, af, ct)
     cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes)
 
     clbo = CLMAX["CR"]
@@ -945,7 +967,7 @@ def dummy_ratios(ddir: Path) -> None:
     for n in DUMMY_NAMES[:3]:
         o = Parser.parseOPF(str(ddir), n).iloc[0]
         cd0, vs, ms = o["CD0"], o["Vstall"], o["mass"]
-        cl = {p: 2 * ms["reference"] * G0 / (RHO0 * o["S"] * (vs[p] * KT) ** 2) for p in CLMAX}
+        cl = {p: 2 * ms["reference"] * atm.G0 / (atm.RHO0_ISA * o["S"] * (vs[p] * KT) ** 2) for p in CLMAX}
         frac = (ms["reference"] - ms["minimum"]) / (ms["maximum"] - ms["minimum"])
         print(f"  {n}: CD0 " + " ".join(f"{p}={cd0[p] / cd0['CR']:.2f}" for p in CLMAX)
               + f" gear={cd0['GEAR_DOWN'] / cd0['CR']:.2f} | Vs " + " ".join(f"{vs[p] / vs['CR']:.3f}" for p in CLMAX)
@@ -985,31 +1007,22 @@ def self_check(models: list[Model]) -> None:
             ok &= syn.get(code) == target.ljust(6, "_")
         print(f"pyBADA: parsed {len(models)} OPF + {len(models)} APF, SYNONYM.NEW "
               f"({len(syn)} entries), BADA.GPF ({len(gpf)} rows): {'OK' if ok else 'FAILED'}")
-    try:
-        sys.path.insert(0, str(OUT_DIR.parent))
-        from viz_sim.performance.bada3 import load_bada_dir
-    except ImportError as exc:
-        print(f"viz_sim.performance.bada3.load_bada_dir not available ({exc}): skipped")
-    else:
-        loaded = load_bada_dir(str(OUT_DIR))
-        codes = [m.icao for m in models] + list(SYNONYMS)
-        resolved = [loaded.resolve(code) for code in codes]
-        ok &= len(loaded.models) == len(models) and len(resolved) == len(codes)
-        print(f"viz_sim load_bada_dir: {len(loaded.models)} models, {len(loaded.synonyms)} "
-              f"synonyms, resolved {len(resolved)} codes: {'OK' if ok else 'FAILED'}")
-        ok &= check_calibration_with_viz_sim(models, loaded)
+    from viz_sim.performance.bada3 import load_bada_dir
+
+    loaded = load_bada_dir(str(OUT_DIR))
+    codes = [m.icao for m in models] + list(SYNONYMS)
+    resolved = [loaded.resolve(code) for code in codes]
+    ok &= len(loaded.models) == len(models) and len(resolved) == len(codes)
+    print(f"viz_sim load_bada_dir: {len(loaded.models)} models, {len(loaded.synonyms)} "
+          f"synonyms, resolved {len(resolved)} codes: {'OK' if ok else 'FAILED'}")
+    ok &= check_calibration_with_viz_sim(models, loaded)
 
     print("\nROCD sanity: FL100, 290 KCAS, m_ref, ISA, max climb thrust (calibrated), clean polar")
     print(f"{'type':5} {'k':>6} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
+    h, tas = 10000.0, float(cas_to_tas(290.0 * KT, 10000.0 * FT)) / KT
     for m in models:
-        tas = float(cas2tas(290.0, 10000.0))
-        _, rho, _ = isa(10000.0)
-        _, _, cd0, cd2 = m.configs["CR"]
-        thrust = float(bada_tmax(m.ct, 10000.0))
-        v = tas * KT
-        cl = 2 * m.mass["ref"] * G0 / (rho * v**2 * m.S)
-        drag = 0.5 * rho * v**2 * m.S * (cd0 + cd2 * cl**2)
-        roc = float(rocd_fpm(m.mass["ref"], m.S, cd0, cd2, thrust, tas, 10000.0))
+        roc, thrust, drag = (float(x[0]) for x in rocd_fpm(m.airframe, m.ct, m.mass["ref"], h, tas))
+        cl = 2 * m.mass["ref"] * atm.G0 / (float(atm.density(h * FT)) * (tas * KT) ** 2 * m.S)
         lo, hi = ROCD_BOUNDS[m.n_eng]
         flag = "" if lo <= roc <= hi else f"OUTLIER (expected {lo:.0f}-{hi:.0f})"
         ok &= not flag
@@ -1020,13 +1033,12 @@ def self_check(models: list[Model]) -> None:
 
 
 def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
-    """Cross-check the script's ROCD against viz_sim's ``vertical`` at every type's calibration
-    altitude, then fly viz_sim's climb profile at m_ref (ISA) and report the reached altitude."""
-    from viz_sim.performance.coefficients import GlobalValues, gather
-    from viz_sim.performance.configuration import CLIMB, max_altitude
+    """Cross-check the ROCD the calibration used (viz_sim's ``vertical`` on the unrounded fitted
+    values, the script's climb schedule) against viz_sim flying the written files (parsed, on the
+    APF schedule) at every type's calibration altitude, then fly viz_sim's climb profile at m_ref
+    (ISA) and report the reached altitude."""
     from viz_sim.performance.profile import fly_profiles
     from viz_sim.performance.schedule import scheduled_speed
-    from viz_sim.performance.vertical import vertical
 
     glob = GlobalValues.from_gpf(loaded.gpf)
     ams = [loaded.models[m.stem] for m in models]
@@ -1037,19 +1049,14 @@ def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
     speed, held = scheduled_speed(coef, glob, ph, h, mass)
     vv = vertical(coef, glob, ph, h, speed, held, mass).vv / FPM
     ceil = max_altitude(coef, mass) / FT
-    c_red = gpf_value("C_red_jet")
-    ours = np.array([
-        float(climb_rocd_fpm(m.ct, m.mass, m.S, m.configs["CR"][2], m.configs["CR"][3], m.apf["cl"],
-                             m.h_target, c, c_red))
-        for m, c in zip(models, ceil, strict=True)
-    ])
+    ours = np.array([float(climb_vv_fpm(m.airframe, m.ct, (m.hmax, m.gw, m.gt), m.h_target)[0]) for m in models])
     dev = float(np.max(np.abs(vv - ours)))
     ok = dev < 5.0
     for m, a, b in zip(models, ours, vv, strict=True):
         if abs(a - b) >= 5.0:
             print(f"  {m.icao}: script {a:.0f} ft/min, viz_sim {b:.0f} ft/min at {m.h_target:.0f} ft")
-    print(f"\nROCD at the calibration altitude, script vs viz_sim vertical(): max |diff| {dev:.2f} ft/min: "
-          f"{'OK' if ok else 'FAILED'}")
+    print(f"\nROCD at the calibration altitude, fitted (unrounded) vs the written files in viz_sim: "
+          f"max |diff| {dev:.2f} ft/min: {'OK' if ok else 'FAILED'}")
     profs = fly_profiles(ams, glob, "climb")
     print("Climb-thrust calibration (m_ref, ISA, climb schedule). k(a): ROCD >= 300 ft/min up to h_cal;")
     print("k(b): mean ROCD from h_M (WRAP Mach-climb start) to h_cal >= WRAP minimum Mach-segment rate;")
@@ -1057,17 +1064,15 @@ def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
     print(f"{'type':5} {'k':>6} {'k(a)':>6} {'k(b)':>6} {'h_cal ft':>8} {'ROCD@h_cal':>10} {'h_M ft':>7} "
           f"{'WRAP min':>8} {'mean h_M-h_cal':>14} {'ROCD@FL100':>10} {'reached ft':>10} {'ceiling ft':>10} "
           f"{'Vv0 fpm':>7} {'mean Vv':>7}")
-    c_red = gpf_value("C_red_jet")
+    tas100 = float(cas_to_tas(290.0 * KT, 10000.0 * FT)) / KT
     for m, p, r, c in zip(models, profs, vv, ceil, strict=True):
         reached = p.h[-1] / FT
         ok &= reached >= min(p.ceiling / FT, m.h_target) - 100.0 or m.k_needed > CALIB_K_MAX
-        _, _, cd0, cd2 = m.configs["CR"]
         h0 = min(m.calib_seg[0], m.h_target - 2000.0)
         hs = _calib_grid(h0, m.h_target, 50.0, m.apf["cl"], c)
-        roc = climb_rocd_fpm(m.ct, m.mass, m.S, cd0, cd2, m.apf["cl"], hs, c, c_red)
+        roc = climb_vv_fpm(m.airframe, m.ct, (m.hmax, m.gw, m.gt), hs)
         seg_mean = (hs[-1] - hs[0]) / np.trapezoid(1.0 / roc, hs)
-        roc100 = float(rocd_fpm(m.mass["ref"], m.S, cd0, cd2, float(bada_tmax(m.ct, 10000.0)),
-                                float(cas2tas(290.0, 10000.0)), 10000.0))
+        roc100 = float(rocd_fpm(m.airframe, m.ct, m.mass["ref"], 10000.0, tas100)[0][0])
         print(f"{m.icao:5} {m.k_thrust:6.3f} {m.k_parts[0]:6.3f} {m.k_parts[1]:6.3f} {m.h_target:8.0f} {r:10.0f} "
               f"{h0:7.0f} {m.calib_seg[1]:8.0f} {seg_mean:14.0f} {roc100:10.0f} {reached:10.0f} "
               f"{p.ceiling / FT:10.0f} {p.vv[0] / FPM:7.0f} {np.mean(p.vv) / FPM:7.0f}")
