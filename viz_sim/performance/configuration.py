@@ -12,13 +12,13 @@ from viz_sim.physics.jit import jit, per_aircraft
 TEN_KT = 10.0 * units.KT
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def stall_speed_s(co, i, config, mass):
     """Stall CAS at the actual mass: V_stall,ref sqrt(m / m_ref) (BADA 3.5-2)."""
     return co[i].vstall[config] * math.sqrt(mass / co[i].mass_ref)
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     """Configuration code (BADA 3 user manual 3.5, "aerodynamic configuration").
 
@@ -38,7 +38,7 @@ def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     return CR
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def max_altitude_s(co, i, mass, dti):
     """Maximum altitude (BADA 3.5-4): min(h_MO, h_max + G_t (dT - Ctc4) + G_w (m_max - m))."""
     if co[i].hmax <= 0.0:

@@ -25,7 +25,7 @@ JET_DESCENT_EDGES_FT = (1000.0, 1500.0, 2000.0, 3000.0, 0.0)
 PISTON_DESCENT_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def capped_increment_s(h, base, increments, first, n_inc, edges_ft, cap):
     """BADA's increments over a minimum speed below the edges: ``base + increments[first + k]`` below
     ``edges_ft[k]``, each no faster than the next one up and the last capped at ``cap``; -1 above the
@@ -39,7 +39,7 @@ def capped_increment_s(h, base, increments, first, n_inc, edges_ft, cap):
     return -1.0
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def climb_cas_s(co, gv, i, h, mass):
     """Climb CAS below the crossover (BADA 4.1: 250 kt below FL100, V_cl2 above; increments over
     C_v_min V_stall,TO near the ground: V_cl_1..5 for jets, V_cl_6..8 for the others)."""
@@ -54,7 +54,7 @@ def climb_cas_s(co, gv, i, h, mass):
     return v1 if h < H_FL100 else co[i].v_cl2
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def descent_cas_s(co, gv, i, h, mass):
     """Descent CAS below the crossover (BADA 4.3: V_des1 capped at 220 kt below 6,000 ft and 250 kt
     below 10,000 ft; increments over C_v_min V_stall,LD near the ground)."""
@@ -74,13 +74,13 @@ def descent_cas_s(co, gv, i, h, mass):
     return v1 if h < H_FL100 else co[i].v_des2
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def cruise_cas_s(co, i, h):
     """Cruise CAS below the crossover (BADA 4.2, simplified: V_cr1 below FL100 capped at 250 kt)."""
     return min(co[i].v_cr1, KT250) if h < H_FL100 else co[i].v_cr2
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def scheduled_speed_s(co, gv, i, phase, h, mass):
     """(speed, mach_held): the CAS (m/s) below the phase's crossover altitude, its Mach above."""
     if phase == CLIMB:

@@ -66,7 +66,7 @@ def energy_rate_s(thrust, dthrust, drag_, ddrag, tas, dtas, d2tas, mass, theta_r
 energy_rate = elementwise(energy_rate_s, 3, defaults=(1.0,))
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def vertical_s(co, gv, i, phase, h, tas, dtas, d2tas, cas, p, bank, h_ground, mass, dti, config):
     """BADA Vv and av (Eq. 2-10) of aircraft i holding its speed (TAS and its altitude derivatives
     given; ``cas`` the CAS it flies, ``p`` the pressure at h): max climb thrust in climb, BADA

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from viz_sim.physics.geodesy import ecef
+from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.separation import search as sep
 from viz_sim.separation.pairlist import PairList
 
@@ -17,16 +17,8 @@ PROBE_S = 4.0
 #: per replication even when it never gets below the minimum.
 PROXIMITY_FACTOR = 3.0
 #: Skins of the kept pair lists, in multiples of the minima: larger means fewer rebuilds but longer
-#: lists (see :mod:`viz_sim.pairlist`; the pairs found do not depend on them).
+#: lists (see :mod:`viz_sim.separation.pairlist`; the pairs found do not depend on them).
 SKIN_H, SKIN_V = 1.0, 1.0
-
-
-def ground_ecef(lat, lon, track, gs):
-    """ECEF ground position (h = 0) and horizontal ground velocity vector of each aircraft."""
-    x, y, z = ecef(lat, lon, 0.0)
-    vn, ve = gs * np.cos(track), gs * np.sin(track)
-    sl, cl, sp, cp = np.sin(lon), np.cos(lon), np.sin(lat), np.cos(lat)
-    return x, y, z, -sp * cl * vn - sl * ve, -sp * sl * vn + cl * ve, cp * vn
 
 
 @njit(cache=True)
@@ -77,19 +69,22 @@ class SeparationMonitor:
         self.now_predicted = (sep._EMPTY_I, sep._EMPTY_I)
 
     def observe(self, state, ground=None) -> None:
-        """Check one state. ``ground``: its (x, y, z, vx, vy, vz) from :func:`ground_ecef`, if
-        the stepper already has them."""
-        active = state.active
-        x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs) \
-            if ground is None else ground
+        """Check one state. ``ground``: its (x, y, z, vx, vy, vz, h, vv, active), contiguous, if the
+        stepper already has them (else they come from the state, by
+        :func:`viz_sim.physics.geodesy.ground_ecef_s`)."""
+        if ground is None:
+            x, y, z, vx, vy, vz = ground_ecef(state.lat, state.lon, state.track_true, state.gs)
+            h, vv, active = state.h, state.vv, state.active
+        else:
+            x, y, z, vx, vy, vz, h, vv, active = ground
         # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
-        i, j, d2, dv = self.near.near(x, y, z, state.h, self.rep, active)
+        i, j, d2, dv = self.near.near(x, y, z, h, self.rep, active)
         i, j, dh, dv = _closest(self.rep, i, j, d2, dv, self._h2, self.min_h, self.min_v)
         self.now_los = (i, j)
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
-            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, state.h, state.vv, self.rep, active,
+            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, h, vv, self.rep, active,
                                                  self.h_sep, self.v_sep, self.lookahead, cache=self._probe_cache)
             self.now_predicted = (pi, pj)
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)

@@ -46,7 +46,7 @@ def phase_after_clearance_s(phase, h, alt_cmd):
     return phase
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit
 def route_track_s(lat, lon, track, gs, bank_nom, wp_next, wp_end, route, dt):
     """Desired true track along the route and the next waypoint after fly-by sequencing:
     ``(track, wp_next, passed)``.
@@ -114,7 +114,7 @@ def wind_correction_s(track, tas, wind_n, wind_e):
     return mod_s(track - math.asin(min(max(cross / max(tas, 1.0), -1.0), 1.0)), TWO_PI)
 
 
-@jit(inline="always")  # (takes a table: inlined, so no per-call copy of it)
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev, mass, dti):
     """Target CAS (m/s) and whether it is the schedule's Mach: a command, else the BADA/APF
     schedule for the phase (``sched_cas``: its CAS, of a Mach where ``held``), never above V_MO.

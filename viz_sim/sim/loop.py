@@ -53,8 +53,23 @@ def stepper_for(sim: Simulation):
     return Stepper(sim.setup, sim.config)
 
 
-def _same_motion(a, b) -> bool:
-    return all(getattr(a, k) is getattr(b, k) for k in ("lat", "lon", "gs", "track_true"))
+def _same(a, b, names) -> bool:
+    return all(getattr(a, k) is getattr(b, k) for k in names)
+
+
+def monitor_input(ground, state):
+    """The monitor's input for ``state`` from the stepper's last output ``ground`` = (its state,
+    (x, y, z, vx, vy, vz, h, vv, active)): each part as long as no command has replaced the state
+    fields it comes from (the same values whatever else the batch holds: a replication's result must
+    not depend on its neighbours' commands); None where the monitor must compute it from the state."""
+    if not ground:
+        return None
+    last, cols = ground
+    if not _same(last, state, ("lat", "lon", "gs", "track_true")):
+        return None
+    if _same(last, state, ("h", "vv", "spawned", "phase")):
+        return cols
+    return (*cols[:6], state.h, state.vv, state.active)
 
 
 class _DeferredInterrupt:
@@ -103,17 +118,14 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
             if stop.requested:
                 interrupted = True
                 break
+            inputs = monitor_input(getattr(advance, "ground_ecef", None), state)
             if monitor is not None:
-                ground = getattr(advance, "ground_ecef", None)
-                # the stepper's ECEF of this state's position and ground velocity: commands change
-                # neither, so they stay valid after one (the same values whatever else the batch
-                # holds: a replication's result must not depend on its neighbours' commands)
-                monitor.observe(state, ground[1] if ground and _same_motion(ground[0], state) else None)
+                monitor.observe(state, inputs)
             for obs in observers:
                 obs(state, monitor)
             if k == total:
                 break
-            ac_steps += int(np.count_nonzero(state.active))
+            ac_steps += int(np.count_nonzero(inputs[8] if inputs else state.active))
             state = advance(state)
             state = commands.apply(state, table, state.t - dt, state.t)
             if k == 0:

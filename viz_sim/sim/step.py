@@ -109,8 +109,11 @@ CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
     "sched_h", "sched_phase",  # keys of the scheduled speed below
     "sched", "sched_held", "sched_cas",  # CAS or Mach, 1.0 if a Mach, its CAS
     "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon")], align=True)
-#: the separation monitor's input per aircraft: ground position and ground velocity, ECEF (m, m/s)
-GROUND_DTYPE = np.dtype([(k, np.float64) for k in ("x", "y", "z", "vx", "vy", "vz")], align=True)
+#: the separation monitor's input, one row of a (9, n) array per quantity, so that each is a
+#: contiguous column the searches take as it is (no copy per step): ground position and ground
+#: velocity in ECEF (m, m/s), and of the new state its pressure altitude, Vv and 1.0 where flying
+GROUND_ROWS = ("x", "y", "z", "vx", "vy", "vz", "h", "vv", "active")
+GX, GY, GZ, GVX, GVY, GVZ, GH, GVV, GACTIVE = range(len(GROUND_ROWS))
 
 
 def empty_cache(n: int) -> np.ndarray:
@@ -140,15 +143,21 @@ def _jitf(fn):
 
 
 @_jit
+def _write_monitored(g, so, i):
+    g[GH, i], g[GVV, i] = so[i].h, so[i].vv
+    g[GACTIVE, i] = 1.0 if (so[i].spawned and so[i].phase != LANDED) else 0.0
+
+
+@_jit
 def _write(g, i, sp, cp, sl, cl, v_n, v_e):
     x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
-    g[i].x, g[i].y, g[i].z, g[i].vx, g[i].vy, g[i].vz = x, y, z, vx, vy, vz
+    g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
 @_jit
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
-    g[i].x, g[i].y, g[i].z, g[i].vx, g[i].vy, g[i].vz = x, y, z, vx, vy, vz
+    g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
 @_jit
@@ -243,6 +252,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     phase = si[i].phase
     if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
         _write_ground(ground, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
+        _write_monitored(ground, so, i)
         return 0
     dti, mass = ac[i].dt_isa, ac[i].mass
     lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
@@ -398,6 +408,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
         _write(ground, i, s_new, c_new, sl, cl, v_n, v_e)
         cache[i].lat, cache[i].sin_lat, cache[i].cos_lat = lat_new, s_new, c_new
         cache[i].lon, cache[i].sin_lon, cache[i].cos_lon = lon_new, sl, cl
+    _write_monitored(ground, so, i)
     return bad
 
 
@@ -416,26 +427,25 @@ class Stepper:
         self.settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical),
                                      float(cfg.wind_n), float(cfg.wind_e))
         self.cache = empty_cache(len(setup))
-        self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz)) of the last step
+        self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz, h, vv, active)) of the last step
 
     def __call__(self, state: FleetState) -> FleetState:
         out = records(STATE_DTYPE, len(state.lat), zero=False)
-        ground = records(GROUND_DTYPE, len(state.lat), zero=False)
+        ground = np.empty((len(GROUND_ROWS), len(state.lat)))
         bad = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec,
                           self.settings, self.cache, ground)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         new = FleetState.from_records(state.t + self.cfg.dt, out)
-        g = ground.view(np.ndarray)
-        self.ground_ecef = (new, tuple(np.ascontiguousarray(g[k]) for k in GROUND_DTYPE.names))
+        self.ground_ecef = (new, (*ground[:GACTIVE], ground[GACTIVE] != 0.0))
         return new
 
 
-@_kernel
+@_jitf  # (once per run: serial, cheaper to compile than a parallel loop)
 def initial_kernel(si, so, ac, co, gva, cfg):
     """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
     BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track."""
-    for i in prange(si.size):
+    for i in range(si.size):
         initial_aircraft(i, si, so, ac, co, gva[0], cfg)
 
 
