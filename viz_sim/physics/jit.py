@@ -17,10 +17,13 @@ from numba import config, njit
 FAST = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
 
-def jit(fn=None, *, inline: str = "never"):
+def jit(fn=None, *, inline: str = "never", parallel: bool = False):
     """``njit`` with the project's options: cached, numpy's error model (x/0 -> inf, no exception),
-    FAST math. ``inline="always"`` inlines a small function into its callers' IR."""
+    FAST math. ``inline="always"`` inlines a small function into its callers' IR; ``parallel``: a
+    ``prange`` loop over the threads."""
     def wrap(f):
+        if parallel:  # (njit rejects inline with parallel; a parallel loop is never inlined)
+            return njit(cache=True, error_model="numpy", fastmath=set(FAST), parallel=True)(f)
         return njit(cache=True, error_model="numpy", fastmath=set(FAST), inline=inline)(f)
     return wrap(fn) if fn is not None else wrap
 

@@ -31,7 +31,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import config as numba_config
 from numba import prange
 
 from viz_sim import units
@@ -51,7 +50,7 @@ from viz_sim.physics.geodesy import (
     sin_cos_add_s,
     wrap_pi_s,
 )
-from viz_sim.physics.jit import FAST
+from viz_sim.physics.jit import jit
 from viz_sim.physics.lateral import lateral_step_s, sign_s
 from viz_sim.physics.magnetic import declination_s
 from viz_sim.physics.tas_model import cas_hold_s, mach_hold_s
@@ -122,45 +121,25 @@ def empty_cache(n: int) -> np.ndarray:
     return out
 
 
-def _kernel(fn):
-    if numba_config.DISABLE_JIT:
-        return fn
-    from numba import njit
-
-    return njit(cache=True, parallel=True, error_model="numpy", fastmath=set(FAST))(fn)
-
-
-def _jit(fn):
-    from viz_sim.physics.jit import jit
-
-    return jit(fn, inline="always")
-
-
-def _jitf(fn):
-    from viz_sim.physics.jit import jit
-
-    return jit(fn)
-
-
-@_jit
+@jit(inline="always")
 def _write_monitored(g, so, i):
     g[GH, i], g[GVV, i] = so[i].h, so[i].vv
     g[GACTIVE, i] = 1.0 if (so[i].spawned and so[i].phase != LANDED) else 0.0
 
 
-@_jit
+@jit(inline="always")
 def _write(g, i, sp, cp, sl, cl, v_n, v_e):
     x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@_jit
+@jit(inline="always")
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@_jit
+@jit(inline="always")
 def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, av_mag, vv_app, dt,
                          bada_vertical):
     """The paper's flip-flop of the vertical source, Eq. 11-12 and the level-off:
@@ -210,7 +189,7 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
     return h_new, vv_new, av_now, (vv_bada if use_bada else vv_target), reached, use_bada
 
 
-@_kernel
+@jit(parallel=True)
 def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
     the monitor's input to ``ground``; returns how many aircraft left the declination grid.
@@ -227,7 +206,7 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground)
     return bad
 
 
-@_jitf
+@jit
 def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
     """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
@@ -238,7 +217,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, 
     return bad
 
 
-@_jit
+@jit(inline="always")
 def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
     """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid."""
     n_wp = route.size
@@ -441,7 +420,7 @@ class Stepper:
         return new
 
 
-@_jitf  # (once per run: serial, cheaper to compile than a parallel loop)
+@jit  # (once per run: serial, cheaper to compile than a parallel loop)
 def initial_kernel(si, so, ac, co, gva, cfg):
     """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
     BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track."""
@@ -449,7 +428,7 @@ def initial_kernel(si, so, ac, co, gva, cfg):
         initial_aircraft(i, si, so, ac, co, gva[0], cfg)
 
 
-@_jitf
+@jit
 def initial_aircraft(i, si, so, ac, co, gv, cfg):
     so[i] = si[i]
     h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
