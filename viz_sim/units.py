@@ -18,10 +18,6 @@ LB = 0.45359237  # kg per lb
 DEG = np.pi / 180.0  # rad per deg
 
 
-def ft_to_m(x):
-    return np.asarray(x, dtype=float) * FT
-
-
 def m_to_ft(x):
     return np.asarray(x, dtype=float) / FT
 
