@@ -1,0 +1,43 @@
+"""The compiled-code cache is keyed by the whole package source, so an edit to one physics function
+can never leave a stale copy of it inside a cached caller."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from viz_sim import numba_cache
+
+
+def test_any_source_edit_changes_the_key(tmp_path):
+    root = tmp_path / "pkg"
+    shutil.copytree(numba_cache.PACKAGE, root, ignore=shutil.ignore_patterns("__pycache__", "*.nb?"))
+    k0 = numba_cache.source_key(root)
+    assert k0 == numba_cache.source_key(root)  # deterministic
+    drag = root / "performance" / "drag.py"
+    drag.write_text(drag.read_text().replace("c0, c2 = co[i].cd0[config], co[i].cd2[config]",
+                                             "c0, c2 = 1.1 * co[i].cd0[config], co[i].cd2[config]"))
+    k1 = numba_cache.source_key(root)
+    assert k1 != k0
+    (root / "performance" / "drag.py").unlink()
+    assert numba_cache.source_key(root) not in (k0, k1)
+
+
+def _cache_dir_seen(env):
+    code = "import os, viz_sim, numba; print(os.environ.get('NUMBA_CACHE_DIR')); print(numba.config.CACHE_DIR)"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return out.stdout.split()
+
+
+def test_import_points_numba_at_the_source_folder(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["VIZ_SIM_CACHE_DIR"] = str(tmp_path)
+    seen_env, seen_numba = _cache_dir_seen(env)
+    expected = str(tmp_path / "numba" / numba_cache.source_key())
+    assert seen_env == expected and Path(seen_numba) == Path(expected)
+
+
+def test_a_users_numba_cache_dir_is_left_alone(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "mine")}
+    assert _cache_dir_seen(env) == [str(tmp_path / "mine")] * 2
