@@ -48,7 +48,5 @@ def max_altitude_s(co, i, mass, dti):
     return min(co[i].hmo, h)
 
 
-# array forms: f(coef, [glob,] *arrays), one element per row of coef
-stall_speed = per_aircraft(stall_speed_s)
-configuration = per_aircraft(configuration_s, with_glob=True, dtypes=(int,))
+# array form: f(coef, *arrays), one element per row of coef
 max_altitude = per_aircraft(max_altitude_s, defaults=(0.0,))

@@ -11,6 +11,7 @@ from __future__ import annotations
 from viz_sim import units
 from viz_sim.performance.codes import CLIMB, DESCENT, JET, LD, PISTON, TO
 from viz_sim.performance.configuration import stall_speed_s
+from viz_sim.physics.airspeed import mach_to_cas_s
 from viz_sim.physics.jit import jit, per_aircraft
 
 FT = units.FT
@@ -96,7 +97,13 @@ def scheduled_speed_s(co, gv, i, phase, h, mass):
     return cruise_cas_s(co, i, h), False
 
 
+@jit
+def scheduled_cas_s(co, gv, i, phase, h, mass, dti):
+    """``(mach_held, cas)``: :func:`scheduled_speed_s` as the CAS it means at h (a Mach's CAS)."""
+    speed, held = scheduled_speed_s(co, gv, i, phase, h, mass)
+    return held, (mach_to_cas_s(speed, h, dti) if held else speed)
+
+
 # array forms: f(coef, glob, *arrays), one element per row of coef
-climb_cas = per_aircraft(climb_cas_s, with_glob=True)
-descent_cas = per_aircraft(descent_cas_s, with_glob=True)
 scheduled_speed = per_aircraft(scheduled_speed_s, 2, with_glob=True, dtypes=(float, bool))
+scheduled_cas = per_aircraft(scheduled_cas_s, 2, with_glob=True, dtypes=(bool, float))

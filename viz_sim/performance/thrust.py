@@ -75,7 +75,4 @@ def reduced_climb_power_s(co, i, h, mass, h_ceiling):
 
 
 # array forms: f(coef, *arrays), one element per row of coef
-temperature_factor = per_aircraft(temperature_factor_s, defaults=(0.0,))
 max_climb = per_aircraft(max_climb_s, 2, defaults=(0.0,))
-descent_ratio = per_aircraft(descent_ratio_s)
-reduced_climb_power = per_aircraft(reduced_climb_power_s)

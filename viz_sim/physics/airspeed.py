@@ -78,7 +78,6 @@ def crossover_altitude_s(cas, mach):
 
 
 # array forms (dT_ISA defaults to 0)
-impact_pressure_ratio = elementwise(impact_pressure_ratio_s)
 cas_to_tas = elementwise(cas_to_tas_s, defaults=(0.0,))
 tas_to_cas = elementwise(tas_to_cas_s, defaults=(0.0,))
 tas_to_mach = elementwise(tas_to_mach_s, defaults=(0.0,))

@@ -151,10 +151,7 @@ def _radii_lat(lat):
 
 # array forms
 radii = elementwise(_radii_lat, 2)
-wrap_lon_rad = elementwise(wrap_pi_s)
 advance = elementwise(advance_s, 2)
 ecef = elementwise(ecef_s, 3)
 enu = elementwise(enu_s, 3)
 ground_ecef = elementwise(ground_ecef_s, 6)
-local_offset = elementwise(local_offset_s, 2)
-bearing_distance = elementwise(bearing_distance_s, 2)

@@ -14,7 +14,7 @@ import math
 
 from viz_sim.physics.atmosphere import G0
 from viz_sim.physics.geodesy import TWO_PI, mod_s, wrap_pi_s
-from viz_sim.physics.jit import elementwise, jit
+from viz_sim.physics.jit import jit
 
 CAPTURE_TOL_RAD = 1e-4  # heading error and bank below which the heading is captured
 
@@ -78,9 +78,3 @@ def lateral_step_s(heading, bank, heading_cmd, tas, bank_nom, roll_rate, dt):
     hdg_new, hdg_mid = turn_s(heading, bank, bank_new, tas, dt)
     hdg_new, bank_new = capture_s(heading, hdg_new, bank_new, heading_cmd, roll_rate, dt)
     return bank_cmd, bank_new, hdg_new, hdg_mid
-
-
-# array forms
-wrap_pi = elementwise(wrap_pi_s)
-turn_radius = elementwise(turn_radius_s)
-lateral_step = elementwise(lateral_step_s, 4)

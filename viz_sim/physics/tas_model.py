@@ -9,15 +9,13 @@
   paper's jump in V_TAS (and so in Vv and av) at the tropopause.
 
 A held Mach gives ``V = M a(h)`` in both models. :func:`cas_hold_s` and :func:`mach_hold_s` are the
-compiled scalar functions the step calls; :func:`cas_hold`, :func:`mach_hold`, :func:`tas_hold` and
+compiled scalar functions the step calls; :func:`cas_hold`, :func:`mach_hold` and
 :func:`tas_per_cas` their array forms. Units: m/s, 1/s and 1/(m s).
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 from viz_sim.physics import atmosphere as atm
 from viz_sim.physics.airspeed import pow_inv_mu_s
@@ -124,7 +122,6 @@ def _cas_hold4(cas, h, dti, paper):
 
 
 _cas_hold_a = elementwise(_cas_hold4, 4)
-_tas_hold_a = elementwise(tas_hold_s, 3)
 mach_hold = elementwise(mach_hold_s, 3, defaults=(0.0,))
 
 
@@ -136,9 +133,3 @@ def cas_hold(cas, h, dt_isa=0.0, tas_model="bada"):
 def tas_per_cas(cas, h, dt_isa=0.0, tas_model="bada"):
     """dV_TAS/dV_CAS at fixed altitude (arrays)."""
     return _cas_hold_a(cas, h, dt_isa, check_model(tas_model) == "paper")[3]
-
-
-def tas_hold(speed, mach_held, h, dt_isa=0.0, tas_model="bada"):
-    """TAS and derivatives where ``speed`` is a CAS (m/s) or, where ``mach_held``, a Mach number."""
-    return _tas_hold_a(speed, np.asarray(mach_held, dtype=float), h, dt_isa,
-                       check_model(tas_model) == "paper")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from viz_sim.physics.jit import elementwise, jit
+from viz_sim.physics.jit import jit
 from viz_sim.physics.lateral import sign_s
 
 
@@ -39,9 +39,3 @@ def level_off_vv_s(h, h_target, vv, av_mag, vv_now, dt):
     half = 0.5 * av_mag * dt
     left = max(abs(dh) - 0.5 * abs(vv_now) * dt, 0.0)
     return sign_s(dh) * min(abs(vv), math.sqrt(half * half + 2.0 * av_mag * left) - half)
-
-
-# array forms
-vertical_turn = elementwise(vertical_turn_s)
-altitude_step = elementwise(altitude_step_s, 2)
-level_off_vv = elementwise(level_off_vv_s, defaults=(0.0, 0.0))

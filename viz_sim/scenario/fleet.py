@@ -59,8 +59,7 @@ def schedule_ias(bada, models, phases, alt_m, mass_kg, dt_isa_k: float = 0.0) ->
     scheduled Mach. ``approach`` uses the descent schedule."""
     from viz_sim.performance.codes import CLIMB, CRUISE, DESCENT
     from viz_sim.performance.coefficients import GlobalValues, gather
-    from viz_sim.performance.schedule import scheduled_speed
-    from viz_sim.physics.airspeed import mach_to_cas
+    from viz_sim.performance.schedule import scheduled_cas
 
     glob = GlobalValues.from_gpf(bada.gpf)
     stems = sorted({m.code for m in models})
@@ -68,8 +67,7 @@ def schedule_ias(bada, models, phases, alt_m, mass_kg, dt_isa_k: float = 0.0) ->
     coef = gather([by_stem[s] for s in stems], glob).take([stems.index(m.code) for m in models])
     code = np.array([{"climb": CLIMB, "descent": DESCENT, "approach": DESCENT}.get(p, CRUISE) for p in phases])
     h = np.asarray(alt_m, dtype=float)
-    speed, held = scheduled_speed(coef, glob, code, h, np.asarray(mass_kg, dtype=float))
-    return np.where(held, mach_to_cas(speed, h, dt_isa_k), speed)
+    return scheduled_cas(coef, glob, code, h, np.asarray(mass_kg, dtype=float), dt_isa_k)[1]
 
 
 def expand_fleet(spec: FleetSpec, *, fixes: dict[str, Fix], runways: dict[str, Runway], bada=None,

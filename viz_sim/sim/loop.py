@@ -16,6 +16,7 @@ import numpy as np
 from viz_sim.separation.monitor import SeparationMonitor
 from viz_sim.sim import commands
 from viz_sim.sim.build import Simulation
+from viz_sim.sim.step import GACTIVE
 
 
 @dataclass
@@ -125,7 +126,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                 obs(state, monitor)
             if k == total:
                 break
-            ac_steps += int(np.count_nonzero(inputs[8] if inputs else state.active))
+            ac_steps += int(np.count_nonzero(inputs[GACTIVE] if inputs else state.active))
             state = advance(state)
             state = commands.apply(state, table, state.t - dt, state.t)
             if k == 0:

@@ -37,10 +37,10 @@ from viz_sim import units
 from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LD, TO
 from viz_sim.performance.configuration import configuration_s, max_altitude_s
 from viz_sim.performance.energy_share import speed_change_s
-from viz_sim.performance.schedule import scheduled_speed_s
+from viz_sim.performance.schedule import scheduled_cas_s
 from viz_sim.performance.vertical import vertical_s
 from viz_sim.physics import atmosphere as atm
-from viz_sim.physics.airspeed import mach_to_cas_s, tas_to_cas_s
+from viz_sim.physics.airspeed import tas_to_cas_s
 from viz_sim.physics.geodesy import (
     TWO_PI,
     advance_sc_s,
@@ -98,6 +98,12 @@ class StepSettings(NamedTuple):
     wind_e: float
 
 
+def step_settings(cfg) -> StepSettings:
+    """The scalar settings of a :class:`~viz_sim.sim.state.StepConfig`, as the kernels take them."""
+    return StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
+                        float(cfg.wind_e))
+
+
 #: per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed of
 #: an unchanged (h, schedule phase), and the sines and cosines of the position (the next step's come
 #: from these by angle addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN keys
@@ -106,7 +112,7 @@ CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
     "h", "ias",  # keys of the air data below
     "p", "tas", "dtas", "d2tas", "dtas_dcas",
     "sched_h", "sched_phase",  # keys of the scheduled speed below
-    "sched", "sched_held", "sched_cas",  # CAS or Mach, 1.0 if a Mach, its CAS
+    "sched_held", "sched_cas",  # 1.0 if the schedule holds a Mach; the CAS it holds
     "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon")], align=True)
 #: the separation monitor's input, one row of a (9, n) array per quantity, so that each is a
 #: contiguous column the searches take as it is (no copy per step): ground position and ground
@@ -194,9 +200,8 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground)
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
     the monitor's input to ``ground``; returns how many aircraft left the declination grid.
 
-    (The body is a function of its own, called per chunk of aircraft: numba 0.68's parfors
-    mis-compile stores through NamedTuple fields written inside a ``prange`` body, while a called
-    function handles them correctly; a call per chunk, not per aircraft, passes the structures once.)"""
+    (The body is a function called once per chunk of aircraft, so its arguments are passed once a
+    chunk, not once an aircraft.)"""
     n = si.size
     n_chunks = min(n, CHUNKS)
     bad = 0
@@ -283,13 +288,12 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
             spd_cmd, spd_mach = route[kw].ias, False
     # ---- speed: target CAS (the schedule's is kept while h and its phase are unchanged)
     h_ground = elev if phase == APPROACH else 0.0
-    ph_s = DESCENT if phase == APPROACH else min(phase, DESCENT)
+    ph_s = min(phase, DESCENT)  # (an approach flies the descent's performance and schedule)
     if h == cache[i].sched_h and ph_s == cache[i].sched_phase:
         held, sched_cas = cache[i].sched_held != 0.0, cache[i].sched_cas
     else:
-        sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
-        sched_cas = mach_to_cas_s(sched, h, dti) if held else sched
-        cache[i].sched_h, cache[i].sched_phase, cache[i].sched = h, ph_s, sched
+        held, sched_cas = scheduled_cas_s(co, gv, i, ph_s, h, mass, dti)
+        cache[i].sched_h, cache[i].sched_phase = h, ph_s
         cache[i].sched_held, cache[i].sched_cas = held, sched_cas
     target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev,
                                          mass, dti)
@@ -313,10 +317,9 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
                                     acc, split)
     vv_app = 0.0
-    if phase == APPROACH:
-        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si[i].track_true if n_rwy > 0 else crs_true,
-                               crs_true, rwy_tab[r].glide if n_rwy > 0 else 0.0,
-                               rwy_tab[r].mode if n_rwy > 0 else 1)
+    if phase == APPROACH and n_rwy > 0:  # (an approach always has its runway: the build sees to it)
+        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si[i].track_true, crs_true, rwy_tab[r].glide,
+                               rwy_tab[r].mode)
     h_new, vv_new, av_now, vv_cmd, reached, use_bada = vertical_flip_flop_s(
         phase, h, vv, vv_bada, v_av, si[i].vv_cmd, vv_set, h_tgt, ac[i].av_cmd, vv_app, dt,
         cfg.bada_vertical)
@@ -356,7 +359,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
                 lat_mode = HDG
                 hdg_cmd = crs_mag
                 so[i].rwy = -1
-    ph_c = DESCENT if phase_new == APPROACH else min(phase_new, DESCENT)
+    ph_c = min(phase_new, DESCENT)
     hg = elev if phase_new == APPROACH else h_ground
     # ---- the new state
     so[i].lat, so[i].lon, so[i].h, so[i].hdg_mag = lat_new, lon_new, h_new, hdg_new
@@ -403,8 +406,7 @@ class Stepper:
         self.route = route_table(setup)
         self.rwy = runway_table(setup)
         self.dec = cfg.declination.table()
-        self.settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical),
-                                     float(cfg.wind_n), float(cfg.wind_e))
+        self.settings = step_settings(cfg)
         self.cache = empty_cache(len(setup))
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz, h, vv, active)) of the last step
 
@@ -435,9 +437,7 @@ def initial_aircraft(i, si, so, ac, co, gv, cfg):
     ph = min(phase, DESCENT)
     ias = si[i].ias
     if math.isnan(ias):
-        ph_s = DESCENT if phase == APPROACH else ph
-        sched, held = scheduled_speed_s(co, gv, i, ph_s, h, mass)
-        sched_cas = mach_to_cas_s(sched, h, dti) if held else sched
+        held, sched_cas = scheduled_cas_s(co, gv, i, ph, h, mass, dti)
         ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, 0.0, mass, dti)[0]
     p = atm.pressure_s(h)
     tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
@@ -453,8 +453,6 @@ def initial_aircraft(i, si, so, ac, co, gv, cfg):
 def initialise(state: FleetState, setup, cfg) -> FleetState:
     """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
     out = records(STATE_DTYPE, len(state.lat))
-    settings = StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
-                            float(cfg.wind_e))
     initial_kernel(state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
-                   settings)
+                   step_settings(cfg))
     return FleetState.from_records(state.t, out)
