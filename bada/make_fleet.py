@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import functools
 import math
+import multiprocessing
+import os
 import tempfile
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib.metadata import version
 from pathlib import Path
 
@@ -27,14 +29,18 @@ import numpy as np
 import openap
 from openap import prop
 from scipy import stats as sps
-from scipy.optimize import brentq, least_squares
+from scipy.optimize import least_squares
 
+from viz_sim.io.wrap import wrap_type
 from viz_sim.performance.bada3 import parse_gpf
-from viz_sim.performance.codes import CLIMB
+from viz_sim.performance.codes import CLIMB, DESCENT
 from viz_sim.performance.coefficients import CR, Coefficients, GlobalValues, gather
 from viz_sim.performance.configuration import max_altitude
 from viz_sim.performance.drag import drag as bada_drag
 from viz_sim.performance.model import AeroConfig, AircraftModel, SpeedSchedule
+from viz_sim.performance.profile import fly_profiles
+from viz_sim.performance.schedule import scheduled_speed
+from viz_sim.performance.segments import CLIMB_SEGMENTS, DESCENT_SEGMENTS, band_rates
 from viz_sim.performance.thrust import max_climb
 from viz_sim.performance.vertical import energy_rate, vertical
 from viz_sim.physics import atmosphere as atm
@@ -72,7 +78,6 @@ SYNONYMS = {
 }
 
 # ------------------------------- mapping rules ------------------------------------
-REF_MASS_FRACTION = 0.60  # m_ref = OEW + 0.60 (MTOW - OEW)
 MIN_MASS_FACTOR = 1.00  # m_min = 1.00 OEW (an aircraft cannot be lighter than OEW)
 PAYLOAD_FACTOR = 0.85  # m_payload = 0.85 (MLW - OEW)  (~ MZFW - OEW)
 VMO_SANITY_KT = 400.0  # OpenAP VMO above this is treated as a data error ...
@@ -95,18 +100,28 @@ CAS_MARGIN_KT = 10.0  # schedule CAS <= VMO - 10 kt
 CAS_LIMIT_FL100 = 250.0  # climb/descent CAS below FL100
 HEAVY_MTOW_KG = 136000.0  # ICAO wake: H if MTOW >= 136 t, else M
 SUPER_TYPES = {"A388"}  # ICAO wake category J (super)
-ROCD_BOUNDS = {2: (1500.0, 3500.0), 4: (1000.0, 3500.0)}  # FL100, 290 kt check, ft/min
-# Climb-thrust calibration: Ctc1 *= k, 1 <= k <= K_MAX, the smallest k for which, with the BADA
-# total-energy ROCD (m_ref, ISA, clean, climb schedule, reduced climb power, ESF),
-#  (a) ROCD >= CALIB_ROC_FPM all the way up to WRAP's mean initial cruise altitude h_cal
-#      (`cr_h_init` distribution mean, capped at MaxAlt), and
-#  (b) the mean ROCD (altitude gained / time) from WRAP's Mach-climb start `cl_h_mach_const`
-#      to h_cal is at least WRAP's *minimum* observed Mach-segment climb rate
-#      (`cl_vs_avg_mach_const` minimum, ~ 5th percentile): no slower than the slowest
-#      observed aircraft.
-CALIB_ROC_FPM = 300.0
-CALIB_K_MAX = 1.35
-CALIB_GRID_FT = 100.0
+ROCD_BOUNDS = {2: (1500.0, 4500.0), 4: (1000.0, 4000.0)}  # FL100, 290 kt check, ft/min (WRAP-calibrated thrust)
+# Typical WRAP flight mass (m_ref): OEW + LOAD_FACTOR x max payload + the trip fuel of WRAP's mean
+# stage length (climb + cruise + descent ranges), flown at WRAP's mean cruise altitude and Mach with
+# OpenAP's drag and fuel flow, + RESERVE_MIN minutes of cruise fuel flow at the landing mass.
+LOAD_FACTOR = 0.82  # IATA, 2019 world passenger load factor 82.6 % (pre-pandemic, WRAP's data years)
+RESERVE_MIN = 45.0  # final reserve (30 min) + contingency/alternate, as one figure
+STAGE_STEP_KM = 25.0  # trip-fuel integration step
+REF_MARGIN = 0.05  # m_ref <= MTOW - 0.05 (MTOW - OEW)
+# WRAP calibration (see calibrate_climb / calibrate_descent and bada/README.md)
+CLIMB_ANCHORS_FT = (0.0, 16000.0, 32000.0)  # max climb thrust scaled at these altitudes (a quadratic)
+CLIMB_ACCEPT_PCT = 8.0  # climb: V_cl1 stays 250 kt if every segment is within this (else steps down)
+VCL1_STEP_KT = 10.0
+VCL1_MIN_KT = 210.0
+CLIMB_REG = 0.05  # weight pulling each anchor's log scale towards OpenAP's thrust (1 = as a segment)
+CTDES_BOUNDS = (0.0, 0.95)  # descent thrust / max climb thrust
+DESCENT_MIN_FPM = 100.0  # a descent at m_ref must descend at least this fast everywhere ...
+DESCENT_MIN_LIGHT_FPM = 100.0  # ... and one at m_min as well (a BADA descent thrust ratio
+# does not scale with mass, drag does: an empty aircraft at the same ratio descends much shallower)
+HP_DES_SCAN_PCT = 5.0  # descent: scan Hp_des below the crossover when a segment is off by more
+HP_DES_STEP_FT = 1000.0
+GRID_FT = 20.0  # altitude step of the calibration's quadrature t = int dh / Vv
+OUTER_ITERATIONS = 6  # quadrature fit, corrected by the flown profile's rates (speed changes), repeated
 
 
 # ------------------------------- viz_sim physics -----------------------------------
@@ -163,9 +178,9 @@ class Airframe:
                                            m_des, v_des2 * KT, v_des1 * KT)},
         )
 
-    def coefficients(self, n: int, ct, hmax=0.0, gw=0.0, gt=0.0) -> Coefficients:
+    def coefficients(self, n: int, ct, hmax=0.0, gw=0.0, gt=0.0, ct_des=(0.0,) * 5) -> Coefficients:
         """viz_sim's Coefficients of the candidate, ``n`` identical rows (one per evaluation point)."""
-        coef = gather([self.model(ct, hmax, gw, gt)], global_values())
+        coef = gather([self.model(ct, hmax, gw, gt, ct_des)], global_values())
         return coef.take(np.zeros(n, dtype=np.intp))
 
 
@@ -201,58 +216,163 @@ def rocd_fpm(af: Airframe, ct, m: float, hp_ft, tas_kt, dT: float = 0.0):
     return vv / FPM, thrust, drag
 
 
-def climb_vv_fpm(af: Airframe, ct, env, hp_ft):
-    """viz_sim's ``vertical`` Vv (ft/min) at m_ref, ISA, clean polar, on the climb schedule (Vcl2 CAS
-    below the crossover, 250 kt below FL100, Mcl above): C_pow (T - D) V/(m g) ESF, with the reduced
-    climb power below 0.8 of the candidate's maximum altitude ``env`` = (Hmax, G_w, G_t)."""
-    h = np.atleast_1d(np.asarray(hp_ft, dtype=float)) * FT
-    _, v_cl2, m_cl = af.speeds["cl"]
-    cas = np.where(h < 10000.0 * FT, min(v_cl2, CAS_LIMIT_FL100), v_cl2) * KT
-    held = h >= crossover_altitude(v_cl2 * KT, m_cl)
-    n = h.size
-    v = vertical(af.coefficients(n, ct, *env), global_values(), np.full(n, CLIMB), h,
-                 np.where(held, m_cl, cas), held, np.full(n, af.masses["ref"]), 0.0, config=np.full(n, CR))
-    return v.vv / FPM
-
-
 def ceiling_ft(af: Airframe, ct, env, m: float, dT: float = 0.0) -> float:
     """viz_sim's maximum altitude (BADA 3.5-4) of the candidate at mass m, ft."""
     return float(max_altitude(af.coefficients(1, ct, *env), np.array([m]), dT)[0]) / FT
 
 
-def _calib_grid(lo_ft: float, hi_ft: float, step_ft: float, cl_speeds, h_ceiling_ft: float):
-    """Altitude grid lo..hi plus the points just below each ROCD discontinuity (FL100 speed
-    limit, CAS/Mach crossover, end of the reduced-power band), where ROCD has a local minimum."""
-    edges = [10000.0, crossover_ft(cl_speeds[1], cl_speeds[2]), 0.8 * h_ceiling_ft]
-    extra = [e - 1.0 for e in edges if lo_ft + 1.0 < e <= hi_ft + 1.0]
-    return np.unique(np.concatenate([np.arange(lo_ft, hi_ft, step_ft), [hi_ft], extra]))
+def profile_vv(af: Airframe, ct, env, ct_des, phase: int, edges_m, mass: float | None = None):
+    """viz_sim's BADA Vv (m/s) at ``mass`` (default m_ref), ISA, on the APF schedule with BADA's
+    configuration rules (what ``fly_profiles`` flies), on a GRID_FT altitude grid from 0 to the top
+    edge: ``(h_m, vv)``."""
+    top_ft = float(np.max(edges_m)) / FT
+    h = np.unique(np.concatenate([np.arange(0.0, top_ft, GRID_FT), [top_ft], np.asarray(edges_m) / FT])) * FT
+    n = h.size
+    coef = af.coefficients(n, ct, *env, ct_des=ct_des)
+    glob = global_values()
+    ph, m = np.full(n, phase), np.full(n, af.masses["ref"] if mass is None else mass)
+    speed, held = scheduled_speed(coef, glob, ph, h, m)
+    return h, vertical(coef, glob, ph, h, speed, held, m, 0.0).vv
 
 
-def required_k(af: Airframe, ct, env, h_target_ft, seg) -> tuple:
-    """Ctc1 factors asked for by criteria (a) and (b) (see CALIB_*), for the fitted ``ct``.
+def quadrature_rates(h, vv, edges_m, sign: float):
+    """Mean rate (m/s) in each band between ``edges_m``: the band's height over t = int dh / Vv
+    (trapezoid rule), the quadrature form of WRAP's segment mean (altitude gained / time). ``sign``:
+    +1 climb, -1 descent; a point going the wrong way counts as 0.06 ft/min (the band takes ~forever)."""
+    inv = 1.0 / np.maximum(sign * vv, 1e-3 * FPM)
+    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(h))])
+    te = np.interp(edges_m, h, t)
+    return sign * np.abs(np.diff(edges_m)) / np.maximum(np.abs(np.diff(te)), 1e-9)
 
-    Vv is affine in the factor k on Ctc1 (thrust is proportional to Ctc1; drag, ESF and C_pow do
-    not depend on it): Vv(k) = Vv(0) + k (Vv(1) - Vv(0)), both from viz_sim's ``vertical``.
-    (a) the largest per-altitude factor that gives CALIB_ROC_FPM from 0 ft up to ``h_target_ft``.
-    (b) ``seg`` = (h_start_ft, rate_fpm): the factor whose time-mean ROCD from h_start to h_target
-    equals rate (root search)."""
-    h_ceiling = ceiling_ft(af, ct, env, af.masses["ref"])
-    ct0 = [0.0, *ct[1:]]
-    hp = _calib_grid(0.0, h_target_ft, CALIB_GRID_FT, af.speeds["cl"], h_ceiling)
-    vv0 = climb_vv_fpm(af, ct0, env, hp)
-    k_a = float(np.max((CALIB_ROC_FPM - vv0) / (climb_vv_fpm(af, ct, env, hp) - vv0)))
 
-    h0 = min(seg[0], h_target_ft - 2000.0)
-    hs = _calib_grid(h0, h_target_ft, 50.0, af.speeds["cl"], h_ceiling)
-    w0 = climb_vv_fpm(af, ct0, env, hs)
-    w1 = climb_vv_fpm(af, ct, env, hs) - w0
+def flown_rates(af: Airframe, ct, env, ct_des, phase: str, edges_m):
+    """WRAP-segment mean rates (m/s) of viz_sim's ``fly_profiles`` (what the fleet report measures:
+    the CAS moving to the schedule with BADA's energy share) for the candidate, at m_ref, ISA."""
+    model = af.model(ct, *env, ct_des=ct_des)
+    top = float(edges_m[-1] if phase == "climb" else edges_m[0])
+    prof = fly_profiles([model], global_values(), phase, h_tops=[top])[0]
+    return band_rates(prof.t, prof.h, edges_m)
 
-    def mean_rate(k):
-        return (hs[-1] - hs[0]) / np.trapezoid(1.0 / (w0 + k * w1), hs)
 
-    lo = k_a  # ROCD >= 300 ft/min on the whole segment: the mean is defined
-    k_b = lo if mean_rate(lo) >= seg[1] else float(brentq(lambda k: mean_rate(k) - seg[1], lo, 5.0, xtol=1e-5))
-    return k_a, k_b
+def quadratic_thrust(ct_base, p):
+    """Max climb thrust coefficients (Ctc1, Ctc2 ft, Ctc3 1/ft^2) of the quadratic through the base
+    thrust scaled by exp(p) at CLIMB_ANCHORS_FT; None when it does not fall with altitude."""
+    hs = np.asarray(CLIMB_ANCHORS_FT)
+    t_base = ct_base[0] * (1.0 - hs / ct_base[1] + ct_base[2] * hs**2)
+    a, b, c = np.linalg.solve(np.vander(hs, 3, increasing=True), t_base * np.exp(p))
+    if b >= 0.0 or a <= 0.0:
+        return None
+    return [float(a), float(-a / b), float(c / a), CTC4, CTC5]
+
+
+def with_vcl1(af: Airframe, v_cl1_kt: float) -> Airframe:
+    """The airframe with climb CAS V_cl1 (the APF's speed below FL100) set to ``v_cl1_kt``."""
+    _, v_cl2, m_cl = af.speeds["cl"]
+    return replace(af, speeds={**af.speeds, "cl": (float(v_cl1_kt), v_cl2, m_cl)})
+
+
+def calibrate_climb(af: Airframe, ct_fit, w, edges_m):
+    """Max climb thrust and V_cl1 fitted to WRAP's four climb-segment mean rates at m_ref (README).
+
+    V_cl1 (the APF's CAS below FL100) is 250 kt unless a segment stays more than CLIMB_ACCEPT_PCT off;
+    then it comes down in VCL1_STEP_KT steps (to VCL1_MIN_KT) until none does: real departures fly
+    their first 10,000 ft slower and level off more than a max-thrust climb at 250 kt, and BADA's
+    speed-independent jet thrust has no take-off rating to tell the initial climb from the next
+    segment (:func:`fit_climb_thrust_to_wrap`). Returns what that function returns, for the V_cl1 kept,
+    with the airframe carrying it."""
+    best = None
+    for v in np.arange(CAS_LIMIT_FL100, VCL1_MIN_KT - 1.0, -VCL1_STEP_KT):
+        af_v = with_vcl1(af, float(v))
+        res = fit_climb_thrust_to_wrap(af_v, ct_fit, w, edges_m)
+        if best is None or np.max(np.abs(res[3])) < np.max(np.abs(best[1][3])):
+            best = (af_v, res)
+        if np.max(np.abs(res[3])) <= CLIMB_ACCEPT_PCT / 100.0:
+            break
+    af_v, (ct, env, notes, err, p) = best
+    return ct, af_v, env, notes, err, p
+
+
+def fit_climb_thrust_to_wrap(af: Airframe, ct_fit, w, edges_m):
+    """Max climb thrust fitted to WRAP's four climb-segment mean rates at m_ref, at the airframe's
+    speed schedule.
+
+    The thrust is the quadratic BADA form through OpenAP's fitted thrust scaled by exp(p_k) at
+    CLIMB_ANCHORS_FT; p minimises sum (rate_k / WRAP mean_k - 1)^2 + CLIMB_REG^2 |p|^2, plus a
+    penalty where the climb would stop (Vv < 300 ft/min) below the initial cruise altitude. The rates
+    are those of the flown profile (:func:`flown_rates`), reached by a fast quadrature fit corrected
+    by the flown/quadrature ratio of the previous solution (the speed changes' share), repeated; the
+    envelope (0.8 h_max bounds the reduced climb power) is re-derived from each solution.
+    Returns (ct, envelope (Hmax, G_w, G_t), notes, relative errors, p)."""
+    target = np.array([w.rates[s].mean for s in CLIMB_SEGMENTS])
+    p = np.zeros(len(CLIMB_ANCHORS_FT))
+    env, notes, corr = (0.0, 0.0, 0.0), [], np.ones(target.size)
+    for _ in range(OUTER_ITERATIONS):
+        def resid(x, env=env, corr=corr):
+            ct = quadratic_thrust(ct_fit, x)
+            if ct is None:
+                return np.full(target.size + x.size + 1, 10.0)
+            h, vv = profile_vv(af, ct, env, (0.0,) * 5, CLIMB, edges_m)
+            stop = np.maximum(CEILING_ROC_FPM * FPM - vv[h <= edges_m[-1]], 0.0).max() / (CEILING_ROC_FPM * FPM)
+            return np.concatenate([corr * quadrature_rates(h, vv, edges_m, 1.0) / target - 1.0, CLIMB_REG * x,
+                                   [stop]])
+
+        p = least_squares(resid, p, bounds=(-1.0, 1.0), x_scale=0.1, xtol=1e-8).x
+        ct = quadratic_thrust(ct_fit, p)
+        env, notes = derive_envelope(af, ct, w)
+        h, vv = profile_vv(af, ct, env, (0.0,) * 5, CLIMB, edges_m)
+        flown = flown_rates(af, ct, env, (0.0,) * 5, "climb", edges_m)
+        corr = flown / quadrature_rates(h, vv, edges_m, 1.0)
+        corr = np.where(np.isfinite(corr) & (corr > 0.0), corr, 1.0)  # (a band not flown: no correction)
+        if np.max(np.abs(flown / target - 1.0 - resid(p)[:target.size])) < 1e-3:
+            break
+    return ct, env, notes, flown / target - 1.0, p
+
+
+def calibrate_descent(af: Airframe, ct, env, w, edges_m, x0):
+    """Descent thrust ratios (Ctdes_low, Ctdes_high, Ctdes_app, Ctdes_ld) and Hp_des fitted to WRAP's
+    four descent-segment mean rates at m_ref. Hp_des starts at WRAP's mean Mach/CAS crossover (the
+    Mach segment above it, the CAS segments below); when a segment stays more than HP_DES_SCAN_PCT off,
+    Hp_des is also tried lower, every HP_DES_STEP_FT down to the end of the constant-CAS segment (the
+    upper CAS descent then shares Ctdes_high) and the one with the least sum of squared errors is
+    kept. A candidate that stops descending anywhere (|Vv| < DESCENT_MIN_FPM at m_ref,
+    < DESCENT_MIN_LIGHT_FPM at m_min) is penalised. The rates are the flown profile's, by the same
+    corrected quadrature as the climb. Returns ([low, high, Hp_des ft, app, ld], relative errors)."""
+    target = np.array([w.rates[s].mean for s in DESCENT_SEGMENTS])
+    a = w.altitudes
+    top = round(a["descent_crossover"].mean / FT, -2)
+    bottom = a["descent_cas_end"].mean / FT
+    best = None
+    for hp_des in np.arange(top, bottom, -HP_DES_STEP_FT):
+        x, err = _fit_descent_at(af, ct, env, edges_m, target, float(hp_des), x0)
+        if best is None or np.sum(err**2) < np.sum(best[1] ** 2):
+            best = ([x[0], x[1], float(hp_des), x[2], x[3]], err)
+        if np.max(np.abs(best[1])) < HP_DES_SCAN_PCT / 100.0:
+            break
+    return best
+
+
+def _fit_descent_at(af: Airframe, ct, env, edges_m, target, hp_des: float, x0):
+    """:func:`calibrate_descent` at one Hp_des: the ratios and the flown relative errors."""
+    def ct_des(x):
+        return (x[0], x[1], hp_des, x[2], x[3])
+
+    corr, x = np.ones(target.size), np.clip(x0, *CTDES_BOUNDS)
+    for _ in range(OUTER_ITERATIONS):
+        def resid(x, corr=corr):
+            h, vv = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m)
+            _, vv_light = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m, af.masses["min"])
+            slow = (max(0.0, float(vv.max()) / FPM + DESCENT_MIN_FPM)
+                    + max(0.0, float(vv_light.max()) / FPM + DESCENT_MIN_LIGHT_FPM)) / 100.0
+            return np.concatenate([corr * quadrature_rates(h, vv, edges_m, -1.0) / target - 1.0, [slow]])
+
+        x = least_squares(resid, x, bounds=CTDES_BOUNDS, xtol=1e-8).x
+        h, vv = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m)
+        flown = flown_rates(af, ct, env, ct_des(x), "descent", edges_m)
+        corr = flown / quadrature_rates(h, vv, edges_m, -1.0)
+        corr = np.where(np.isfinite(corr) & (corr > 0.0), corr, 1.0)
+        if np.max(np.abs(flown / target - 1.0 - resid(x)[:target.size])) < 1e-3:
+            break
+    return x, flown / target - 1.0
 
 
 # ------------------------------- data containers ----------------------------------
@@ -306,11 +426,9 @@ class Model:
     apf: dict  # climb/cruise/descent speeds
     notes: list = field(default_factory=list)
     fits: dict = field(default_factory=dict)
-    k_thrust: float = 1.0  # Ctc1 calibration factor (1 = the plain fit to OpenAP)
-    h_target: float = 0.0  # ft, calibration altitude (WRAP mean initial cruise altitude)
-    k_needed: float = 1.0  # uncapped factor the criteria asked for
-    k_parts: tuple = (1.0, 1.0)  # factors asked for by criterion (a) and (b)
-    calib_seg: tuple = (0.0, 0.0)  # criterion (b): Mach-segment start (ft), WRAP min rate (ft/min)
+    calib_err: list = field(default_factory=list)  # calibration: rate / WRAP mean - 1 per segment
+    thrust_scale: list = field(default_factory=list)  # max climb thrust / OpenAP fit at CLIMB_ANCHORS_FT
+    ct_fit: list = field(default_factory=list)  # Ctc1..5 of the plain fit to OpenAP's climb thrust
     wrap_src: str = ""
     polar_src: str = ""
 
@@ -338,15 +456,25 @@ def wrap_mean(wrap, var: str) -> float:
     return float(getattr(sps, v["statmodel"])(*v["statmodel_params"]).mean())
 
 
-def derive_masses(ac: dict) -> dict:
-    """Reference/min/max mass and max payload (kg) from OpenAP limits."""
+def derive_masses(ac: dict, wrap, fuel) -> dict:
+    """Reference (a typical WRAP flight's take-off mass, see LOAD_FACTOR), min and max mass and max
+    payload (kg). The trip fuel is OpenAP's cruise fuel flow (``fuel.enroute``) integrated backwards
+    from the landing mass over WRAP's mean stage length at WRAP's mean cruise altitude and Mach."""
     oew, mtow, mlw = float(ac["oew"]), float(ac["mtow"]), float(ac["mlw"])
-    return {
-        "ref": oew + REF_MASS_FRACTION * (mtow - oew),
-        "min": MIN_MASS_FACTOR * oew,
-        "max": mtow,
-        "payload": PAYLOAD_FACTOR * (mlw - oew),
-    }
+    payload = PAYLOAD_FACTOR * (mlw - oew)
+    stage_km = sum(wrap_mean(wrap, v) for v in ("cl_d_range", "cr_d_range", "de_d_range"))
+    h_ft = wrap_mean(wrap, "cr_h_mean") * 1000.0 / FT
+    tas_kt = float(mach_to_tas(wrap_mean(wrap, "cr_v_mach_mean"), h_ft * FT)) / KT
+    m_land = oew + LOAD_FACTOR * payload
+    m = m_land + float(fuel.enroute(mass=m_land, tas=tas_kt, alt=h_ft)) * RESERVE_MIN * 60.0
+    n = int(math.ceil(stage_km / STAGE_STEP_KM))
+    dt_s = stage_km / n * 1000.0 / (tas_kt * KT)
+    for _ in range(n):
+        m += float(fuel.enroute(mass=m, tas=tas_kt, alt=h_ft)) * dt_s
+    m_fuel_cap = m_land + float(ac.get("mfc") or np.inf)
+    m_top = mtow - REF_MARGIN * (mtow - oew)  # (BADA's G_w needs m_ref < m_max)
+    return {"ref": min(m, m_top, m_fuel_cap), "min": MIN_MASS_FACTOR * oew, "max": mtow, "payload": payload,
+            "stage_km": stage_km, "fuel_kg": m - m_land, "unclipped": m}
 
 
 def derive_speeds(wrap, vmo: float, mmo: float, notes: list) -> dict:
@@ -486,31 +614,33 @@ def max_altitude_ft(af: Airframe, ct, m, dT, top_ft):
     return float(hp[max(below[0] - 1, 0)])
 
 
-def derive_envelope(af: Airframe, ct, wrap):
-    """Hmax, G_w, G_t from the (calibrated) max climb thrust; returns (hmax, gw, gt, notes).
+def derive_envelope(af: Airframe, ct, w):
+    """Hmax, G_w, G_t from the max climb thrust and WRAP's cruise altitudes (``w``: viz_sim.io.wrap);
+    returns ((hmax, gw, gt), notes).
 
-    Hmax = thrust-limited altitude at MTOW (ISA), raised to WRAP's lowest initial cruise
-    altitude if lower; h(m_ref) is raised to WRAP's default maximum cruise altitude."""
+    h(m_ref) = WRAP's mean maximum cruise altitude (the climb at the typical mass tops out where real
+    flights cruise), capped at MaxAlt and at the thrust-limited altitude at m_ref. Hmax (MTOW) = the
+    thrust-limited altitude at MTOW, raised to WRAP's 2.5 % initial cruise altitude if lower, and
+    never above h(m_ref). G_w joins the two; G_t from the thrust-limited altitude at Ctc4 + 20 K."""
     notes = []
     masses, max_alt = af.masses, af.max_alt
     top = max_alt + 8000.0
     h_mtow = max_altitude_ft(af, ct, masses["max"], 0.0, top)
-    h_ref = max_altitude_ft(af, ct, masses["ref"], 0.0, top)
+    h_ref_thrust = max_altitude_ft(af, ct, masses["ref"], 0.0, top)
     h_hot = max_altitude_ft(af, ct, masses["max"], CTC4 + GT_DELTA_K, top)
     h_c4 = max_altitude_ft(af, ct, masses["max"], CTC4, top)
-    # WRAP floors (observed cruise altitudes): OpenAP's climb thrust is anchored at the
-    # engine's cruise thrust, so the thrust-limited altitude at MTOW can be very low.
-    floor_mtow = float(wrap._get_var("cr_h_init")["minimum"]) * 1000.0 / FT
-    floor_ref = wrap_default(wrap, "cr_h_max") * 1000.0 / FT
+    a = w.altitudes
+    want_ref = min(a["cruise_max"].mean / FT, max_alt)
+    h_ref = min(want_ref, h_ref_thrust)
+    if h_ref < want_ref - 1.0:
+        notes.append(f"h(m_ref) thrust-limited {h_ref_thrust:.0f} ft < WRAP max cruise {want_ref:.0f} ft")
+    floor_mtow = a["cruise_init"].lo / FT
     if h_mtow < floor_mtow:
         notes.append(f"Hmax floor: thrust-limited {h_mtow:.0f} ft < WRAP {floor_mtow:.0f} ft")
-    if min(h_ref, max_alt) < min(floor_ref, max_alt):
-        notes.append(f"h(m_ref) floor: thrust-limited {h_ref:.0f} ft < WRAP {floor_ref:.0f} ft")
-    h_mtow = round(min(max(h_mtow, floor_mtow), max_alt), -1)
-    h_ref = min(max(h_ref, floor_ref, h_mtow), max_alt)
+    h_mtow = round(min(max(h_mtow, floor_mtow), h_ref), -1)
     gw = max(0.0, (h_ref - h_mtow) / (masses["max"] - masses["ref"]))
     gt = min(0.0, (h_hot - h_c4) / GT_DELTA_K)
-    return h_mtow, gw, gt, notes
+    return (h_mtow, gw, gt), notes
 
 
 def derive_configs(ac: dict, polar: dict, m_ref: float) -> dict:
@@ -545,7 +675,9 @@ def build_model(icao: str) -> Model:
         vmo = VMO_FALLBACK_KT
     mmo = float(ac["mmo"])
     max_alt = round(float(ac["ceiling"]) / FT, -2)
-    masses = derive_masses(ac)
+    masses = derive_masses(ac, wrap, fuel)
+    if masses["unclipped"] > masses["ref"] + 1.0:
+        notes.append(f"typical mass {masses['unclipped'] / 1e3:.1f} t clipped to {masses['ref'] / 1e3:.1f} t")
     S = float(ac["wing"]["area"])
     configs = derive_configs(ac, drag.polar, masses["ref"])
     speeds = derive_speeds(wrap, vmo, mmo, notes)
@@ -553,30 +685,16 @@ def build_model(icao: str) -> Model:
                   float(drag.polar["gears"]), speeds)
 
     ct_fit, st_ct, climb_data = fit_climb_thrust(thrust, wrap, af)
-
-    # Calibration (see CALIB_*): the smallest k >= 1 for which the aircraft at m_ref climbs at
-    # >= 300 ft/min up to WRAP's mean initial cruise altitude.  The reduced-power band
-    # (0.8 h_max) depends on the envelope, which depends on k: iterate (k only grows).
-    h_target = min(wrap_mean(wrap, "cr_h_init") * 1000.0 / FT, max_alt)
-    seg = (wrap_default(wrap, "cl_h_mach_const") * 1000.0 / FT,
-           float(wrap._get_var("cl_vs_avg_mach_const")["minimum"]) / FPM)
-    k = 1.0
-    for _ in range(20):
-        ct = [k * ct_fit[0], *ct_fit[1:]]
-        hmax, gw, gt, env_notes = derive_envelope(af, ct, wrap)
-        k_a, k_b = required_k(af, ct_fit, (hmax, gw, gt), h_target, seg)
-        k_req = max(k_a, k_b)
-        k_new = min(max(k, math.ceil(k_req * 1000.0) / 1000.0), CALIB_K_MAX)
-        if k_new == k:
-            break
-        k = k_new
-    else:
-        raise SystemExit(f"{icao}: climb-thrust calibration did not converge")
+    # WRAP calibration: climb thrust to the climb segments, then the descent thrust ratios to the
+    # descent segments, at m_ref, on the segment edges the fleet report uses (one definition).
+    w = wrap_type(icao)
+    e_cl, e_de = w.segment_edges()
+    ct, af, (hmax, gw, gt), env_notes, err_cl, p_cl = calibrate_climb(af, ct_fit, w, e_cl)
+    speeds = af.speeds
     notes += env_notes
-    if k_req > CALIB_K_MAX:
-        notes.append(f"calibration k capped at {CALIB_K_MAX} (needs {k_req:.3f})")
-
-    des, hp_des, descent_data = fit_descent_thrust(thrust, af, ct)
+    des_idle, _, descent_data = fit_descent_thrust(thrust, af, ct)
+    x0 = [des_idle["low"][0], des_idle["high"][0], CT_DES_APP, CT_DES_LD]
+    ct_des, err_de = calibrate_descent(af, ct, (hmax, gw, gt), w, e_de, x0)
     cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes)
 
     clbo = CLMAX["CR"]
@@ -591,12 +709,12 @@ def build_model(icao: str) -> Model:
         max_alt=max_alt, hmax=hmax, gw=gw, gt=gt, S=S, clbo=clbo,
         kbuf=(clbo - CL_BUFFET_AT_MMO) / mmo, configs=configs,
         cd0_gear=float(drag.polar["gears"]), ct=ct,
-        ct_des=[des["low"][0], des["high"][0], hp_des, CT_DES_APP, CT_DES_LD],
+        ct_des=ct_des,
         v_des=speeds["des"][1], m_des=speeds["des"][0], cf=cf, cf_des=cf_des, cf_cr=cf_cr,
         ground=[tol, ldl, float(ac["wing"]["span"]), float(ac["fuselage"]["length"])],
         apf=speeds, notes=notes, wrap_src=wrap.ac.upper(), polar_src=polar_src,
-        fits={"thr_cl": st_ct, "des_lo": des["low"][1], "des_hi": des["high"][1], **st_ff},
-        k_thrust=k, h_target=h_target, k_needed=k_req, k_parts=(k_a, k_b), calib_seg=seg,
+        fits={"thr_cl": st_ct, **st_ff},
+        calib_err=[*err_cl, *err_de], thrust_scale=[float(x) for x in np.exp(p_cl)], ct_fit=ct_fit,
     )
 
 
@@ -639,7 +757,8 @@ def provenance(m: Model | None, width: int) -> list[str]:
         "CC  NOT EUROCONTROL BADA data: BADA 3 syntax only, all values",
         "CC  derived from open data with the rules in bada/README.md.",
         f"CC  Data date: {FLEET_DATE}",
-        f"CC  m_ref=OEW+{REF_MASS_FRACTION}(MTOW-OEW) m_min={MIN_MASS_FACTOR}OEW",
+        f"CC  m_ref=typical WRAP flight: OEW+{LOAD_FACTOR}payload+trip fuel",
+        f"CC  m_min={MIN_MASS_FACTOR}OEW",
         f"CC  max payload={PAYLOAD_FACTOR}(MLW-OEW)",
         f"CC  CLmax CR/IC/TO/AP/LD={'/'.join(f'{v:.2f}' for v in CLMAX.values())}",
         "CC  clean polar: OpenAP; thrust/fuel: least-squares fits to OpenAP",
@@ -647,7 +766,7 @@ def provenance(m: Model | None, width: int) -> list[str]:
     ]
     if m is not None:
         lines.append(f"CC  OpenAP sources: aircraft {m.icao} polar {m.polar_src} WRAP {m.wrap_src}")
-        lines.append(f"CC  Ctc1 = {m.k_thrust:.3f} x fit (climb-rate calibration, README)")
+        lines.append("CC  Ctc1-3, Ctdes: calibrated to WRAP segment rates (README)")
     return [line(t, width) for t in lines]
 
 
@@ -1018,7 +1137,7 @@ def self_check(models: list[Model]) -> None:
     ok &= check_calibration_with_viz_sim(models, loaded)
 
     print("\nROCD sanity: FL100, 290 KCAS, m_ref, ISA, max climb thrust (calibrated), clean polar")
-    print(f"{'type':5} {'k':>6} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
+    print(f"{'type':5} {'TAS kt':>7} {'T kN':>7} {'D kN':>7} {'CL':>5} {'ROCD fpm':>9}  flag")
     h, tas = 10000.0, float(cas_to_tas(290.0 * KT, 10000.0 * FT)) / KT
     for m in models:
         roc, thrust, drag = (float(x[0]) for x in rocd_fpm(m.airframe, m.ct, m.mass["ref"], h, tas))
@@ -1026,71 +1145,84 @@ def self_check(models: list[Model]) -> None:
         lo, hi = ROCD_BOUNDS[m.n_eng]
         flag = "" if lo <= roc <= hi else f"OUTLIER (expected {lo:.0f}-{hi:.0f})"
         ok &= not flag
-        print(f"{m.icao:5} {m.k_thrust:6.3f} {tas:7.1f} {thrust / 1e3:7.1f} {drag / 1e3:7.1f} {cl:5.2f} "
+        print(f"{m.icao:5} {tas:7.1f} {thrust / 1e3:7.1f} {drag / 1e3:7.1f} {cl:5.2f} "
               f"{roc:9.0f}  {flag}")
     if not ok:
         raise SystemExit("self-check failed")
 
 
-def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
-    """Cross-check the ROCD the calibration used (viz_sim's ``vertical`` on the unrounded fitted
-    values, the script's climb schedule) against viz_sim flying the written files (parsed, on the
-    APF schedule) at every type's calibration altitude, then fly viz_sim's climb profile at m_ref
-    (ISA) and report the reached altitude."""
-    from viz_sim.performance.profile import fly_profiles
-    from viz_sim.performance.schedule import scheduled_speed
+README_BEGIN = "<!-- fleet-report:begin (written by bada/make_fleet.py) -->"
+README_END = "<!-- fleet-report:end -->"
 
-    glob = GlobalValues.from_gpf(loaded.gpf)
-    ams = [loaded.models[m.stem] for m in models]
-    coef = gather(ams, glob)
-    mass = np.array([m.mass["ref"] for m in models])
-    h = np.array([m.h_target for m in models]) * FT
-    ph = np.full(len(models), CLIMB)
-    speed, held = scheduled_speed(coef, glob, ph, h, mass)
-    vv = vertical(coef, glob, ph, h, speed, held, mass).vv / FPM
-    ceil = max_altitude(coef, mass) / FT
-    ours = np.array([float(climb_vv_fpm(m.airframe, m.ct, (m.hmax, m.gw, m.gt), m.h_target)[0]) for m in models])
-    dev = float(np.max(np.abs(vv - ours)))
-    ok = dev < 5.0
-    for m, a, b in zip(models, ours, vv, strict=True):
-        if abs(a - b) >= 5.0:
-            print(f"  {m.icao}: script {a:.0f} ft/min, viz_sim {b:.0f} ft/min at {m.h_target:.0f} ft")
-    print(f"\nROCD at the calibration altitude, fitted (unrounded) vs the written files in viz_sim: "
-          f"max |diff| {dev:.2f} ft/min: {'OK' if ok else 'FAILED'}")
-    profs = fly_profiles(ams, glob, "climb")
-    print("Climb-thrust calibration (m_ref, ISA, climb schedule). k(a): ROCD >= 300 ft/min up to h_cal;")
-    print("k(b): mean ROCD from h_M (WRAP Mach-climb start) to h_cal >= WRAP minimum Mach-segment rate;")
-    print("reached / mean Vv / Vv0 from viz_sim fly_profiles (climb from 0 ft); ROCD@FL100 at 290 KCAS")
-    print(f"{'type':5} {'k':>6} {'k(a)':>6} {'k(b)':>6} {'h_cal ft':>8} {'ROCD@h_cal':>10} {'h_M ft':>7} "
-          f"{'WRAP min':>8} {'mean h_M-h_cal':>14} {'ROCD@FL100':>10} {'reached ft':>10} {'ceiling ft':>10} "
-          f"{'Vv0 fpm':>7} {'mean Vv':>7}")
-    tas100 = float(cas_to_tas(290.0 * KT, 10000.0 * FT)) / KT
-    for m, p, r, c in zip(models, profs, vv, ceil, strict=True):
-        reached = p.h[-1] / FT
-        ok &= reached >= min(p.ceiling / FT, m.h_target) - 100.0 or m.k_needed > CALIB_K_MAX
-        h0 = min(m.calib_seg[0], m.h_target - 2000.0)
-        hs = _calib_grid(h0, m.h_target, 50.0, m.apf["cl"], c)
-        roc = climb_vv_fpm(m.airframe, m.ct, (m.hmax, m.gw, m.gt), hs)
-        seg_mean = (hs[-1] - hs[0]) / np.trapezoid(1.0 / roc, hs)
-        roc100 = float(rocd_fpm(m.airframe, m.ct, m.mass["ref"], 10000.0, tas100)[0][0])
-        print(f"{m.icao:5} {m.k_thrust:6.3f} {m.k_parts[0]:6.3f} {m.k_parts[1]:6.3f} {m.h_target:8.0f} {r:10.0f} "
-              f"{h0:7.0f} {m.calib_seg[1]:8.0f} {seg_mean:14.0f} {roc100:10.0f} {reached:10.0f} "
-              f"{p.ceiling / FT:10.0f} {p.vv[0] / FPM:7.0f} {np.mean(p.vv) / FPM:7.0f}")
+
+def check_calibration_with_viz_sim(models: list[Model], loaded) -> bool:
+    """Fly the written files with viz_sim's fleet report (the same profiles and segments users get
+    from ``viz-sim fleet-report``), compare with the calibration's own figures (unrounded values),
+    print the tables, and write them and the picture into bada/README.md and bada/fleet_report.png."""
+    from viz_sim.jobs.fleet_report import fleet_report, range_table, write_figure
+
+    reports = fleet_report(loaded, [m.icao for m in models])
+    worst = 0.0
+    for m, rep in zip(models, reports, strict=True):
+        flown = np.array([r["diff_pct"] for r in rep.rows], dtype=float)
+        worst = max(worst, float(np.nanmax(np.abs(flown - 100.0 * np.array(m.calib_err)))))
+    ok = worst < 2.0  # (5-digit coefficients; the final approach is the most sensitive segment)
+    print(f"\nCalibration (unrounded) vs the written files flown by viz-sim fleet-report: max |diff| "
+          f"{worst:.2f} percentage points: {'OK' if ok else 'FAILED'}")
+    table = report_markdown(reports, range_table(reports))
+    print(table)
+    write_figure(reports, "viz-sim open fleet against WRAP ADS-B statistics (ISA, APF schedule)",
+                 OUT_DIR / "fleet_report.png")
+    readme = OUT_DIR / "README.md"
+    text = readme.read_text(encoding="utf-8")
+    if README_BEGIN in text and README_END in text:
+        head, rest = text.split(README_BEGIN, 1)
+        tail = rest.split(README_END, 1)[1]
+        readme.write_text(f"{head}{README_BEGIN}\n{table}\n{README_END}{tail}", encoding="utf-8")
+        print(f"wrote the report table into {readme} and {OUT_DIR / 'fleet_report.png'}")
     return ok
+
+
+def report_markdown(reports, ranges) -> str:
+    """The fleet report as markdown: per type the % difference from WRAP's mean per segment (* outside
+    WRAP's 95 % range at m_ref), masses, reached altitude and climb time; then the per-segment ranges."""
+    short = ["ic", "pre-CAS", "CAS", "Mach", "Mach", "CAS", "after CAS", "final"]
+    head = ("| type | WRAP | m_ref t | " + " | ".join(f"cl {x}" for x in short[:4]) + " | "
+            + " | ".join(f"de {x}" for x in short[4:]) + " | reached ft | WRAP cr_init / cr_max97 ft "
+            "| 5-25k ft climb s (WRAP) | 25-5k ft descent s (WRAP) |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for rep in reports:
+        s = rep.summary
+        cells = [f"{r['diff_pct']:+.1f}{'' if r['inside'] else '*'}" if r["diff_pct"] is not None else "-"
+                 for r in rep.rows]
+        lines.append(f"| {rep.code} | {rep.wrap.source} | {rep.masses_kg['ref'] / 1e3:.1f} | " + " | ".join(cells)
+                     + f" | {s['climb_reached_ft']:.0f}"
+                     f" | {s['wrap_cruise_init_ft']:.0f} / {s['wrap_cruise_max_hi_ft']:.0f}"
+                     f" | {s['climb_5k_25k_s']:.0f} ({s['wrap_climb_5k_25k_s']:.0f})"
+                     f" | {s['descent_25k_5k_s']:.0f} ({s['wrap_descent_25k_5k_s']:.0f}) |")
+    lines += ["", "| segment | types | % diff from WRAP mean, min .. max | outside 95 % at m_ref | "
+              "outside at m_min or m_max |", "|---|---|---|---|---|"]
+    for r in ranges:
+        lines.append(f"| {r['segment']} | {r['types']} | {r['diff_min_pct']:+.1f} .. {r['diff_max_pct']:+.1f} | "
+                     f"{r['outside']} | {r['outside_any_mass']} |")
+    return "\n".join(lines)
 
 
 def print_fit_table(models: list[Model]) -> None:
     """Table of fit errors: relative RMS / max error in percent per type."""
-    print("\nFit errors, relative RMS / max in % (thr_cl: uncalibrated Ctc1-3 fit vs OpenAP climb")
-    print("thrust, the files hold Ctc1 x k; des_lo/hi: Ctdes*Tmax(calibrated) vs OpenAP idle thrust;")
-    print("ff_cl: Cf1/Cf2 climb fuel flow; ff_cr: Cfcr*nominal vs OpenAP cruise fuel flow;")
-    print("ff_idle: Cf3/Cf4 vs OpenAP idle)")
-    keys = ["thr_cl", "des_lo", "des_hi", "ff_cl", "ff_cr", "ff_idle"]
-    print(f"| {'type':4} | " + " | ".join(f"{k:>11}" for k in keys) + " |     k | polar | WRAP | notes")
-    print("|------|" + "|".join("-" * 13 for _ in keys) + "|-------|-------|------|------")
+    print("\nFit errors, relative RMS / max in % (thr_cl: the plain Ctc1-3 fit vs OpenAP climb thrust,")
+    print("before the WRAP calibration; ff_cl: Cf1/Cf2 climb fuel flow; ff_cr: Cfcr*nominal vs OpenAP")
+    print("cruise fuel flow; ff_idle: Cf3/Cf4 vs OpenAP idle). T/T_OpenAP: the calibrated max climb")
+    print("thrust over the plain fit at " + "/".join(f"{h:.0f}" for h in CLIMB_ANCHORS_FT) + " ft")
+    keys = ["thr_cl", "ff_cl", "ff_cr", "ff_idle"]
+    print(f"| {'type':4} | " + " | ".join(f"{k:>11}" for k in keys) + " | T/T_OpenAP     | m_ref t | stage km "
+          "| polar | WRAP | notes")
+    print("|------|" + "|".join("-" * 13 for _ in keys)
+          + "|----------------|---------|----------|-------|------|------")
     for m in models:
         print(f"| {m.icao:4} | " + " | ".join(f"{m.fits[k]!s:>11}" for k in keys)
-              + f" | {m.k_thrust:5.3f} | {m.polar_src:5} | {m.wrap_src:4} | {'; '.join(m.notes)}")
+              + f" | {'/'.join(f'{x:.2f}' for x in m.thrust_scale):14} | {m.mass['ref'] / 1e3:7.1f} "
+              f"| {m.mass['stage_km']:8.0f} | {m.polar_src:5} | {m.wrap_src:4} | {'; '.join(m.notes)}")
 
 
 def print_model_table(models: list[Model]) -> None:
@@ -1124,7 +1256,13 @@ def main() -> None:
     ddir = dummy_dir()
     if ddir is not None:
         check_layout_against_dummy(ddir)
-    models = [build_model(t) for t in TYPES]
+    models = []
+    with multiprocessing.get_context("spawn").Pool(min(2, os.cpu_count() or 1)) as pool:
+        for m in pool.imap(build_model, TYPES):  # (in TYPES order: the output does not change)
+            models.append(m)
+            print(f"{m.icao}: m_ref {m.mass['ref'] / 1e3:.1f} t, V_cl1 {m.apf['cl'][0]:.0f} kt, Hp_des "
+                  f"{m.ct_des[2]:.0f} ft, segment errors % " + " ".join(f"{100 * e:+.1f}" for e in m.calib_err),
+                  flush=True)
     for m in models:
         (OUT_DIR / f"{m.stem}.OPF").write_text(opf_text(m), encoding="latin-1")
         (OUT_DIR / f"{m.stem}.APF").write_text(apf_text(m), encoding="latin-1")

@@ -338,19 +338,21 @@ def test_speed_change_energy_share_bounds_vv(bada):
                    commands=["{t_s: 0, ias_kt: 300}"])  # accelerating in climb
     sim, _, r = fly(bada, text)
     c, glob, mass = sim.setup.coef, sim.config.glob, sim.setup.mass
-    k = np.arange(1, 60)  # the speed changes take over a minute
     acc = 2.0 * FT
     for i, share in enumerate([1.7, 1.7, 0.3]):
+        k = np.arange(1, 60)
+        changing = np.abs(r["ias"][k, i] - r["ias"][k - 1, i]) > 1e-6
+        assert changing[:35].all(), i  # the speed changes take over half a minute
+        k = k[changing][:-1]  # (the last step only completes the change)
         h, ias = r["h"][k - 1, i], r["ias"][k - 1, i]
-        changing = np.abs(r["ias"][k, i] - ias) > 1e-6
-        assert changing.all(), i
         const = vertical(c.take([i] * k.size), glob, r["phase"][k - 1, i], h, ias,
                          np.zeros(k.size, bool), np.full(k.size, mass[i])).vv
-        ratio = r["vv"][k, i] / const  # Vv of the step from state k - 1 (plus av dt, ~0.1 %)
+        # Vv of the step from state k - 1, plus the constant-speed av dt (up to 0.7 % of a 0.3 share)
+        ratio = r["vv"][k, i] / const
         dv = np.abs(r["ias"][k, i] - ias)
         limited = dv < acc - 1e-6  # not at the plain acceleration limit: the energy share binds
         assert limited.sum() > 30, (i, dv.max())
-        assert ratio[limited] == pytest.approx(share, rel=5e-3), (i, ratio[limited].min(),
+        assert ratio[limited] == pytest.approx(share, rel=1e-2), (i, ratio[limited].min(),
                                                                   ratio[limited].max())
         assert np.all((ratio >= 0.3 - 5e-3) & (ratio <= 1.7 + 5e-3))
 
@@ -449,3 +451,22 @@ def test_broken_scenarios_exit_2_with_one_line(tmp_path, capsys, kind, command):
         assert m.group(2).startswith(field), lines[0]
     if command == "run":
         assert not out.exists() or not any(out.iterdir())
+
+
+def test_scheduled_climb_flies_as_the_profile(bada):
+    """On the APF schedule (no speed command) the step and ``fly_profile`` agree: the time from
+    8,000 ft to 34,000 ft, through the 250 kt -> V_cl2 acceleration at FL100 (the energy share)
+    and the CAS/Mach crossover, and the CAS flown on the way."""
+    text = header(2400) + flight("C1", 50.0, 5.0, 7000, 90, phase="climb", ias=250)
+    _, _, r = fly(bada, text)
+    model = bada.resolve("A320")
+    prof = fly_profile(model, GlobalValues.from_gpf(bada.gpf), "climb")
+    h = r["h"][:, 0]
+    levels = np.array([8000.0, 10500.0, 20000.0, 34000.0]) * FT
+    t_sim = np.interp(levels, h, r["t"])
+    t_prof = np.interp(levels, prof.h, prof.t)
+    assert h.max() > levels[-1]
+    np.testing.assert_allclose(np.diff(t_sim), np.diff(t_prof), rtol=0.01)
+    # at 20,000 ft both fly V_cl2, reached by the acceleration above FL100
+    k = np.searchsorted(h, 20000 * FT)
+    assert r["ias"][k, 0] == pytest.approx(np.interp(20000 * FT, prof.h, prof.cas), abs=0.3)

@@ -107,6 +107,58 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
     )
 
 
+@cli.command("fleet-report")
+@click.option("--types", "types", default=None, metavar="A320,B738,...",
+              help="Comma-separated types (default: every type with WRAP statistics).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object: segment rows and type summaries.")
+@click.option("--png", "png_path", type=click.Path(dir_okay=False), default=None,
+              help="Vertical rate vs altitude per type, the model over WRAP's bands.")
+@BADA_DIR
+def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
+    """Each type's climb and descent against WRAP's ADS-B statistics (needs viz-sim[fleet])."""
+    from viz_sim.jobs.fleet_report import fleet_report, range_table, rows_of, summaries_of, write_figure
+    from viz_sim.performance.bada3 import load_bada_dir
+
+    codes = [c.strip() for c in types.split(",") if c.strip()] if types else None
+    if types is not None and not codes:
+        raise VizSimError("expected comma-separated type codes, e.g. A320,B738", field="--types")
+    bada = load_bada_dir(bada_dir)
+    reports = fleet_report(bada, codes)
+    if png_path:
+        write_figure(reports, f"viz-sim ({bada.source}) against WRAP ADS-B statistics, ISA, APF schedule", png_path)
+    if as_json:
+        click.echo(json.dumps(dict(segments=rows_of(reports), types=summaries_of(reports),
+                                   ranges=range_table(reports)), indent=1))
+        return
+    click.echo(f"{'type':<6}{'WRAP':<6}{'segment':<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
+               f"  in {'m_min':>7}{'m_max':>7} all")
+    for r in rows_of(reports):
+        diff = "-" if r["diff_pct"] is None else f"{r['diff_pct']:+.1f}"
+        inside, all_masses = ("y" if r[k] else "N" for k in ("inside", "inside_all_masses"))
+        click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r['viz_fpm'])}"
+                   f"{_num(r['wrap_mean_fpm'])}{_num(r['wrap_lo_fpm'])}{_num(r['wrap_hi_fpm'])}{diff:>7}  {inside} "
+                   f"{_num(r['viz_min_mass_fpm'])}{_num(r['viz_max_mass_fpm'])}   {all_masses}")
+    click.echo("")
+    click.echo(f"{'type':<6}{'m_ref kg':>9}{'Xcl ft':>8}{'WRAP':>7}{'Xdes ft':>8}{'WRAP':>7}{'reached':>8}"
+               f"{'cr_init':>8}{'cr_max97':>9}{'5-25k s':>8}{'WRAP':>6}{'25-5k s':>8}{'WRAP':>6}")
+    for s in summaries_of(reports):
+        click.echo(f"{s['type']:<6}{s['mass_ref_kg']:>9}{_num(s['climb_crossover_ft'], 8)}"
+                   f"{_num(s['wrap_climb_crossover_ft'])}{_num(s['descent_crossover_ft'], 8)}"
+                   f"{_num(s['wrap_descent_crossover_ft'])}{_num(s['climb_reached_ft'], 8)}"
+                   f"{_num(s['wrap_cruise_init_ft'], 8)}{_num(s['wrap_cruise_max_hi_ft'], 9)}"
+                   f"{_num(s['climb_5k_25k_s'], 8)}{_num(s['wrap_climb_5k_25k_s'], 6)}"
+                   f"{_num(s['descent_25k_5k_s'], 8)}{_num(s['wrap_descent_25k_5k_s'], 6)}")
+    click.echo("")
+    click.echo(f"{'segment':<19}{'types':>6}{'diff% min..max':>18}{'outside':>9}{'any mass':>9}")
+    for r in range_table(reports):
+        rng = ("-" if r["diff_min_pct"] is None else f"{r['diff_min_pct']:+.1f}..{r['diff_max_pct']:+.1f}")
+        click.echo(f"{r['segment']:<19}{r['types']:>6}{rng:>18}{r['outside']:>9}{r['outside_any_mass']:>9}")
+
+
+def _num(x, width: int = 7) -> str:
+    return f"{'-':>{width}}" if x is None else f"{x:>{width}.0f}"
+
+
 @cli.command("schema")
 def schema_cmd() -> None:
     """Print the documented scenario schema (Markdown)."""

@@ -122,3 +122,36 @@ def min_separation_figure(values, runs: int, title: str, separation) -> Figure:
     ax.legend()
     fig.tight_layout()
     return fig
+
+
+def fleet_figure(panels, title: str, target) -> None:
+    """A grid of small panels, one per type: vertical rate (ft/min) against altitude (ft), the model's
+    climb and descent curves (``curves``: ``(alt_ft, vv_fpm, mass_case)``, the reference mass solid)
+    over the real-flight bands (``bands``: ``(alt_lo_ft, alt_hi_ft, lo_fpm, hi_fpm, mean_fpm, model_fpm)``:
+    the 95% range shaded, its mean in black, the model's segment mean in red)."""
+    n = max(len(panels), 1)
+    cols = int(np.ceil(np.sqrt(n * 1.3)))
+    rows = int(np.ceil(n / cols))
+    fig = new_figure(figsize=(2.7 * cols, 2.5 * rows + 0.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols, sharey=True, squeeze=False)).ravel()
+    style = {"ref": dict(color="tab:blue", lw=1.2), "min": dict(color="tab:green", lw=0.6, ls="--"),
+             "max": dict(color="tab:orange", lw=0.6, ls="--")}
+    for ax, panel in zip(axes, panels, strict=False):
+        for lo_h, hi_h, lo, hi, mean, model in panel["bands"]:
+            ax.fill_betweenx([lo_h, hi_h], lo, hi, color="0.6", alpha=0.35, lw=0)
+            ax.plot([mean, mean], [lo_h, hi_h], color="black", lw=1.0)
+            if model is not None and np.isfinite(model):
+                ax.plot([model, model], [lo_h, hi_h], color="tab:red", lw=1.6)
+        for alt_ft, vv_fpm, case in panel["curves"]:
+            ax.plot(vv_fpm, alt_ft, **style[case])
+        ax.axvline(0.0, color="0.3", lw=0.5)
+        ax.set_title(panel["title"], fontsize=8)
+        ax.tick_params(labelsize=6)
+        ax.grid(True, alpha=0.25)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    fig.supxlabel("vertical rate (ft/min): descent < 0 < climb", fontsize=9)
+    fig.supylabel("altitude (ft)", fontsize=9)
+    fig.suptitle(title + "\nblue: model at m_ref (dashed: m_min green, m_max orange); red: its segment mean; "
+                 "black: WRAP mean, grey: WRAP 95% range", fontsize=9)
+    save_png(fig, target, 90)

@@ -10,7 +10,7 @@ accelerating in descent) leaves |1 - f| = 0.7 of the energy rate for the speed c
 from __future__ import annotations
 
 from viz_sim.physics.atmosphere import G0
-from viz_sim.physics.jit import jit
+from viz_sim.physics.jit import elementwise, jit
 
 SPEED_SHARE = 0.7  # |1 - ESF| for ESF = 0.3 or 1.7
 
@@ -34,3 +34,7 @@ def speed_change_s(vv, f_mach, theta_r, tas, dtas_dcas, dcas, dt, acc_max, split
     if split:
         return a_cas, vv - theta_f * tas / G0 * dtas_dcas * a_cas
     return a_cas, vv
+
+
+# array form: f(*arrays), elementwise (profiles)
+speed_change = elementwise(speed_change_s, 2)
