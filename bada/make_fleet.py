@@ -695,7 +695,11 @@ def build_model(icao: str) -> Model:
     des_idle, _, descent_data = fit_descent_thrust(thrust, af, ct)
     x0 = [des_idle["low"][0], des_idle["high"][0], CT_DES_APP, CT_DES_LD]
     ct_des, err_de = calibrate_descent(af, ct, (hmax, gw, gt), w, e_de, x0)
-    cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_data, descent_data, speeds, masses, wrap, notes)
+    # the fuel model where the aircraft flies: TAS and calibrated max climb thrust along its own climb
+    # profile at m_ref (every 10 s)
+    prof = fly_profiles([af.model(ct, hmax, gw, gt, ct_des)], global_values(), "climb")[0]
+    climb_flown = (prof.h[::10] / FT, prof.tas[::10] / KT, None, prof.thrust[::10])
+    cf, cf_des, cf_cr, st_ff = fit_fuel(fuel, drag, climb_flown, descent_data, speeds, masses, wrap, notes)
 
     clbo = CLMAX["CR"]
     wtc = "J" if code.upper() in SUPER_TYPES else ("H" if ac["mtow"] >= HEAVY_MTOW_KG else "M")

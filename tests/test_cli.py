@@ -58,6 +58,14 @@ def test_profile_csv_and_png(tmp_path, capsys):
     assert np.all(np.diff(data[:, 0]) == 1.0)  # dt = 1 s
     assert np.allclose(data[:, 4], 200.0)  # constant IAS
     assert {r[9] for r in rows[1:]} == {"TO", "IC", "CR"}
+    # fuel: BADA 3.9's jet climb flow by hand from the OPF's Cf1, Cf2, at the CSV's own thrust and TAS
+    from viz_sim.performance.bada3 import load_bada_dir
+
+    j2m = load_bada_dir(DUMMY).models["J2M___"]
+    mass, flow, burnt = (np.array([float(r[k]) for r in rows[1:]]) for k in (10, 11, 12))
+    nominal = j2m.cf1 * (1 + data[:, 5] / j2m.cf2_kt) * data[:, 7] / 1000 / 60
+    assert np.allclose(mass, j2m.mass_ref_kg) and np.allclose(flow, nominal, rtol=2e-5)
+    assert burnt[0] == 0.0 and burnt[-1] == pytest.approx(np.trapezoid(flow, data[:, 0]), rel=1e-5)
     assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -52,7 +52,7 @@ def aircraft_cmd(bada_dir, as_json) -> None:
 
 
 PROFILE_COLUMNS = ("t_s", "alt_ft", "vv_fpm", "av_fpm_s", "cas_kt", "tas_kt", "mach", "thrust_n",
-                   "drag_n", "config")
+                   "drag_n", "config", "mass_kg", "fuel_flow_kg_s", "fuel_burnt_kg")
 
 
 @cli.command("profile")
@@ -91,8 +91,10 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
         with atomic_text(csv_path) as fh:
             w = csv.writer(fh)
             w.writerow(PROFILE_COLUMNS)
+            burnt = prof.fuel_burnt
             for i in range(len(prof.t)):
-                w.writerow([f"{c[i]:.6g}" for c in cols] + [prof.config[i]])
+                w.writerow([f"{c[i]:.6g}" for c in cols] + [prof.config[i], f"{prof.mass:.6g}",
+                                                            f"{prof.fuel_flow[i]:.6g}", f"{burnt[i]:.6g}"])
     if png_path:
         from viz_sim.io.plots import profile_figure
 
@@ -103,7 +105,8 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
     click.echo(
         f"{type_code} ({model.code}) {phase}: {prof.t[-1]:.0f} s, {cols[1][0]:.0f} -> "
         f"{cols[1][-1]:.0f} ft (ceiling {units.m_to_ft(prof.ceiling):.0f} ft), Vv "
-        f"{vv_fpm.min():.0f}..{vv_fpm.max():.0f} ft/min, mean {vv_fpm.mean():.0f} ft/min"
+        f"{vv_fpm.min():.0f}..{vv_fpm.max():.0f} ft/min, mean {vv_fpm.mean():.0f} ft/min, fuel "
+        f"{prof.fuel_burnt[-1]:.0f} kg (mass held at {prof.mass:.0f} kg)"
     )
 
 

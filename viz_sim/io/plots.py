@@ -26,10 +26,11 @@ def save_png(fig: Figure, target, dpi: int) -> None:
 
 
 def profile_figure(profile, title: str, target) -> None:
-    """The paper's Fig. 3 (altitude vs time), Fig. 4 (Vv vs altitude) and Fig. 5 (av vs altitude)."""
+    """The paper's Fig. 3 (altitude vs time), Fig. 4 (Vv vs altitude) and Fig. 5 (av vs altitude), and
+    the BADA 3.9 fuel flow vs altitude."""
     alt_ft = units.m_to_ft(profile.h)
-    fig = new_figure(figsize=(15, 4.6), layout="constrained")
-    axes = fig.subplots(1, 3)
+    fig = new_figure(figsize=(20, 4.6), layout="constrained")
+    axes = fig.subplots(1, 4)
     axes[0].plot(profile.t, alt_ft, color="tab:blue")
     axes[0].set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time (Fig. 3)")
     axes[1].plot(alt_ft, units.ms_to_fpm(profile.vv), color="tab:green")
@@ -37,6 +38,9 @@ def profile_figure(profile, title: str, target) -> None:
     axes[2].plot(alt_ft, units.ms2_to_fpm_s(profile.av), color="tab:red")
     axes[2].set(xlabel="altitude (ft)", ylabel="av (ft/min/s)",
                 title="Vertical acceleration (Fig. 5)")
+    axes[3].plot(alt_ft, np.asarray(profile.fuel_flow) * 60.0, color="tab:brown")
+    axes[3].set(xlabel="altitude (ft)", ylabel="fuel flow (kg/min)",
+                title=f"Fuel flow (BADA 3.9), {profile.fuel_burnt[-1]:.0f} kg in all")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)

@@ -120,6 +120,14 @@ class Coefficients:
     v_des2: np.ndarray
     v_des1: np.ndarray
     c_red: np.ndarray
+    # fuel (BADA 3.9): cf1 in the file's unit (jet kg/(min kN), turboprop kg/(min kN kt), piston
+    # kg/min), cf2 kt, cf3 kg/min, cf4 m (the file's ft), cfcr dimensionless
+    cf1: np.ndarray
+    cf2: np.ndarray
+    cf3: np.ndarray
+    cf4: np.ndarray
+    cfcr: np.ndarray
+    non_clean: np.ndarray  # 1 where the model has approach and landing data (else those fly clean)
     # derived once per type: the crossover altitudes of the climb, cruise and descent schedules (m)
     h_x_cl: np.ndarray
     h_x_cr: np.ndarray
@@ -174,6 +182,8 @@ def gather(models: list[AircraftModel], glob: GlobalValues, schedule: str = "AV"
             v_cl1=s.v_cl1_ms, v_cl2=s.v_cl2_ms, m_cl=s.m_cl, v_cr1=s.v_cr1_ms,
             v_cr2=s.v_cr2_ms, m_cr=s.m_cr, m_des=s.m_des, v_des2=s.v_des2_ms,
             v_des1=s.v_des1_ms, c_red=glob.c_red[engine],
+            cf1=m.cf1, cf2=m.cf2_kt, cf3=m.cf3_kg_min, cf4=m.cf4_ft * units.FT, cfcr=m.cfcr,
+            non_clean=1.0 if has_non_clean else 0.0,
         )
         for k, v in row.items():
             cols[k].append(v)

@@ -21,6 +21,7 @@ from viz_sim.performance.codes import CLIMB, DESCENT
 from viz_sim.performance.coefficients import CONFIG_INDEX, GlobalValues, gather
 from viz_sim.performance.configuration import max_altitude
 from viz_sim.performance.energy_share import speed_change
+from viz_sim.performance.fuel import fuel_flow
 from viz_sim.performance.model import AircraftModel
 from viz_sim.performance.schedule import scheduled_cas, scheduled_speed
 from viz_sim.performance.vertical import vertical
@@ -46,6 +47,14 @@ class Profile:
     drag: np.ndarray
     config: np.ndarray
     ceiling: float
+    mass: float = float("nan")  # kg, constant along the profile
+    fuel_flow: np.ndarray | None = None  # kg/s, BADA 3.9 at the thrust flown
+
+    @property
+    def fuel_burnt(self) -> np.ndarray:
+        """Fuel burnt since the start, kg (the flow integrated by the trapezoid rule)."""
+        ff = self.fuel_flow
+        return np.concatenate([[0.0], np.cumsum(0.5 * (ff[1:] + ff[:-1]) * np.diff(self.t))])
 
 
 def fly_profile(
@@ -109,7 +118,7 @@ def fly_profiles(
     h = np.zeros(n) if phase == "climb" else ceiling.copy()
     flying = np.ones(n, bool)
     out = {k: np.full((MAX_STEPS, n), np.nan) for k in ("h", "vv", "av", "cas", "tas", "mach",
-                                                         "thrust", "drag", "config")}
+                                                         "thrust", "drag", "config", "fuel_flow")}
     steps = np.zeros(n, dtype=int)
     acc = glob.acc_long_max_ms2
     cas = None
@@ -138,6 +147,7 @@ def fly_profiles(
             vv_steady = v.vv
         for k, val in (("h", h), ("vv", v.vv), ("av", v.av), ("cas", v.cas), ("tas", v.tas),
                        ("mach", v.mach), ("thrust", v.thrust), ("drag", v.drag),
+                       ("fuel_flow", fuel_flow(coef, ph, v.config, h, v.tas, v.thrust)),
                        ("config", v.config)):
             out[k][i, flying] = val[flying]
         steps[flying] = i + 1
@@ -165,6 +175,7 @@ def fly_profiles(
         profiles.append(Profile(
             t=np.arange(k) * dt, h=col["h"], vv=col["vv"], av=col["av"], cas=col["cas"],
             tas=col["tas"], mach=col["mach"], thrust=col["thrust"], drag=col["drag"],
+            mass=float(m[j]), fuel_flow=col["fuel_flow"],
             config=np.asarray(CONFIG_NAMES)[col["config"].astype(int)], ceiling=float(ceiling[j]),
         ))
     return profiles
