@@ -35,7 +35,6 @@ from viz_sim.io.wrap import wrap_type
 from viz_sim.performance.bada3 import parse_gpf
 from viz_sim.performance.codes import CLIMB, DESCENT
 from viz_sim.performance.coefficients import CR, Coefficients, GlobalValues, gather
-from viz_sim.performance.configuration import max_altitude
 from viz_sim.performance.drag import drag as bada_drag
 from viz_sim.performance.model import AeroConfig, AircraftModel, SpeedSchedule
 from viz_sim.performance.profile import fly_profiles
@@ -88,12 +87,12 @@ DCD0 = {"CR": 0.0, "IC": 0.004, "TO": 0.010, "AP": 0.018, "LD": 0.055}
 CONFIG_NAME = {"CR": "Clean", "IC": "Flap05", "TO": "Flap10", "AP": "Flap20", "LD": "Flap35"}
 CTC4 = 10.0  # K, flat-rating temperature offset (OpenAP has no temperature derating)
 CTC5 = 0.0070  # 1/K, thrust lapse with effective temperature
-CT_DES_APP = 0.15  # approach descent thrust / max climb (mean of the DUMMY jets)
-CT_DES_LD = 0.35  # landing descent thrust / max climb (mean of the DUMMY jets)
+CT_DES_APP = 0.15  # approach descent thrust / max climb: the calibration's start (mean of the DUMMY jets)
+CT_DES_LD = 0.35  # landing descent thrust / max climb: the calibration's start (mean of the DUMMY jets)
 CL_BUFFET_AT_MMO = 0.80  # buffet: Clbo = CLmax_CR, k = (Clbo - 0.80) / MMO
 CEILING_ROC_FPM = 300.0  # BADA jet max altitude criterion (ROCD at max climb thrust)
 CF2_BOUNDS_KT = (100.0, 3000.0)  # Cf2 fit bounds (DUMMY jets: 880-1005 kt)
-HP_DES_GRID_FT = 500.0  # Hp_des: grid search minimising the two-level descent fit error
+HP_DES_GRID_FT = 500.0  # idle-thrust fit's Hp_des grid (the calibration's starting ratios)
 GT_DELTA_K = 20.0  # Gt from max altitude at Ctc4 and Ctc4 + 20 K
 MACH_MARGIN = 0.02  # schedule Mach <= MMO - 0.02
 CAS_MARGIN_KT = 10.0  # schedule CAS <= VMO - 10 kt
@@ -214,11 +213,6 @@ def rocd_fpm(af: Airframe, ct, m: float, hp_ft, tas_kt, dT: float = 0.0):
     drag = bada_drag(coef, CR, mass, atm.density(h, dT), v, zero, zero, 0.0)[0]
     vv = energy_rate(thrust, zero, drag, zero, v, zero, zero, mass, atm.geometric_factor(h, dT), zero)[0]
     return vv / FPM, thrust, drag
-
-
-def ceiling_ft(af: Airframe, ct, env, m: float, dT: float = 0.0) -> float:
-    """viz_sim's maximum altitude (BADA 3.5-4) of the candidate at mass m, ft."""
-    return float(max_altitude(af.coefficients(1, ct, *env), np.array([m]), dT)[0]) / FT
 
 
 def profile_vv(af: Airframe, ct, env, ct_des, phase: int, edges_m, mass: float | None = None):
