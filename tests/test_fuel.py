@@ -162,3 +162,16 @@ def test_open_fleet_fuel_flow_against_openap():
         worst["cruise"] = max(worst["cruise"], float(np.max(np.abs(ours / ref - 1))))
     print("open fleet vs OpenAP FuelFlow, worst relative error:", worst)
     assert worst["climb"] <= 0.10 and worst["cruise"] <= 0.10, worst
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_cruise_schedule_matches_the_ptf_speeds(dummy, stem):
+    """BADA 4.2's cruise schedule (V_cr1 capped by altitude band, V_cr2, M_cr): the PTF's cruise TAS at
+    every flight level within 0.5 kt (the PTF prints whole knots)."""
+    d, glob = dummy
+    _, rows = read_ptf_fuel(DUMMY / f"{stem}.PTF")
+    pts = [(fl * 100 * FT, float(cr[0])) for fl, cr, _, _ in rows if len(cr) == 4]
+    h, want = (np.array(x) for x in zip(*pts, strict=True))
+    m = np.full(h.size, d.models[stem].mass_ref_kg)
+    _, v = flown(d, glob, stem, CRUISE, h, m, 0.0)
+    np.testing.assert_allclose(v.tas / KT, want, atol=0.51)

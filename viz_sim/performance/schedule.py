@@ -24,6 +24,11 @@ JET_CLIMB_EDGES_FT = (1500.0, 3000.0, 4000.0, 5000.0, 6000.0)
 PROP_CLIMB_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
 JET_DESCENT_EDGES_FT = (1000.0, 1500.0, 2000.0, 3000.0, 0.0)
 PISTON_DESCENT_EDGES_FT = (500.0, 1000.0, 1500.0, 0.0, 0.0)
+#: BADA 4.2 cruise: the altitudes (ft) below which V_cr1 is capped, and the caps (kt): jets, then others
+H_CR_JET_FT = (3000.0, 6000.0, 14000.0)
+CR_CAP_JET_KT = (170.0, 220.0, 250.0)
+H_CR_PROP_FT = (3000.0, 6000.0, 10000.0)
+CR_CAP_PROP_KT = (150.0, 180.0, 250.0)
 
 
 @jit
@@ -77,8 +82,15 @@ def descent_cas_s(co, gv, i, h, mass):
 
 @jit
 def cruise_cas_s(co, i, h):
-    """Cruise CAS below the crossover (BADA 4.2, simplified: V_cr1 below FL100 capped at 250 kt)."""
-    return min(co[i].v_cr1, KT250) if h < H_FL100 else co[i].v_cr2
+    """Cruise CAS below the crossover (BADA 4.2): V_cr1 capped at 170/220/250 kt below 3,000/6,000/
+    14,000 ft for jets (150/180/250 kt below 3,000/6,000/10,000 ft for turboprops and pistons), V_cr2
+    above."""
+    jet = co[i].engine == JET
+    for k in range(3):
+        edge_ft = H_CR_JET_FT[k] if jet else H_CR_PROP_FT[k]
+        if h < edge_ft * FT:
+            return min(co[i].v_cr1, (CR_CAP_JET_KT[k] if jet else CR_CAP_PROP_KT[k]) * units.KT)
+    return co[i].v_cr2
 
 
 @jit
