@@ -28,10 +28,9 @@ from pathlib import Path
 import numpy as np
 import openap
 from openap import prop
-from scipy import stats as sps
 from scipy.optimize import least_squares
 
-from viz_sim.io.wrap import wrap_type
+from viz_sim.io.wrap import stat, wrap_type
 from viz_sim.performance.bada3 import parse_gpf
 from viz_sim.performance.codes import CLIMB, DESCENT
 from viz_sim.performance.coefficients import CR, Coefficients, GlobalValues, gather
@@ -441,13 +440,12 @@ class Model:
 # ------------------------------- OpenAP -> BADA mapping ---------------------------
 def wrap_default(wrap, var: str) -> float:
     """Default (most likely) value of a WRAP variable."""
-    return float(wrap._get_var(var)["default"])
+    return stat(wrap, var).default
 
 
 def wrap_mean(wrap, var: str) -> float:
-    """Mean of WRAP's fitted statistical model of a variable (scipy.stats, WRAP's parameters)."""
-    v = wrap._get_var(var)
-    return float(getattr(sps, v["statmodel"])(*v["statmodel_params"]).mean())
+    """Mean of WRAP's fitted statistical model of a variable (viz_sim.io.wrap.stat)."""
+    return stat(wrap, var).mean
 
 
 def derive_masses(ac: dict, wrap, fuel) -> dict:

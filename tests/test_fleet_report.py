@@ -59,9 +59,8 @@ def test_calibration_holds_in_every_segment(reports):
            if r["diff_pct"] is None or abs(r["diff_pct"]) > tolerance_pct(rep, r["segment"])]
     assert not bad, bad
     # inside WRAP's 95 % range at m_ref: all but the heaviest types' final approach (see above)
-    outside = [(r["type"], r["segment"]) for rep in reports for r in rep.rows if not r["inside"]]
-    assert all(seg == "descent_final" and tolerance_pct(rep, seg) > 10.0
-               for rep in reports for r in rep.rows if not r["inside"] for seg in [r["segment"]]), outside
+    outside = [(rep, r["segment"]) for rep in reports for r in rep.rows if not r["inside"]]
+    assert all(seg == "descent_final" and tolerance_pct(rep, seg) > 10.0 for rep, seg in outside), outside
     assert len(outside) <= 2, outside
     # 27 of 35 types: every segment within 10 %
     within = [rep.code for rep in reports if all(abs(r["diff_pct"]) <= 10.0 for r in rep.rows)]

@@ -69,7 +69,8 @@ def _openap():
     return openap
 
 
-def _stat(wrap, var: str, scale: float) -> Stat:
+def stat(wrap, var: str, scale: float = 1.0) -> Stat:
+    """One variable of an ``openap.WRAP`` object as a :class:`Stat`, times ``scale`` (e.g. km -> m)."""
     import scipy.stats as sps
 
     v = wrap._get_var(var)
@@ -87,9 +88,9 @@ def wrap_type(code: str) -> WrapType | None:
         return None
     return WrapType(
         code=code.upper(), source=wrap.ac.upper(),
-        rates={seg: _stat(wrap, var, 1.0) for seg, var in RATE_VARIABLES.items()},
-        altitudes={k: _stat(wrap, var, 1000.0) for k, var in ALTITUDE_VARIABLES.items()},
-        speeds={k: _stat(wrap, var, 1.0) for k, var in SPEED_VARIABLES.items()},
+        rates={seg: stat(wrap, var) for seg, var in RATE_VARIABLES.items()},
+        altitudes={k: stat(wrap, var, 1000.0) for k, var in ALTITUDE_VARIABLES.items()},
+        speeds={k: stat(wrap, var) for k, var in SPEED_VARIABLES.items()},
     )
 
 

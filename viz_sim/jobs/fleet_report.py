@@ -31,8 +31,6 @@ from viz_sim.performance.segments import (
 
 MASS_CASES = ("ref", "min", "max")
 TIME_BAND_FT = (5000.0, 25000.0)  # the climb and descent time reported
-ROW_FIELDS = ("type", "wrap_type", "segment", "viz_fpm", "wrap_mean_fpm", "wrap_lo_fpm", "wrap_hi_fpm",
-              "diff_pct", "inside", "viz_min_mass_fpm", "viz_max_mass_fpm", "inside_all_masses", "reached")
 
 
 @dataclass
@@ -205,5 +203,5 @@ def write_figure(reports: list[TypeReport], title: str, target) -> None:
     fleet_figure(panels, title, target)
 
 
-__all__ = ["write_figure", "MASS_CASES", "ROW_FIELDS", "TypeReport", "fleet_report", "range_table", "rows_of",
+__all__ = ["write_figure", "MASS_CASES", "TypeReport", "fleet_report", "range_table", "rows_of",
            "select_types", "summaries_of"]

@@ -56,7 +56,5 @@ def fuel_flow_s(co, i, phase, config, h, tas, thrust):
 
 # array forms: f(coef, *arrays), one element per row of coef
 fuel_flow = per_aircraft(fuel_flow_s)
-nominal_flow = per_aircraft(nominal_flow_s)
-minimum_flow = per_aircraft(minimum_flow_s)
 
-__all__ = ["fuel_flow", "fuel_flow_s", "minimum_flow", "minimum_flow_s", "nominal_flow", "nominal_flow_s"]
+__all__ = ["fuel_flow", "fuel_flow_s", "minimum_flow_s", "nominal_flow_s"]

@@ -23,7 +23,7 @@ from viz_sim.performance.configuration import max_altitude
 from viz_sim.performance.energy_share import speed_change
 from viz_sim.performance.fuel import fuel_flow
 from viz_sim.performance.model import AircraftModel
-from viz_sim.performance.schedule import scheduled_cas, scheduled_speed
+from viz_sim.performance.schedule import scheduled_cas
 from viz_sim.performance.vertical import vertical
 from viz_sim.physics.atmosphere import geometric_factor
 from viz_sim.physics.tas_model import check_model, tas_per_cas
@@ -67,11 +67,9 @@ def fly_profile(
     tas_model: str = "bada",
     dt: float = 1.0,
     v_min_fpm: float = 300.0,
-    h_top: float | None = None,
 ) -> Profile:
     """One aircraft's profile: :func:`fly_profiles` with a single model."""
-    return fly_profiles([model], glob, phase, ias, dt_isa, [mass], tas_model, dt, v_min_fpm,
-                        None if h_top is None else [h_top])[0]
+    return fly_profiles([model], glob, phase, ias, dt_isa, [mass], tas_model, dt, v_min_fpm)[0]
 
 
 def fly_profiles(
@@ -121,6 +119,7 @@ def fly_profiles(
                                                          "thrust", "drag", "config", "fuel_flow")}
     steps = np.zeros(n, dtype=int)
     acc = glob.acc_long_max_ms2
+    mach = coef.m_cl if phase == "climb" else coef.m_des  # (the Mach the schedule holds above its crossover)
     cas = None
     for i in range(MAX_STEPS):
         if ias is None:
@@ -130,8 +129,7 @@ def fly_profiles(
             cas = target.copy() if cas is None else cas
             dcas = target - cas
             held = target_held & (np.abs(dcas) <= acc * dt)
-            sched_speed, _ = scheduled_speed(coef, glob, ph, h, m)
-            speed = np.where(held, sched_speed, cas)
+            speed = np.where(held, mach, cas)
         else:
             speed, held, dcas = np.full(n, float(ias)), np.zeros(n, bool), np.zeros(n)
         v = vertical(coef, glob, ph, h, speed, held, m, dt_isa, tas_model)
