@@ -163,15 +163,22 @@ def test_written_flights_are_kept(tmp_path):
     assert [f.type for f in s.flights[1:]] == ["B744"] * 3 and all(f.generated for f in s.flights[1:])
 
 
-def test_unknown_type_and_missing_fleet(stream):
+def test_unknown_type_and_written_flights(stream):
     scn, bada = stream
     with pytest.raises(VizSimError, match="closest known") as exc:
         scenario_with_mix(scn, bada, (("A32O", 1.0),))
     assert exc.value.field == "--mix"
+    # written flights only: retyped (crossing.yaml's speeds are 'schedule': the new type's)
     crossing, bada = load_scenario_with_bada(SCENARIOS / "crossing.yaml")
-    with pytest.raises(VizSimError, match="expected a fleet block") as exc:
-        scenario_with_mix(crossing, bada, (("A320", 1.0),))
-    assert exc.value.field == "fleet" and exc.value.file == str(SCENARIOS / "crossing.yaml")
+    s = scenario_with_mix(crossing, bada, (("B744", 1.0),))
+    assert {f.type for f in s.flights} == {"B744"} and len(s.flights) == len(crossing.flights)
+    assert all(f.ias_schedule for f in crossing.flights)
+    from viz_sim.scenario.fleet import schedule_ias
+
+    b744 = bada.resolve("B744")
+    for a, b in zip(crossing.flights, s.flights, strict=True):
+        assert b.ias_ms == pytest.approx(float(schedule_ias(bada, [b744], [a.phase], [a.alt_m], [b.mass_kg])[0]))
+        assert b.ias_ms != a.ias_ms or a.type == "B744"
 
 
 # ------------------------------------------------------------------------------------ the study
@@ -261,7 +268,7 @@ def test_one_rrd_with_one_recording_per_mix(study):
     res = subprocess.run([rerun_executable(), "rrd", "verify", str(rrd)], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     # the per-mix files and the merge's temporary file are gone
-    assert sorted(p.name for p in out.iterdir()) == ["cmp.rrd", "compare.csv", "compare.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["cmp.rrd", "compare.csv", "compare.png", "compare_flights.csv"]
     assert any(str(rrd) in line for line in lines)
 
 
@@ -324,7 +331,8 @@ def test_interrupt_keeps_the_finished_mixes(tmp_path, monkeypatch):
     with open(tmp_path / "compare.csv", newline="") as fh:
         assert [r["mix"] for r in csv.DictReader(fh)] == ["a"]
     assert len(_recording_names(tmp_path / "c.rrd")) == 1
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.rrd", "cl.yaml", "compare.csv", "compare.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.rrd", "cl.yaml", "compare.csv", "compare.png",
+                                                         "compare_flights.csv"]
     assert any(line.startswith("interrupted: 1 of 2 mixes") for line in lines)
 
 
@@ -368,7 +376,6 @@ def test_cli_compare(tmp_path, capsys, main):
     ([str(STREAM), "--mix", "jets=A320:0.6,B738:0.3"], "sum to 0.9"),
     ([str(STREAM), "--mix", "a=A320:1", "--mix", "a=B738:1"], "given twice"),
     ([str(STREAM), "--mix", "jets=A32O:1"], "unknown aircraft type 'A32O'"),
-    ([str(SCENARIOS / "crossing.yaml"), "--mix", "jets=A320:1"], "crossing.yaml: fleet: expected a fleet block"),
     ([str(STREAM), "--mix", "jets=A320:1", "--save", "x.mp4"], "--save: expected a path ending in .rrd"),
     (["/nonexistent/s.yaml", "--mix", "jets=A320:1"], "no such scenario file"),
 ])

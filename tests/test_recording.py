@@ -57,12 +57,32 @@ def test_rows_per_entity_equal_the_steps_recorded(arrivals):
     n_states = summary["steps"] + 1  # the initial state and one per step
     assert summary["recording"].endswith("a.rrd")
     for entity in ("/world/aircraft", "/map/aircraft", "/world/alerts/los", "/plots/altitude/A320",
-                   "/plots/vv/B738", "/plots/av/A320"):
+                   "/plots/vv/B738", "/plots/av/A320", "/plots/fuel_flow/A320", "/plots/mass/B738"):
         t, _ = entity_rows(arrivals / "a.rrd", entity)
         assert t.size == n_states, entity
         assert np.all(np.diff(t) == 1.0) and t[0] == 0.0
     t, _ = entity_rows(arrivals / "a.rrd", "/world/trails")
     assert t.size == (n_states + 9) // 10  # every 10 s
+
+
+def test_mass_plot_and_fuel_summary_are_the_run_s(arrivals):
+    """plots/mass/<TYPE> holds each aircraft's mass of trajectories.parquet, and the summary
+    document, written again at the end, the fuel totals of summary.json."""
+    import pyarrow.parquet as pq
+
+    traj = pq.read_table(arrivals / "trajectories.parquet").to_pandas()
+    t, batches = entity_rows(arrivals / "a.rrd", "/plots/mass/A320")
+    vals = np.concatenate([np.asarray(rb.column("Scalars:scalars").to_pylist(), dtype=float).reshape(-1, 2)
+                           for rb in batches])  # (steps, the two A320s, in callsign order)
+    a320 = sorted(traj[traj.type == "A320"].callsign.astype(str).unique())
+    for k, cs in enumerate(a320):
+        f = traj[(traj.callsign == cs) & (traj.phase != "landed")]
+        rows = np.searchsorted(t, f.t_s.to_numpy())
+        assert np.allclose(vals[rows, k], f.mass_kg.to_numpy(), rtol=1e-6, atol=0)  # (float32 in the recording)
+    docs = [rb.column("TextDocument:text").to_pylist()[-1][0] for ch in rc.RrdReader(arrivals / "a.rrd").stream()
+            if ch.entity_path == "/summary" and ch.is_static for rb in [ch.to_record_batch()]]
+    total = json.loads((arrivals / "summary.json").read_text())["fuel"]["total_fuel_kg"]
+    assert "## Fuel" in docs[-1] and f"| all | 20 | {total:,.0f} |" in docs[-1], docs[-1]
 
 
 def test_aircraft_positions_are_the_simulated_ones(arrivals):

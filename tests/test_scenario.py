@@ -61,7 +61,8 @@ def test_schema_documents_every_default():
     for key, value in DEFAULTS.items():
         row = next((ln for ln in doc.splitlines() if ln.startswith(f"| `{key}` |")), None)
         assert row is not None, key
-        shown = f"`{value}`" if isinstance(value, str) else f"{value:g}"
+        shown = (f"`{str(value).lower()}`" if isinstance(value, bool) else f"`{value}`" if isinstance(value, str)
+                 else f"{value:g}")
         assert f"| {shown} |" in row, (key, row)
 
 

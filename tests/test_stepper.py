@@ -259,8 +259,9 @@ def test_approach_lands_on_the_threshold(bada):
 
 
 def test_climb_vv_equals_profile(bada):
-    text = header(2400) + flight("C1", 50.0, 5.0, 1000, 90, phase="climb",
-                                 commands=["{t_s: 0, ias_kt: 250}"])
+    # (a profile is flown at one mass, as BADA's PTF tables: so is this climb, fuel: false)
+    text = header(2400, "fuel: false\n") + flight("C1", 50.0, 5.0, 1000, 90, phase="climb",
+                                                  commands=["{t_s: 0, ias_kt: 250}"])
     sim, _, r = fly(bada, text)
     model = bada.resolve("A320")
     prof = fly_profile(model, GlobalValues.from_gpf(bada.gpf), "climb", ias=250 * KT)
@@ -457,10 +458,10 @@ def test_scheduled_climb_flies_as_the_profile(bada):
     """On the APF schedule (no speed command) the step and ``fly_profile`` agree: the time from
     8,000 ft to 34,000 ft, through the 250 kt -> V_cl2 acceleration at FL100 (the energy share)
     and the CAS/Mach crossover, and the CAS flown on the way."""
-    text = header(2400) + flight("C1", 50.0, 5.0, 7000, 90, phase="climb", ias=250)
+    text = header(2400, "fuel: false\n") + flight("C1", 50.0, 5.0, 7000, 90, phase="climb", ias=250)
     _, _, r = fly(bada, text)
     model = bada.resolve("A320")
-    prof = fly_profile(model, GlobalValues.from_gpf(bada.gpf), "climb")
+    prof = fly_profile(model, GlobalValues.from_gpf(bada.gpf), "climb")  # (at one mass: fuel: false above)
     h = r["h"][:, 0]
     levels = np.array([8000.0, 10500.0, 20000.0, 34000.0]) * FT
     t_sim = np.interp(levels, h, r["t"])

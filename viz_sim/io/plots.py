@@ -85,21 +85,25 @@ def run_figure(trajectories, alerts, title: str, target) -> None:
 
 def compare_figure(series, title: str, target) -> None:
     """Altitude (ft) vs time (s), every flight of each mix a thin line in the mix's colour (the
-    paper's Fig. 6 overlays types the same way), and beside it the ground distance flown (NM) vs
-    time: on a shared route, lines that cross are one flight overtaking another.
-    ``series``: ``(label, t_s, h_m, flown_m)`` per mix, the arrays (samples, flights)."""
-    fig = new_figure(figsize=(15, 6), layout="constrained")
-    ax_alt, ax_d = fig.subplots(1, 2)
-    for k, (label, t, h, flown) in enumerate(series):
+    paper's Fig. 6 overlays types the same way); beside it the ground distance flown (NM) vs time
+    (on a shared route, lines that cross are one flight overtaking another); and the fuel burnt by
+    all the mix's flights (kg, cumulative) vs time.
+    ``series``: ``(label, t_s, h_m, flown_m, fuel_kg)`` per mix, h and flown (samples, flights),
+    fuel (samples,)."""
+    fig = new_figure(figsize=(20, 6), layout="constrained")
+    ax_alt, ax_d, ax_f = fig.subplots(1, 3)
+    for k, (label, t, h, flown, fuel) in enumerate(series):
         colour = f"C{k % 10}"
         if h.size:
             ax_alt.plot(t, units.m_to_ft(h), color=colour, lw=0.8, alpha=0.75)
             ax_d.plot(t, units.m_to_nm(flown), color=colour, lw=0.8, alpha=0.75)
+        ax_f.plot(t, fuel, color=colour, lw=2.0)
         ax_alt.plot([], [], color=colour, lw=2.0, label=label)  # one legend entry per mix
     ax_alt.set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time, by fleet mix")
     ax_d.set(xlabel="time (s)", ylabel="distance flown since spawn (NM)",
              title="Distance flown (on a shared route, crossing lines = overtaking)")
-    for ax in (ax_alt, ax_d):
+    ax_f.set(xlabel="time (s)", ylabel="fuel burnt, all flights (kg)", title="Cumulative fuel (BADA 3.9)")
+    for ax in (ax_alt, ax_d, ax_f):
         ax.grid(True, alpha=0.3)
     ax_alt.legend(fontsize=8, loc="best")
     fig.suptitle(title)

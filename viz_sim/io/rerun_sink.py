@@ -17,12 +17,15 @@ Entities (units at this edge: ft, ft/min, ft/min/s; the 3D frame in metres):
   ``world/runways``, ``world/fixes`` static; ``world/alerts/los`` and ``world/alerts/predicted``
   a line between the two aircraft of each event while it lasts (a row without it clears it).
 * ``map/...``: the same as geo points (the map view renders without tiles when offline).
-* ``plots/altitude/<TYPE>``, ``plots/vv/<TYPE>``, ``plots/av/<TYPE>``: one series per aircraft
+* ``plots/altitude/<TYPE>``, ``plots/vv/<TYPE>``, ``plots/av/<TYPE>``, ``plots/fuel_flow/<TYPE>``
+  (kg/s), ``plots/mass/<TYPE>`` (kg): one series per aircraft
   (named by callsign; NaN while not flying), grouped by type so a type or, in the legend, an
   aircraft can be ticked on and off.
 * ``alerts``: a text log, a warning at each event's start and an info at its end (pair, minimum
-  distances, time of minimum), the same events as ``alerts.csv``.
-* ``summary``: a Markdown document of the scenario (name, fleet mix, settings).
+  distances, time of minimum), and a warning when a flight reaches its minimum mass: the same
+  events as ``alerts.csv``.
+* ``summary``: a Markdown document of the scenario (name, fleet mix, settings), with the fuel and
+  CO2 totals per type once the run has ended.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from pyproj import Geod
 
 from viz_sim import units
 from viz_sim.io.tables import alert_rows
+from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import enu
 from viz_sim.sim.state import LANDED
 
@@ -51,6 +55,9 @@ PALETTE = [(0, 114, 178), (0, 158, 115), (204, 121, 167), (86, 180, 233), (240, 
            (148, 103, 189), (140, 86, 75), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
 VIEW_3D, VIEW_PLAN, VIEW_MAP = "3D airspace", "Plan (top-down)", "Map"
 VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
+VIEW_FUEL, VIEW_MASS = "Fuel flow (kg/s)", "Mass (kg)"
+#: the time-series plots: entity name under plots/ -> the state field (converted in :meth:`flush`)
+PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass")
 RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
 FINAL_NM = 10.0  # drawn length of the final approach course
 WGS84 = Geod(ellps="WGS84")
@@ -91,6 +98,8 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
         rrb.TimeSeriesView(name=VIEW_ALT, origin="/plots/altitude", axis_x=whole),
         rrb.TimeSeriesView(name=VIEW_VV, origin="/plots/vv", axis_x=whole),
         rrb.TimeSeriesView(name=VIEW_AV, origin="/plots/av", axis_x=whole),
+        rrb.TimeSeriesView(name=VIEW_FUEL, origin="/plots/fuel_flow", axis_x=whole),
+        rrb.TimeSeriesView(name=VIEW_MASS, origin="/plots/mass", axis_x=whole),
     )
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -103,8 +112,9 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
     )
 
 
-def summary_markdown(sim) -> str:
-    """The scenario as a short Markdown document."""
+def summary_markdown(sim, state=None, sel=None) -> str:
+    """The scenario as a short Markdown document; with the final ``state``, the fuel and CO2 of its
+    aircraft ``sel`` (default: replication 0)."""
     scn = sim.scenario
     mix = Counter(sim.types)
     n = sim.n_per_rep
@@ -119,7 +129,18 @@ def summary_markdown(sim) -> str:
              "* wind: " + ("calm" if scn.wind is None else
                             f"from {np.degrees(scn.wind.direction_true_rad):.0f} deg true at "
                             f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt"),
-             f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}"]
+             f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}",
+             "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)")]
+    if state is not None:
+        sel = np.flatnonzero(np.asarray(sim.setup.rep) == 0) if sel is None else sel
+        burnt = np.asarray(state.fuel_burnt)[sel]
+        types = np.asarray(sim.types * sim.n_reps)[sel]
+        lines += ["", f"## Fuel at t = {state.t:g} s", "", "| type | flights | fuel kg | CO2 kg |",
+                  "|---|---:|---:|---:|"]
+        for t in sorted(set(sim.types)):
+            f = float(burnt[types == t].sum())
+            lines.append(f"| {t} | {int((types == t).sum())} | {f:,.0f} | {co2_kg(f):,.0f} |")
+        lines.append(f"| all | {n} | {burnt.sum():,.0f} | {co2_kg(float(burnt.sum())):,.0f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -155,6 +176,7 @@ class RerunRecorder:
         self.k = 0
         self.n_steps = 0
         self._mark = 0
+        self.last = None
         self._logged = set()  # (kind, callsign_a, callsign_b, start_s, end_s) sent
         self._reset()
         self._static(colours)
@@ -171,7 +193,7 @@ class RerunRecorder:
         for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
             rec.log(f"world/alerts/{kind}", rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)),
                     static=True)
-        for plot in ("altitude", "vv", "av"):
+        for plot in PLOTS:
             for t, idx in self.groups.items():
                 shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
                 rec.log(f"plots/{plot}/{t}", rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades),
@@ -219,9 +241,11 @@ class RerunRecorder:
 
     # ------------------------------------------------------------------ per step
     def _reset(self) -> None:
-        self.b = {k: [] for k in ("t", "active", "lat", "lon", "h", "vv", "av", "los", "predicted")}
+        self.b = {k: [] for k in ("t", "active", "lat", "lon", "h", "vv", "av", "fuel_flow", "mass", "los",
+                                  "predicted")}
 
     def __call__(self, state, monitor=None) -> None:
+        self.last = state
         if self.k % self.every == 0:
             self._add(state, monitor)
         self.k += 1
@@ -240,7 +264,7 @@ class RerunRecorder:
             b_[kind].append(np.column_stack([i[ok], j[ok]]))
         b_["t"].append(st.t)
         b_["active"].append(active)
-        for k in ("lat", "lon", "h", "vv", "av"):
+        for k in ("lat", "lon", "h", "vv", "av", "fuel_flow", "mass"):
             b_[k].append(getattr(st, k)[sel])
         self.n_steps += 1
         if st.t - b_["t"][0] >= self.chunk_s:
@@ -307,7 +331,8 @@ class RerunRecorder:
                                  columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
             nan = np.float32(np.nan)
             plots = {"altitude": units.m_to_ft(h), "vv": units.ms_to_fpm(np.array(b_["vv"])),
-                     "av": units.ms2_to_fpm_s(np.array(b_["av"]))}
+                     "av": units.ms2_to_fpm_s(np.array(b_["av"])), "fuel_flow": np.array(b_["fuel_flow"]),
+                     "mass": np.array(b_["mass"])}
             for plot, vals in plots.items():
                 vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying
                 for typ, g in self.groups.items():
@@ -334,6 +359,11 @@ class RerunRecorder:
         t, text, level = [], [], []
         for r in rows:
             self._logged.add(key(r))
+            if r.kind == "min_mass":
+                t.append(r.start_s)
+                text.append(f"{r.callsign_a} reached its minimum mass (BADA); flies on at that mass")
+                level.append("WARN")
+                continue
             what = "loss of separation" if r.kind == "los" else "predicted conflict"
             pair = f"{r.callsign_a} / {r.callsign_b}"
             t += [r.start_s, r.end_s]
@@ -352,3 +382,6 @@ class RerunRecorder:
         self.flush(None)
         if events is not None:
             self._alerts(events)
+        if self.last is not None:  # (static again: the last write is the one shown)
+            self.rec.log("summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel),
+                                                    media_type=rr.MediaType.MARKDOWN), static=True)

@@ -16,14 +16,16 @@ from viz_sim.sim.state import LANDED, PHASE_NAMES, VSRC_NAMES
 
 TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
                       "hdg_mag_deg", "hdg_true_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
-                      "vv_fpm", "av_fpm_s", "phase", "vertical_source")
+                      "vv_fpm", "av_fpm_s", "phase", "vertical_source", "mass_kg", "fuel_flow_kg_s",
+                      "fuel_burnt_kg")
 
 
 class AlertRow(NamedTuple):
-    """One separation event as a row of ``alerts.csv`` (aviation units)."""
+    """One event as a row of ``alerts.csv`` (aviation units): a separation event, or a flight
+    reaching BADA's minimum mass (``min_mass``: no second callsign, no distances, start = end)."""
 
     run: int  # the replication (0 in a plain run)
-    kind: str  # "los" or "predicted"
+    kind: str  # "los", "predicted" or "min_mass"
     callsign_a: str
     callsign_b: str
     start_s: float
@@ -88,6 +90,8 @@ class TrajectoryWriter:
             "av_fpm_s": units.ms2_to_fpm_s(s.av[idx]).astype(np.float32),
             "phase": s.phase[idx].astype(np.int32),
             "vertical_source": s.vsrc[idx].astype(np.int32),
+            # (float64: the mass falls by ~1e-6 of itself a step; float32 would round it away)
+            "mass_kg": s.mass[idx], "fuel_flow_kg_s": s.fuel_flow[idx], "fuel_burnt_kg": s.fuel_burnt[idx],
         }
         self.buf.append(cols)
         self.n_buf += idx.size
@@ -135,7 +139,7 @@ def alert_rows(events, sim) -> list[AlertRow]:
     for e in events:
         a, b = int(e["a"]), int(e["b"])
         rows.append(AlertRow(run=a // n, kind=str(e["kind"]), callsign_a=sim.callsigns[a % n],
-                             callsign_b=sim.callsigns[b % n], start_s=float(e["start_s"]),
+                             callsign_b=sim.callsigns[b % n] if b >= 0 else "", start_s=float(e["start_s"]),
                              end_s=float(e["end_s"]), min_h_nm=float(e["min_h_m"]) / units.NM,
                              min_v_ft=float(e["min_v_m"]) / units.FT, t_min_s=float(e["t_min_s"])))
     rows.sort(key=lambda r: (r.run, r.start_s, r.kind, r.callsign_a, r.callsign_b))
@@ -148,7 +152,28 @@ def write_alerts(path, rows: list[AlertRow]) -> None:
         w.writerow(ALERT_COLUMNS)
         for r in rows:
             w.writerow([r.run, r.kind, r.callsign_a, r.callsign_b, f"{r.start_s:g}", f"{r.end_s:g}",
-                        f"{r.min_h_nm:.4f}", f"{r.min_v_ft:.1f}", f"{r.t_min_s:g}"])
+                        _num(r.min_h_nm, ".4f"), _num(r.min_v_ft, ".1f"), f"{r.t_min_s:g}"])
+
+
+def _num(v: float, fmt: str) -> str:
+    return format(v, fmt) if np.isfinite(v) else ""
+
+
+#: columns of flights.csv (aviation units), from :meth:`viz_sim.sim.flights.FlightTally.records`
+FLIGHT_COLUMNS = ("callsign", "type", "spawn_s", "end_state", "time_flown_s", "distance_flown_nm", "fuel_kg",
+                  "co2_kg", "time_to_cruise_s", "time_to_land_s")
+
+
+def write_flights(path, rec: dict) -> None:
+    """flights.csv: one row per flight (the records of a one-replication run), written whole."""
+    cols = {**rec, "distance_flown_nm": np.asarray(rec["distance_flown_m"]) / units.NM}
+    fmt = {"spawn_s": "g", "time_flown_s": "g", "distance_flown_nm": ".3f", "fuel_kg": ".3f", "co2_kg": ".3f",
+           "time_to_cruise_s": "g", "time_to_land_s": "g"}
+    with atomic_text(path) as fh:
+        w = csv.writer(fh)
+        w.writerow(FLIGHT_COLUMNS)
+        for i in range(len(cols["callsign"])):
+            w.writerow([_num(float(cols[k][i]), fmt[k]) if k in fmt else cols[k][i] for k in FLIGHT_COLUMNS])
 
 
 def write_json(path, obj) -> None:

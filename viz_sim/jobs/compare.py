@@ -2,13 +2,15 @@
 
 The scenario's ``fleet`` block is re-drawn with each mix (same count and seed:
 :func:`viz_sim.scenario.mixes.scenario_with_mix`), so the mixes fly the same sample: only the
-types, and what follows from them (scheduled speeds, masses, performance), differ. Written flights
-are kept as they are.
+types, and what follows from them (scheduled speeds, masses, performance, fuel), differ. Written
+flights are kept as they are; a scenario of written flights only has their types reassigned by
+the same allocation (:func:`viz_sim.scenario.mixes.retyped_flights`).
 
 Per mix: losses of separation, predicted conflicts, the closest approach, the mean time to cruise
-(flights that started in climb) and to land, and the altitude and distance flown of every flight
-against time.
-Outputs: a table on stdout, ``DIR/compare.csv`` and ``DIR/compare.png`` (``--out``), and one
+(flights that started in climb) and to land, the fuel and CO2 (total, per flight, and the
+difference from the first mix), and the altitude, distance flown and cumulative fuel against time.
+Outputs: a table on stdout, ``DIR/compare.csv``, ``DIR/compare_flights.csv`` (each flight's fuel
+under each mix) and ``DIR/compare.png`` (``--out``), and one
 ``.rrd`` holding one Rerun recording per mix (``--save``). SI inside; NM, ft at the edges.
 """
 
@@ -30,15 +32,20 @@ from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.io.plots import compare_figure
 from viz_sim.io.rerun_out import RecordTo
 from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
+from viz_sim.performance.fuel import co2_kg
 from viz_sim.scenario.loader import load_scenario_with_bada
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
 from viz_sim.sim.build import build, declination_grid
+from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import n_steps
-from viz_sim.sim.state import CLIMB, CRUISE, LANDED
+from viz_sim.sim.state import LANDED
 
 #: Columns of compare.csv, in order: the keys of each row returned by :func:`compare`.
 COLUMNS = ("mix", "types", "flights", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
-           "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed")
+           "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed", "fuel_kg", "co2_kg",
+           "fuel_per_flight_kg", "co2_per_flight_kg", "fuel_vs_first_kg", "fuel_vs_first_pct")
+#: Columns of compare_flights.csv: one row per flight per mix.
+FLIGHT_COLUMNS = ("mix", "callsign", "type", "spawn_s", "end_state", "fuel_kg", "co2_kg", "fuel_vs_first_kg")
 #: Samples kept per mix for the picture (flights x recorded steps); beyond it, decimated in time.
 MAX_PICTURE_SAMPLES = 2_000_000
 
@@ -46,37 +53,32 @@ MAX_PICTURE_SAMPLES = 2_000_000
 # ---------------------------------------------------------------------------------------- metrics
 
 
-class FlightLog:
-    """A run observer: per aircraft the first time seen in CRUISE and the landing time, and, every
-    ``every`` steps and at each landing, the altitude (m) and the ground distance flown since spawn
-    (m), NaN when not flying, for the picture. ``started_climb``: the scenario phase is climb."""
+class FlightLog(FlightTally):
+    """A run observer: the :class:`~viz_sim.sim.flights.FlightTally` (cruise and landing times,
+    distance flown) and, every ``every`` steps and at each landing, the altitude (m) and the ground
+    distance flown since spawn (m), NaN when not flying, and the fuel burnt by all flights (kg),
+    for the picture."""
 
     def __init__(self, sim, max_samples: int = MAX_PICTURE_SAMPLES):
+        super().__init__(sim)
         n = len(sim.setup)
-        self.dt = float(sim.config.dt)
-        self.spawn_t = np.asarray(sim.setup.spawn_t, dtype=float)
-        self.started_climb = np.asarray(sim.state.phase) == CLIMB
-        self.t_cruise = np.full(n, np.nan)
-        self.t_landed = np.full(n, np.nan)
-        self.flown = np.zeros(n)
         n_steps = int(round(sim.scenario.duration_s / sim.config.dt))
         self.every = max(1, math.ceil((n_steps + 1) * n / max_samples))
         self.k = 0
         self._t: list[float] = []
         self._h: list[np.ndarray] = []
         self._d: list[np.ndarray] = []
+        self._fuel: list[float] = []
 
     def __call__(self, state, monitor=None) -> None:
-        cruise_now = state.spawned & (state.phase == CRUISE) & np.isnan(self.t_cruise)
-        self.t_cruise[cruise_now] = state.t
         landed_now = (state.phase == LANDED) & np.isnan(self.t_landed)
-        self.t_landed[landed_now] = state.t
         shown = state.active | landed_now
         if self.k % self.every == 0 or landed_now.any():
             self._t.append(state.t)
             self._h.append(np.where(shown, state.h, np.nan).astype(np.float32))
             self._d.append(np.where(shown, self.flown, np.nan).astype(np.float32))
-        self.flown += np.where(state.active, state.gs, 0.0) * self.dt  # over the step that follows
+            self._fuel.append(float(np.sum(state.fuel_burnt)))
+        super().__call__(state)  # (the distance of the step that follows)
         self.k += 1
 
     @property
@@ -93,6 +95,11 @@ class FlightLog:
     def distance(self) -> np.ndarray:
         """Ground distance flown since spawn, m, shape (samples, aircraft)."""
         return np.array(self._d, dtype=np.float32).reshape(len(self._t), len(self.spawn_t))
+
+    @property
+    def fuel(self) -> np.ndarray:
+        """Fuel burnt by all flights since the start, kg, shape (samples,)."""
+        return np.asarray(self._fuel, dtype=float)
 
 
 def _mean_or_none(x) -> float | None:
@@ -113,8 +120,9 @@ def flight_times(spawn_t, started_climb, t_cruise, t_landed) -> tuple[float | No
             int(np.count_nonzero(climbed | landed)))
 
 
-def mix_row(name, mix, sim, result, log: FlightLog) -> dict:
-    """One row of the comparison (keys :data:`COLUMNS`; NM and s; None where nothing counts)."""
+def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None) -> dict:
+    """One row of the comparison (keys :data:`COLUMNS`; NM, s and kg; None where nothing counts);
+    ``first``: the first mix's row (the fuel differences are against it)."""
     kind = np.asarray(result.events["kind"]) if len(result.events) else np.zeros(0, str)
     min_h = float(np.min(result.min_h_m)) if len(result.min_h_m) else math.inf
     to_cruise, to_land, completed = flight_times(log.spawn_t, log.started_climb, log.t_cruise, log.t_landed)
@@ -128,7 +136,20 @@ def mix_row(name, mix, sim, result, log: FlightLog) -> dict:
         "mean_time_to_cruise_s": to_cruise,
         "mean_time_to_land_s": to_land,
         "flights_completed": completed,
+        **fuel_cells(log.records(sim)["fuel_kg"], first),
     }
+
+
+def fuel_cells(fuel_kg, first: dict | None) -> dict:
+    """The fuel and CO2 columns of a mix's row (kg; the difference from ``first``, the first mix's
+    row, in kg and % of it; None for the first mix itself)."""
+    total = float(np.sum(fuel_kg))
+    n = max(len(fuel_kg), 1)
+    ref = first["fuel_kg"] if first is not None else None
+    return {"fuel_kg": total, "co2_kg": float(co2_kg(total)), "fuel_per_flight_kg": total / n,
+            "co2_per_flight_kg": float(co2_kg(total)) / n,
+            "fuel_vs_first_kg": None if ref is None else total - ref,
+            "fuel_vs_first_pct": None if not ref else 100.0 * (total - ref) / ref}
 
 
 # ---------------------------------------------------------------------------------------- outputs
@@ -144,9 +165,15 @@ def _cell(v) -> str:
 
 def table_lines(rows) -> list[str]:
     """The comparison as fixed-width text lines: a header, then one line per mix."""
-    head = ("mix", "types", "flights", "LoS", "predicted", "min sep NM", "to cruise s", "to land s", "completed")
-    fmt = {"min_separation_nm": "{:.2f}", "mean_time_to_cruise_s": "{:.0f}", "mean_time_to_land_s": "{:.0f}"}
-    cells = [[("-" if r[k] is None else fmt.get(k, "{}").format(r[k])) for k in COLUMNS] for r in rows]
+    shown = {"mix": "mix", "types": "types", "flights": "flights", "losses_of_separation": "LoS",
+             "predicted_conflicts": "predicted", "min_separation_nm": "min sep NM",
+             "mean_time_to_cruise_s": "to cruise s",
+             "mean_time_to_land_s": "to land s", "flights_completed": "completed", "fuel_kg": "fuel kg",
+             "co2_kg": "CO2 kg", "fuel_per_flight_kg": "kg/flight", "fuel_vs_first_pct": "fuel vs 1st %"}
+    head = tuple(shown.values())
+    fmt = {"min_separation_nm": "{:.2f}", "mean_time_to_cruise_s": "{:.0f}", "mean_time_to_land_s": "{:.0f}",
+           "fuel_kg": "{:,.0f}", "co2_kg": "{:,.0f}", "fuel_per_flight_kg": "{:,.0f}", "fuel_vs_first_pct": "{:+.1f}"}
+    cells = [[("-" if r[k] is None else fmt.get(k, "{}").format(r[k])) for k in shown] for r in rows]
     widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(head)]
     left = {0, 1}
 
@@ -157,13 +184,28 @@ def table_lines(rows) -> list[str]:
     return [line(head), *(line(c) for c in cells)]
 
 
-def write_csv(target, rows) -> None:
-    """compare.csv: the :data:`COLUMNS`, one row per mix, written whole or not at all."""
+def write_csv(target, rows, columns=COLUMNS) -> None:
+    """compare.csv (or compare_flights.csv, ``columns`` :data:`FLIGHT_COLUMNS`): one row per item,
+    written whole or not at all."""
     with atomic_text(target) as fh:
         w = csv.writer(fh)
-        w.writerow(COLUMNS)
+        w.writerow(columns)
         for r in rows:
-            w.writerow([_cell(r[k]) for k in COLUMNS])
+            w.writerow([_cell(r[k]) for k in columns])
+
+
+def flight_rows(name, sim, log: FlightLog, first: dict | None = None) -> list[dict]:
+    """Rows of compare_flights.csv for one mix (:data:`FLIGHT_COLUMNS`); ``first``: the first
+    mix's rows by callsign (the differences are against the same flight under it)."""
+    rec = log.records(sim)
+    rows = []
+    for i, cs in enumerate(rec["callsign"]):
+        fuel = float(rec["fuel_kg"][i])
+        ref = first.get(cs) if first is not None else None
+        rows.append({"mix": name, "callsign": cs, "type": rec["type"][i], "spawn_s": float(rec["spawn_s"][i]),
+                     "end_state": rec["end_state"][i], "fuel_kg": fuel, "co2_kg": float(rec["co2_kg"][i]),
+                     "fuel_vs_first_kg": None if ref is None else fuel - ref["fuel_kg"]})
+    return rows
 
 
 def _strip_ansi(text: str) -> str:
@@ -253,7 +295,7 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     variants = [(name, mix, scenario_with_mix(scn, bada, mix)) for name, mix in named]
     out = output_dir(out_dir) if out_dir is not None else None
     decl = declination_grid(variants[0][2])  # the same points under every mix
-    rows, series, parts = [], [], []
+    rows, series, parts, flights = [], [], [], []
     parts_dir = _parts_dir(save) if save is not None else None
     interrupted = False
     try:
@@ -265,10 +307,12 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
             if result.interrupted:
                 interrupted = True
                 break
-            row = mix_row(name, mix, sim, result, log)
+            row = mix_row(name, mix, sim, result, log, rows[0] if rows else None)
             rows.append(row)
-            series.append((f"{name} ({row['types']}): {row['losses_of_separation']} LoS", log.t, log.h,
-                           log.distance))
+            flights += flight_rows(name, sim, log, {f["callsign"]: f for f in flights if f["mix"] == rows[0]["mix"]}
+                                   if k else None)
+            series.append((f"{name} ({row['types']}): {row['losses_of_separation']} LoS, "
+                           f"{row['fuel_kg']:,.0f} kg fuel", log.t, log.h, log.distance, log.fuel))
             if part is not None:
                 parts.append(part)
         for line in table_lines(rows) if rows else ():
@@ -276,9 +320,10 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
         where = []
         if out is not None and rows:
             write_csv(out / "compare.csv", rows)
+            write_csv(out / "compare_flights.csv", flights, FLIGHT_COLUMNS)
             compare_figure(series, f"{scn.name}: {len(rows)} fleet mixes, {rows[0]['flights']} flights each",
                            out / "compare.png")
-            where += [str(out / "compare.csv"), str(out / "compare.png")]
+            where += [str(out / "compare.csv"), str(out / "compare_flights.csv"), str(out / "compare.png")]
         if save is not None and parts:
             merge_recordings(parts, save, len(parts))
             where.append(str(save))
@@ -295,5 +340,5 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     return rows
 
 
-__all__ = ["COLUMNS", "FlightLog", "compare", "flight_times", "merge_recordings", "mix_row", "table_lines",
-           "write_csv"]
+__all__ = ["COLUMNS", "FLIGHT_COLUMNS", "FlightLog", "compare", "flight_rows", "flight_times", "merge_recordings",
+           "mix_row", "table_lines", "write_csv"]

@@ -41,11 +41,19 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
              f"{lo['count']} losses of separation = {lo['per_flight_hour'] or 0:.4f} per flight h "
              f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f}); closest approach "
              + ("none within the vertical minimum" if res["min_separation_nm"]["min"] is None
-                else f"{res['min_separation_nm']['min']:.3f} NM"))
+                else f"{res['min_separation_nm']['min']:.3f} NM")
+             + f"; fuel {_mean_ci_text(res['fuel_kg'])} kg, CO2 {_mean_ci_text(res['co2_kg'])} kg per run")
     n_runs, wall = runs * len(study.mixes), study.wall_s
     echo(f"{n_runs} replications in {wall:.1f} s ({n_runs / max(wall, 1e-9):.1f} runs/s, "
          f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s)")
     return {**summary, "timing": timing}
+
+
+def _mean_ci_text(stat) -> str:
+    m, (lo, hi) = stat["mean"], stat["ci95"]
+    if m is None:
+        return "-"
+    return f"{m:,.0f}" + (f" (95 % CI {lo:,.0f}-{hi:,.0f})" if lo is not None else "")
 
 
 def _write_tables(out, rows, events, summary):

@@ -8,16 +8,36 @@ from pathlib import Path
 import numpy as np
 
 from viz_sim import units
-from viz_sim.io.tables import AlertRow, TrajectoryWriter, alert_rows, write_alerts, write_json
+from viz_sim.io.tables import AlertRow, TrajectoryWriter, alert_rows, write_alerts, write_flights, write_json
 from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
+from viz_sim.performance.fuel import CO2_PER_KG_FUEL
 from viz_sim.scenario.loader import load_scenario_with_bada
 from viz_sim.sim.build import build
+from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import LANDED
 
 
-def summary(sim, result, alerts: list[AlertRow], build_s) -> dict:
-    """Counts, minimum separations and speed, as plain JSON types (aviation units)."""
+def fuel_summary(sim, flights: dict) -> dict:
+    """Fuel and CO2 (kg) for the scenario, per type and per flight (flights: FlightTally.records)."""
+    fuel, co2 = np.asarray(flights["fuel_kg"]), np.asarray(flights["co2_kg"])
+    per_type = {}
+    for t in dict.fromkeys(sim.types):
+        k = np.asarray(flights["type"]) == t
+        per_type[t] = {"flights": int(k.sum()), "fuel_kg": round(float(fuel[k].sum()), 3),
+                       "co2_kg": round(float(co2[k].sum()), 3)}
+    return {
+        "mass": "falls with the fuel burnt" if sim.config.fuel else "constant (fuel: false): fuel at that mass",
+        "co2_per_kg_fuel": CO2_PER_KG_FUEL,
+        "total_fuel_kg": round(float(fuel.sum()), 3), "total_co2_kg": round(float(co2.sum()), 3),
+        "per_type": per_type,
+        "per_flight": {cs: {"fuel_kg": round(float(f), 3), "co2_kg": round(float(c), 3)}
+                       for cs, f, c in zip(flights["callsign"], fuel, co2, strict=True)},
+    }
+
+
+def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None = None) -> dict:
+    """Counts, minimum separations, fuel and speed, as plain JSON types (aviation units)."""
     st = result.state
     los = [a for a in alerts if a.kind == "los"]
     pred = [a for a in alerts if a.kind == "predicted"]
@@ -41,6 +61,8 @@ def summary(sim, result, alerts: list[AlertRow], build_s) -> dict:
             "in_loss_min_v_ft": min((a.min_v_ft for a in los), default=None),
         },
         "landed": landed,
+        "min_mass_events": sum(a.kind == "min_mass" for a in alerts),
+        **({"fuel": fuel_summary(sim, flights)} if flights is not None else {}),
         "steps": result.steps,
         "aircraft_steps": result.aircraft_steps,
         "wall_s": round(result.wall_s, 4),
@@ -62,10 +84,11 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     build_s = time.perf_counter() - t0
     out = output_dir(out_dir) if out_dir is not None else None
     writer = bar = None
+    tally = FlightTally(sim)
     try:
         writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
         bar = progress_bar(n_steps(sim), progress, Path(path).name)
-        result, recording = run_recorded(sim, record, [writer] if writer else [], bar, echo)
+        result, recording = run_recorded(sim, record, [tally, *([writer] if writer else [])], bar, echo)
     except BaseException:
         if writer is not None:
             writer.abort()
@@ -75,10 +98,12 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
             bar.close()
     rrd = record.save if record is not None else None
     alerts = alert_rows(result.events, sim)
-    summ = summary(sim, result, alerts, build_s)
+    flights = tally.records(sim)
+    summ = summary(sim, result, alerts, build_s, flights)
     if out is not None:
         writer.close()
         write_alerts(out / "alerts.csv", alerts)
+        write_flights(out / "flights.csv", flights)
         if rrd is not None:
             summ["recording"] = str(rrd)
         write_json(out / "summary.json", summ)
@@ -96,7 +121,8 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
          f"{result.wall_s:.2f} s{compiling} ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
          f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
-         f"predicted conflicts, {summ['landed']} landed -> {', '.join(where) or 'the viewer'}")
+         f"predicted conflicts, {summ['landed']} landed; {summ['fuel']['total_fuel_kg']:,.0f} kg fuel, "
+         f"{summ['fuel']['total_co2_kg']:,.0f} kg CO2 -> {', '.join(where) or 'the viewer'}")
     if record is not None and record.serve and not result.interrupted:
         _serve_until_interrupted(echo)
     if recording is not None:

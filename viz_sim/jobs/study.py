@@ -29,6 +29,7 @@ from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.tables import alert_rows
 from viz_sim.jobs.common import progress_bar
+from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import advance
 from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file
 from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
@@ -40,7 +41,7 @@ from viz_sim.sim.state import CLIMB, CRUISE, LANDED
 
 #: the columns of one replication's row (runs.parquet, with the mix's name before them)
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
-               "flights_completed", "flight_hours")
+               "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,7 +105,7 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     ias = st.ias + units.kt_to_ms(np.nan_to_num(d["ias_offset_kt"]))
     vv_draw = units.fpm_to_ms(d["climb_vv_fpm"])
     climb_cmd = ~np.isnan(vv_draw) & (st.phase == CLIMB)
-    st2 = st.replace(lat=lat, lon=lon, ias=ias, spawned=spawn <= 1e-9,
+    st2 = st.replace(lat=lat, lon=lon, ias=ias, spawned=spawn <= 1e-9, mass=mass,
                      vv_cmd=np.where(climb_cmd, vv_draw, st.vv_cmd),
                      vv_cmd_set=st.vv_cmd_set | climb_cmd)
     tab = sim.commands
@@ -156,6 +157,8 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
     ev_rep = ev["a"] // n
     los = np.bincount(ev_rep[ev["kind"] == "los"], minlength=count)
     pred = np.bincount(ev_rep[ev["kind"] == "predicted"], minlength=count)
+    light = np.bincount(ev_rep[ev["kind"] == "min_mass"], minlength=count)
+    fuel = np.bincount(np.asarray(sim.setup.rep), weights=np.asarray(res.state.fuel_burnt), minlength=count)
     done = tally.completed()
     rows = []
     for r in range(count):
@@ -164,7 +167,8 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
                      "predicted_conflicts": int(pred[r]),
                      "min_separation_nm": float(units.m_to_nm(mh)) if np.isfinite(mh) else math.nan,
                      "flights_completed": int(done[r]),
-                     "flight_hours": float(tally.active_steps[r] * tally.dt / 3600.0)})
+                     "flight_hours": float(tally.active_steps[r] * tally.dt / 3600.0),
+                     "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r])})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
     events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
               for a in alert_rows(ev, sim)]
@@ -217,6 +221,10 @@ def summarise(rows, name=None) -> dict:
     mins = [r["min_separation_nm"] for r in rows if np.isfinite(r["min_separation_nm"])]
     out["min_separation_nm"] = {"mean": m, "ci95": [lo, hi], "min": min(mins) if mins else None}
     out["flights_completed_mean"] = float(np.mean([r["flights_completed"] for r in rows])) if rows else None
+    for key in ("fuel_kg", "co2_kg"):  # per replication: all its flights
+        m, lo, hi = mean_ci([r[key] for r in rows])
+        out[key] = {"mean": m, "ci95": [lo, hi]}
+    out["min_mass_events"] = sum(r["min_mass_events"] for r in rows)
     return out
 
 

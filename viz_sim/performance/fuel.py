@@ -10,6 +10,13 @@ from viz_sim.performance.codes import AP, CLIMB, CRUISE, LD, PISTON, TURBOPROP
 from viz_sim.physics.jit import jit, per_aircraft
 
 KG_MIN = 1.0 / 60.0  # kg/s per kg/min
+#: kg of CO2 per kg of jet fuel burnt (ICAO Carbon Emissions Calculator Methodology, v13: 3.16)
+CO2_PER_KG_FUEL = 3.16
+
+
+def co2_kg(fuel_kg):
+    """CO2 emitted by burning ``fuel_kg`` of jet fuel (kg; numbers or arrays)."""
+    return CO2_PER_KG_FUEL * fuel_kg
 
 
 @jit(inline="always")
@@ -57,4 +64,4 @@ def fuel_flow_s(co, i, phase, config, h, tas, thrust):
 # array forms: f(coef, *arrays), one element per row of coef
 fuel_flow = per_aircraft(fuel_flow_s)
 
-__all__ = ["fuel_flow", "fuel_flow_s", "minimum_flow_s", "nominal_flow_s"]
+__all__ = ["CO2_PER_KG_FUEL", "co2_kg", "fuel_flow", "fuel_flow_s", "minimum_flow_s", "nominal_flow_s"]

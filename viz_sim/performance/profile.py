@@ -6,7 +6,7 @@ constant IAS (the paper flies 200 kt) or the APF schedule (CAS below the crossov
 On the schedule the CAS follows its target as the simulator's step moves it: where the schedule
 steps (BADA's low-altitude increments, 250 kt to V_cl2 at FL100) the speed change takes its share
 of the excess power (:func:`viz_sim.performance.energy_share.speed_change_s`) and Vv drops meanwhile.
-Mass is held constant (the paper does not burn fuel).
+Mass is held constant, as in BADA's performance tables (PTF); the step burns fuel.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ import numpy as np
 from numba import config, njit
 
 #: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
-FAST = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
+FAST = frozenset({"nsz", "afn"})
 
 
 def jit(fn=None, *, inline: str = "never", parallel: bool = False):

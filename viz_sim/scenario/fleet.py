@@ -145,7 +145,7 @@ def expand_fleet(spec: FleetSpec, *, fixes: dict[str, Fix], runways: dict[str, R
             spawn_s=t, route=route, cleared_alt_m=None, commands=commands, bank_nom_rad=None,
             roll_rate_rad_s=_DEFAULT_ROLL_RATE_DEG_S * DEG,
             av_cmd_ms2=_DEFAULT_AV_CMD_FPM_S * FPM_S,
-            generated=True, line=spec.line,
+            generated=True, line=spec.line, ias_schedule=spec.ias_range_ms is None,
         ))
     return tuple(out)
 

@@ -69,8 +69,8 @@ FLEET_COUNT_MAX = 100000
 #: Every mapping the loader reads and its keys (the SCHEMA.md test checks each one is documented).
 KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "start", "duration_s", "dt_s", "origin", "atmosphere", "wind", "separation",
-                 "vertical_model", "tas_model", "bada_dir", "seed", "runways", "fixes", "flights",
-                 "fleet", "stochastic"),
+                 "vertical_model", "tas_model", "fuel", "bada_dir", "seed", "runways", "fixes",
+                 "flights", "fleet", "stochastic"),
     "point": ("lat_deg", "lon_deg"),
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),
@@ -256,6 +256,12 @@ class _Reader:
             raise self.err(f"expected one of {', '.join(options)}, got {_got(node)}{hint}", node, path)
         return v
 
+    def boolean(self, node, path: str) -> bool:
+        v = self.value(node, path) if isinstance(node, yaml.ScalarNode) else None
+        if not isinstance(v, bool):
+            raise self.err(f"expected true or false, got {_got(node)}", node, path)
+        return v
+
     def range2(self, node, path: str, what: str, lo, hi) -> tuple[float, float]:
         """A [low, high] list of two numbers within [lo, hi], low <= high."""
         items = self.sequence(node, path, f"a [low, high] list of {what}")
@@ -426,7 +432,8 @@ def _flight(c: _Context, node, path: str) -> Flight:
     alt = _alt(r, pos["alt_ft"], f"{pp}.alt_ft")
     heading = _heading(r, m["heading_mag_deg"], f"{path}.heading_mag_deg")
     ias = None
-    if not (isinstance(m["ias_kt"], yaml.ScalarNode) and m["ias_kt"].value == "schedule"):
+    schedule = isinstance(m["ias_kt"], yaml.ScalarNode) and m["ias_kt"].value == "schedule"
+    if not schedule:
         ias = r.number(m["ias_kt"], f"{path}.ias_kt", "an IAS in knots (or 'schedule')", *IAS_KT) * units.KT
     mass_kg = mass_fraction = None
     if "mass_kg" in m and "mass_fraction" in m:
@@ -469,6 +476,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
         heading_true_rad=None, ias_ms=ias, mass_kg=mass_kg, mass_fraction=mass_fraction, spawn_s=spawn,
         route=route, cleared_alt_m=cleared, commands=commands, bank_nom_rad=bank,
         roll_rate_rad_s=roll * units.DEG, av_cmd_ms2=av * units.FPM_S, generated=False, line=_line(node),
+        ias_schedule=schedule,
     )
 
 
@@ -677,6 +685,7 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
     vmodel = r.choice(top["vertical_model"], "vertical_model", VERTICAL_MODELS) \
         if "vertical_model" in top else DEFAULTS["vertical_model"]
     tmodel = r.choice(top["tas_model"], "tas_model", TAS_MODELS) if "tas_model" in top else DEFAULTS["tas_model"]
+    fuel = r.boolean(top["fuel"], "fuel") if "fuel" in top else DEFAULTS["fuel"]
     bada_dir = None
     if "bada_dir" in top:
         raw = r.string(top["bada_dir"], "bada_dir", "a directory path")
@@ -734,8 +743,9 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
     stochastic = _stochastic(r, top["stochastic"]) if "stochastic" in top else StochasticSpec()
     return Scenario(
         name=name, file=file, start=start, duration_s=duration, dt_s=dt, origin=origin, dt_isa_k=dt_isa,
-        wind=wind, separation=separation, vertical_model=vmodel, tas_model=tmodel, bada_dir=bada_dir,
-        seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec, stochastic=stochastic,
+        wind=wind, separation=separation, vertical_model=vmodel, tas_model=tmodel, fuel=fuel,
+        bada_dir=bada_dir, seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec,
+        stochastic=stochastic,
     )
 
 

@@ -4,7 +4,9 @@ scenario's ``fleet`` re-drawn under one.
 The generator (:func:`~viz_sim.scenario.fleet.expand_fleet`) draws the type permutation first and
 everything else (spawn times, positions, altitudes, headings) after it from the same stream, so a
 scenario re-drawn under several mixes flies the same traffic sample: only the types, and what
-follows from them (scheduled speeds, masses, performance), differ. Written flights are kept.
+follows from them (scheduled speeds, masses, performance), differ. Written flights are kept; a
+scenario of written flights only has their types reassigned by the same allocation instead
+(:func:`retyped_flights`).
 """
 
 from __future__ import annotations
@@ -13,8 +15,11 @@ import dataclasses
 import math
 import re
 
+import numpy as np
+
+from viz_sim import units
 from viz_sim.errors import VizSimError
-from viz_sim.scenario.fleet import expand_fleet
+from viz_sim.scenario.fleet import allocate, expand_fleet, schedule_ias
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
 _NAME = re.compile(r"[^\s=,:]+")
@@ -81,23 +86,78 @@ def named_mixes(mixes) -> list[tuple[str, Mix]]:
 
 
 def scenario_with_mix(scn, bada, mix: Mix):
-    """The scenario with its ``fleet`` re-drawn under ``mix`` (``((TYPE, fraction), ...)``).
+    """The scenario flown under ``mix`` (``((TYPE, fraction), ...)``); every type must be known to
+    ``bada``.
 
-    Same count, seed, window and geometry, so the same traffic sample with other types. The
-    written flights are kept; every type must be known to ``bada``.
+    With a ``fleet`` block, the fleet is re-drawn under the mix (same count, seed, window and
+    geometry: the same traffic sample with other types) and the written flights are kept. With
+    written flights only, their types are reassigned (:func:`retyped_flights`).
     """
-    if scn.fleet is None:
-        raise VizSimError("expected a fleet block (a random fleet to re-draw under each mix); this "
-                          "scenario has written flights only", file=scn.file, field="fleet")
     for code, _ in mix:
         try:
             bada.resolve(code)
         except VizSimError as exc:
             raise VizSimError(f"in the mix {mix_label(mix)}: {exc.message}", field="--mix") from None
+    if scn.fleet is None:
+        return dataclasses.replace(scn, flights=retyped_flights(scn, bada, mix))
     spec = dataclasses.replace(scn.fleet, mix=tuple(mix))
     written = tuple(f for f in scn.flights if not f.generated)
     generated = expand_fleet(spec, fixes=scn.fixes, runways=scn.runways, bada=bada, dt_isa_k=scn.dt_isa_k)
     return dataclasses.replace(scn, flights=written + generated, fleet=spec)
 
 
-__all__ = ["Mix", "mix_label", "named_mixes", "parse_mix", "scenario_with_mix"]
+def retyped_flights(scn, bada, mix: Mix) -> tuple:
+    """The scenario's written flights with their types drawn from ``mix`` as the fleet generator
+    draws them (the exact largest-remainder allocation, shuffled by ``PCG64(seed)``'s first
+    permutation, in file order). Everything else of each flight is kept, except what depends on
+    its type: the mass keeps its place in the type's range (``mass_fraction``, a written
+    ``mass_kg`` as its fraction of the old type's range; the reference mass stays the reference
+    mass), and an ``ias_kt: schedule`` is the new type's schedule. A written IAS above the new
+    type's VMO, or an altitude above its maximum operating altitude, is a VizSimError naming the
+    flight and the field."""
+    flights = scn.flights
+    codes = [c for c, _ in mix]
+    counts = allocate([f for _, f in mix], len(flights))
+    rng = np.random.Generator(np.random.PCG64(scn.seed))
+    pick = rng.permutation(np.repeat(np.arange(len(codes)), counts))
+    new_models = [bada.resolve(c) for c in codes]
+    out = []
+    for i, (f, k) in enumerate(zip(flights, pick, strict=True)):
+        old, new = bada.resolve(f.type), new_models[k]
+        frac = f.mass_fraction
+        if frac is None and f.mass_kg is not None and f.mass_kg != old.mass_ref_kg:
+            frac = (f.mass_kg - old.mass_min_kg) / (old.mass_max_kg - old.mass_min_kg)
+        mass = new.mass_ref_kg if frac is None else new.mass_min_kg + frac * (new.mass_max_kg - new.mass_min_kg)
+        ias = float(schedule_ias(bada, [new], [f.phase], [f.alt_m], [mass], scn.dt_isa_k)[0]) \
+            if f.ias_schedule else f.ias_ms
+        g = dataclasses.replace(f, type=codes[k], bada_code=new.code, mass_kg=float(mass), mass_fraction=frac,
+                                ias_ms=ias)
+        _check_envelope(scn, g, i, new, mix)
+        out.append(g)
+    return tuple(out)
+
+
+def _check_envelope(scn, f, i, model, mix) -> None:
+    """A written speed or altitude the new type cannot fly: one line naming the flight and field."""
+    def bad(field, what, limit):
+        return VizSimError(f"under the mix {mix_label(mix)}, {f.callsign} is a {f.type} (BADA {model.code}), "
+                           f"whose {limit}; expected {what} within it (give the flight another speed or "
+                           f"altitude, or leave that type out of the mix)", file=scn.file, line=f.line,
+                           field=f"flights[{i}].{field}")
+
+    vmo_kt, hmo_ft = model.vmo_ms / units.KT, model.hmo_m / units.FT
+    speeds = [("ias_kt", f.ias_ms)] + [(f"route[{j}].ias_kt", w.ias_ms) for j, w in enumerate(f.route)] + \
+        [(f"commands[{j}].ias_kt", c.ias_ms) for j, c in enumerate(f.commands)]
+    for field, v in speeds:
+        if v is not None and v > model.vmo_ms * (1 + 1e-9):
+            raise bad(field, f"an IAS of {v / units.KT:.0f} kt", f"VMO is {vmo_kt:.0f} kt")
+    alts = [("position.alt_ft", f.alt_m), ("cleared_alt_ft", f.cleared_alt_m)] + \
+        [(f"route[{j}].alt_ft", w.alt_m) for j, w in enumerate(f.route)] + \
+        [(f"commands[{j}].alt_ft", c.alt_m) for j, c in enumerate(f.commands)]
+    for field, v in alts:
+        if v is not None and v > model.hmo_m * (1 + 1e-9):
+            raise bad(field, f"an altitude of {v / units.FT:.0f} ft", f"maximum operating altitude is "
+                      f"{hmo_ft:.0f} ft")
+
+
+__all__ = ["Mix", "mix_label", "named_mixes", "parse_mix", "retyped_flights", "scenario_with_mix"]

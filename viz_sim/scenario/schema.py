@@ -33,7 +33,8 @@ APPROACH_MODES = ("glide_path", "direct")
 #: Defaults of the optional fields (YAML units; SCHEMA.md documents each).
 DEFAULTS = {
     "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
-    "vertical_model": "bada", "tas_model": "bada", "seed": 0, "glide_deg": 3.0, "approach_mode": "glide_path",
+    "vertical_model": "bada", "tas_model": "bada", "fuel": True, "seed": 0, "glide_deg": 3.0,
+    "approach_mode": "glide_path",
     "spawn_s": 0.0,
     "roll_rate_deg_s": 3.0, "av_cmd_fpm_s": 200.0, "callsign_prefix": "GEN",
 }
@@ -144,6 +145,7 @@ class Flight:
     av_cmd_ms2: float
     generated: bool
     line: int  # line of the flight's mapping (or of ``fleet:`` for generated ones)
+    ias_schedule: bool = False  # ``ias_kt: schedule`` (or a fleet without an IAS range): ias_ms is BADA's
 
 
 @dataclass(frozen=True)
@@ -189,6 +191,7 @@ class Scenario:
     separation: Separation
     vertical_model: str
     tas_model: str
+    fuel: bool  # burn fuel (mass falls); False: the paper's constant mass
     bada_dir: Path | None  # absolute (resolved against the scenario file's folder)
     seed: int
     runways: dict[str, Runway]

@@ -222,7 +222,8 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         bank_cmd=z.copy(), hdg_cmd=tile(hdg), vv_cmd=z.copy(), vv_cmd_set=np.zeros(N, bool),
         alt_cmd=tile(alt_cmd), spd_cmd=np.full(N, np.nan), spd_cmd_mach=np.zeros(N, bool),
         lat_mode=tile(lat_mode), wp_next=tile(wp_first) + wp_shift, wp_end=tile(wp_route_end) + wp_shift,
-        rwy=tile(rwy), hdg_true=np.mod(tile(hdg) + tile(decl0), 2 * np.pi), tas=z.copy(), gs=z.copy(),
+        rwy=tile(rwy), mass=setup.mass.copy(), fuel_flow=z.copy(), fuel_burnt=z.copy(),
+        hdg_true=np.mod(tile(hdg) + tile(decl0), 2 * np.pi), tas=z.copy(), gs=z.copy(),
         track_true=np.mod(tile(hdg) + tile(decl0), 2 * np.pi),
     )
     # commands: replicate with the aircraft and waypoint offsets
@@ -243,7 +244,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         wind_e = -scn.wind.speed_ms * np.sin(scn.wind.direction_true_rad)
     cfg = StepConfig(dt=scn.dt_s, glob=glob, declination=decl, dt_isa=scn.dt_isa_k,
                      tas_model=scn.tas_model, bada_vertical=scn.vertical_model == "bada",
-                     wind_n=float(wind_n), wind_e=float(wind_e))
+                     wind_n=float(wind_n), wind_e=float(wind_e), fuel=scn.fuel)
     state = initialise(state, setup, cfg)
     return Simulation(scn, setup, state, cfg, table, tuple(f.callsign for f in flights),
                       tuple(f.type for f in flights), tuple(models[k].code for k in type_idx), R)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from viz_sim.separation.monitor import SeparationMonitor
+from viz_sim.separation.search import EVENT_DTYPE
 from viz_sim.sim import commands
 from viz_sim.sim.build import Simulation
 from viz_sim.sim.step import GACTIVE
@@ -22,7 +23,7 @@ from viz_sim.sim.step import GACTIVE
 @dataclass
 class RunResult:
     state: object
-    events: np.ndarray  # separation events (see separation.EVENT_DTYPE)
+    events: np.ndarray  # separation and min_mass events (see separation.EVENT_DTYPE)
     min_h_m: np.ndarray  # per replication
     min_v_m: np.ndarray
     steps: int
@@ -52,6 +53,23 @@ def stepper_for(sim: Simulation):
     from viz_sim.sim.step import Stepper
 
     return Stepper(sim.setup, sim.config)
+
+
+def min_mass_events(before, after, mass_min) -> np.ndarray:
+    """``min_mass`` events (:data:`EVENT_DTYPE`, ``b`` = -1, no distances) of the aircraft whose
+    mass reached ``mass_min`` between the states ``before`` and ``after`` (of time ``after.t``)."""
+    idx = np.flatnonzero((after.mass <= mass_min) & (before.mass > mass_min))
+    ev = np.zeros(idx.size, dtype=EVENT_DTYPE)
+    ev["kind"], ev["a"], ev["b"] = "min_mass", idx, -1
+    ev["start_s"] = ev["end_s"] = ev["t_min_s"] = after.t
+    ev["min_h_m"] = ev["min_v_m"] = np.nan
+    return ev
+
+
+def merged_events(*parts) -> np.ndarray:
+    """Events of several sources as one array, sorted by (start_s, kind, a, b) as the monitor's are."""
+    ev = np.concatenate([np.asarray(p, dtype=EVENT_DTYPE) for p in parts if len(p)] or [np.zeros(0, EVENT_DTYPE)])
+    return ev[np.lexsort((ev["b"], ev["a"], ev["kind"], ev["start_s"]))]
 
 
 def _same(a, b, names) -> bool:
@@ -113,6 +131,8 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     first_s, first_ac = 0.0, 0
     interrupted = False
     stop = _DeferredInterrupt()
+    mass_min = np.asarray(sim.setup.coef.mass_min)
+    mass_events = []
     try:
         state = commands.apply(state, table, -np.inf, 0.0)
         for k in range(total + 1):
@@ -127,7 +147,9 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
             if k == total:
                 break
             ac_steps += int(np.count_nonzero(inputs[GACTIVE] if inputs else state.active))
-            state = advance(state)
+            before, state = state, advance(state)
+            if getattr(advance, "min_mass_hits", 0):
+                mass_events.append(min_mass_events(before, state, mass_min))
             state = commands.apply(state, table, state.t - dt, state.t)
             if k == 0:
                 first_s, first_ac = time.perf_counter() - t0, ac_steps
@@ -138,7 +160,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     finally:
         stop.restore()
     wall = time.perf_counter() - t0
-    events = monitor.finish() if monitor is not None else np.zeros(0)
+    events = merged_events(monitor.finish() if monitor is not None else np.zeros(0, EVENT_DTYPE), *mass_events)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
                      monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,
                      state.t, interrupted, first_s, first_ac)

@@ -4,9 +4,9 @@ Axis 0 is flat: every aircraft of every Monte Carlo replication, with ``rep`` gi
 replication (aircraft interact only within their replication). The stepper never loops over it.
 
 Dynamic state (changes every step): position (geodetic lat/lon, pressure altitude), magnetic
-heading, IAS (= CAS), bank, Vv, av, flight phase, vertical source, configuration, guidance progress.
-Commanded state: bank, heading and Vv commands, cleared altitude, speed target. Static per-aircraft
-parameters (type coefficients, mass, roll rate, nominal bank, route, runway) live in
+heading, IAS (= CAS), bank, Vv, av, flight phase, vertical source, configuration, guidance progress,
+mass and fuel. Commanded state: bank, heading and Vv commands, cleared altitude, speed target. Static per-aircraft
+parameters (type coefficients, starting mass, roll rate, nominal bank, route, runway) live in
 :class:`FleetSetup`, which the step reads but never changes.
 """
 
@@ -54,6 +54,7 @@ class StepConfig:
     dt_isa: float | np.ndarray = 0.0  # K: one value, or one per aircraft (Monte Carlo replications)
     tas_model: str = "bada"
     bada_vertical: bool = True  # False: ``vertical_model: kinematic``
+    fuel: bool = True  # False: the paper's constant mass (``fuel: false``)
     wind_n: float = 0.0  # m/s, the wind blows toward north
     wind_e: float = 0.0
 
@@ -66,7 +67,7 @@ class FleetSetup:
     ac_id: np.ndarray  # int, global aircraft id (index into callsigns/types)
     type_idx: np.ndarray  # int, index into the scenario's type list
     coef: Coefficients  # BADA coefficients, one row per aircraft
-    mass: np.ndarray  # kg
+    mass: np.ndarray  # kg, at spawn (the state's mass falls from it)
     spawn_t: np.ndarray  # s
     bank_nom: np.ndarray  # rad, nominal bank (BADA: 30 deg; 15 in take-off and landing)
     bank_nom_low: np.ndarray  # rad, nominal bank in take-off / landing
@@ -121,6 +122,10 @@ class FleetState:
     wp_next: np.ndarray  # int, index into the waypoint table (== wp_end: route finished)
     wp_end: np.ndarray  # int, end of the active leg sequence (a direct-to may shorten it)
     rwy: np.ndarray  # int, runway index for approach (-1: none)
+    # fuel (BADA 3.9): the mass falls by the flow burnt (``fuel: false``: it is kept)
+    mass: np.ndarray  # kg
+    fuel_flow: np.ndarray  # kg/s, burnt over the step that ended here (at spawn: the first step's)
+    fuel_burnt: np.ndarray  # kg since spawn
     # derived each step, kept for the sinks
     hdg_true: np.ndarray
     tas: np.ndarray
@@ -186,7 +191,8 @@ def _table(dtype, n, **columns) -> np.ndarray:
     return out
 
 
-#: per-aircraft constants of :class:`FleetSetup` the step reads, plus the step's dT_ISA (K)
+#: per-aircraft constants of :class:`FleetSetup` the step reads (``mass``: at spawn), plus the
+#: step's dT_ISA (K)
 AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "bank_nom", "bank_nom_low", "roll_rate",
                                                      "av_cmd", "acc_long", "dt_isa")], align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)

@@ -13,7 +13,10 @@ beyond the flip-flop wiring:
    kinematic approach glide onto the runway threshold; Eq. 12 for the altitude;
 5. roll and turn (bank angle and roll rate only), magnetic -> true heading with the local WMM
    declination, wind, and the midpoint position update on the WGS-84 radii;
-6. touchdown at the threshold.
+6. touchdown at the threshold;
+7. fuel (BADA 3.9) at the thrust the phase flies: max climb thrust in climb, the drag in cruise,
+   BADA's descent thrust in descent and approach; the mass falls by it (``fuel: false``: kept),
+   to BADA's minimum mass at the least.
 
 Every structure is named: each is a structured array, a record per aircraft (or waypoint, runway)
 with named fields: the state (:data:`~viz_sim.sim.state.STATE_DTYPE`, in and out), the aircraft
@@ -37,6 +40,7 @@ from viz_sim import units
 from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, LD, TO
 from viz_sim.performance.configuration import configuration_s, max_altitude_s
 from viz_sim.performance.energy_share import speed_change_s
+from viz_sim.performance.fuel import fuel_flow_s
 from viz_sim.performance.schedule import scheduled_cas_s
 from viz_sim.performance.vertical import vertical_s
 from viz_sim.physics import atmosphere as atm
@@ -96,12 +100,13 @@ class StepSettings(NamedTuple):
     bada_vertical: bool  # False: ``vertical_model: kinematic``
     wind_n: float  # m/s, the uniform wind blows toward north
     wind_e: float
+    fuel: bool  # the mass falls by the fuel burnt (False: the paper's constant mass)
 
 
 def step_settings(cfg) -> StepSettings:
     """The scalar settings of a :class:`~viz_sim.sim.state.StepConfig`, as the kernels take them."""
     return StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
-                        float(cfg.wind_e))
+                        float(cfg.wind_e), bool(cfg.fuel))
 
 
 #: per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed of
@@ -198,17 +203,21 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 @jit(parallel=True)
 def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
-    the monitor's input to ``ground``; returns how many aircraft left the declination grid.
+    the monitor's input to ``ground``; returns ``(left, at_min_mass)``: how many aircraft left the
+    declination grid, and how many reached BADA's minimum mass in this step.
 
     (The body is a function called once per chunk of aircraft, so its arguments are passed once a
     chunk, not once an aircraft.)"""
     n = si.size
     n_chunks = min(n, CHUNKS)
     bad = 0
+    hits = 0
     for c in prange(n_chunks):
-        bad += step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab, dec,
+        b, m = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab, dec,
                           cfg, cache, ground)
-    return bad
+        bad += b
+        hits += m
+    return bad, hits
 
 
 @jit
@@ -217,14 +226,18 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, 
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
     gv = gva[0]
     bad = 0
+    hits = 0
     for i in range(lo, hi):
-        bad += step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
-    return bad
+        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
+        bad += r & 1
+        hits += r >> 1
+    return bad, hits
 
 
 @jit(inline="always")
 def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
-    """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid."""
+    """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid, plus
+    2 if it reached the minimum mass."""
     n_wp = route.size
     n_rwy = rwy_tab.size
     dt = cfg.dt
@@ -235,10 +248,12 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     so[i].roll_rate = 0.0
     phase = si[i].phase
     if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
+        if phase == LANDED:
+            so[i].fuel_flow = 0.0
         _write_ground(ground, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
         _write_monitored(ground, so, i)
         return 0
-    dti, mass = ac[i].dt_isa, ac[i].mass
+    dti, mass = ac[i].dt_isa, si[i].mass
     lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
                                       si[i].vv)
     hdg_cmd, alt_cmd, spd_cmd, spd_mach = si[i].hdg_cmd, si[i].alt_cmd, si[i].spd_cmd, si[i].spd_cmd_mach
@@ -309,9 +324,20 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
         v_cas = tas_to_cas_s(v_tas, h, dti)
     v_vv, v_av, v_f = 0.0, 0.0, 1.0
     in_bada = phase == CLIMB or phase == DESCENT
+    ph_v = DESCENT if phase == APPROACH else phase  # (an approach flies the descent's thrust)
+    b_vv, b_av, thrust, _d, f_config, b_f = vertical_s(co, gv, i, ph_v, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
+                                                       bank, h_ground, mass, dti, -1)
     if in_bada:
-        v_vv, v_av, _t, _d, _c, v_f = vertical_s(co, gv, i, phase, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
-                                                 bank, h_ground, mass, dti, -1)
+        v_vv, v_av, v_f = b_vv, b_av, b_f
+    # ---- fuel (BADA 3.9) at the thrust of the phase, and the mass it leaves
+    ff = fuel_flow_s(co, i, ph_v, f_config, h, v_tas, thrust)
+    mass_new = mass
+    hit = 0
+    if cfg.fuel:
+        mass_new = mass - ff * dt
+        if mass_new <= co[i].mass_min:  # BADA's minimum mass: kept there, and said so once
+            hit = 2 if mass > co[i].mass_min else 0
+            mass_new = co[i].mass_min
     vv_set = si[i].vv_cmd_set
     split = in_bada and cfg.bada_vertical and not vv_set and not mach_held
     a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
@@ -377,6 +403,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     so[i].phase, so[i].vsrc = phase_new, vsrc
     so[i].config = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
     so[i].vv_cmd_set, so[i].lat_mode, so[i].wp_next = vv_set, lat_mode, wp_new
+    so[i].mass, so[i].fuel_flow, so[i].fuel_burnt = mass_new, ff, si[i].fuel_burnt + ff * dt
     # the monitor's input, in this loop rather than a second pass over the new state
     if touch:
         _write_ground(ground, i, lat_new, lon_new, so[i].track_true, so[i].gs)
@@ -391,7 +418,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
         cache[i].lat, cache[i].sin_lat, cache[i].cos_lat = lat_new, s_new, c_new
         cache[i].lon, cache[i].sin_lon, cache[i].cos_lon = lon_new, sl, cl
     _write_monitored(ground, so, i)
-    return bad
+    return bad + hit
 
 
 class Stepper:
@@ -409,12 +436,13 @@ class Stepper:
         self.settings = step_settings(cfg)
         self.cache = empty_cache(len(setup))
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz, h, vv, active)) of the last step
+        self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
 
     def __call__(self, state: FleetState) -> FleetState:
         out = records(STATE_DTYPE, len(state.lat), zero=False)
         ground = np.empty((len(GROUND_ROWS), len(state.lat)))
-        bad = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec,
-                          self.settings, self.cache, ground)
+        bad, self.min_mass_hits = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv, self.route,
+                                              self.rwy, self.dec, self.settings, self.cache, ground)
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         new = FleetState.from_records(state.t + self.cfg.dt, out)
@@ -423,15 +451,16 @@ class Stepper:
 
 
 @jit  # (once per run: serial, cheaper to compile than a parallel loop)
-def initial_kernel(si, so, ac, co, gva, cfg):
+def initial_kernel(si, so, ac, co, gva, rwy_tab, cfg):
     """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
-    BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track."""
+    BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track, the
+    starting mass (FleetSetup's) and the fuel flow of the first step."""
     for i in range(si.size):
-        initial_aircraft(i, si, so, ac, co, gva[0], cfg)
+        initial_aircraft(i, si, so, ac, co, gva[0], rwy_tab, cfg)
 
 
 @jit
-def initial_aircraft(i, si, so, ac, co, gv, cfg):
+def initial_aircraft(i, si, so, ac, co, gv, rwy_tab, cfg):
     so[i] = si[i]
     h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
     ph = min(phase, DESCENT)
@@ -441,7 +470,13 @@ def initial_aircraft(i, si, so, ac, co, gv, cfg):
         ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, 0.0, mass, dti)[0]
     p = atm.pressure_s(h)
     tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
-    vv, av, _t, _d, config, _f = vertical_s(co, gv, i, ph, h, tas, dtas, d2tas, ias, p, 0.0, 0.0, mass, dti, -1)
+    h_ground = 0.0
+    if phase == APPROACH and si[i].rwy >= 0:
+        h_ground = rwy_tab[si[i].rwy].elev
+    vv, av, thrust, _d, config, _f = vertical_s(co, gv, i, ph, h, tas, dtas, d2tas, ias, p, 0.0, h_ground, mass, dti,
+                                                -1)
+    so[i].mass, so[i].fuel_burnt = mass, 0.0
+    so[i].fuel_flow = fuel_flow_s(co, i, ph, config, h, tas, thrust)
     if not ((phase == CLIMB or phase == DESCENT) and cfg.bada_vertical):
         vv, av = 0.0, 0.0
     v_n = tas * math.cos(si[i].hdg_true) + cfg.wind_n
@@ -454,5 +489,5 @@ def initialise(state: FleetState, setup, cfg) -> FleetState:
     """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
     out = records(STATE_DTYPE, len(state.lat))
     initial_kernel(state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
-                   step_settings(cfg))
+                   runway_table(setup), step_settings(cfg))
     return FleetState.from_records(state.t, out)
