@@ -13,7 +13,11 @@ from __future__ import annotations
 import numpy as np
 from numba import config, njit
 
-#: fast-math without the no-NaN/no-Inf assumptions (NaN marks "no clearance" in the state)
+#: fast-math flags that keep results bit-reproducible: no no-NaN/no-Inf assumptions (NaN marks
+#: "no clearance" in the state), and no reassociation, reciprocal or FMA contraction, whose effect
+#: depends on what LLVM inlines: with them a function freshly compiled in one process and the same
+#: function loaded from numba's cache in another gave results 1 ulp apart (a Monte Carlo on Dask
+#: workers then differed from the same study in-process). Without them the step is as fast (A/B).
 FAST = frozenset({"nsz", "afn"})
 
 
