@@ -8,6 +8,7 @@ import json
 import sys
 
 import click
+import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
@@ -255,6 +256,63 @@ def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, progress) ->
 
     compare(scenario_file, mixes, save=save_path, out_dir=out_dir, bada_dir=bada_dir, progress=progress,
             echo=click.echo)
+
+
+@cli.command("tracks-to-scenario")
+@click.argument("tracks", metavar="TRACKS", type=click.Path(dir_okay=False))
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True, help="The scenario YAML to write.")
+@click.option("--type", "types", multiple=True, metavar="KEY=TYPE",
+              help="The ICAO type of the flight whose icao24 or callsign is KEY (repeat); else the typecode column.")
+@click.option("--from", "t_from", default=None, metavar="T", help="Only reports at or after T (ISO 8601 or Unix s).")
+@click.option("--to", "t_to", default=None, metavar="T", help="Only reports at or before T.")
+@click.option("--runway", "runways", multiple=True, metavar="NAME=LAT,LON,ELEV_FT,COURSE_MAG",
+              help="A runway; a flight ending below 2,000 ft near it gets the approach command (repeat).")
+@click.option("--tolerance-m", type=click.FloatRange(min=1.0), default=50.0, show_default=True,
+              help="Douglas-Peucker tolerance of the route's straight parts, m.")
+@BADA_DIR
+def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, tolerance_m, bada_dir) -> None:
+    """Turn recorded tracks (traffic/OpenSky columns, Parquet or CSV) into a scenario whose flights
+    start where and when the real ones were first seen, with routes and the observed clearances."""
+    from viz_sim.jobs.tracks import tracks_to_scenario
+
+    tracks_to_scenario(tracks, out_path, types=types, runways=runways, t_from=t_from, t_to=t_to,
+                       tolerance_m=tolerance_m, bada_dir=bada_dir, echo=click.echo)
+
+
+@cli.command("replay")
+@click.argument("tracks", metavar="TRACKS", type=click.Path(dir_okay=False))
+@click.option("--scenario", "scenario_file", type=click.Path(dir_okay=False), default=None,
+              help="Fly this scenario's flights as the twins of the real ones of the same callsign.")
+@click.option("--fly", is_flag=True, help="Fly the twins of the scenario tracks-to-scenario makes of TRACKS.")
+@click.option("--save", "save_path", type=click.Path(dir_okay=False), default=None,
+              help="The Rerun recording (.rrd); default DIR/<name>.rrd with --out.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for errors.parquet and errors.csv (with twins).")
+@click.option("--type", "types", multiple=True, metavar="KEY=TYPE", help="As for tracks-to-scenario.")
+@click.option("--runway", "runways", multiple=True, metavar="NAME=LAT,LON,ELEV_FT,COURSE_MAG",
+              help="As for tracks-to-scenario.")
+@click.option("--dt", "dt_s", type=click.FloatRange(min=0.1, max=60.0), default=1.0, show_default=True,
+              help="The replay's clock without twins, s (with twins: the scenario's step).")
+@BADA_DIR
+@click.option("--progress/--no-progress", default=True, show_default=True)
+def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, dt_s, bada_dir, progress) -> None:
+    """Replay recorded flights in Rerun (real/, with separation alerts) and, with --fly or
+    --scenario, their simulated twins (sim/) and the errors between them."""
+    from viz_sim.jobs.replay import replay
+
+    if fly and scenario_file is not None:
+        raise VizSimError("give --fly or --scenario, not both", field="--fly")
+    if save_path is None and out_dir is None:
+        raise VizSimError("expected --save OUT.rrd or --out DIR (where the recording goes)", field="--save")
+    rep = replay(tracks, scenario=scenario_file, fly=fly, save=save_path, out_dir=out_dir, types=types,
+                 runways=runways, bada_dir=bada_dir, dt_s=dt_s, progress=progress, echo=click.echo)
+    line = (f"{rep['flights']} real flights: {rep['real_losses_of_separation']} losses of separation, "
+            f"{rep['real_predicted_conflicts']} predicted conflicts")
+    if "twins_compared" in rep:
+        errs = rep["errors"]
+        xt = [e["cross_track_rmse_m"] for e in errs]
+        line += f"; {rep['twins_compared']} twins flown, cross-track RMSE median {np.median(xt):.0f} m" if xt else ""
+    click.echo(line + (f" -> {rep['recording']}" if "recording" in rep else ""))
 
 
 @cli.command("montecarlo")

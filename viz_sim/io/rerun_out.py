@@ -69,15 +69,16 @@ class Recording:
     :meth:`abort` (an error) it is removed.
     """
 
-    def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None):
+    def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None, blueprint=None):
         import rerun as rr
 
-        from viz_sim.io.rerun_sink import blueprint
+        from viz_sim.io.rerun_sink import blueprint as blueprint_of
 
         self.to, self.echo = to, echo
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
         self.rec.send_recording_name(recording_name or sim.scenario.name)
-        self.blueprint = blueprint(traffic_extent_m(sim), sim.scenario.duration_s)
+        self.blueprint = blueprint if blueprint is not None else \
+            blueprint_of(traffic_extent_m(sim), sim.scenario.duration_s)
         sinks = []
         self._ctx = None
         if to.save is not None:  # written under a temporary name beside the target (atomic_path)

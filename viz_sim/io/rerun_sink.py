@@ -112,6 +112,45 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
     )
 
 
+def replay_blueprint(extent_m: float, duration_s: float, prefixes=("real", "sim")) -> rrb.Blueprint:
+    """:func:`blueprint`'s layout over several recorders' entities (``<prefix>/world/...``), the
+    flights of each prefix together in every view, and a tab of the per-flight errors."""
+    trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
+                                 end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
+    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+                                                  end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
+    eye_h = 3.0 * max(extent_m, 1000.0) + 13000.0
+
+    def under(path):
+        return [f"/{p}/{path}/**" for p in prefixes]
+
+    spatial = rrb.Tabs(
+        rrb.Spatial3DView(name=VIEW_3D, origin="/", contents=under("world"),
+                          overrides={f"{p}/world/trails": trail for p in prefixes}),
+        rrb.Spatial3DView(name=VIEW_PLAN, origin="/", contents=under("world"),
+                          overrides={f"{p}/world/trails": trail for p in prefixes},
+                          eye_controls=rrb.EyeControls3D(position=(0.0, 0.0, eye_h), look_target=(0.0, 0.0, 0.0),
+                                                         eye_up=(0.0, 1.0, 0.0))),
+        rrb.MapView(name=VIEW_MAP, origin="/", contents=under("map"),
+                    overrides={f"{p}/map/trails": trail for p in prefixes}),
+    )
+    plots = rrb.Tabs(*(rrb.TimeSeriesView(name=name, origin="/", contents=under(f"plots/{plot}"), axis_x=whole)
+                       for name, plot in ((VIEW_ALT, "altitude"), (VIEW_VV, "vv"), (VIEW_AV, "av"),
+                                          (VIEW_FUEL, "fuel_flow"), (VIEW_MASS, "mass"))),
+                     rrb.TimeSeriesView(name="Errors", origin="/errors", axis_x=whole))
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(spatial, rrb.TextLogView(name=VIEW_ALERTS, origin="/",
+                                                  contents=[f"/{p}/alerts" for p in prefixes]), row_shares=[3, 1]),
+            rrb.Vertical(plots, rrb.TextDocumentView(name="Scenario", origin=f"/{prefixes[0]}/summary"),
+                         row_shares=[3, 1]),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline=TIMELINE),
+        collapse_panels=False,
+    )
+
+
 def summary_markdown(sim, state=None, sel=None) -> str:
     """The scenario as a short Markdown document; with the final ``state``, the fuel and CO2 of its
     aircraft ``sel`` (default: replication 0)."""
@@ -148,14 +187,18 @@ class RerunRecorder:
     """A run observer: ``recorder(state, monitor)`` each step, then :meth:`finish`.
 
     ``rec``: the :class:`rerun.RecordingStream` (its sinks: a file, a viewer, ...). ``every``:
-    record every K-th step. ``rep``: the replication recorded (a run has one).
+    record every K-th step. ``rep``: the replication recorded (a run has one). ``prefix``: the
+    entities go under it (``real``, ``sim``: :func:`replay_blueprint`); ``colour``: one colour for
+    every aircraft instead of the type colours.
     """
 
     def __init__(self, sim, rec: rr.RecordingStream, *, every: int = 1, chunk_s: float = 300.0,
-                 vz_scale: float = 1.0, trail_s: float = 10.0, rep: int = 0):
+                 vz_scale: float = 1.0, trail_s: float = 10.0, rep: int = 0, prefix: str = "",
+                 colour: tuple[int, int, int] | None = None):
         if not vz_scale > 0:
             raise ValueError(f"vz_scale must be positive, got {vz_scale}")
         self.sim, self.rec = sim, rec
+        self.p = f"{prefix.strip('/')}/" if prefix else ""  # every entity under it (replay: real/, sim/)
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
         self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
@@ -164,9 +207,9 @@ class RerunRecorder:
         local = np.asarray(sim.setup.ac_id)[self.sel] % n
         self.callsigns = [sim.callsigns[k] for k in local]
         self.types = [sim.types[k] for k in local]
-        self.pos_of = np.full(len(sim.setup), -1)
+        self.pos_of = np.full(len(sim.setup.rep), -1)
         self.pos_of[self.sel] = np.arange(self.sel.size)
-        colours = type_colours(self.types)
+        colours = type_colours(self.types) if colour is None else {t: colour for t in self.types}
         self.rgba = np.array([(*colours[t], 255) for t in self.types], dtype=np.uint8)
         self.labels = np.array([f"{c} {t}" for c, t in zip(self.callsigns, self.types, strict=True)])
         self.groups = {t: np.flatnonzero(np.array(self.types) == t) for t in sorted(set(self.types))}
@@ -184,20 +227,21 @@ class RerunRecorder:
     # ------------------------------------------------------------------ static content
     def _static(self, colours) -> None:
         rec, sim = self.rec, self.sim
-        rec.log("summary", rr.TextDocument(summary_markdown(sim), media_type=rr.MediaType.MARKDOWN), static=True)
-        rec.log("world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
+        rec.log(self.p + "summary", rr.TextDocument(summary_markdown(sim), media_type=rr.MediaType.MARKDOWN),
                 static=True)
-        rec.log("world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
-        rec.log("map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
-        rec.log("map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        rec.log(self.p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
+                static=True)
+        rec.log(self.p + "world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        rec.log(self.p + "map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
+        rec.log(self.p + "map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
         for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
-            rec.log(f"world/alerts/{kind}", rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)),
-                    static=True)
+            rec.log(self.p + f"world/alerts/{kind}",
+                    rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)), static=True)
         for plot in PLOTS:
             for t, idx in self.groups.items():
                 shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
-                rec.log(f"plots/{plot}/{t}", rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades),
-                        static=True)
+                rec.log(self.p + f"plots/{plot}/{t}",
+                        rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades), static=True)
         self._runways_and_fixes()
 
     def _runways_and_fixes(self) -> None:
@@ -217,24 +261,24 @@ class RerunRecorder:
             end, outer = along(RUNWAY_LENGTH_M), along(-FINAL_NM * units.NM)
             p0 = local(lat, lon)
             names = list(scn.runways)
-            rec.log("world/runways", rr.LineStrips3D(np.stack([p0, local(*end)], axis=1), labels=names,
+            rec.log(self.p + "world/runways", rr.LineStrips3D(np.stack([p0, local(*end)], axis=1), labels=names,
                                                      colors=(230, 230, 230), radii=rr.Radius.ui_points(3.0)),
                     static=True)
-            rec.log("world/runways/final", rr.LineStrips3D(np.stack([local(*outer), p0], axis=1),
+            rec.log(self.p + "world/runways/final", rr.LineStrips3D(np.stack([local(*outer), p0], axis=1),
                                                            colors=(120, 120, 120), radii=rr.Radius.ui_points(1.0)),
                     static=True)
             geo = np.degrees(np.stack([np.column_stack([lat, lon]), np.column_stack(end)], axis=1))
-            rec.log("map/runways", rr.GeoLineStrings(lat_lon=geo, colors=(60, 60, 60),
+            rec.log(self.p + "map/runways", rr.GeoLineStrings(lat_lon=geo, colors=(60, 60, 60),
                                                      radii=rr.Radius.ui_points(3.0)), static=True)
         if scn.fixes:
             fx = list(scn.fixes.values())
             flat = np.radians([f.lat_deg for f in fx])
             flon = np.radians([f.lon_deg for f in fx])
             e, n, _ = enu(flat, flon, 0.0, self.lat0, self.lon0, 0.0)
-            rec.log("world/fixes", rr.Points3D(np.column_stack([e, n, np.zeros_like(e)]),
+            rec.log(self.p + "world/fixes", rr.Points3D(np.column_stack([e, n, np.zeros_like(e)]),
                                                labels=[f.name for f in fx], colors=(170, 170, 170),
                                                radii=rr.Radius.ui_points(3.0)), static=True)
-            rec.log("map/fixes", rr.GeoPoints(lat_lon=np.column_stack([[f.lat_deg for f in fx],
+            rec.log(self.p + "map/fixes", rr.GeoPoints(lat_lon=np.column_stack([[f.lat_deg for f in fx],
                                                                        [f.lon_deg for f in fx]]),
                                               colors=(120, 120, 120), radii=rr.Radius.ui_points(3.0)),
                     static=True)
@@ -306,10 +350,10 @@ class RerunRecorder:
             rgba[st_ == 1] = PREDICTED_RGBA
             rgba[st_ == 2] = LOS_RGBA
             times = self._times(t)
-            rec.send_columns("world/aircraft", indexes=times,
+            rec.send_columns(self.p + "world/aircraft", indexes=times,
                              columns=rr.Points3D.columns(positions=pos, colors=rgba,
                                                          labels=self.labels[cc]).partition(counts))
-            rec.send_columns("map/aircraft", indexes=times,
+            rec.send_columns(self.p + "map/aircraft", indexes=times,
                              columns=rr.GeoPoints.columns(positions=lat_lon[rr_, cc], colors=rgba).partition(counts))
             # trails: every trail_every-th recorded step, on the global step count so chunks agree
             steps = np.arange(self.n_steps - t.size, self.n_steps)
@@ -320,14 +364,14 @@ class RerunRecorder:
                 trgba = (self.rgba[tcc] * np.array([1, 1, 1, 0.6])).astype(np.uint8)
                 ttimes = self._times(t[tr])
                 tc = tact.sum(axis=1)
-                rec.send_columns("world/trails", indexes=ttimes,
+                rec.send_columns(self.p + "world/trails", indexes=ttimes,
                                  columns=rr.Points3D.columns(positions=xyz[tr][tr_, tcc], colors=trgba).partition(tc))
-                rec.send_columns("map/trails", indexes=ttimes,
+                rec.send_columns(self.p + "map/trails", indexes=ttimes,
                                  columns=rr.GeoPoints.columns(positions=lat_lon[tr][tr_, tcc],
                                                               colors=trgba).partition(tc))
             for kind in ("los", "predicted"):
                 strips, n_seg = segs[kind]
-                rec.send_columns(f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
+                rec.send_columns(self.p + f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
                                  columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
             nan = np.float32(np.nan)
             plots = {"altitude": units.m_to_ft(h), "vv": units.ms_to_fpm(np.array(b_["vv"])),
@@ -336,7 +380,7 @@ class RerunRecorder:
             for plot, vals in plots.items():
                 vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying
                 for typ, g in self.groups.items():
-                    rec.send_columns(f"plots/{plot}/{typ}", indexes=times,
+                    rec.send_columns(self.p + f"plots/{plot}/{typ}", indexes=times,
                                      columns=rr.Scalars.columns(scalars=vals[:, g].reshape(-1)).partition(
                                          np.full(t.size, g.size)))
             self._reset()
@@ -372,7 +416,7 @@ class RerunRecorder:
                      f"{r.min_v_ft:.0f} ft at t = {r.t_min_s:g} s"]
             level += ["WARN", "INFO"]
         order = np.argsort(np.asarray(t), kind="stable")
-        self.rec.send_columns("alerts", indexes=self._times(np.asarray(t)[order]),
+        self.rec.send_columns(self.p + "alerts", indexes=self._times(np.asarray(t)[order]),
                               columns=rr.TextLog.columns(text=np.asarray(text)[order],
                                                          level=np.asarray(level)[order]))
 
@@ -383,5 +427,5 @@ class RerunRecorder:
         if events is not None:
             self._alerts(events)
         if self.last is not None:  # (static again: the last write is the one shown)
-            self.rec.log("summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel),
+            self.rec.log(self.p + "summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel),
                                                     media_type=rr.MediaType.MARKDOWN), static=True)

@@ -15,7 +15,7 @@ from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.sim.state import LANDED, PHASE_NAMES, VSRC_NAMES
 
 TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
-                      "hdg_mag_deg", "hdg_true_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
+                      "hdg_mag_deg", "hdg_true_deg", "track_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
                       "vv_fpm", "av_fpm_s", "phase", "vertical_source", "mass_kg", "fuel_flow_kg_s",
                       "fuel_burnt_kg")
 
@@ -82,6 +82,7 @@ class TrajectoryWriter:
             "alt_ft": units.m_to_ft(s.h[idx]).astype(np.float32),
             "hdg_mag_deg": np.degrees(s.hdg_mag[idx]).astype(np.float32),
             "hdg_true_deg": np.degrees(s.hdg_true[idx]).astype(np.float32),
+            "track_deg": np.degrees(s.track_true[idx]).astype(np.float32),  # true, over the ground
             "ias_kt": units.ms_to_kt(s.ias[idx]).astype(np.float32),
             "tas_kt": units.ms_to_kt(s.tas[idx]).astype(np.float32),
             "gs_kt": units.ms_to_kt(s.gs[idx]).astype(np.float32),

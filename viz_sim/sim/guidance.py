@@ -47,12 +47,16 @@ def phase_after_clearance_s(phase, h, alt_cmd):
 
 
 @jit
-def route_track_s(lat, lon, track, gs, bank_nom, wp_next, wp_end, route, dt):
+def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, route, dt):
     """Desired true track along the route and the next waypoint after fly-by sequencing:
     ``(track, wp_next, passed)``.
 
-    A waypoint is passed once the aircraft is within the turn anticipation distance R tan(|turn|/2)
-    with R = GS^2 / (g tan(bank_nom)), or within half a step's distance of it, or abeam or behind it
+    A waypoint is passed once the aircraft is within the turn anticipation distance
+    R tan(|turn|/2) + GS T/2, with R = GS^2 / (g tan(bank_nom)) and T = bank_nom / roll_rate the
+    time to roll in (the heading turns as if the full-rate turn began T/2 after the roll began, and
+    the roll-out ends it T/2 late) and half a step (the switch comes at the start of a step), so the
+    turn flies the arc of radius R tangent to both legs; or
+    within half a step's distance of it, or abeam or behind it
     within 2 R (a waypoint the turn could not reach exactly must not make it circle back). After the
     last waypoint it holds the track flown (the bearing to a point just passed is noise).
     """
@@ -65,6 +69,8 @@ def route_track_s(lat, lon, track, gs, bank_nom, wp_next, wp_end, route, dt):
     turn = abs(wrap_pi_s(brg2 - brg)) if has_next else 0.0
     radius = turn_radius_s(gs, bank_nom)
     lead = radius * math.tan(0.5 * min(turn, MAX_ANTICIPATED_TURN_RAD))
+    if turn > 0.0:  # (+ half a step: the switch comes at a step's start, on average half a step late)
+        lead += 0.5 * gs * (bank_nom / max(roll_rate, 1e-3) + dt)
     behind = abs(wrap_pi_s(brg - track)) > 0.5 * math.pi and dist < 2.0 * radius
     passed = dist <= max(lead, 0.5 * gs * dt + 1.0) or behind
     if passed:

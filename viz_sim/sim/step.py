@@ -281,8 +281,8 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     track_cmd = 0.0
     wp_new = wp_next
     if flying_route:
-        track_cmd, wp_new, passed = route_track_s(lat, lon, si[i].track_true, gs0, bank_nom, wp_next,
-                                                  si[i].wp_end, route, dt)
+        track_cmd, wp_new, passed = route_track_s(lat, lon, si[i].track_true, gs0, bank_nom, ac[i].roll_rate,
+                                                  wp_next, si[i].wp_end, route, dt)
     r = max(rwy, 0)
     to_go, xte, elev, crs_true, crs_mag = 0.0, 0.0, 0.0, 0.0, 0.0
     if n_rwy > 0:

@@ -1,0 +1,437 @@
+"""The ``replay`` job: recorded flights in Rerun (``real/``), with the separation alerts computed on
+them, and, with ``--fly`` or ``--scenario``, their simulated twins (``sim/``) and the errors
+between the two.
+
+The real flights are sampled on the scenario's clock (1 s), linearly between reports (the track
+along the shorter turn); a flight is shown from its first report to its last. The twins are the
+scenario's flights of the same callsign (``tracks-to-scenario``'s, made on the fly with ``--fly``).
+Errors (pyproj's WGS-84 geodesics): at every second both fly, the twin's position from the real
+one split along and across the real track, and the altitude, ground speed and vertical rate
+differences (twin minus real).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+from pyproj import Geod
+
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.io.atomic import atomic_path, atomic_text
+from viz_sim.io.rerun_out import Recording, RecordTo, traffic_extent_m
+from viz_sim.io.tracks import read_tracks
+from viz_sim.jobs.common import output_dir, progress_bar
+from viz_sim.scenario.observed import clearances, levels, trend
+from viz_sim.sim.state import CRUISE, LANDED, STATE_DTYPE, FleetState
+
+WGS84 = Geod(ellps="WGS84")
+REAL_RGB = (150, 150, 150)
+ERROR_COLUMNS = ("callsign", "t_s", "along_track_m", "cross_track_m", "alt_err_ft", "gs_err_kt", "vv_err_fpm")
+FLIGHT_ERROR_COLUMNS = ("callsign", "type", "duration_s", "alt_rmse_5min_ft", "alt_rmse_10min_ft",
+                        "time_to_climb_err_s", "cross_track_rmse_m", "time_error_last_s")
+
+
+class RealTraffic:
+    """Recorded flights on one clock: :meth:`state` is a FleetState of all of them at a time (s from
+    ``t0``, Unix), :meth:`sample` one flight at many times."""
+
+    def __init__(self, tracks, t0: float):
+        self.tracks, self.t0 = tracks, float(t0)
+        n = len(tracks)
+        self.n = n
+        lens = np.array([trk.t.size for trk in tracks])
+        self.off = np.concatenate([[0], np.cumsum(lens)])
+        self.t = np.concatenate([trk.t - t0 for trk in tracks])
+        self.first, self.last = self.t[self.off[:-1]], self.t[self.off[1:] - 1]
+        self.span = float(self.last.max() - min(self.first.min(), 0.0)) + 10.0
+        self.key = np.repeat(np.arange(n), lens) * self.span + self.t  # sorted: flights in order, times up
+        cat = {k: np.concatenate([getattr(trk, k) for trk in tracks]) for k in
+               ("lat_deg", "lon_deg", "alt_m", "gs_ms", "track_rad", "vr_ms")}
+        self.lat, self.lon = np.radians(cat["lat_deg"]), np.radians(cat["lon_deg"])
+        self.h, self.gs, self.trk, self.vr = cat["alt_m"], cat["gs_ms"], cat["track_rad"], cat["vr_ms"]
+        self._zero = {f: np.zeros(n, dtype=STATE_DTYPE[f]) for f in STATE_DTYPE.names}
+        self._nan = np.full(n, np.nan)
+        self.ptr = self.off[:-1].copy()  # per flight: the report at or before the last time asked
+        self._last_t = -np.inf
+        first = self.off[:-1]
+        self._buf = [self.lat[first].copy(), self.lon[first].copy(), self.h[first].copy(), self.gs[first].copy(),
+                     self.trk[first].copy(), self.vr[first].copy()]
+
+    def _interp(self, flight, t_s):
+        """Indices j and weights w of times ``t_s`` within ``flight``'s reports (arrays alike)."""
+        lo, hi = self.off[flight], self.off[flight + 1] - 2
+        j = np.searchsorted(self.key, flight * self.span + t_s, side="right") - 1
+        j = np.clip(j, lo, np.maximum(hi, lo))
+        j1 = np.minimum(j + 1, self.off[flight + 1] - 1)
+        dt = self.t[j1] - self.t[j]
+        w = np.clip(np.where(dt > 0, (t_s - self.t[j]) / np.where(dt > 0, dt, 1.0), 0.0), 0.0, 1.0)
+        return j, j1, w
+
+    def _at(self, j, j1, w):
+        def lin(a):
+            return a[j] + w * (a[j1] - a[j])
+
+        dlon = np.mod(self.lon[j1] - self.lon[j] + np.pi, 2 * np.pi) - np.pi
+        dtrk = np.mod(self.trk[j1] - self.trk[j] + np.pi, 2 * np.pi) - np.pi
+        return (lin(self.lat), np.mod(self.lon[j] + w * dlon + np.pi, 2 * np.pi) - np.pi, lin(self.h), lin(self.gs),
+                np.mod(self.trk[j] + w * dtrk, 2 * np.pi), lin(self.vr))
+
+    def state(self, t_s: float) -> FleetState:
+        """All flights at ``t_s`` (s from t0). Times that go forward (a replay) walk each flying
+        flight's report pointer on, a step or two at a time; only the flights in the air are
+        interpolated (a day's traffic has a few in ten at a time)."""
+        if t_s < self._last_t:  # (backwards: start again)
+            self.ptr = self.off[:-1].copy()
+        self._last_t = t_s
+        act = np.flatnonzero((t_s >= self.first - 1e-9) & (t_s <= self.last + 1e-9))
+        if act.size:
+            j, end = self.ptr[act], self.off[act + 1] - 2  # (j .. j + 1 brackets t_s; j <= end)
+            for _ in range(8):
+                step = (j < end) & (self.t[np.minimum(j + 1, end + 1)] <= t_s)
+                if not step.any():
+                    break
+                j = j + step
+            else:  # (a long way on: search)
+                j = np.clip(np.searchsorted(self.key, act * self.span + t_s, side="right") - 1, self.off[act],
+                            np.maximum(end, self.off[act]))
+            self.ptr[act] = j
+            j1 = np.minimum(j + 1, self.off[act + 1] - 1)
+            dt = self.t[j1] - self.t[j]
+            w = np.clip(np.where(dt > 0, (t_s - self.t[j]) / np.where(dt > 0, dt, 1.0), 0.0), 0.0, 1.0)
+            for buf, val in zip(self._buf, self._at(j, j1, w), strict=True):
+                buf[act] = val
+        lat, lon, h, gs, trk, vr = (b.copy() for b in self._buf)
+        seen = t_s >= self.first - 1e-9
+        gone = t_s > self.last + 1e-9
+        return FleetState(t=float(t_s), **{**self._zero, "lat": lat, "lon": lon, "h": h, "vv": vr, "gs": gs,
+                                           "tas": gs, "ias": self._nan, "track_true": trk, "hdg_true": trk,
+                                           "hdg_mag": trk, "spawned": seen,
+                                           "phase": np.where(gone, LANDED, CRUISE).astype(np.int8),
+                                           "mass": self._nan, "fuel_flow": self._nan, "fuel_burnt": self._nan})
+
+    def sample(self, flight: int, t_s):
+        """(lat rad, lon rad, h m, gs m/s, track rad, vr m/s) of one flight at times ``t_s``."""
+        t_s = np.asarray(t_s, dtype=float)
+        j, j1, w = self._interp(np.full(t_s.shape, flight), t_s)
+        return self._at(j, j1, w)
+
+
+class TwinLog:
+    """A run observer: every step's position, altitude, ground speed and Vv of the twins."""
+
+    def __init__(self, sim):
+        self.t, self.rows = [], []
+
+    def __call__(self, st, monitor=None):
+        self.t.append(st.t)
+        self.rows.append(np.stack([st.lat, st.lon, st.h, st.gs, st.vv, st.active.astype(float)]))
+
+    def arrays(self):
+        return np.asarray(self.t), np.stack(self.rows, axis=1)  # (6, steps, aircraft)
+
+
+def real_fleet(scn, tracks, types, setup=None):
+    """What the Rerun recorder needs of a 'simulation', for the real flights."""
+    n = len(tracks)
+    su = SimpleNamespace(rep=np.zeros(n, np.int64), ac_id=np.arange(n),
+                         spawn_t=np.zeros(n), **{k: getattr(setup, k) if setup is not None else np.zeros(0)
+                                                 for k in ("rwy_lat", "rwy_lon", "rwy_elev", "rwy_course_true")})
+    return SimpleNamespace(scenario=scn, setup=su, config=SimpleNamespace(dt=scn.dt_s, fuel=False), n_per_rep=n,
+                           n_reps=1, callsigns=tuple(trk.flight_id for trk in tracks), types=tuple(types))
+
+
+def flight_errors(real: RealTraffic, r: int, t_sim, sim_cols, k: int):
+    """Per second both fly: the error columns (:data:`ERROR_COLUMNS` after the callsign) of twin k
+    of real flight r, as arrays."""
+    act = sim_cols[5, :, k] > 0
+    t = t_sim[act & (t_sim >= real.first[r] - 1e-9) & (t_sim <= real.last[r] + 1e-9)]
+    if t.size == 0:
+        return None
+    idx = np.searchsorted(t_sim, t)
+    s_lat, s_lon, s_h, s_gs, s_vv = (sim_cols[q, idx, k] for q in range(5))
+    lat, lon, h, gs, trk, vr = real.sample(r, t)
+    az, _baz, d = WGS84.inv(np.degrees(lon), np.degrees(lat), np.degrees(s_lon), np.degrees(s_lat))
+    rel = np.radians(np.asarray(az)) - trk
+    d = np.asarray(d)
+    return {"t_s": t, "along_track_m": d * np.cos(rel), "cross_track_m": d * np.sin(rel),
+            "alt_err_ft": (s_h - h) / units.FT, "gs_err_kt": (s_gs - gs) / units.KT,
+            "vv_err_fpm": (s_vv - vr) / units.FPM, "_sim_h": s_h, "_real_h": h, "_real_gs": gs}
+
+
+def _rmse(x):
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x * x))) if x.size else math.nan
+
+
+def _time_to_climb(t, h, level_m):
+    """Seconds from crossing 5,000 ft upward to within 100 ft of ``level_m`` (NaN if it does not)."""
+    up = np.flatnonzero((h[1:] >= 5000 * units.FT) & (h[:-1] < 5000 * units.FT))
+    if up.size == 0:
+        return math.nan
+    t5 = t[up[0] + 1]
+    at = np.flatnonzero((t >= t5) & (np.abs(h - level_m) <= 100 * units.FT))
+    return float(t[at[0]] - t5) if at.size else math.nan
+
+
+def trend_of(trk) -> str:
+    return trend(trk.t, trk.alt_m)
+
+
+def flight_summary(trk, code, e) -> dict:
+    """One row of errors.csv (:data:`FLIGHT_ERROR_COLUMNS`)."""
+    t_real = trk.t - trk.t[0]  # (s from the first report, as e["_t_rel"])
+    starts = [c[0] - trk.t[0] for c in clearances(trk.t, trk.alt_m)]
+    if trend_of(trk) != "cruise":
+        starts = [0.0, *starts]
+    rm = {}
+    for mins in (5, 10):
+        sel = np.zeros(e["t_s"].size, bool)
+        for s in starts:
+            sel |= (e["_t_rel"] >= s) & (e["_t_rel"] < s + 60.0 * mins)
+        rm[mins] = _rmse(e["alt_err_ft"][sel]) if sel.any() else math.nan
+    lv = [x for x in levels(trk.t, trk.alt_m) if x[2] > 5000 * units.FT]
+    ttc = math.nan
+    if lv:
+        real_ttc = _time_to_climb(t_real, trk.alt_m, lv[0][2])
+        sim_ttc = _time_to_climb(e["_t_rel"], e["_sim_h"], lv[0][2])
+        ttc = sim_ttc - real_ttc
+    return {"callsign": trk.flight_id, "type": code, "duration_s": float(trk.t[-1] - trk.t[0]),
+            "alt_rmse_5min_ft": rm[5], "alt_rmse_10min_ft": rm[10], "time_to_climb_err_s": ttc,
+            "cross_track_rmse_m": _rmse(e["cross_track_m"]),
+            "time_error_last_s": _time_error_last(e)}
+
+
+def _time_error_last(e) -> float:
+    """The twin's lead (s, > 0 ahead) at the last second both fly with the real flight airborne
+    (ground speed >= 100 kt): the along-track error over the real ground speed."""
+    air = np.flatnonzero(e["_real_gs"] >= 100.0 * units.KT)
+    if air.size == 0:
+        return math.nan
+    k = air[-1]
+    return float(e["along_track_m"][k] / e["_real_gs"][k])
+
+
+def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, types=(), runways=(), bada_dir=None,
+           dt_s: float = 1.0, progress=True, echo=print) -> dict:
+    """Record the real flights (and, with ``fly`` or ``scenario``, their twins) to ``save`` (an
+    .rrd) and, with ``out_dir``, write errors.parquet and errors.csv. Returns counts and errors.
+    ``dt_s``: the clock of a replay without twins (with them: the scenario's)."""
+    from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
+    from viz_sim.scenario.from_tracks import flight_type, make_scenario, parse_types
+    from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada
+    from viz_sim.sim.build import build
+    from viz_sim.sim.loop import run
+
+    if save is not None and Path(save).suffix != ".rrd":
+        raise VizSimError(f"expected a path ending in .rrd, got {save}", field="--save")
+    out = output_dir(out_dir) if out_dir is not None else None
+    ts = read_tracks(tracks_path)
+    twins = fly or scenario is not None
+    if not twins:
+        return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo)
+    if scenario is None:
+        bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
+        text, made = make_scenario(ts, bada, types=types, runways=runways, echo=echo)
+        scn = load_scenario_text(text, f"{Path(tracks_path).name} (made on the fly)", bada)
+        echo(f"the scenario made on the fly: {made['flights']} flights; {made['skipped_no_type']} skipped without "
+             f"a known type; {made['dropped_no_position']} reports without a position and {made['dropped_spikes']} "
+             "spikes dropped")
+    else:
+        scn, bada = load_scenario_with_bada(scenario, bada_dir)
+    type_map = parse_types(types)
+    tracks = ts.tracks
+    codes = [flight_type(trk, type_map, bada) or "unknown" for trk in tracks]
+    t0 = scn.start.timestamp()
+    real = RealTraffic(tracks, t0)
+    sim = build(scn, bada)
+    duration = max(scn.duration_s, float(real.last.max()))
+    steps = int(math.ceil(duration / scn.dt_s))
+    stem = Path(tracks_path).name.split(".")[0]
+    target = Path(save) if save is not None else (out / f"{stem}-replay.rrd" if out else None)
+    recording = None
+    if target is not None:
+        from viz_sim.io.rerun_sink import RerunRecorder, replay_blueprint
+
+        recording = Recording(sim, RecordTo(save=target), echo=echo, recording_name=f"replay: {scn.name}",
+                              blueprint=replay_blueprint(traffic_extent_m(sim), duration,
+                                                         ("real", "sim")))
+    def work():
+        fleet = real_fleet(scn, tracks, codes, sim.setup)
+        bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
+        report = {"flights": len(tracks), **fly_real(real, fleet, scn, steps, scn.dt_s, recording, bar)}
+        log = TwinLog(sim)
+        observers = [log]
+        if recording is not None:
+            observers.append(RerunRecorder(sim, recording.rec, prefix="sim"))
+        bar = progress_bar(int(round(scn.duration_s / scn.dt_s)), progress, f"{Path(tracks_path).name} [sim]")
+        res = run(sim, observers=observers, progress=bar)
+        if bar is not None:
+            bar.close()
+        if recording is not None:
+            observers[1].finish(res.events)
+        report.update(_errors(real, tracks, codes, sim, log, out, recording))
+        return report
+
+    return _recorded(recording, target, work)
+
+
+def _recorded(recording, target, work) -> dict:
+    """``work()``'s report, the recording closed after it (its path in the report), or removed if
+    it fails."""
+    try:
+        report = work()
+    except BaseException:
+        if recording is not None:
+            recording.abort()
+        raise
+    if recording is not None:
+        recording.close()
+        report["recording"] = str(target)
+    return report
+
+
+def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar) -> dict:
+    """The real flights' states at 0, dt_s, ... steps dt_s: the separation monitor sees each (and
+    the recorder, under ``real/``, grey); returns the counts of losses and predicted conflicts."""
+    from viz_sim.io.rerun_sink import RerunRecorder
+    from viz_sim.separation.monitor import SeparationMonitor
+
+    monitor = SeparationMonitor(scn.separation, fleet.setup.rep, fleet.setup.ac_id, 1, True)
+    rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB) if recording is not None else None
+    for k in range(steps + 1):
+        st = real.state(k * dt_s)
+        monitor.observe(st, None)
+        if rec is not None:
+            rec(st, monitor)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    events = monitor.finish()
+    if rec is not None:
+        rec.finish(events)
+    return {"real_losses_of_separation": int(np.count_nonzero(events["kind"] == "los")),
+            "real_predicted_conflicts": int(np.count_nonzero(events["kind"] == "predicted"))}
+
+
+def display_scenario(ts, runways, dt_s: float):
+    """A scenario of no flights that holds what a recording of the real ones shows: their time
+    window and centre, the given runways (``NAME=LAT,LON,ELEV_FT,COURSE_MAG``), default separation
+    minima; and the runway table the recorder draws (true courses by the WMM)."""
+    import datetime as dt
+
+    from viz_sim.physics.magnetic import decimal_year, declination_deg
+    from viz_sim.scenario.from_tracks import parse_runway
+    from viz_sim.scenario.schema import DEFAULTS, GeoPoint, Runway, Scenario, Separation
+    from viz_sim.scenario.stochastic import StochasticSpec
+
+    t0 = float(np.floor(min(trk.t[0] for trk in ts.tracks)))
+    t1 = float(max(trk.t[-1] for trk in ts.tracks))
+    start = dt.datetime.fromtimestamp(t0, dt.UTC)
+    rw = {}
+    for text in runways:
+        name, (la, lo, el, crs) = parse_runway(text)
+        rw[name] = Runway(name, GeoPoint(la, lo), el * units.FT, np.radians(crs), np.radians(3.0), 0)
+    scn = Scenario(name=f"Tracks of {Path(ts.file).name}", file=ts.file, start=start, duration_s=t1 - t0 + dt_s,
+                   dt_s=dt_s, origin=GeoPoint(float(np.mean([k.lat_deg[0] for k in ts.tracks])),
+                                              float(np.mean([k.lon_deg[0] for k in ts.tracks]))),
+                   dt_isa_k=0.0, wind=None,
+                   separation=Separation(DEFAULTS["horizontal_nm"] * units.NM, DEFAULTS["vertical_ft"] * units.FT,
+                                         DEFAULTS["lookahead_s"]),
+                   vertical_model="bada", tas_model="bada", fuel=False, bada_dir=None, seed=0, runways=rw, fixes={},
+                   flights=(), fleet=None, stochastic=StochasticSpec())
+    lat = np.array([r.threshold.lat_deg for r in rw.values()])
+    lon = np.array([r.threshold.lon_deg for r in rw.values()])
+    decl = declination_deg(lat, lon, 0.0, decimal_year(start)) if rw else np.zeros(0)
+    setup = SimpleNamespace(rwy_lat=np.radians(lat), rwy_lon=np.radians(lon),
+                            rwy_elev=np.array([r.elevation_m for r in rw.values()]),
+                            rwy_course_true=np.mod(np.array([r.course_mag_rad for r in rw.values()])
+                                                   + np.radians(decl), 2 * np.pi))
+    return scn, setup
+
+
+def _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo) -> dict:
+    """The real flights alone (no twins, no scenario built): every flight shown, its type from
+    --type or the typecode ('unknown' if neither)."""
+    from viz_sim.io.rerun_sink import replay_blueprint
+    from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
+    from viz_sim.scenario.from_tracks import flight_type, parse_types
+
+    if not ts.tracks:
+        raise VizSimError("no flight in the track table", file=ts.file)
+    bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
+    type_map = parse_types(types)
+    codes = [flight_type(trk, type_map, bada) or (trk.typecode or "unknown") for trk in ts.tracks]
+    scn, rwy = display_scenario(ts, runways, dt_s)
+    real = RealTraffic(ts.tracks, scn.start.timestamp())
+    fleet = real_fleet(scn, ts.tracks, codes, rwy)
+    steps = int(math.ceil((float(real.last.max())) / dt_s))
+    stem = Path(tracks_path).name.split(".")[0]
+    target = Path(save) if save is not None else (out / f"{stem}-replay.rrd" if out else None)
+    extent = _extent(real, scn)
+    recording = Recording(fleet, RecordTo(save=target), echo=echo, recording_name=f"replay: {scn.name}",
+                          blueprint=replay_blueprint(extent, steps * dt_s, ("real",))) if target else None
+    bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
+    return _recorded(recording, target,
+                     lambda: {"flights": len(ts.tracks), **fly_real(real, fleet, scn, steps, dt_s, recording, bar)})
+
+
+def _extent(real, scn) -> float:
+    from viz_sim.physics.geodesy import enu
+
+    e, n, _ = enu(real.lat, real.lon, 0.0, np.radians(scn.origin.lat_deg), np.radians(scn.origin.lon_deg), 0.0)
+    return float(max(np.abs(e).max(), np.abs(n).max(), 10_000.0))
+
+
+def _errors(real, tracks, codes, sim, log, out, recording) -> dict:
+    t_sim, cols = log.arrays()
+    by_cs = {trk.flight_id: r for r, trk in enumerate(tracks)}
+    rows, per = [], []
+    for k, cs in enumerate(sim.callsigns):
+        r = by_cs.get(cs)
+        if r is None:
+            continue
+        e = flight_errors(real, r, t_sim, cols, k)
+        if e is None:
+            continue
+        e["_t_rel"] = e["t_s"] - (tracks[r].t[0] - real.t0)
+        per.append(flight_summary(tracks[r], codes[r], e))
+        rows.append((cs, e))
+    if recording is not None:
+        import rerun as rr
+
+        from viz_sim.io.rerun_sink import TIMELINE
+
+        for cs, e in rows:
+            for name in ("alt_err_ft", "cross_track_m", "along_track_m"):
+                recording.rec.send_columns(f"errors/{name}/{cs}", indexes=[rr.TimeColumn(TIMELINE, duration=e["t_s"])],
+                                           columns=rr.Scalars.columns(scalars=e[name]))
+    if out is not None:
+        _write_errors(out, rows, per)
+    return {"twins_compared": len(per), "errors": per}
+
+
+def _write_errors(out, rows, per) -> None:
+    import csv
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cat = {c: np.concatenate([e[c] for _cs, e in rows]) if rows else np.zeros(0) for c in ERROR_COLUMNS[1:]}
+    cat["callsign"] = np.concatenate([[cs] * e["t_s"].size for cs, e in rows]) if rows else np.zeros(0, str)
+    table = pa.table({c: cat[c] for c in ERROR_COLUMNS})
+    with atomic_path(out / "errors.parquet", suffix=".parquet") as tmp:
+        pq.write_table(table, tmp)
+    with atomic_text(out / "errors.csv") as fh:
+        w = csv.writer(fh)
+        w.writerow(FLIGHT_ERROR_COLUMNS)
+        for p in per:
+            w.writerow([("" if isinstance(p[c], float) and not math.isfinite(p[c]) else
+                         f"{p[c]:.3f}" if isinstance(p[c], float) else p[c]) for c in FLIGHT_ERROR_COLUMNS])
+
+
+__all__ = ["ERROR_COLUMNS", "FLIGHT_ERROR_COLUMNS", "RealTraffic", "replay"]

@@ -1,0 +1,30 @@
+"""The ``tracks-to-scenario`` job: a track table read (:mod:`viz_sim.io.tracks`), made a scenario
+(:mod:`viz_sim.scenario.from_tracks`), checked and written whole."""
+
+from __future__ import annotations
+
+from viz_sim.io.atomic import atomic_text
+from viz_sim.io.tracks import read_tracks
+from viz_sim.scenario.from_tracks import DEFAULT_TOLERANCE_M, make_scenario, parse_time
+
+
+def tracks_to_scenario(tracks_path, out_path, *, types=(), runways=(), t_from=None, t_to=None,
+                       tolerance_m: float = DEFAULT_TOLERANCE_M, bada_dir=None, echo=print) -> dict:
+    """Write the scenario of a track table to ``out_path`` (whole, and only if it loads); returns
+    the report (flights, skipped, dropped reports)."""
+    from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
+    from viz_sim.scenario.loader import load_scenario_text
+
+    ts = read_tracks(tracks_path, parse_time(t_from), parse_time(t_to))
+    bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
+    text, report = make_scenario(ts, bada, types=types, runways=runways, tolerance_m=tolerance_m, echo=echo)
+    load_scenario_text(text, str(out_path), bada)  # (a scenario that does not load is never written)
+    with atomic_text(out_path) as fh:
+        fh.write(text)
+    echo(f"{out_path}: {report['flights']} flights from {report['rows']} reports; {report['skipped_no_type']} "
+         f"skipped without a known type, {report['skipped_never_airborne']} never airborne; "
+         f"{report['dropped_no_position']} reports without a position and {report['dropped_spikes']} spikes dropped")
+    return report
+
+
+__all__ = ["tracks_to_scenario"]

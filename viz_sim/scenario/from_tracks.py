@@ -1,0 +1,217 @@
+"""Recorded flights (a track table, :mod:`viz_sim.io.tracks`) as a scenario whose flights start
+where and when the real ones were first seen (``tracks-to-scenario``, and ``replay --fly``).
+
+Per flight: the first report at ``MIN_GS_KT`` or more (airborne: the model flies no ground roll)
+gives the spawn time, position, pressure altitude, the magnetic heading (the track less the WMM
+declination at the time: with no wind, heading = track) and the IAS (TAS = ground speed, no wind,
+ISA; within the type's VMO); the phase is the vertical trend of the first minute. The route is the
+track simplified to waypoints (:func:`viz_sim.scenario.observed.route_points`: each turn a corner
+where its straight legs meet, the straight parts by Douglas-Peucker at ``tolerance_m``), and
+``alt_ft`` commands come at the times the flight began each climb or descent, to the level it
+then held (:func:`viz_sim.scenario.observed.clearances`). A flight that
+ends below 2,000 ft above a given runway within 10 NM of its threshold is cleared for the approach
+when it first comes within 12 NM of it (its route ends there). A flight that turns gets the bank
+it turned at as its nominal bank (``bank_nom_deg``). Speeds after the spawn follow the
+BADA schedule. The YAML is commented: which real flight each entry came from.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+
+import numpy as np
+from pyproj import Geod
+
+from viz_sim import units
+from viz_sim.errors import VizSimError
+from viz_sim.physics.airspeed import tas_to_cas
+from viz_sim.physics.magnetic import decimal_year, declination_deg
+from viz_sim.scenario.observed import clearances, route_points, trend, turn_bank_deg
+
+MIN_GS_KT = 100.0
+APPROACH_END_FT = 2000.0  # the last report below this above the runway ...
+APPROACH_END_NM = 10.0  # ... and within this of its threshold: the flight landed there
+APPROACH_CLEAR_NM = 12.0  # cleared for the approach when first this close
+DEFAULT_TOLERANCE_M = 50.0
+WGS84 = Geod(ellps="WGS84")
+
+
+def parse_runway(text: str) -> tuple[str, tuple[float, float, float, float]]:
+    """``NAME=LAT,LON,ELEV_FT,COURSE_MAG`` -> (name, (lat, lon, elev_ft, course_mag_deg))."""
+    name, sep, body = text.partition("=")
+    parts = body.split(",")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        vals = ()
+    if not sep or not name.strip() or len(vals) != 4 or abs(vals[0]) > 90 or abs(vals[1]) > 180:
+        raise VizSimError(f"expected NAME=LAT,LON,ELEV_FT,COURSE_MAG (e.g. 27L=51.4648,-0.4341,78,268.65), "
+                          f"got {text!r}", field="--runway")
+    return name.strip(), vals
+
+
+def parse_types(items) -> dict[str, str]:
+    """``KEY=TYPE`` strings (KEY an icao24 or a callsign) -> {KEY: TYPE}."""
+    out = {}
+    for it in items:
+        k, sep, v = it.partition("=")
+        if not sep or not k.strip() or not v.strip():
+            raise VizSimError(f"expected KEY=TYPE (KEY an icao24 or a callsign), got {it!r}", field="--type")
+        out[k.strip()] = v.strip().upper()
+    return out
+
+
+def _time(text) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        t = dt.datetime.fromisoformat(str(text).replace("Z", "+00:00"))
+    except ValueError:
+        raise VizSimError(f"expected a UTC time (ISO 8601 or Unix seconds), got {text!r}", field="--from/--to") \
+            from None
+    return (t if t.tzinfo else t.replace(tzinfo=dt.UTC)).timestamp()
+
+
+def flight_type(track, types: dict, bada) -> str | None:
+    """The flight's ICAO type: --type by icao24 or callsign, else the table's typecode; None when
+    neither names a type the BADA directory knows."""
+    code = types.get(track.icao24) or types.get(track.callsign) or track.typecode
+    if not code:
+        return None
+    try:
+        bada.resolve(code)
+    except VizSimError:
+        return None
+    return code
+
+
+def _num(v, nd=6) -> str:
+    return f"{float(v):.{nd}f}".rstrip("0").rstrip(".")
+
+
+def flight_entry(trk, code, model, t0, runways, tolerance_m) -> tuple[list[str], float] | None:
+    """The YAML lines of one flight and its last time (s from t0); None if it is never airborne."""
+    air = np.flatnonzero(trk.gs_ms >= MIN_GS_KT * units.KT)
+    if air.size < 2:
+        return None
+    i0, i1 = int(air[0]), int(air[-1]) + 1
+    t, lat, lon, alt = trk.t[i0:i1], trk.lat_deg[i0:i1], trk.lon_deg[i0:i1], trk.alt_m[i0:i1]
+    gs, crs = trk.gs_ms[i0:i1], trk.track_rad[i0:i1]
+    start = dt.datetime.fromtimestamp(float(t[0]), dt.UTC)
+    decl = float(declination_deg(lat[0], lon[0], max(alt[0], 0.0), decimal_year(start)))
+    hdg_mag = (np.degrees(crs[0]) - decl) % 360.0
+    cas = float(tas_to_cas(gs[0], alt[0], 0.0))
+    ias_kt = min(max(cas / units.KT, 60.0), model.vmo_ms / units.KT, 590.0)
+    phase = trend(t, alt)
+    # approach: the last report low and near a runway's threshold
+    rwy_name, t_app = None, None
+    for name, (rlat, rlon, elev_ft, _crs) in runways.items():
+        _, _, d_end = WGS84.inv(lon[-1], lat[-1], rlon, rlat)
+        if alt[-1] - elev_ft * units.FT <= APPROACH_END_FT * units.FT and d_end <= APPROACH_END_NM * units.NM:
+            _, _, d = WGS84.inv(lon, lat, np.full(lon.shape, rlon), np.full(lat.shape, rlat))
+            near = np.flatnonzero(np.asarray(d) <= APPROACH_CLEAR_NM * units.NM)
+            rwy_name, t_app = name, float(t[near[0]])
+            break
+    # route: the turns' corners and the simplified straight parts (up to the approach clearance)
+    wps = route_points(t, lat, lon, crs, tolerance_m)
+    if t_app is not None:
+        wps = [w for w in wps if w[0] < t_app]
+    cl = clearances(t, alt)
+    if t_app is not None:
+        cl = [c for c in cl if c[0] < t_app]
+    spawn = float(t[0] - t0)
+    lines = [f"  # {trk.icao24} {trk.callsign or '(no callsign)'}, {code}: seen {start.isoformat()} to "
+             f"{dt.datetime.fromtimestamp(float(t[-1]), dt.UTC).isoformat()}, {t.size} reports (rows "
+             f"{int(trk.rows[i0])}-{int(trk.rows[i1 - 1])}); IAS from ground speed {gs[0] / units.KT:.0f} kt",
+             f"  - callsign: {trk.flight_id}", f"    type: {code}", f"    phase: {phase}",
+             f"    position: {{lat_deg: {_num(lat[0])}, lon_deg: {_num(lon[0])}, alt_ft: {alt[0] / units.FT:.0f}}}",
+             f"    heading_mag_deg: {hdg_mag:.2f}", f"    ias_kt: {ias_kt:.1f}", f"    spawn_s: {spawn:.1f}"]
+    cmds = []
+    if cl and cl[0][0] <= t[0] + 1e-6:
+        lines.append(f"    cleared_alt_ft: {cl[0][1] / units.FT:.0f}")
+        cl = cl[1:]
+    elif phase != "cruise":  # climbing or descending to no observed level: cleared to its last altitude
+        lines.append(f"    cleared_alt_ft: {round(alt[-1] / units.FT / 100.0) * 100:.0f}")
+    for tc, a in cl:
+        cmds.append(f"      - {{t_s: {tc - t0:.1f}, alt_ft: {a / units.FT:.0f}}}")
+    if rwy_name is not None:
+        cmds.append(f"      - {{t_s: {max(t_app - t0, spawn):.1f}, approach: {rwy_name}}}")
+    bank = turn_bank_deg(t, gs, crs)
+    if bank is not None:  # (the twin turns at the radius the real flight turned at)
+        lines.append(f"    bank_nom_deg: {min(max(bank, 5.0), 45.0):.1f}")
+    if wps:
+        lines.append("    route:")
+        lines += [f"      - {{lat_deg: {_num(la)}, lon_deg: {_num(lo)}}}" for _t, la, lo in wps]
+    if cmds:
+        lines.append("    commands:")
+        lines += cmds
+    return lines, float(t[-1] - t0)
+
+
+def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAULT_TOLERANCE_M, name=None,
+                  echo=print) -> tuple[str, dict]:
+    """The scenario text of a :class:`~viz_sim.io.tracks.TrackSet` (and a report: flights,
+    skipped, dropped reports); flights without a known type are skipped with a warning each (the
+    first 20)."""
+    type_map = parse_types(types)
+    rwys = dict(parse_runway(r) for r in runways)
+    name = name or Path(ts.file).name
+    typed, skipped = [], []
+    for trk in ts.tracks:
+        code = flight_type(trk, type_map, bada)
+        if code is None:
+            skipped.append(trk)
+        else:
+            typed.append((trk, code))
+    for trk in skipped[:20]:
+        echo(f"warning: {trk.flight_id} ({trk.icao24}): no known aircraft type (give --type "
+             f"{trk.icao24}=TYPE or {trk.callsign or trk.icao24}=TYPE); skipped")
+    if not typed:
+        raise VizSimError(f"no flight with a known aircraft type ({len(skipped)} skipped)", file=ts.file,
+                          field="typecode")
+    t0 = float(np.floor(min(trk.t[np.argmax(trk.gs_ms >= MIN_GS_KT * units.KT)] for trk, _ in typed)))
+    body, t_end, never = [], 0.0, []
+    for trk, code in typed:
+        entry = flight_entry(trk, code, bada.resolve(code), t0, rwys, tolerance_m)
+        if entry is None:
+            never.append(trk)
+            continue
+        body += entry[0]
+        t_end = max(t_end, entry[1])
+    if not body:
+        raise VizSimError("no flight is ever airborne (ground speed >= 100 kt)", file=ts.file)
+    lat0 = np.mean([trk.lat_deg[0] for trk, _ in typed])
+    lon0 = np.mean([trk.lon_deg[0] for trk, _ in typed])
+    start = dt.datetime.fromtimestamp(t0, dt.UTC)
+    n_fl = len(typed) - len(never)
+    head = [f"# Made by viz-sim tracks-to-scenario from {name}: {n_fl} flights "
+            f"({len(skipped)} without a known type and {len(never)} never airborne skipped; "
+            f"{ts.dropped_gaps} reports without a position and {ts.dropped_spikes} spikes dropped).",
+            f"# Route waypoints: turns' corners, straight parts by Douglas-Peucker at {tolerance_m:g} m; IAS = the "
+            "ground speed as TAS (no wind) in ISA; alt_ft commands where each climb or descent began.",
+            f"name: Tracks of {name}",
+            f"start: {start.isoformat().replace('+00:00', 'Z')}",
+            f"duration_s: {np.ceil(t_end) + 60:.0f}", "dt_s: 1",
+            f"origin: {{lat_deg: {lat0:.5f}, lon_deg: {lon0:.5f}}}"]
+    if rwys:
+        head.append("runways:")
+        for rname, (la, lo, el, crs) in rwys.items():
+            head += [f"  {rname}:", f"    threshold: {{lat_deg: {la:g}, lon_deg: {lo:g}}}",
+                     f"    elevation_ft: {el:g}", f"    course_mag_deg: {crs:g}"]
+    text = "\n".join(head + ["flights:"] + body) + "\n"
+    report = {"flights": n_fl, "skipped_no_type": len(skipped), "skipped_never_airborne": len(never),
+              "dropped_no_position": ts.dropped_gaps, "dropped_spikes": ts.dropped_spikes, "rows": ts.rows}
+    return text, report
+
+
+def parse_time(text) -> float | None:
+    """``--from``/``--to``: ISO 8601 (UTC if no zone) or Unix seconds -> Unix seconds."""
+    return _time(text)
+
+
+__all__ = ["flight_type", "make_scenario", "parse_runway", "parse_time", "parse_types"]

@@ -1,0 +1,178 @@
+"""What a recorded flight did, as a scenario says it: its vertical trend, the levels it held and
+when it left each (the clearances as observed), and its path simplified to waypoints. Pure
+functions of arrays, SI units."""
+
+from __future__ import annotations
+
+import numpy as np
+
+TREND_FPM = 300.0  # |vertical rate| below this is level
+LEVEL_MIN_S = 60.0  # a level is held at least this long
+LEVEL_BAND_FT = 200.0  # and stays within this of its median
+LEVEL_ROUND_FT = 100.0  # cleared levels are multiples of this
+TREND_WINDOW_S = 60.0  # the vertical trend at spawn: over this long
+TURN_DEG_S = 0.3  # a track changing faster than this is turning (a rate-one turn is 3 deg/s)
+TURN_MERGE_S = 10.0  # turning runs closer than this are one turn
+
+
+def trend(t, alt_m, window_s: float = TREND_WINDOW_S) -> str:
+    """``climb``, ``descent`` or ``cruise``: the altitude change over the first ``window_s`` (at
+    least two reports), as a rate against :data:`TREND_FPM`."""
+    k = max(int(np.searchsorted(t, t[0] + window_s, side="right")), 2)
+    k = min(k, t.size)
+    rate_fpm = (alt_m[k - 1] - alt_m[0]) / max(t[k - 1] - t[0], 1e-9) / 0.3048 * 60.0
+    return "climb" if rate_fpm > TREND_FPM else "descent" if rate_fpm < -TREND_FPM else "cruise"
+
+
+def levels(t, alt_m) -> list[tuple[float, float, float]]:
+    """The levels held: ``(start_s, end_s, level_m)`` of every run of reports at least
+    :data:`LEVEL_MIN_S` long within :data:`LEVEL_BAND_FT` of the run's first report, level rounded
+    to :data:`LEVEL_ROUND_FT`; runs at the same rounded level are merged."""
+    band = LEVEL_BAND_FT * 0.3048
+    out: list[list[float]] = []
+    i, n = 0, t.size
+    while i < n:
+        j = i
+        while j + 1 < n and abs(alt_m[j + 1] - alt_m[i]) <= band:
+            j += 1
+        if t[j] - t[i] >= LEVEL_MIN_S:
+            lvl = round(float(np.median(alt_m[i:j + 1])) / 0.3048 / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * 0.3048
+            if out and abs(out[-1][2] - lvl) < 1.0:
+                out[-1][1] = float(t[j])
+            else:
+                out.append([float(t[i]), float(t[j]), lvl])
+            i = j + 1
+        else:
+            i += 1
+    return [tuple(x) for x in out]
+
+
+def clearances(t, alt_m, min_change_ft: float = TREND_FPM) -> list[tuple[float, float]]:
+    """``(t_s, alt_m)`` clearances as observed: at the start of each climb or descent (the end of
+    the level before it, or the first report) the level the flight then held; a flight that ends
+    climbing or descending is cleared to its last altitude (rounded)."""
+    lv = levels(t, alt_m)
+    out = []
+    ref_alt, ref_end = float(alt_m[0]), float(t[0])
+    for _start, end, lvl in lv:
+        if abs(lvl - ref_alt) > min_change_ft * 0.3048:
+            out.append((ref_end, lvl))
+        ref_alt, ref_end = lvl, end
+    last = round(float(alt_m[-1]) / 0.3048 / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * 0.3048
+    if abs(last - ref_alt) > 1000.0 * 0.3048 and ref_end < t[-1]:
+        out.append((ref_end, last))
+    return out
+
+
+def simplify(x, y, tolerance_m: float) -> np.ndarray:
+    """Douglas-Peucker: the indices of the points of the polyline (x, y) (m) kept so that no point
+    is farther than ``tolerance_m`` from the simplified line; the first and last are always kept."""
+    n = len(x)
+    if n <= 2:
+        return np.arange(n)
+    keep = np.zeros(n, bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        dx, dy = x[b] - x[a], y[b] - y[a]
+        px, py = x[a + 1:b] - x[a], y[a + 1:b] - y[a]
+        L = np.hypot(dx, dy)
+        d = np.abs(dx * py - dy * px) / L if L > 0 else np.hypot(px, py)
+        k = int(np.argmax(d))
+        if d[k] > tolerance_m:
+            m = a + 1 + k
+            keep[m] = True
+            stack += [(a, m), (m, b)]
+    return np.flatnonzero(keep)
+
+
+def route_points(t, lat_deg, lon_deg, track_rad, tolerance_m: float) -> list[tuple[float, float, float]]:
+    """Waypoints ``(t_s, lat_deg, lon_deg)`` of a flown path, after its first report: each turn
+    (a run of reports whose track changes faster than :data:`TURN_DEG_S`) becomes one waypoint at
+    the intersection of the straight legs before and after it, which a fly-by turn of the same
+    radius flies again on the same arc; the straight parts are simplified by Douglas-Peucker at
+    ``tolerance_m``; the last report ends the route. ``t_s`` of a corner: the turn's middle."""
+    from pyproj import Proj
+
+    n = len(t)
+    if n < 2:
+        return []
+    rate = np.degrees(np.abs(np.diff(np.unwrap(track_rad)))) / np.maximum(np.diff(t), 1e-9)
+    turning = np.zeros(n, bool)
+    turning[1:] |= rate > TURN_DEG_S
+    turning[:-1] |= rate > TURN_DEG_S
+    # merge turning runs split by a few straight reports
+    idx = np.flatnonzero(turning)
+    runs: list[list[int]] = []
+    for i in idx:
+        if runs and t[i] - t[runs[-1][1]] <= TURN_MERGE_S:
+            runs[-1][1] = int(i)
+        else:
+            runs.append([int(i), int(i)])
+    out: list[tuple[float, float, float]] = []
+    straight_from = 0
+
+    def straight(a, b):  # DP over reports a..b (inclusive), without a
+        if b <= a:
+            return
+        proj = Proj(proj="aeqd", lat_0=float(lat_deg[a]), lon_0=float(lon_deg[a]), ellps="WGS84")
+        x, y = proj(lon_deg[a:b + 1], lat_deg[a:b + 1])
+        for k in simplify(np.asarray(x), np.asarray(y), tolerance_m)[1:]:
+            out.append((float(t[a + k]), float(lat_deg[a + k]), float(lon_deg[a + k])))
+
+    for a, b in runs:
+        i, j = max(a - 1, 0), min(b + 1, n - 1)
+        corner = _corner(lat_deg[i], lon_deg[i], track_rad[i], lat_deg[j], lon_deg[j], track_rad[j])
+        if corner is None or i == 0 and a == 0:
+            continue  # (treated as a curve: Douglas-Peucker keeps its shape)
+        straight(straight_from, i)
+        if out and out[-1][0] >= t[i]:
+            out.pop()  # (the leg's last point: the corner replaces it)
+        out.append((0.5 * float(t[a] + t[b]), corner[0], corner[1]))
+        straight_from = j
+    straight(straight_from, n - 1)
+    return out
+
+
+def turn_bank_deg(t, gs_ms, track_rad) -> float | None:
+    """The bank the flight turned at: the median over its turning reports (track rate above
+    :data:`TURN_DEG_S`, the roll-in and roll-out left out by taking the upper half of the rates) of
+    atan(V omega / g), V the ground speed (no wind); None when it never turns."""
+    if len(t) < 3:
+        return None
+    omega = np.abs(np.diff(np.unwrap(track_rad))) / np.maximum(np.diff(t), 1e-9)
+    turning = np.degrees(omega) > TURN_DEG_S
+    if turning.sum() < 3:
+        return None
+    om = omega[turning]
+    v = 0.5 * (gs_ms[1:] + gs_ms[:-1])[turning]
+    steady = om >= np.median(om)
+    return float(np.degrees(np.median(np.arctan(v[steady] * om[steady] / 9.80665))))
+
+
+def _corner(lat1, lon1, crs1, lat2, lon2, crs2):
+    """Where the line from (lat1, lon1) along the true course crs1 meets the line into
+    (lat2, lon2) along crs2 (a local azimuthal equidistant plane about their midpoint); None when
+    the two are near parallel or the meeting point is not ahead of the first and behind the second."""
+    from pyproj import Proj
+
+    proj = Proj(proj="aeqd", lat_0=0.5 * float(lat1 + lat2), lon_0=0.5 * float(lon1 + lon2), ellps="WGS84")
+    (x1, x2), (y1, y2) = proj([lon1, lon2], [lat1, lat2])
+    d1 = np.array([np.sin(crs1), np.cos(crs1)])
+    d2 = np.array([np.sin(crs2), np.cos(crs2)])
+    den = d1[0] * d2[1] - d1[1] * d2[0]
+    if abs(den) < np.sin(np.radians(5.0)):
+        return None
+    dx, dy = x2 - x1, y2 - y1
+    s1 = (dx * d2[1] - dy * d2[0]) / den  # along the first line
+    s2 = (d1[0] * dy - d1[1] * dx) / den  # along the second, back from the second point
+    if s1 <= 0.0 or s2 <= 0.0:
+        return None
+    lon, lat = proj(x1 + s1 * d1[0], y1 + s1 * d1[1], inverse=True)
+    return float(lat), float(lon)
+
+
+__all__ = ["clearances", "levels", "route_points", "simplify", "trend", "turn_bank_deg"]
