@@ -235,7 +235,10 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
         return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo)
     if scenario is None:
         bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
-        text, made = make_scenario(ts, bada, types=types, runways=runways, echo=echo)
+        bar = progress_bar(len(ts.tracks), progress, "flights", unit="flight")
+        text, made = make_scenario(ts, bada, types=types, runways=runways, echo=echo, bar=bar)
+        if bar is not None:
+            bar.close()
         scn = load_scenario_text(text, f"{Path(tracks_path).name} (made on the fly)", bada)
         echo(f"the scenario made on the fly: {made['flights']} flights; {made['skipped_no_type']} skipped without "
              f"a known type; {made['dropped_no_position']} reports without a position and {made['dropped_spikes']} "

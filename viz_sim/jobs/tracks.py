@@ -5,11 +5,12 @@ from __future__ import annotations
 
 from viz_sim.io.atomic import atomic_text
 from viz_sim.io.tracks import read_tracks
+from viz_sim.jobs.common import progress_bar
 from viz_sim.scenario.from_tracks import DEFAULT_TOLERANCE_M, make_scenario, parse_time
 
 
 def tracks_to_scenario(tracks_path, out_path, *, types=(), runways=(), t_from=None, t_to=None,
-                       tolerance_m: float = DEFAULT_TOLERANCE_M, bada_dir=None, echo=print) -> dict:
+                       tolerance_m: float = DEFAULT_TOLERANCE_M, bada_dir=None, progress=True, echo=print) -> dict:
     """Write the scenario of a track table to ``out_path`` (whole, and only if it loads); returns
     the report (flights, skipped, dropped reports)."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
@@ -17,7 +18,13 @@ def tracks_to_scenario(tracks_path, out_path, *, types=(), runways=(), t_from=No
 
     ts = read_tracks(tracks_path, parse_time(t_from), parse_time(t_to))
     bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
-    text, report = make_scenario(ts, bada, types=types, runways=runways, tolerance_m=tolerance_m, echo=echo)
+    bar = progress_bar(len(ts.tracks), progress, "flights", unit="flight")
+    try:
+        text, report = make_scenario(ts, bada, types=types, runways=runways, tolerance_m=tolerance_m, echo=echo,
+                                     bar=bar)
+    finally:
+        if bar is not None:
+            bar.close()
     load_scenario_text(text, str(out_path), bada)  # (a scenario that does not load is never written)
     with atomic_text(out_path) as fh:
         fh.write(text)

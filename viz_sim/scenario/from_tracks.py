@@ -154,10 +154,10 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m) -> tuple[list[str],
 
 
 def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAULT_TOLERANCE_M, name=None,
-                  echo=print) -> tuple[str, dict]:
+                  echo=print, bar=None) -> tuple[str, dict]:
     """The scenario text of a :class:`~viz_sim.io.tracks.TrackSet` (and a report: flights,
     skipped, dropped reports); flights without a known type are skipped with a warning each (the
-    first 20)."""
+    first 20). ``bar``: a tqdm-like progress bar, one update per flight."""
     type_map = parse_types(types)
     rwys = dict(parse_runway(r) for r in runways)
     name = name or Path(ts.file).name
@@ -178,6 +178,8 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
     body, t_end, never = [], 0.0, []
     for trk, code in typed:
         entry = flight_entry(trk, code, bada.resolve(code), t0, rwys, tolerance_m)
+        if bar is not None:
+            bar.update(1)
         if entry is None:
             never.append(trk)
             continue
