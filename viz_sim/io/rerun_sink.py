@@ -58,6 +58,7 @@ VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (f
 VIEW_FUEL, VIEW_MASS = "Fuel flow (kg/s)", "Mass (kg)"
 #: the time-series plots: entity name under plots/ -> the state field (converted in :meth:`flush`)
 PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass")
+_FIELD = {"vv": "vv", "av": "av", "fuel_flow": "fuel_flow", "mass": "mass"}  # state field -> its plot
 RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
 FINAL_NM = 10.0  # drawn length of the final approach course
 WGS84 = Geod(ellps="WGS84")
@@ -189,16 +190,17 @@ class RerunRecorder:
     ``rec``: the :class:`rerun.RecordingStream` (its sinks: a file, a viewer, ...). ``every``:
     record every K-th step. ``rep``: the replication recorded (a run has one). ``prefix``: the
     entities go under it (``real``, ``sim``: :func:`replay_blueprint`); ``colour``: one colour for
-    every aircraft instead of the type colours.
+    every aircraft instead of the type colours; ``plots``: which of :data:`PLOTS` to draw.
     """
 
     def __init__(self, sim, rec: rr.RecordingStream, *, every: int = 1, chunk_s: float = 300.0,
                  vz_scale: float = 1.0, trail_s: float = 10.0, rep: int = 0, prefix: str = "",
-                 colour: tuple[int, int, int] | None = None):
+                 colour: tuple[int, int, int] | None = None, plots: tuple[str, ...] = PLOTS):
         if not vz_scale > 0:
             raise ValueError(f"vz_scale must be positive, got {vz_scale}")
         self.sim, self.rec = sim, rec
         self.p = f"{prefix.strip('/')}/" if prefix else ""  # every entity under it (replay: real/, sim/)
+        self.plots = tuple(plots)
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
         self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
@@ -237,7 +239,7 @@ class RerunRecorder:
         for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
             rec.log(self.p + f"world/alerts/{kind}",
                     rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)), static=True)
-        for plot in PLOTS:
+        for plot in self.plots:
             for t, idx in self.groups.items():
                 shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
                 rec.log(self.p + f"plots/{plot}/{t}",
@@ -309,7 +311,8 @@ class RerunRecorder:
         b_["t"].append(st.t)
         b_["active"].append(active)
         for k in ("lat", "lon", "h", "vv", "av", "fuel_flow", "mass"):
-            b_[k].append(getattr(st, k)[sel])
+            if k in ("lat", "lon", "h") or _FIELD[k] in self.plots:
+                b_[k].append(getattr(st, k)[sel])
         self.n_steps += 1
         if st.t - b_["t"][0] >= self.chunk_s:
             self.flush(monitor)
@@ -328,9 +331,14 @@ class RerunRecorder:
             t = np.asarray(b_["t"])
             act = np.array(b_["active"])  # (T, m)
             lat, lon, h = (np.array(b_[k]) for k in ("lat", "lon", "h"))
-            e, n, _ = enu(lat, lon, 0.0, self.lat0, self.lon0, 0.0)
-            xyz = np.stack([e, n, h * self.vz_scale], axis=-1).astype(np.float32)  # (T, m, 3)
-            lat_lon = np.stack([np.degrees(lat), np.degrees(lon)], axis=-1)
+            # positions of the flying aircraft only (everything below reads those; a day's replay
+            # has a few in ten of its flights in the air at a time)
+            fly = np.nonzero(act)
+            e, n, _ = enu(lat[fly], lon[fly], 0.0, self.lat0, self.lon0, 0.0)
+            xyz = np.zeros((*act.shape, 3), np.float32)  # (T, m, 3)
+            xyz[fly] = np.column_stack([e, n, h[fly] * self.vz_scale])
+            lat_lon = np.zeros((*act.shape, 2))
+            lat_lon[fly] = np.column_stack([np.degrees(lat[fly]), np.degrees(lon[fly])])
             status = np.zeros(act.shape, np.int8)  # 1 predicted conflict, 2 loss of separation
             segs = {}
             for kind, code in (("predicted", 1), ("los", 2)):
@@ -374,9 +382,10 @@ class RerunRecorder:
                 rec.send_columns(self.p + f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
                                  columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
             nan = np.float32(np.nan)
-            plots = {"altitude": units.m_to_ft(h), "vv": units.ms_to_fpm(np.array(b_["vv"])),
-                     "av": units.ms2_to_fpm_s(np.array(b_["av"])), "fuel_flow": np.array(b_["fuel_flow"]),
-                     "mass": np.array(b_["mass"])}
+            convert = {"altitude": lambda: units.m_to_ft(h), "vv": lambda: units.ms_to_fpm(np.array(b_["vv"])),
+                       "av": lambda: units.ms2_to_fpm_s(np.array(b_["av"])),
+                       "fuel_flow": lambda: np.array(b_["fuel_flow"]), "mass": lambda: np.array(b_["mass"])}
+            plots = {p: convert[p]() for p in self.plots}
             for plot, vals in plots.items():
                 vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying
                 for typ, g in self.groups.items():

@@ -232,9 +232,11 @@ def _clean(path, r, t, cols, icao, cs, typecode, seen):
         alt_spike = ((d_prev > SPIKE_ALT_FT) & (d_next > SPIKE_ALT_FT) & (vr_prev > SPIKE_VR_FPM)
                      & (vr_next > SPIKE_VR_FPM) & (np.sign(a[1:-1] - a[:-2]) == np.sign(a[1:-1] - a[2:])))
 
-        def dist(i, j):  # (a spike test: the spherical distance is plenty)
-            return 6371e3 * np.arccos(np.clip(np.sin(la[i]) * np.sin(la[j]) + np.cos(la[i]) * np.cos(la[j])
-                                              * np.cos(lo[i] - lo[j]), -1.0, 1.0))
+        coslat = np.cos(la)
+
+        def dist(i, j):  # (a spike test: the local flat-earth distance is plenty)
+            dlon = np.mod(lo[j] - lo[i] + np.pi, 2 * np.pi) - np.pi
+            return 6371e3 * np.hypot(la[j] - la[i], dlon * coslat[i])
 
         i = np.arange(1, r.size - 1)
         via = dist(i - 1, i) + dist(i, i + 1)

@@ -304,7 +304,9 @@ def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar) -> dict:
     from viz_sim.separation.monitor import SeparationMonitor
 
     monitor = SeparationMonitor(scn.separation, fleet.setup.rep, fleet.setup.ac_id, 1, True)
-    rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB) if recording is not None else None
+    # (altitude and vertical rate only: av, fuel and mass are not in the reports)
+    rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB,
+                        plots=("altitude", "vv")) if recording is not None else None
     for k in range(steps + 1):
         st = real.state(k * dt_s)
         monitor.observe(st, None)
@@ -386,7 +388,9 @@ def _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, pro
 def _extent(real, scn) -> float:
     from viz_sim.physics.geodesy import enu
 
-    e, n, _ = enu(real.lat, real.lon, 0.0, np.radians(scn.origin.lat_deg), np.radians(scn.origin.lon_deg), 0.0)
+    every = max(real.lat.size // 200_000, 1)  # (a sample of the reports is plenty for the view's extent)
+    e, n, _ = enu(real.lat[::every], real.lon[::every], 0.0, np.radians(scn.origin.lat_deg),
+                  np.radians(scn.origin.lon_deg), 0.0)
     return float(max(np.abs(e).max(), np.abs(n).max(), 10_000.0))
 
 
