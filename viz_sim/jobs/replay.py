@@ -228,8 +228,8 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
 
     if save is not None and Path(save).suffix != ".rrd":
         raise VizSimError(f"expected a path ending in .rrd, got {save}", field="--save")
+    ts = read_tracks(tracks_path)  # (bad input: an error before anything is made)
     out = output_dir(out_dir) if out_dir is not None else None
-    ts = read_tracks(tracks_path)
     twins = fly or scenario is not None
     if not twins:
         return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo)
