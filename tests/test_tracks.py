@@ -144,7 +144,7 @@ def test_error_columns_equal_geographiclib(replayed):
     assert main(["tracks-to-scenario", str(replayed / "generated.csv.gz"), "--out", str(replayed / "g.yaml")]) == 0
     scn, bada = load_scenario_text_with_bada((replayed / "g.yaml").read_text(), "g.yaml")
     sim = build(scn, bada)
-    log = TwinLog(sim)
+    log = TwinLog()
     run(sim, observers=[log], separation=False)
     t_sim, cols = log.arrays()
     real = RealTraffic(ts.tracks, scn.start.timestamp())

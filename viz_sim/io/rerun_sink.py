@@ -58,7 +58,6 @@ VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (f
 VIEW_FUEL, VIEW_MASS = "Fuel flow (kg/s)", "Mass (kg)"
 #: the time-series plots: entity name under plots/ -> the state field (converted in :meth:`flush`)
 PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass")
-_FIELD = {"vv": "vv", "av": "av", "fuel_flow": "fuel_flow", "mass": "mass"}  # state field -> its plot
 RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
 FINAL_NM = 10.0  # drawn length of the final approach course
 WGS84 = Geod(ellps="WGS84")
@@ -311,7 +310,7 @@ class RerunRecorder:
         b_["t"].append(st.t)
         b_["active"].append(active)
         for k in ("lat", "lon", "h", "vv", "av", "fuel_flow", "mass"):
-            if k in ("lat", "lon", "h") or _FIELD[k] in self.plots:
+            if k in ("lat", "lon", "h") or k in self.plots:  # (a plot's name is its state field, but altitude's)
                 b_[k].append(getattr(st, k)[sel])
         self.n_steps += 1
         if st.t - b_["t"][0] >= self.chunk_s:

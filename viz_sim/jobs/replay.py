@@ -123,7 +123,7 @@ class RealTraffic:
 class TwinLog:
     """A run observer: every step's position, altitude, ground speed and Vv of the twins."""
 
-    def __init__(self, sim):
+    def __init__(self):
         self.t, self.rows = [], []
 
     def __call__(self, st, monitor=None):
@@ -177,15 +177,11 @@ def _time_to_climb(t, h, level_m):
     return float(t[at[0]] - t5) if at.size else math.nan
 
 
-def trend_of(trk) -> str:
-    return trend(trk.t, trk.alt_m)
-
-
 def flight_summary(trk, code, e) -> dict:
     """One row of errors.csv (:data:`FLIGHT_ERROR_COLUMNS`)."""
     t_real = trk.t - trk.t[0]  # (s from the first report, as e["_t_rel"])
     starts = [c[0] - trk.t[0] for c in clearances(trk.t, trk.alt_m)]
-    if trend_of(trk) != "cruise":
+    if trend(trk.t, trk.alt_m) != "cruise":
         starts = [0.0, *starts]
     rm = {}
     for mins in (5, 10):
@@ -266,7 +262,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
         fleet = real_fleet(scn, tracks, codes, sim.setup)
         bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
         report = {"flights": len(tracks), **fly_real(real, fleet, scn, steps, scn.dt_s, recording, bar)}
-        log = TwinLog(sim)
+        log = TwinLog()
         observers = [log]
         if recording is not None:
             observers.append(RerunRecorder(sim, recording.rec, prefix="sim"))

@@ -126,7 +126,7 @@ def route_points(t, lat_deg, lon_deg, track_rad, tolerance_m: float) -> list[tup
     for a, b in runs:
         i, j = max(a - 1, 0), min(b + 1, n - 1)
         corner = _corner(lat_deg[i], lon_deg[i], track_rad[i], lat_deg[j], lon_deg[j], track_rad[j])
-        if corner is None or i == 0 and a == 0:
+        if corner is None or (i == 0 and a == 0):
             continue  # (treated as a curve: Douglas-Peucker keeps its shape)
         straight(straight_from, i)
         if out and out[-1][0] >= t[i]:
