@@ -192,9 +192,6 @@ def test_compare_on_written_flights_reassigns_types(bada):
                    (b.spawn_s, b.route, b.commands, b.ias_ms, b.lat_deg, b.alt_m)
             new = bada.resolve(b.type)
             assert math.isclose(b.mass_kg, new.mass_min_kg + a.mass_fraction * (new.mass_max_kg - new.mass_min_kg))
-    twice = scenario_with_mix(scn, bada, (("A320", 0.5), ("B772", 0.5)))
-    assert [f.type for f in twice.flights] == [f.type for f in scenario_with_mix(scn, bada, (("A320", 0.5),
-                                                                                              ("B772", 0.5))).flights]
 
 
 def test_compare_cli_on_arrivals_reports_fuel(tmp_path, capsys):

@@ -25,6 +25,7 @@ from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.io.rerun_out import Recording, RecordTo, traffic_extent_m
 from viz_sim.io.tracks import read_tracks
 from viz_sim.jobs.common import output_dir, progress_bar
+from viz_sim.scenario.from_tracks import MIN_GS_KT
 from viz_sim.scenario.observed import clearances, levels, trend
 from viz_sim.sim.state import CRUISE, LANDED, STATE_DTYPE, FleetState
 
@@ -159,7 +160,7 @@ def flight_errors(real: RealTraffic, r: int, t_sim, sim_cols, k: int):
     d = np.asarray(d)
     return {"t_s": t, "along_track_m": d * np.cos(rel), "cross_track_m": d * np.sin(rel),
             "alt_err_ft": (s_h - h) / units.FT, "gs_err_kt": (s_gs - gs) / units.KT,
-            "vv_err_fpm": (s_vv - vr) / units.FPM, "_sim_h": s_h, "_real_h": h, "_real_gs": gs}
+            "vv_err_fpm": (s_vv - vr) / units.FPM, "_sim_h": s_h, "_real_gs": gs}
 
 
 def _rmse(x):
@@ -204,7 +205,7 @@ def flight_summary(trk, code, e) -> dict:
 def _time_error_last(e) -> float:
     """The twin's lead (s, > 0 ahead) at the last second both fly with the real flight airborne
     (ground speed >= 100 kt): the along-track error over the real ground speed."""
-    air = np.flatnonzero(e["_real_gs"] >= 100.0 * units.KT)
+    air = np.flatnonzero(e["_real_gs"] >= MIN_GS_KT * units.KT)
     if air.size == 0:
         return math.nan
     k = air[-1]

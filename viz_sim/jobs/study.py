@@ -31,13 +31,15 @@ from viz_sim.io.tables import alert_rows
 from viz_sim.jobs.common import progress_bar
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import advance
+from viz_sim.scenario.fleet import mass_of_fraction
 from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file
 from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
 from viz_sim.scenario.stochastic import PER_REPLICATION, QUANTITIES, StochasticSpec, stream
 from viz_sim.sim.build import build, initialise
 from viz_sim.sim.commands import CommandTable
+from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import run
-from viz_sim.sim.state import CLIMB, CRUISE, LANDED
+from viz_sim.sim.state import CLIMB
 
 #: the columns of one replication's row (runs.parquet, with the mix's name before them)
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
@@ -94,7 +96,7 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
 
     spawn = np.maximum(su.spawn_t + np.nan_to_num(d["spawn_offset_s"]), 0.0)
     mass = np.where(np.isnan(d["mass_fraction"]), su.mass,
-                    su.coef.mass_min + d["mass_fraction"] * (su.coef.mass_max - su.coef.mass_min))
+                    mass_of_fraction(su.coef.mass_min, su.coef.mass_max, d["mass_fraction"]))
     av_cmd = np.where(np.isnan(d["av_cmd_fpm_s"]), su.av_cmd, units.fpm_s_to_ms2(d["av_cmd_fpm_s"]))
     su2 = dataclasses.replace(su, spawn_t=spawn, mass=mass, av_cmd=av_cmd)
     # position: moved by the drawn distance toward the drawn true bearing (the stepper's WGS-84
@@ -118,28 +120,6 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
 
 
-class _Tally:
-    """Per replication: flight time (active aircraft-steps) and completed flights."""
-
-    def __init__(self, sim):
-        self.rep = np.asarray(sim.setup.rep)
-        self.R = sim.n_reps
-        self.active_steps = np.zeros(self.R)
-        self.dt = sim.config.dt
-        self.climbing = np.asarray(sim.state.phase) == CLIMB
-        self.reached = np.zeros(len(self.rep), bool)
-        self.landed = np.zeros(len(self.rep), bool)
-
-    def __call__(self, state, monitor=None):
-        act = state.spawned & (state.phase != LANDED)
-        self.active_steps += np.bincount(self.rep[act], minlength=self.R)
-        self.reached |= self.climbing & (state.phase == CRUISE)
-        self.landed |= state.phase == LANDED
-
-    def completed(self):
-        return np.bincount(self.rep[self.reached | self.landed], minlength=self.R)
-
-
 def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
     """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
     (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task)."""
@@ -148,7 +128,7 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
     sim = perturbed(build(scn, bada, n_reps=count), scn.stochastic, seed, range(start, start + count))
-    tally = _Tally(sim)
+    tally = FlightTally(sim)
     res = run(sim, observers=[tally])
     if res.interrupted:
         raise KeyboardInterrupt
@@ -159,7 +139,9 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
     pred = np.bincount(ev_rep[ev["kind"] == "predicted"], minlength=count)
     light = np.bincount(ev_rep[ev["kind"] == "min_mass"], minlength=count)
     fuel = np.bincount(np.asarray(sim.setup.rep), weights=np.asarray(res.state.fuel_burnt), minlength=count)
-    done = tally.completed()
+    completed = (tally.started_climb & np.isfinite(tally.t_cruise)) | np.isfinite(tally.t_landed)
+    done = np.bincount(np.asarray(sim.setup.rep)[completed], minlength=count)
+    flown_s = np.bincount(np.asarray(sim.setup.rep), weights=tally.time_flown, minlength=count)
     rows = []
     for r in range(count):
         mh = res.min_h_m[r]
@@ -167,7 +149,7 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
                      "predicted_conflicts": int(pred[r]),
                      "min_separation_nm": float(units.m_to_nm(mh)) if np.isfinite(mh) else math.nan,
                      "flights_completed": int(done[r]),
-                     "flight_hours": float(tally.active_steps[r] * tally.dt / 3600.0),
+                     "flight_hours": float(flown_s[r] / 3600.0),
                      "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r])})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
     events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}

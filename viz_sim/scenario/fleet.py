@@ -45,6 +45,18 @@ def allocate(fractions, count: int) -> np.ndarray:
     return base
 
 
+def mass_of_fraction(mass_min, mass_max, fraction):
+    """The mass at ``fraction`` of a type's BADA range (0 = minimum, 1 = maximum mass); kg, numbers
+    or arrays."""
+    return mass_min + fraction * (mass_max - mass_min)
+
+
+def draw_types(fractions, count: int, rng) -> np.ndarray:
+    """The type index of each of ``count`` flights: the exact allocation (:func:`allocate`)
+    shuffled by ``rng.permutation``, the generator's first draw."""
+    return rng.permutation(np.repeat(np.arange(len(fractions)), allocate(fractions, count)))
+
+
 def initial_bearing_rad(lat1_deg, lon1_deg, lat2_deg, lon2_deg) -> np.ndarray:
     """Initial true bearing of the WGS-84 geodesic from point 1 to point 2 (pyproj ``Geod.inv``'s
     forward azimuth), radians in [0, 2 pi); the arguments broadcast against each other."""
@@ -76,8 +88,7 @@ def expand_fleet(spec: FleetSpec, *, fixes: dict[str, Fix], runways: dict[str, R
     n = spec.count
     rng = np.random.Generator(np.random.PCG64(spec.seed))
     codes = [c for c, _ in spec.mix]
-    counts = allocate([f for _, f in spec.mix], n)
-    type_idx = rng.permutation(np.repeat(np.arange(len(codes)), counts))
+    type_idx = draw_types([f for _, f in spec.mix], n, rng)
     spawn = rng.uniform(spec.spawn_window_s[0], spec.spawn_window_s[1], n)
     fix_names: list[str | None]
     if spec.region is not None:
@@ -116,7 +127,7 @@ def expand_fleet(spec: FleetSpec, *, fixes: dict[str, Fix], runways: dict[str, R
         mn = np.array([m.mass_min_kg for m in per])
         mx = np.array([m.mass_max_kg for m in per])
         ref = np.array([m.mass_ref_kg for m in per])
-        mass = ref if mfrac is None else mn + mfrac * (mx - mn)
+        mass = ref if mfrac is None else mass_of_fraction(mn, mx, mfrac)
         if ias is None:
             ias = schedule_ias(bada, per, [spec.phase] * n, alt, mass, dt_isa_k)
 
@@ -150,4 +161,4 @@ def expand_fleet(spec: FleetSpec, *, fixes: dict[str, Fix], runways: dict[str, R
     return tuple(out)
 
 
-__all__ = ["allocate", "expand_fleet", "initial_bearing_rad", "schedule_ias"]
+__all__ = ["allocate", "draw_types", "expand_fleet", "initial_bearing_rad", "mass_of_fraction", "schedule_ias"]

@@ -62,7 +62,8 @@ def parse_types(items) -> dict[str, str]:
     return out
 
 
-def _time(text) -> float | None:
+def parse_time(text) -> float | None:
+    """``--from``/``--to``: ISO 8601 (UTC if no zone) or Unix seconds -> Unix seconds."""
     if text is None:
         return None
     try:
@@ -209,11 +210,6 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
     report = {"flights": n_fl, "skipped_no_type": len(skipped), "skipped_never_airborne": len(never),
               "dropped_no_position": ts.dropped_gaps, "dropped_spikes": ts.dropped_spikes, "rows": ts.rows}
     return text, report
-
-
-def parse_time(text) -> float | None:
-    """``--from``/``--to``: ISO 8601 (UTC if no zone) or Unix seconds -> Unix seconds."""
-    return _time(text)
 
 
 __all__ = ["flight_type", "make_scenario", "parse_runway", "parse_time", "parse_types"]

@@ -21,7 +21,7 @@ import yaml
 
 from viz_sim import units
 from viz_sim.errors import UnknownAircraftError, VizSimError
-from viz_sim.scenario.fleet import expand_fleet, schedule_ias
+from viz_sim.scenario.fleet import expand_fleet, mass_of_fraction, schedule_ias
 from viz_sim.scenario.schema import (
     APPROACH_MODES,
     DEFAULTS,
@@ -455,7 +455,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
                                  "a mass fraction (0 = BADA min, 1 = max mass)", 0.0, 1.0)
     if model is not None:
         if mass_fraction is not None:
-            mass_kg = model.mass_min_kg + mass_fraction * (model.mass_max_kg - model.mass_min_kg)
+            mass_kg = mass_of_fraction(model.mass_min_kg, model.mass_max_kg, mass_fraction)
         elif mass_kg is None:
             mass_kg = model.mass_ref_kg
     spawn = c.time(m["spawn_s"], f"{path}.spawn_s") if "spawn_s" in m else DEFAULTS["spawn_s"]

@@ -19,7 +19,7 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
-from viz_sim.scenario.fleet import allocate, expand_fleet, schedule_ias
+from viz_sim.scenario.fleet import draw_types, expand_fleet, mass_of_fraction, schedule_ias
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
 _NAME = re.compile(r"[^\s=,:]+")
@@ -117,9 +117,7 @@ def retyped_flights(scn, bada, mix: Mix) -> tuple:
     flight and the field."""
     flights = scn.flights
     codes = [c for c, _ in mix]
-    counts = allocate([f for _, f in mix], len(flights))
-    rng = np.random.Generator(np.random.PCG64(scn.seed))
-    pick = rng.permutation(np.repeat(np.arange(len(codes)), counts))
+    pick = draw_types([f for _, f in mix], len(flights), np.random.Generator(np.random.PCG64(scn.seed)))
     new_models = [bada.resolve(c) for c in codes]
     out = []
     for i, (f, k) in enumerate(zip(flights, pick, strict=True)):
@@ -127,7 +125,7 @@ def retyped_flights(scn, bada, mix: Mix) -> tuple:
         frac = f.mass_fraction
         if frac is None and f.mass_kg is not None and f.mass_kg != old.mass_ref_kg:
             frac = (f.mass_kg - old.mass_min_kg) / (old.mass_max_kg - old.mass_min_kg)
-        mass = new.mass_ref_kg if frac is None else new.mass_min_kg + frac * (new.mass_max_kg - new.mass_min_kg)
+        mass = new.mass_ref_kg if frac is None else mass_of_fraction(new.mass_min_kg, new.mass_max_kg, frac)
         ias = float(schedule_ias(bada, [new], [f.phase], [f.alt_m], [mass], scn.dt_isa_k)[0]) \
             if f.ias_schedule else f.ias_ms
         g = dataclasses.replace(f, type=codes[k], bada_code=new.code, mass_kg=float(mass), mass_fraction=frac,

@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from viz_sim import units
+from viz_sim.physics.atmosphere import G0
+
 TREND_FPM = 300.0  # |vertical rate| below this is level
 LEVEL_MIN_S = 60.0  # a level is held at least this long
 LEVEL_BAND_FT = 200.0  # and stays within this of its median
@@ -20,7 +23,7 @@ def trend(t, alt_m, window_s: float = TREND_WINDOW_S) -> str:
     least two reports), as a rate against :data:`TREND_FPM`."""
     k = max(int(np.searchsorted(t, t[0] + window_s, side="right")), 2)
     k = min(k, t.size)
-    rate_fpm = (alt_m[k - 1] - alt_m[0]) / max(t[k - 1] - t[0], 1e-9) / 0.3048 * 60.0
+    rate_fpm = (alt_m[k - 1] - alt_m[0]) / max(t[k - 1] - t[0], 1e-9) / units.FT * 60.0
     return "climb" if rate_fpm > TREND_FPM else "descent" if rate_fpm < -TREND_FPM else "cruise"
 
 
@@ -28,7 +31,7 @@ def levels(t, alt_m) -> list[tuple[float, float, float]]:
     """The levels held: ``(start_s, end_s, level_m)`` of every run of reports at least
     :data:`LEVEL_MIN_S` long within :data:`LEVEL_BAND_FT` of the run's first report, level rounded
     to :data:`LEVEL_ROUND_FT`; runs at the same rounded level are merged."""
-    band = LEVEL_BAND_FT * 0.3048
+    band = LEVEL_BAND_FT * units.FT
     out: list[list[float]] = []
     i, n = 0, t.size
     while i < n:
@@ -36,7 +39,7 @@ def levels(t, alt_m) -> list[tuple[float, float, float]]:
         while j + 1 < n and abs(alt_m[j + 1] - alt_m[i]) <= band:
             j += 1
         if t[j] - t[i] >= LEVEL_MIN_S:
-            lvl = round(float(np.median(alt_m[i:j + 1])) / 0.3048 / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * 0.3048
+            lvl = round(float(np.median(alt_m[i:j + 1])) / units.FT / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * units.FT
             if out and abs(out[-1][2] - lvl) < 1.0:
                 out[-1][1] = float(t[j])
             else:
@@ -55,11 +58,11 @@ def clearances(t, alt_m, min_change_ft: float = TREND_FPM) -> list[tuple[float, 
     out = []
     ref_alt, ref_end = float(alt_m[0]), float(t[0])
     for _start, end, lvl in lv:
-        if abs(lvl - ref_alt) > min_change_ft * 0.3048:
+        if abs(lvl - ref_alt) > min_change_ft * units.FT:
             out.append((ref_end, lvl))
         ref_alt, ref_end = lvl, end
-    last = round(float(alt_m[-1]) / 0.3048 / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * 0.3048
-    if abs(last - ref_alt) > 1000.0 * 0.3048 and ref_end < t[-1]:
+    last = round(float(alt_m[-1]) / units.FT / LEVEL_ROUND_FT) * LEVEL_ROUND_FT * units.FT
+    if abs(last - ref_alt) > 1000.0 * units.FT and ref_end < t[-1]:
         out.append((ref_end, last))
     return out
 
@@ -150,7 +153,7 @@ def turn_bank_deg(t, gs_ms, track_rad) -> float | None:
     om = omega[turning]
     v = 0.5 * (gs_ms[1:] + gs_ms[:-1])[turning]
     steady = om >= np.median(om)
-    return float(np.degrees(np.median(np.arctan(v[steady] * om[steady] / 9.80665))))
+    return float(np.degrees(np.median(np.arctan(v[steady] * om[steady] / G0))))
 
 
 def _corner(lat1, lon1, crs1, lat2, lon2, crs2):

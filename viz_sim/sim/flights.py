@@ -47,7 +47,7 @@ class FlightTally:
         to_cruise = np.where(self.started_climb, self.t_cruise - self.spawn_t, np.nan)
         return {"callsign": np.asarray(sim.callsigns * sim.n_reps, dtype=object),
                 "type": np.asarray(sim.types * sim.n_reps, dtype=object),
-                "run": np.asarray(sim.setup.rep), "spawn_s": self.spawn_t, "end_state": end,
+                "spawn_s": self.spawn_t, "end_state": end,
                 "time_flown_s": self.time_flown - last_active * self.dt,
                 "distance_flown_m": self.flown - np.where(last_active, st.gs, 0.0) * self.dt,
                 "fuel_kg": fuel, "co2_kg": co2_kg(fuel), "time_to_cruise_s": to_cruise,
