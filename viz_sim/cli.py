@@ -22,6 +22,11 @@ BADA_DIR = click.option(
     default=None,
     help="BADA 3 directory (OPF/APF/GPF/SYNONYM.NEW); default: $VIZ_SIM_BADA_DIR or the open fleet.",
 )
+WEATHER = click.option(
+    "--weather", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+    help="Fly through this weather file (ERA5/GFS u, v, t on pressure levels, netCDF or GRIB) instead of "
+    "the scenario's weather or wind.",
+)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -177,13 +182,17 @@ def schema_cmd() -> None:
 def validate_cmd(scenario_file, bada_dir) -> None:
     """Check a scenario file (and its aircraft types) without running it."""
     from viz_sim.scenario.loader import load_scenario_with_bada
+    from viz_sim.sim.build import load_weather
 
     scn, bada = load_scenario_with_bada(scenario_file, bada_dir)
+    wx = load_weather([scn], bada)  # (read: its coverage of the scenario checked)
     types = sorted({f.type for f in scn.flights})
     n_stochastic = len(scn.stochastic)
     click.echo(f"{scenario_file}: ok: '{scn.name}', {len(scn.flights)} flights "
                f"({', '.join(types)}), {scn.duration_s:g} s at dt {scn.dt_s:g} s, BADA {bada.path}, "
-               f"{n_stochastic} stochastic quantit{'y' if n_stochastic == 1 else 'ies'}")
+               f"{n_stochastic} stochastic quantit{'y' if n_stochastic == 1 else 'ies'}"
+               + ("" if wx is None else f", weather {wx.source['file']} ({wx.source['n_times']} times, "
+                  f"{len(wx.source['levels_hpa'])} levels)"))
 
 
 @cli.command("run")
@@ -204,11 +213,12 @@ def validate_cmd(scenario_file, bada_dir) -> None:
 @click.option("--vz-scale", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
               help="Vertical exaggeration of the 3D view.")
 @BADA_DIR
+@WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
 @click.option("--png/--no-png", "picture", default=True, show_default=True,
               help="Also draw DIR/overview.png (tracks and altitude vs time).")
 def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr, no_record,
-            record_every, vz_scale, bada_dir, progress, picture) -> None:
+            record_every, vz_scale, bada_dir, weather, progress, picture) -> None:
     """Fly a scenario; record it for the Rerun viewer and/or write its tables.
 
     With none of --save/--spawn/--serve/--connect the recording is saved as <scenario>.rrd (in
@@ -233,7 +243,7 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
         record = RecordTo(save=None if save_path is None else Path(save_path), spawn=spawn, serve=serve,
                           connect=connect_addr, every=record_every, vz_scale=vz_scale)
     code = run_scenario(scenario_file, out_dir, every=every, bada_dir=bada_dir, progress=progress,
-                        echo=click.echo, picture=picture, record=record)
+                        echo=click.echo, picture=picture, record=record, weather=weather)
     if code:
         sys.exit(code)
 
@@ -248,14 +258,15 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for compare.csv and compare.png.")
 @BADA_DIR
+@WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, progress) -> None:
+def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, weather, progress) -> None:
     """Fly the same traffic sample (the scenario's fleet) under several fleet mixes and compare
     losses of separation, conflicts, closest approach and times to cruise and to land."""
     from viz_sim.jobs.compare import compare
 
     compare(scenario_file, mixes, save=save_path, out_dir=out_dir, bada_dir=bada_dir, progress=progress,
-            echo=click.echo)
+            echo=click.echo, weather=weather)
 
 
 @cli.command("tracks-to-scenario")
@@ -295,8 +306,10 @@ def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, toler
 @click.option("--dt", "dt_s", type=click.FloatRange(min=0.1, max=60.0), default=1.0, show_default=True,
               help="The replay's clock without twins, s (with twins: the scenario's step).")
 @BADA_DIR
+@WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, dt_s, bada_dir, progress) -> None:
+def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, dt_s, bada_dir, weather,
+               progress) -> None:
     """Replay recorded flights in Rerun (real/, with separation alerts) and, with --fly or
     --scenario, their simulated twins (sim/) and the errors between them."""
     from viz_sim.jobs.replay import replay
@@ -306,7 +319,8 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
     if save_path is None and out_dir is None:
         raise VizSimError("expected --save OUT.rrd or --out DIR (where the recording goes)", field="--save")
     rep = replay(tracks, scenario=scenario_file, fly=fly, save=save_path, out_dir=out_dir, types=types,
-                 runways=runways, bada_dir=bada_dir, dt_s=dt_s, progress=progress, echo=click.echo)
+                 runways=runways, bada_dir=bada_dir, dt_s=dt_s, progress=progress, echo=click.echo,
+                 weather=weather)
     line = (f"{rep['flights']} real flights: {rep['real_losses_of_separation']} losses of separation, "
             f"{rep['real_predicted_conflicts']} predicted conflicts")
     if "twins_compared" in rep:
@@ -331,9 +345,10 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
 @click.option("--chunk", type=click.IntRange(min=1), default=250, show_default=True,
               help="Replications per batch of arrays (memory bound).")
 @BADA_DIR
+@WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
 def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir, record_worst, chunk,
-                   bada_dir, progress) -> None:
+                   bada_dir, weather, progress) -> None:
     """Stochastic replications of a scenario: rates of losses of separation with confidence intervals."""
     from viz_sim.jobs.montecarlo import montecarlo
 
@@ -343,7 +358,7 @@ def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir
         raise VizSimError("--record-worst needs --out DIR", field="--record-worst")
     montecarlo(scenario_file, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler,
                out_dir=out_dir, record_worst=record_worst, chunk=chunk, bada_dir=bada_dir, progress=progress,
-               echo=click.echo)
+               echo=click.echo, weather=weather)
 
 
 @cli.command("snapshot")
@@ -378,8 +393,13 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
               "arrival stream (40 min), in-process (or --workers N Dask workers).")
 @click.option("--runs", type=click.IntRange(min=1), default=1000, show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None)
+@click.option("--weather", "weather", is_flag=True, help="Also fly each N through a GENERATED day of weather "
+              "(0.25 deg, 10 levels, hourly, over the fleet's region), interleaved with plain runs, and report "
+              "the ratio and the memory.")
+@click.option("--pairs", type=click.IntRange(min=1), default=3, show_default=True,
+              help="With --weather: plain/weather runs per N.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, as_json) -> None:
+def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, weather, pairs, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
     from viz_sim.jobs.bench import bench, bench_montecarlo
 
@@ -396,7 +416,7 @@ def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, as_json) -> No
     if not sizes or min(sizes) < 1:
         raise VizSimError(f"expected positive fleet sizes, got {ns!r}", field="--n")
     rows = bench(sizes, sim_s, echo=click.echo, as_json=as_json,
-                 record_every=record_every if record else 0)
+                 record_every=record_every if record else 0, weather_pairs=pairs if weather else 0)
     if as_json:
         click.echo(json.dumps(rows))
 

@@ -43,6 +43,7 @@ from viz_sim import units
 from viz_sim.io.tables import alert_rows
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import enu
+from viz_sim.sim.guidance import along_track_wind
 from viz_sim.sim.state import LANDED
 
 TIMELINE = "sim_time"
@@ -55,9 +56,13 @@ PALETTE = [(0, 114, 178), (0, 158, 115), (204, 121, 167), (86, 180, 233), (240, 
            (148, 103, 189), (140, 86, 75), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
 VIEW_3D, VIEW_PLAN, VIEW_MAP = "3D airspace", "Plan (top-down)", "Map"
 VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
-VIEW_FUEL, VIEW_MASS = "Fuel flow (kg/s)", "Mass (kg)"
-#: the time-series plots: entity name under plots/ -> the state field (converted in :meth:`flush`)
-PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass")
+VIEW_FUEL, VIEW_MASS, VIEW_WIND = "Fuel flow (kg/s)", "Mass (kg)", "Tailwind (kt)"
+#: the time-series plots under plots/ (converted in :meth:`flush`); "tailwind": the wind along the
+#: track, kt (negative: a headwind)
+PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass", "tailwind")
+#: a wind arrow is the way the air moves in this time (m per m/s): 50 m/s draws 6 km
+WIND_ARROW_S = 120.0
+WIND_RGBA = (90, 170, 255, 200)
 RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
 FINAL_NM = 10.0  # drawn length of the final approach course
 WGS84 = Geod(ellps="WGS84")
@@ -100,6 +105,7 @@ def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
         rrb.TimeSeriesView(name=VIEW_AV, origin="/plots/av", axis_x=whole),
         rrb.TimeSeriesView(name=VIEW_FUEL, origin="/plots/fuel_flow", axis_x=whole),
         rrb.TimeSeriesView(name=VIEW_MASS, origin="/plots/mass", axis_x=whole),
+        rrb.TimeSeriesView(name=VIEW_WIND, origin="/plots/tailwind", axis_x=whole),
     )
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -136,7 +142,8 @@ def replay_blueprint(extent_m: float, duration_s: float, prefixes=("real", "sim"
     )
     plots = rrb.Tabs(*(rrb.TimeSeriesView(name=name, origin="/", contents=under(f"plots/{plot}"), axis_x=whole)
                        for name, plot in ((VIEW_ALT, "altitude"), (VIEW_VV, "vv"), (VIEW_AV, "av"),
-                                          (VIEW_FUEL, "fuel_flow"), (VIEW_MASS, "mass"))),
+                                          (VIEW_FUEL, "fuel_flow"), (VIEW_MASS, "mass"),
+                                          (VIEW_WIND, "tailwind"))),
                      rrb.TimeSeriesView(name="Errors", origin="/errors", axis_x=whole))
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -149,6 +156,21 @@ def replay_blueprint(extent_m: float, duration_s: float, prefixes=("real", "sim"
         rrb.TimePanel(timeline=TIMELINE),
         collapse_panels=False,
     )
+
+
+def _wind_text(sim) -> str:
+    scn, wx = sim.scenario, getattr(sim.config, "weather", None)
+    if wx is not None:
+        src = wx.source or {}
+        lv = src.get("levels_hpa", [])
+        return (f"and temperature from `{src.get('file')}` ({src.get('engine')}): "
+                f"{src.get('times_utc', ['?', '?'])[0]} to {src.get('times_utc', ['?', '?'])[-1]}, "
+                f"{len(lv)} levels {max(lv, default=0):g} to {min(lv, default=0):g} hPa, "
+                f"{src.get('grid_deg', [0])[0]:g} deg grid; the arrows show it at each aircraft")
+    if scn.wind is None:
+        return "calm"
+    return (f"from {np.degrees(scn.wind.direction_true_rad):.0f} deg true at "
+            f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt")
 
 
 def summary_markdown(sim, state=None, sel=None) -> str:
@@ -165,9 +187,7 @@ def summary_markdown(sim, state=None, sel=None) -> str:
              f"look-ahead {sep.lookahead_s:g} s",
              f"* vertical model `{scn.vertical_model}`, TAS model `{scn.tas_model}`, "
              f"dT_ISA {scn.dt_isa_k:+g} K",
-             "* wind: " + ("calm" if scn.wind is None else
-                            f"from {np.degrees(scn.wind.direction_true_rad):.0f} deg true at "
-                            f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt"),
+             "* wind: " + _wind_text(sim),
              f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}",
              "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)")]
     if state is not None:
@@ -200,6 +220,10 @@ class RerunRecorder:
         self.sim, self.rec = sim, rec
         self.p = f"{prefix.strip('/')}/" if prefix else ""  # every entity under it (replay: real/, sim/)
         self.plots = tuple(plots)
+        cfg = getattr(sim, "config", None)  # (a replay's real fleet knows no wind)
+        #: wind arrows at the aircraft (a weather file or a uniform wind)
+        self.wind = getattr(cfg, "weather", None) is not None or getattr(cfg, "wind_n", 0.0) != 0.0 \
+            or getattr(cfg, "wind_e", 0.0) != 0.0
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
         self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
@@ -235,6 +259,9 @@ class RerunRecorder:
         rec.log(self.p + "world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
         rec.log(self.p + "map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
         rec.log(self.p + "map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        if self.wind:
+            rec.log(self.p + "world/wind", rr.Arrows3D.from_fields(colors=WIND_RGBA, radii=rr.Radius.ui_points(1.5)),
+                    static=True)
         for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
             rec.log(self.p + f"world/alerts/{kind}",
                     rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)), static=True)
@@ -287,7 +314,7 @@ class RerunRecorder:
     # ------------------------------------------------------------------ per step
     def _reset(self) -> None:
         self.b = {k: [] for k in ("t", "active", "lat", "lon", "h", "vv", "av", "fuel_flow", "mass", "los",
-                                  "predicted")}
+                                  "predicted", "wind_n", "wind_e", "track_true")}
 
     def __call__(self, state, monitor=None) -> None:
         self.last = state
@@ -311,6 +338,9 @@ class RerunRecorder:
         b_["active"].append(active)
         for k in ("lat", "lon", "h", "vv", "av", "fuel_flow", "mass"):
             if k in ("lat", "lon", "h") or k in self.plots:  # (a plot's name is its state field, but altitude's)
+                b_[k].append(getattr(st, k)[sel])
+        if self.wind or "tailwind" in self.plots:
+            for k in ("wind_n", "wind_e", "track_true"):
                 b_[k].append(getattr(st, k)[sel])
         self.n_steps += 1
         if st.t - b_["t"][0] >= self.chunk_s:
@@ -380,10 +410,17 @@ class RerunRecorder:
                 strips, n_seg = segs[kind]
                 rec.send_columns(self.p + f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
                                  columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
+            if self.wind:  # arrows from each flying aircraft, the way its air moves (east, north)
+                w_e, w_n = np.array(b_["wind_e"])[rr_, cc], np.array(b_["wind_n"])[rr_, cc]
+                vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * WIND_ARROW_S
+                rec.send_columns(self.p + "world/wind", indexes=times,
+                                 columns=rr.Arrows3D.columns(origins=pos, vectors=vec).partition(counts))
             nan = np.float32(np.nan)
             convert = {"altitude": lambda: units.m_to_ft(h), "vv": lambda: units.ms_to_fpm(np.array(b_["vv"])),
                        "av": lambda: units.ms2_to_fpm_s(np.array(b_["av"])),
-                       "fuel_flow": lambda: np.array(b_["fuel_flow"]), "mass": lambda: np.array(b_["mass"])}
+                       "fuel_flow": lambda: np.array(b_["fuel_flow"]), "mass": lambda: np.array(b_["mass"]),
+                       "tailwind": lambda: units.ms_to_kt(along_track_wind(
+                           np.array(b_["wind_n"]), np.array(b_["wind_e"]), np.array(b_["track_true"])))}
             plots = {p: convert[p]() for p in self.plots}
             for plot, vals in plots.items():
                 vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying

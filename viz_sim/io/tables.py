@@ -12,12 +12,14 @@ import pyarrow.parquet as pq
 
 from viz_sim import units
 from viz_sim.io.atomic import atomic_path, atomic_text
+from viz_sim.physics.atmosphere import temperature
+from viz_sim.sim.guidance import along_track_wind
 from viz_sim.sim.state import LANDED, PHASE_NAMES, VSRC_NAMES
 
 TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "alt_ft",
                       "hdg_mag_deg", "hdg_true_deg", "track_deg", "ias_kt", "tas_kt", "gs_kt", "bank_deg",
                       "vv_fpm", "av_fpm_s", "phase", "vertical_source", "mass_kg", "fuel_flow_kg_s",
-                      "fuel_burnt_kg")
+                      "fuel_burnt_kg", "wind_u_kt", "wind_v_kt", "tailwind_kt", "dt_isa_k", "temp_k")
 
 
 class AlertRow(NamedTuple):
@@ -93,6 +95,14 @@ class TrajectoryWriter:
             "vertical_source": s.vsrc[idx].astype(np.int32),
             # (float64: the mass falls by ~1e-6 of itself a step; float32 would round it away)
             "mass_kg": s.mass[idx], "fuel_flow_kg_s": s.fuel_flow[idx], "fuel_burnt_kg": s.fuel_burnt[idx],
+            # the air of the step that ended at the row: wind toward east and north, its component
+            # along the track, the deviation from ISA and the model's air temperature at the row's altitude
+            "wind_u_kt": units.ms_to_kt(s.wind_e[idx]).astype(np.float32),
+            "wind_v_kt": units.ms_to_kt(s.wind_n[idx]).astype(np.float32),
+            "tailwind_kt": units.ms_to_kt(along_track_wind(s.wind_n[idx], s.wind_e[idx],
+                                                           s.track_true[idx])).astype(np.float32),
+            "dt_isa_k": s.dt_isa[idx].astype(np.float32),
+            "temp_k": temperature(s.h[idx], s.dt_isa[idx]).astype(np.float32),
         }
         self.buf.append(cols)
         self.n_buf += idx.size

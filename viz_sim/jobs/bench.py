@@ -36,6 +36,7 @@ degrees over the box) are replaced by the disc's.
 
 from __future__ import annotations
 
+import datetime
 import json
 import math
 import resource
@@ -125,15 +126,19 @@ fleet:
 """
 
 
-def synthetic_simulation(n: int, sim_s: float, bada, seed: int = 0) -> Simulation:
+def synthetic_simulation(n: int, sim_s: float, bada, seed: int = 0, weather_dir=None) -> Simulation:
     """The bench's fleet built: :func:`synthetic_scenario` with the aircraft on :func:`fleet_layout`
     (the declination grid is built over where they are), a third each climbing to 39,000 ft, cruising
-    and descending to 3,000 ft."""
+    and descending to 3,000 ft. ``weather_dir``: fly through :func:`bench_weather` written there."""
     scn = load_scenario_text(synthetic_scenario(n, sim_s, seed), f"<bench {n}>", bada)
     lat, lon = fleet_layout(n, seed)
     flights = tuple(replace(f, lat_deg=float(a), lon_deg=float(b)) for f, a, b in zip(scn.flights, lat, lon,
                                                                                        strict=True))
-    sim = build(replace(scn, flights=flights), bada)
+    scn = replace(scn, flights=flights)
+    grid = None
+    if weather_dir is not None:
+        scn, grid = bench_weather(scn, bada, weather_dir)
+    sim = build(scn, bada, weather=grid)
     rng = np.random.default_rng(1)
     phase = rng.choice([CLIMB, CRUISE, DESCENT], size=n).astype(np.int8)
     alt_cmd = np.where(phase == CLIMB, 39000 * units.FT,
@@ -141,11 +146,51 @@ def synthetic_simulation(n: int, sim_s: float, bada, seed: int = 0) -> Simulatio
     return replace(sim, state=sim.state.replace(phase=phase, alt_cmd=alt_cmd))
 
 
-def bench_one(n: int, sim_s: float, record_every: int = 0) -> dict:
+#: the bench's weather: ERA5's hourly fields for a day, at 0.25 deg, on 10 pressure levels
+WEATHER_STEP_DEG, WEATHER_HOURS = 0.25, 25
+WEATHER_LEVELS_HPA = (1000, 925, 850, 700, 500, 400, 300, 250, 200, 150)
+
+
+def bench_weather(scn, bada, folder):
+    """A GENERATED day of weather (:func:`viz_sim.io.weather_files.jet_stream_dataset`) over the
+    region the fleet can reach, written as netCDF to ``folder`` and read back whole (all its 25
+    hours, not only the run's window, so the memory a day of fields takes is in the figures):
+    ``(scenario with it, WeatherGrid)``."""
+    from viz_sim.io.weather_files import jet_stream_dataset, write_netcdf
+    from viz_sim.scenario.schema import WeatherSpec
+    from viz_sim.scenario.weather import read_weather
+    from viz_sim.sim.build import reach_box, weather_need
+
+    lat0, lat1, lon0, lon1 = reach_box(scn)
+    step = WEATHER_STEP_DEG
+    lat = np.arange(math.ceil(lat1 / step) + 1, math.floor(lat0 / step) - 2, -1) * step  # north to south
+    lon = np.arange(math.floor(lon0 / step) - 1, math.ceil(lon1 / step) + 2) * step
+    path = Path(folder) / "bench_weather.nc"
+    write_netcdf(jet_stream_dataset(lat, lon, WEATHER_LEVELS_HPA, scn.start, WEATHER_HOURS), path)
+    scn = replace(scn, weather=WeatherSpec(path, "netcdf"))
+    need = weather_need(scn, bada)
+    day = replace(need, end=scn.start + datetime.timedelta(hours=WEATHER_HOURS - 1),
+                  p_bottom_pa=max(need.p_bottom_pa, WEATHER_LEVELS_HPA[0] * 100.0))  # (all 10 levels)
+    return scn, read_weather(scn.weather, day)
+
+
+def bench_one(n: int, sim_s: float, record_every: int = 0, weather: bool = False) -> dict:
     """Build and fly one synthetic fleet; returns the measured figures. ``record_every`` > 0: with
-    the Rerun recording (every K-th step) to a temporary .rrd, whose size is reported."""
+    the Rerun recording (every K-th step) to a temporary .rrd, whose size is reported. ``weather``:
+    through :func:`bench_weather` (its size is reported)."""
     bada = load_bada_dir()
-    sim = synthetic_simulation(n, sim_s, bada)
+    with tempfile.TemporaryDirectory() as tmp:
+        sim = synthetic_simulation(n, sim_s, bada, weather_dir=tmp if weather else None)
+        wx = sim.config.weather
+        file_mb = round((Path(tmp) / "bench_weather.nc").stat().st_size / 1e6, 1) if weather else None
+        return {**_fly(sim, sim_s, record_every), "weather": weather, "weather_file_mb": file_mb,
+                "weather_grid_mb": None if wx is None else round(wx.nbytes / 1e6, 1),
+                "weather_grid": None if wx is None else f"{wx.data.shape[0]} times x {wx.data.shape[1]} levels x "
+                                                        f"{wx.n_lat} x {wx.n_lon} at {wx.dlat_deg:g} deg"}
+
+
+def _fly(sim, sim_s, record_every) -> dict:
+    n = sim.n_per_rep
     warm = replace(sim, scenario=replace(sim.scenario, duration_s=5.0))
     run(warm)  # compile / warm the caches outside the timing
     rrd_mb = None
@@ -175,19 +220,21 @@ def bench_one(n: int, sim_s: float, record_every: int = 0) -> dict:
             "disc_centre_lat_deg": round(lat_c, 2), "disc_radius_deg": round(radius, 2)}
 
 
-def _measure(n, sim_s, record_every=0) -> dict:
-    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), str(record_every)]
+def _measure(n, sim_s, record_every=0, weather=False) -> dict:
+    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), str(record_every), str(int(weather))]
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def bench(ns, sim_s, echo=print, as_json=False, record_every=0) -> list[dict]:
+def bench(ns, sim_s, echo=print, as_json=False, record_every=0, weather_pairs=0) -> list[dict]:
     """Run each N in a fresh process; print a table (or collect JSON). ``record_every`` > 0: also
     fly each N with the Rerun recording, in its own process, and report what it adds. The wall time
     (and so aircraft-steps/s and ns per aircraft-step) covers the steps and the separation
-    detection, not building the fleet nor compiling."""
+    detection, not building the fleet nor compiling. ``weather_pairs`` > 0: fly each N that many
+    times without and with :func:`bench_weather`, interleaved (plain, weather, plain, ...), each in
+    its own process, and report the medians, their ratio and the weather's memory."""
     for n in ns:
         fleet_disc(n)  # a size the layout cannot hold fails here, before any run
     rows = []
@@ -196,9 +243,26 @@ def bench(ns, sim_s, echo=print, as_json=False, record_every=0) -> list[dict]:
                 f"{'peak RSS MB':>12}")
         if record_every:
             head += f" {'record +s':>10} {'rrd MB':>7} {'RSS rec MB':>11}"
+        if weather_pairs:
+            head += f" {'weather wall_s':>15} {'weather/plain':>14} {'grid MB':>8} {'RSS wx MB':>10}"
         echo(head)
     for n in ns:
-        row = _measure(n, sim_s)
+        if weather_pairs:
+            plain, wx = [], []
+            for _ in range(weather_pairs):
+                plain.append(_measure(n, sim_s))
+                wx.append(_measure(n, sim_s, weather=True))
+            walls = sorted(r["wall_s"] for r in plain)
+            row = min(plain, key=lambda r: abs(r["wall_s"] - float(np.median(walls))))
+            w_wall = float(np.median([r["wall_s"] for r in wx]))
+            row.update(weather_wall_s=round(w_wall, 3),
+                       weather_ratio=round(w_wall / float(np.median(walls)), 3),
+                       weather_walls_s=[r["wall_s"] for r in wx], plain_walls_s=[r["wall_s"] for r in plain],
+                       weather_grid=wx[0]["weather_grid"], weather_grid_mb=wx[0]["weather_grid_mb"],
+                       weather_file_mb=wx[0]["weather_file_mb"],
+                       weather_peak_rss_mb=max(r["peak_rss_mb"] for r in wx))
+        else:
+            row = _measure(n, sim_s)
         if record_every:
             rec = _measure(n, sim_s, record_every)
             row.update(record_every=record_every, record_extra_s=round(rec["wall_s"] - row["wall_s"], 3),
@@ -209,7 +273,13 @@ def bench(ns, sim_s, echo=print, as_json=False, record_every=0) -> list[dict]:
                     f"{row['ns_per_aircraft_step']:>17,.0f} {row['peak_rss_mb']:>12.0f}")
             if record_every:
                 line += f" {row['record_extra_s']:>10.2f} {row['rrd_mb']:>7.1f} {row['record_peak_rss_mb']:>11.0f}"
+            if weather_pairs:
+                line += (f" {row['weather_wall_s']:>15.2f} {row['weather_ratio']:>14.3f} {row['weather_grid_mb']:>8.0f}"
+                         f" {row['weather_peak_rss_mb']:>10.0f}")
             echo(line)
+    if weather_pairs and not as_json and rows:
+        echo(f"weather: {rows[-1]['weather_grid']} (a GENERATED day, {rows[-1]['weather_file_mb']:g} MB of netCDF); "
+             f"{weather_pairs} interleaved pairs per N, medians")
     return rows
 
 
@@ -256,5 +326,6 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) 
     return row
 
 
-if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S [RECORD_EVERY]
-    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]) if len(sys.argv) > 3 else 0)))
+if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S [RECORD_EVERY [WEATHER]]
+    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]) if len(sys.argv) > 3 else 0,
+                               bool(int(sys.argv[4])) if len(sys.argv) > 4 else False)))

@@ -33,9 +33,9 @@ from viz_sim.io.plots import compare_figure
 from viz_sim.io.rerun_out import RecordTo
 from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
 from viz_sim.performance.fuel import co2_kg
-from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
-from viz_sim.sim.build import build, declination_grid
+from viz_sim.sim.build import build, declination_grid, load_weather
 from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import LANDED
@@ -281,18 +281,21 @@ def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=N
     return result, log
 
 
-def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=True, echo=print) -> list[dict]:
+def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=True, echo=print,
+            weather=None) -> list[dict]:
     """Fly the scenario's traffic sample under each mix; returns one row per mix (:data:`COLUMNS`).
 
     ``mixes``: ``NAME=TYPE:FRACTION,...`` strings (or ``(name, mix)`` pairs). ``out_dir``: write
     compare.csv and compare.png there; ``save``: one .rrd with one Rerun recording per mix.
     Every mix is checked before the first one flies. On Ctrl-C the mixes finished so far are
-    written, then KeyboardInterrupt is raised again.
+    written, then KeyboardInterrupt is raised again. ``weather``: a weather file (``--weather``).
     """
     named = named_mixes(mixes)
     save = _check_save(save)
     scn, bada = load_scenario_with_bada(path, bada_dir)
+    scn = with_weather(scn, weather)
     variants = [(name, mix, scenario_with_mix(scn, bada, mix)) for name, mix in named]
+    wx = load_weather([v[2] for v in variants], bada)  # (read once, before any mix flies)
     out = output_dir(out_dir) if out_dir is not None else None
     decl = declination_grid(variants[0][2])  # the same points under every mix
     rows, series, parts, flights = [], [], [], []
@@ -300,7 +303,7 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     interrupted = False
     try:
         for k, (name, mix, scn_mix) in enumerate(variants):
-            sim = build(scn_mix, bada, decl=decl)
+            sim = build(scn_mix, bada, decl=decl, weather=wx)
             part = parts_dir / f"mix{k:03d}.rrd" if parts_dir is not None else None
             result, log = fly_mix(sim, label=f"{Path(path).name} [{name}]", progress=progress, record_to=part,
                                   recording_name=f"{scn.name} — {name}", echo=echo)

@@ -20,11 +20,12 @@ EVENT_COLUMNS = ("mix", "replication", *ALERT_COLUMNS[1:])
 
 
 def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, out_dir=None,
-               record_worst: int = 0, chunk: int = 250, bada_dir=None, progress=True, echo=print) -> dict:
+               record_worst: int = 0, chunk: int = 250, bada_dir=None, progress=True, echo=print,
+               weather=None) -> dict:
     """Run the study; write ``DIR/runs.parquet``, ``events.parquet``, ``summary.json``,
     ``min_separation.png`` (and ``worst-<i>.rrd``). Returns the summary (and ``"timing"``)."""
     study = run_study(path, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler, chunk=chunk,
-                      bada_dir=bada_dir, progress=progress)
+                      bada_dir=bada_dir, progress=progress, weather=weather)
     scn, summary, timing = study.scenario, study.summary(), study.timing()
     if out_dir is not None:
         out = output_dir(out_dir)

@@ -213,21 +213,24 @@ def _time_error_last(e) -> float:
 
 
 def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, types=(), runways=(), bada_dir=None,
-           dt_s: float = 1.0, progress=True, echo=print) -> dict:
+           dt_s: float = 1.0, progress=True, echo=print, weather=None) -> dict:
     """Record the real flights (and, with ``fly`` or ``scenario``, their twins) to ``save`` (an
     .rrd) and, with ``out_dir``, write errors.parquet and errors.csv. Returns counts and errors.
-    ``dt_s``: the clock of a replay without twins (with them: the scenario's)."""
+    ``dt_s``: the clock of a replay without twins (with them: the scenario's). ``weather``: a
+    weather file the twins fly through (``--weather``)."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
     from viz_sim.scenario.from_tracks import flight_type, make_scenario, parse_types
-    from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada
+    from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada, with_weather
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
 
     if save is not None and Path(save).suffix != ".rrd":
         raise VizSimError(f"expected a path ending in .rrd, got {save}", field="--save")
+    twins = fly or scenario is not None
+    if weather is not None and not twins:
+        raise VizSimError("the weather is for the twins: give --fly or --scenario with it", field="--weather")
     ts = read_tracks(tracks_path)  # (bad input: an error before anything is made)
     out = output_dir(out_dir) if out_dir is not None else None
-    twins = fly or scenario is not None
     if not twins:
         return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo)
     if scenario is None:
@@ -242,6 +245,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
              "spikes dropped")
     else:
         scn, bada = load_scenario_with_bada(scenario, bada_dir)
+    scn = with_weather(scn, weather)
     type_map = parse_types(types)
     tracks = ts.tracks
     codes = [flight_type(trk, type_map, bada) or "unknown" for trk in tracks]

@@ -11,7 +11,7 @@ from viz_sim import units
 from viz_sim.io.tables import AlertRow, TrajectoryWriter, alert_rows, write_alerts, write_flights, write_json
 from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
 from viz_sim.performance.fuel import CO2_PER_KG_FUEL
-from viz_sim.scenario.loader import load_scenario_with_bada
+from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.sim.build import build
 from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import n_steps
@@ -34,6 +34,18 @@ def fuel_summary(sim, flights: dict) -> dict:
         "per_flight": {cs: {"fuel_kg": round(float(f), 3), "co2_kg": round(float(c), 3)}
                        for cs, f, c in zip(flights["callsign"], fuel, co2, strict=True)},
     }
+
+
+def weather_summary(sim, result) -> dict:
+    """The air the run flew in: the weather file and what of it was read, or the uniform wind and dT_ISA."""
+    wx, scn = sim.config.weather, sim.scenario
+    if wx is None:
+        return {"file": None, "dt_isa_k": scn.dt_isa_k,
+                "wind": None if scn.wind is None else {
+                    "from_deg_true": round(float(np.degrees(scn.wind.direction_true_rad)), 3),
+                    "speed_kt": round(float(units.ms_to_kt(scn.wind.speed_ms)), 3)}}
+    return {**wx.source, "dt_isa_offset_k": scn.dt_isa_k,
+            "outside_aircraft_steps": int(result.weather_outside)}
 
 
 def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None = None) -> dict:
@@ -63,6 +75,7 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
         "landed": landed,
         "min_mass_events": sum(a.kind == "min_mass" for a in alerts),
         **({"fuel": fuel_summary(sim, flights)} if flights is not None else {}),
+        "weather": weather_summary(sim, result),
         "steps": result.steps,
         "aircraft_steps": result.aircraft_steps,
         "wall_s": round(result.wall_s, 4),
@@ -73,14 +86,15 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
 
 
 def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo=print,
-                 picture=True, record=None) -> int:
+                 picture=True, record=None, weather=None) -> int:
     """Run one scenario; returns the exit code (0, or 130 if interrupted).
 
     ``out_dir``: the tables (and picture); ``record``: a :class:`~viz_sim.io.rerun_out.RecordTo`
-    for the Rerun recording, or None. At least one of the two."""
+    for the Rerun recording, or None. At least one of the two. ``weather``: a weather file
+    (``--weather``, in place of the scenario's)."""
     t0 = time.perf_counter()
     scn, bada = load_scenario_with_bada(path, bada_dir)
-    sim = build(scn, bada)
+    sim = build(with_weather(scn, weather), bada)
     build_s = time.perf_counter() - t0
     out = output_dir(out_dir) if out_dir is not None else None
     writer = bar = None
@@ -123,6 +137,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
          f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
          f"predicted conflicts, {summ['landed']} landed; {summ['fuel']['total_fuel_kg']:,.0f} kg fuel, "
          f"{summ['fuel']['total_co2_kg']:,.0f} kg CO2 -> {', '.join(where) or 'the viewer'}")
+    if result.weather_outside:
+        echo(f"warning: {result.weather_outside:,} aircraft-steps flew outside the weather file's grid, on its edge "
+             "values (summary.json: weather.outside_aircraft_steps)")
     if record is not None and record.serve and not result.interrupted:
         _serve_until_interrupted(echo)
     if recording is not None:

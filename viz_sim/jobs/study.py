@@ -32,10 +32,10 @@ from viz_sim.jobs.common import progress_bar
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import advance
 from viz_sim.scenario.fleet import mass_of_fraction
-from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file
+from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file, with_weather
 from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
 from viz_sim.scenario.stochastic import PER_REPLICATION, QUANTITIES, StochasticSpec, stream
-from viz_sim.sim.build import build, initialise
+from viz_sim.sim.build import build, initialise, load_weather
 from viz_sim.sim.commands import CommandTable
 from viz_sim.sim.flights import FlightTally
 from viz_sim.sim.loop import run
@@ -54,14 +54,17 @@ class Source:
     text: str
     name: str
     base_dir: str
+    weather: str | None = None  # ``--weather`` (a path every worker must see, as a relative weather.file)
 
     @classmethod
-    def read(cls, path) -> Source:
-        return cls(read_scenario_file(path), str(path), str(Path(path).resolve().parent))
+    def read(cls, path, weather=None) -> Source:
+        return cls(read_scenario_file(path), str(path), str(Path(path).resolve().parent),
+                   None if weather is None else str(Path(weather).expanduser().resolve()))
 
     def load(self, bada_dir=None):
         """(Scenario, BadaDirectory), as ``load_scenario_with_bada`` does for a file."""
-        return load_scenario_text_with_bada(self.text, self.name, bada_dir, base_dir=self.base_dir)
+        scn, bada = load_scenario_text_with_bada(self.text, self.name, bada_dir, base_dir=self.base_dir)
+        return with_weather(scn, self.weather), bada
 
 
 def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
@@ -287,20 +290,21 @@ class Study:
 
 
 def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, chunk: int = 250,
-              bada_dir=None, progress=True) -> Study:
+              bada_dir=None, progress=True, weather=None) -> Study:
     """R = ``runs`` replications of the scenario file ``path`` (under each of ``mixes``, NAME=TYPE:FRACTION
     strings, if given), in-process, on ``workers`` local Dask workers or on the Dask ``scheduler``.
     ``seed``: default the scenario's. Every mix is checked before the first flies."""
     if runs < 1:
         raise VizSimError(f"expected at least one replication, got {runs}", field="--runs")
-    source = Source.read(path)  # the text travels with each task (workers may be elsewhere)
+    source = Source.read(path, weather)  # the text travels with each task (workers may be elsewhere)
     scn, bada = source.load(bada_dir)
     seed = scn.seed if seed is None else int(seed)
     named = [(None, None)]
+    variants = [scn]
     if mixes:
         named = named_mixes(mixes)
-        for _name, mix in named:
-            scenario_with_mix(scn, bada, mix)  # every mix checked before the first flies
+        variants = [scenario_with_mix(scn, bada, mix) for _name, mix in named]  # every mix checked first
+    load_weather(variants, bada)  # (the weather file checked before any replication flies)
     client = cluster = None
     if scheduler is not None or workers is not None:
         from distributed import Client, LocalCluster

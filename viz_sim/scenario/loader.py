@@ -14,6 +14,7 @@ from __future__ import annotations
 import difflib
 import math
 import reprlib
+from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from viz_sim.scenario.schema import (
     PHASES,
     TAS_MODELS,
     VERTICAL_MODELS,
+    WEATHER_ENGINES,
     Command,
     Fix,
     FleetSpec,
@@ -39,6 +41,7 @@ from viz_sim.scenario.schema import (
     Scenario,
     Separation,
     Waypoint,
+    WeatherSpec,
     Wind,
 )
 from viz_sim.scenario.stochastic import (
@@ -70,10 +73,11 @@ FLEET_COUNT_MAX = 100000
 KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "start", "duration_s", "dt_s", "origin", "atmosphere", "wind", "separation",
                  "vertical_model", "tas_model", "fuel", "bada_dir", "seed", "runways", "fixes",
-                 "flights", "fleet", "stochastic"),
+                 "flights", "fleet", "stochastic", "weather"),
     "point": ("lat_deg", "lon_deg"),
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),
+    "weather": ("file", "engine"),
     "separation": ("horizontal_nm", "vertical_ft", "lookahead_s"),
     "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode"),
     "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
@@ -677,6 +681,20 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
         w = r.mapping(top["wind"], "wind", KEYS["wind"], KEYS["wind"])
         wind = Wind(_heading(r, w["direction_deg"], "wind.direction_deg"),
                     r.number(w["speed_kt"], "wind.speed_kt", "a wind speed in knots", *WIND_KT) * units.KT)
+    weather = None
+    if "weather" in top:
+        w = r.mapping(top["weather"], "weather", KEYS["weather"], ("file",), "a mapping with file (and engine)")
+        raw = r.string(w["file"], "weather.file", "a weather file path (netCDF or GRIB)")
+        base = Path(base_dir) if base_dir is not None else Path(file).parent
+        path = (base / Path(raw).expanduser()).resolve()
+        if not path.is_file():
+            raise r.err(f"expected an existing weather file, got {raw!r} ({path} does not exist)", w["file"],
+                        "weather.file")
+        engine = r.choice(w["engine"], "weather.engine", WEATHER_ENGINES) if "engine" in w else "auto"
+        if wind is not None:
+            raise r.err("a uniform wind and a weather file: the file holds the wind; remove one", top["wind"],
+                        "wind")
+        weather = WeatherSpec(path, engine)
     sep = {"horizontal_nm": DEFAULTS["horizontal_nm"], "vertical_ft": DEFAULTS["vertical_ft"],
            "lookahead_s": DEFAULTS["lookahead_s"]}
     if "separation" in top:
@@ -750,8 +768,22 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
         name=name, file=file, start=start, duration_s=duration, dt_s=dt, origin=origin, dt_isa_k=dt_isa,
         wind=wind, separation=separation, vertical_model=vmodel, tas_model=tmodel, fuel=fuel,
         bada_dir=bada_dir, seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec,
-        stochastic=stochastic,
+        stochastic=stochastic, weather=weather,
     )
+
+
+def with_weather(scn: Scenario, path, engine: str = "auto") -> Scenario:
+    """``scn`` flown through the weather file ``path`` (``--weather``: it replaces the scenario's
+    ``weather`` block); a missing file, or a scenario with a uniform ``wind``, is a VizSimError."""
+    if path is None:
+        return scn
+    p = Path(path).expanduser().resolve()
+    if not p.is_file():
+        raise VizSimError(f"expected an existing weather file, got {str(path)!r}", file=str(path), field="--weather")
+    if scn.wind is not None:
+        raise VizSimError("the scenario has a uniform wind and --weather gives a file that holds the wind; "
+                          "remove the scenario's wind block", file=scn.file, field="wind")
+    return replace(scn, weather=WeatherSpec(p, engine, "--weather"))
 
 
 def read_scenario_file(path) -> str:

@@ -30,6 +30,8 @@ MIX_SUM_TOL = 1e-3
 #: runway approach_mode: the glide path at the runway's angle (default), or the paper's straight glide
 #: from wherever the clearance finds the aircraft to the threshold
 APPROACH_MODES = ("glide_path", "direct")
+#: how a weather file is read: by its first bytes (auto), as netCDF (netCDF4) or as GRIB (cfgrib)
+WEATHER_ENGINES = ("auto", "netcdf", "grib")
 #: Defaults of the optional fields (YAML units; SCHEMA.md documents each).
 DEFAULTS = {
     "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
@@ -52,6 +54,15 @@ class Wind:
 
     direction_true_rad: float
     speed_ms: float
+
+
+@dataclass(frozen=True)
+class WeatherSpec:
+    """The ``weather`` block (or ``--weather FILE``): a gridded wind and temperature file."""
+
+    file: Path  # absolute (a relative path in the scenario is resolved against its folder)
+    engine: str  # one of WEATHER_ENGINES
+    given_by: str = "weather.file"  # the field named in errors ("--weather" from the command line)
 
 
 @dataclass(frozen=True)
@@ -200,6 +211,8 @@ class Scenario:
     fleet: FleetSpec | None
     #: the ``stochastic`` block (Monte Carlo inputs; empty when the file has none)
     stochastic: StochasticSpec = field(default_factory=StochasticSpec)
+    #: the ``weather`` block: wind and temperature from a file (None: ``wind`` and ``atmosphere``)
+    weather: WeatherSpec | None = None
 
 
 def schema_text() -> str:

@@ -7,15 +7,20 @@ anything up per aircraft.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import datetime as _dt
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from viz_sim.errors import VizSimError
 from viz_sim.performance.bada3 import BadaDirectory
 from viz_sim.performance.coefficients import GlobalValues, gather
+from viz_sim.physics.atmosphere import pressure
 from viz_sim.physics.magnetic import DeclinationGrid
+from viz_sim.physics.weather import WeatherGrid
 from viz_sim.scenario.schema import Scenario
+from viz_sim.scenario.weather import MARGIN_DEG as WEATHER_MARGIN_DEG
+from viz_sim.scenario.weather import WeatherNeed, read_weather
 from viz_sim.sim import commands as cmd
 from viz_sim.sim.guidance import APPROACH_DIRECT, APPROACH_GLIDE_PATH
 from viz_sim.sim.state import (
@@ -59,8 +64,8 @@ class Simulation:
         return len(self.callsigns)
 
 
-def declination_grid(scn: Scenario) -> DeclinationGrid:
-    """A WMM grid over every point of the scenario plus the distance a flight can cover."""
+def scenario_points(scn: Scenario) -> tuple[list[float], list[float]]:
+    """(lat_deg, lon_deg) of every point the scenario names: origin, flights, routes, fixes, runways."""
     lats = [scn.origin.lat_deg] + [f.lat_deg for f in scn.flights]
     lons = [scn.origin.lon_deg] + [f.lon_deg for f in scn.flights]
     for f in scn.flights:
@@ -72,19 +77,62 @@ def declination_grid(scn: Scenario) -> DeclinationGrid:
     for r in scn.runways.values():
         lats.append(r.threshold.lat_deg)
         lons.append(r.threshold.lon_deg)
+    return lats, lons
+
+
+def reach_box(scn: Scenario) -> tuple[float, float, float, float]:
+    """(lat_min, lat_max, lon_min, lon_max), deg: the scenario's points plus the distance a flight can cover."""
+    lats, lons = scenario_points(scn)
     margin = min(MAX_GROUND_SPEED_MS * scn.duration_s / 111e3 + 0.5, 30.0)
     lat_lo, lat_hi = max(min(lats) - margin, -89.0), min(max(lats) + margin, 89.0)
     lon_margin = margin / max(np.cos(np.radians(max(abs(lat_lo), abs(lat_hi)))), 0.05)
     lon_lo, lon_hi = min(lons) - lon_margin, max(lons) + lon_margin
     if lon_hi - lon_lo >= 360.0:
         lon_lo, lon_hi = -180.0, 179.999
-    return DeclinationGrid.build(scn.start, lat_lo, lat_hi, lon_lo, lon_hi,
-                                 alt_layers_m=(0.0, 14000.0), step_deg=1.0)
+    return lat_lo, lat_hi, lon_lo, lon_hi
 
 
-def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: DeclinationGrid | None = None
-          ) -> Simulation:
-    """Instantiate the scenario's flights for ``n_reps`` identical replications."""
+def declination_grid(scn: Scenario) -> DeclinationGrid:
+    """A WMM grid over every point of the scenario plus the distance a flight can cover."""
+    return DeclinationGrid.build(scn.start, *reach_box(scn), alt_layers_m=(0.0, 14000.0), step_deg=1.0)
+
+
+def weather_need(scn: Scenario, bada: BadaDirectory) -> WeatherNeed:
+    """What the scenario asks of its weather file: its points plus a margin, its time window, and the
+    pressures from its lowest to its highest altitude (a climb without a cleared altitude: to its
+    type's maximum operating altitude)."""
+    lats, lons = scenario_points(scn)
+    m = WEATHER_MARGIN_DEG
+    box = (max(min(lats) - m, -90.0), min(max(lats) + m, 90.0), min(lons) - m, max(lons) + m)
+    alts = [r.elevation_m for r in scn.runways.values()]
+    for f in scn.flights:
+        alts += [f.alt_m] + [w.alt_m for w in f.route if w.alt_m is not None]
+        alts += [c.alt_m for c in f.commands if c.alt_m is not None]
+        if f.cleared_alt_m is not None:
+            alts.append(f.cleared_alt_m)
+        elif f.phase == "climb":
+            alts.append(bada.resolve(f.type).hmo_m)
+    end = scn.start + _dt.timedelta(seconds=scn.duration_s)
+    return WeatherNeed(box, reach_box(scn), scn.start, end, float(pressure(max(alts))),
+                       float(pressure(min(alts))))
+
+
+def load_weather(scenarios, bada: BadaDirectory) -> WeatherGrid | None:
+    """The weather file of the first scenario, read for all of them (fleet mixes of one traffic
+    sample: the same file, region and window; the levels of every mix's types), or None."""
+    spec = scenarios[0].weather
+    if spec is None:
+        return None
+    needs = [weather_need(s, bada) for s in scenarios]
+    first = needs[0]
+    return read_weather(spec, replace(first, p_top_pa=min(n.p_top_pa for n in needs),
+                                      p_bottom_pa=max(n.p_bottom_pa for n in needs)))
+
+
+def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: DeclinationGrid | None = None,
+          weather: WeatherGrid | None = None) -> Simulation:
+    """Instantiate the scenario's flights for ``n_reps`` identical replications. ``weather``: the
+    scenario's weather file as read already (else it is read here, if the scenario has one)."""
     glob = GlobalValues.from_gpf(bada.gpf)
     decl = declination_grid(scn) if decl is None else decl
     flights = scn.flights
@@ -100,6 +148,8 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         type_idx.append(model_index[m.code])
     type_idx = np.asarray(type_idx)
     coef1 = gather(models, glob).take(type_idx)
+    if weather is None:
+        weather = load_weather([scn], bada)
     rwy_names = list(scn.runways)
     rwy_of = {n: i for i, n in enumerate(rwy_names)}
     rw = [scn.runways[n] for n in rwy_names]
@@ -223,6 +273,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         alt_cmd=tile(alt_cmd), spd_cmd=np.full(N, np.nan), spd_cmd_mach=np.zeros(N, bool),
         lat_mode=tile(lat_mode), wp_next=tile(wp_first) + wp_shift, wp_end=tile(wp_route_end) + wp_shift,
         rwy=tile(rwy), mass=setup.mass.copy(), fuel_flow=z.copy(), fuel_burnt=z.copy(),
+        wind_n=z.copy(), wind_e=z.copy(), dt_isa=z.copy(),
         hdg_true=np.mod(tile(hdg) + tile(decl0), 2 * np.pi), tas=z.copy(), gs=z.copy(),
         track_true=np.mod(tile(hdg) + tile(decl0), 2 * np.pi),
     )
@@ -244,7 +295,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         wind_e = -scn.wind.speed_ms * np.sin(scn.wind.direction_true_rad)
     cfg = StepConfig(dt=scn.dt_s, glob=glob, declination=decl, dt_isa=scn.dt_isa_k,
                      tas_model=scn.tas_model, bada_vertical=scn.vertical_model == "bada",
-                     wind_n=float(wind_n), wind_e=float(wind_e), fuel=scn.fuel)
+                     wind_n=float(wind_n), wind_e=float(wind_e), fuel=scn.fuel, weather=weather)
     state = initialise(state, setup, cfg)
     return Simulation(scn, setup, state, cfg, table, tuple(f.callsign for f in flights),
                       tuple(f.type for f in flights), tuple(models[k].code for k in type_idx), R)

@@ -16,7 +16,7 @@ from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT
 from viz_sim.performance.schedule import descent_cas_s
 from viz_sim.physics.airspeed import mach_to_cas_s
 from viz_sim.physics.geodesy import TWO_PI, bearing_distance_s, local_offset_s, mod_s, wrap_pi_s
-from viz_sim.physics.jit import jit
+from viz_sim.physics.jit import elementwise, jit
 from viz_sim.physics.lateral import turn_radius_s
 
 #: Approach intercept: desired track = course - atan(xte / L); L sets how sharply it intercepts.
@@ -118,6 +118,15 @@ def wind_correction_s(track, tas, wind_n, wind_e):
     """True heading that makes good ``track`` in a wind blowing toward (wind_n, wind_e)."""
     cross = wind_e * math.cos(track) - wind_n * math.sin(track)  # wind to the right of track
     return mod_s(track - math.asin(min(max(cross / max(tas, 1.0), -1.0), 1.0)), TWO_PI)
+
+
+@jit
+def along_track_wind_s(wind_n, wind_e, track):
+    """The wind's component along ``track`` (true, rad): positive a tailwind, negative a headwind."""
+    return wind_n * math.cos(track) + wind_e * math.sin(track)
+
+
+along_track_wind = elementwise(along_track_wind_s)
 
 
 @jit(inline="always")  # (small and on every step: inlined into its callers)

@@ -35,6 +35,8 @@ class RunResult:
     #: compiling of the kernels, so speeds are quoted over the steps after it
     first_step_s: float = 0.0
     first_aircraft_steps: int = 0
+    #: aircraft-steps flown outside the weather grid (on its edge values)
+    weather_outside: int = 0
 
     @property
     def aircraft_steps_per_s(self) -> float:
@@ -163,4 +165,4 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     events = merged_events(monitor.finish() if monitor is not None else np.zeros(0, EVENT_DTYPE), *mass_events)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
                      monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,
-                     state.t, interrupted, first_s, first_ac)
+                     state.t, interrupted, first_s, first_ac, int(getattr(advance, "weather_outside", 0)))

@@ -57,6 +57,8 @@ class StepConfig:
     fuel: bool = True  # False: the paper's constant mass (``fuel: false``)
     wind_n: float = 0.0  # m/s, the wind blows toward north
     wind_e: float = 0.0
+    #: a WeatherGrid (wind and dT_ISA per aircraft from a file; ``dt_isa`` is then added to the field's)
+    weather: object = None
 
 
 @dataclass(frozen=True)
@@ -126,6 +128,10 @@ class FleetState:
     mass: np.ndarray  # kg
     fuel_flow: np.ndarray  # kg/s, burnt over the step that ended here (at spawn: the first step's)
     fuel_burnt: np.ndarray  # kg since spawn
+    # the air of the step that ended here (at spawn: of the first step), at its start position
+    wind_n: np.ndarray  # m/s, toward north
+    wind_e: np.ndarray  # m/s, toward east
+    dt_isa: np.ndarray  # K, the temperature's deviation from the standard atmosphere
     # derived each step, kept for the sinks
     hdg_true: np.ndarray
     tas: np.ndarray

@@ -4,6 +4,9 @@
 it composes the physics functions in the order of the paper's model; it holds no physics of its own
 beyond the flip-flop wiring:
 
+0. the air (:func:`air_s`): the pressure at the pressure altitude; with a weather file, the wind and
+   the temperature's deviation from ISA interpolated at the aircraft (:mod:`viz_sim.physics.weather`),
+   which become its wind and dT_ISA for everything below (else the scenario's uniform ones);
 1. spawn; cleared altitudes turn cruise into climb/descent;
 2. lateral guidance (heading, route fly-by, approach intercept) -> commanded heading and bank;
 3. speed: target CAS (command or BADA/APF schedule), flown at a bounded longitudinal acceleration
@@ -59,6 +62,7 @@ from viz_sim.physics.lateral import lateral_step_s, sign_s
 from viz_sim.physics.magnetic import declination_s
 from viz_sim.physics.tas_model import cas_hold_s, mach_hold_s
 from viz_sim.physics.vertical_turn import altitude_step_s, level_off_vv_s, vertical_turn_s
+from viz_sim.physics.weather import WeatherTable, bracket_s, level_s, no_weather, weather_s
 from viz_sim.sim.guidance import (
     altitude_target_s,
     approach_geometry_s,
@@ -101,21 +105,30 @@ class StepSettings(NamedTuple):
     wind_n: float  # m/s, the uniform wind blows toward north
     wind_e: float
     fuel: bool  # the mass falls by the fuel burnt (False: the paper's constant mass)
+    weather: bool  # wind and dT_ISA from the weather grid (the uniform wind is then unused)
 
 
 def step_settings(cfg) -> StepSettings:
     """The scalar settings of a :class:`~viz_sim.sim.state.StepConfig`, as the kernels take them."""
     return StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
-                        float(cfg.wind_e), bool(cfg.fuel))
+                        float(cfg.wind_e), bool(cfg.fuel), cfg.weather is not None)
 
 
-#: per aircraft, kept between steps: the air data of an unchanged (h, CAS), the scheduled speed of
-#: an unchanged (h, schedule phase), and the sines and cosines of the position (the next step's come
-#: from these by angle addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN keys
-#: (never equal) force the computation.
+def weather_table(cfg) -> WeatherTable:
+    """The step's weather argument: the scenario's grid, or an unread placeholder."""
+    return no_weather() if cfg.weather is None else cfg.weather.table()
+
+
+#: per aircraft, kept between steps: the pressure (and the weather's levels) of an unchanged h, the
+#: air data of an unchanged (h, CAS, dT_ISA), the scheduled speed of an unchanged (h, schedule
+#: phase), and the sines and cosines of the position (the next step's come from these by angle
+#: addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN keys (never equal) force
+#: the computation.
 CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
-    "h", "ias",  # keys of the air data below
-    "p", "tas", "dtas", "d2tas", "dtas_dcas",
+    "h", "p",  # the pressure at h
+    "wx_k", "wx_w", "wx_out",  # the weather's levels around h: the lower one's index, the weight, 1.0 if outside
+    "ias", "dti",  # with h, keys of the air data below
+    "tas", "dtas", "d2tas", "dtas_dcas",
     "sched_h", "sched_phase",  # keys of the scheduled speed below
     "sched_held", "sched_cas",  # 1.0 if the schedule holds a Mach; the CAS it holds
     "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon")], align=True)
@@ -201,10 +214,11 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 
 
 @jit(parallel=True)
-def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
+def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, ground):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
-    the monitor's input to ``ground``; returns ``(left, at_min_mass)``: how many aircraft left the
-    declination grid, and how many reached BADA's minimum mass in this step.
+    the monitor's input to ``ground``; returns ``(left, at_min_mass, outside_weather)``: how many
+    aircraft left the declination grid, how many reached BADA's minimum mass in this step, and how
+    many flew outside the weather grid (``wx``, read when ``cfg.weather``) on its edge values.
 
     (The body is a function called once per chunk of aircraft, so its arguments are passed once a
     chunk, not once an aircraft.)"""
@@ -212,36 +226,65 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground)
     n_chunks = min(n, CHUNKS)
     bad = 0
     hits = 0
+    outside = 0
     for c in prange(n_chunks):
-        b, m = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab, dec,
-                          cfg, cache, ground)
+        b, m, o = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab,
+                             dec, wx, cfg, cache, ground)
         bad += b
         hits += m
-    return bad, hits
+        outside += o
+    return bad, hits, outside
 
 
 @jit
-def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, cfg, cache, ground):
+def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, ground):
     """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
     gv = gva[0]
+    wg, wl, wd = wx.grid, wx.lnp, wx.data  # (out of the tuple once a chunk, not once an aircraft)
+    it, wt, out_t = bracket_s(t, wx.t)  # (the time's place in the weather: the same for every aircraft)
     bad = 0
     hits = 0
+    outside = 0
     for i in range(lo, hi):
-        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground)
+        air = air_s(i, si, cache, wg, wl, wd, it, wt, out_t, cfg.weather)
+        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground)
         bad += r & 1
-        hits += r >> 1
-    return bad, hits
+        hits += (r >> 1) & 1
+        outside += r >> 2
+    return bad, hits, outside
 
 
 @jit(inline="always")
-def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, ground):
-    """One aircraft's step (see :func:`step_kernel`); returns 1 if it left the declination grid, plus
-    2 if it reached the minimum mass."""
+def air_s(i, si, cache, wg, wl, wd, it, wt, out_t, weather):
+    """Aircraft i's air at the start of its step: ``(pressure, wind east, wind north, the weather's
+    deviation from ISA, outside the weather)`` (zeros without weather). The pressure and the
+    weather's levels are kept in ``cache`` while the altitude is unchanged."""
+    h = si[i].h
+    if h == cache[i].h:
+        p_h = cache[i].p
+    else:
+        p_h = atm.pressure_s(h)
+        cache[i].h, cache[i].p = h, p_h
+        cache[i].ias = np.nan  # (the air data of the step are of another h)
+        if weather:  # the weather's levels around h
+            k, wk, out_p = level_s(wl, wg, math.log(p_h))
+            cache[i].wx_k, cache[i].wx_w, cache[i].wx_out = k, wk, 1.0 if out_p else 0.0
+    if not weather:
+        return p_h, 0.0, 0.0, 0.0, False
+    u, v, dev, out_h = weather_s(wg, wd, si[i].lat, si[i].lon, it, wt, int(cache[i].wx_k), cache[i].wx_w)
+    return p_h, u, v, dev, out_h or out_t or cache[i].wx_out != 0.0
+
+
+@jit(inline="always")
+def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground):
+    """One aircraft's step (see :func:`step_kernel`); ``air``: its :func:`air_s`. Returns 1 if it
+    left the declination grid, plus 2 if it reached the minimum mass, plus 4 if it was outside the
+    weather grid."""
     n_wp = route.size
     n_rwy = rwy_tab.size
     dt = cfg.dt
-    calm = cfg.wind_n == 0.0 and cfg.wind_e == 0.0
+    calm = not cfg.weather and cfg.wind_n == 0.0 and cfg.wind_e == 0.0
     bad = 0
     so[i] = si[i]
     so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
@@ -263,14 +306,20 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     if math.isnan(decl):
         bad += 1
         decl = 0.0
-    # ---- air data at the start of the step (kept while h and CAS are unchanged: level flight)
-    if h == cache[i].h and ias == cache[i].ias:
-        p_h, tas0, dtas0, d2tas0, dtas_dcas = (cache[i].p, cache[i].tas, cache[i].dtas, cache[i].d2tas,
-                                               cache[i].dtas_dcas)
+    # ---- the air: the wind and dT_ISA (the weather grid's at the start of the step, else the uniform
+    # ones), the air data (kept while h, CAS and dT_ISA are unchanged)
+    p_h, w_e, w_n, dev, out_wx = air
+    if cfg.weather:
+        dti += dev
+        if out_wx:
+            bad += 4
     else:
-        p_h = atm.pressure_s(h)
+        w_n, w_e = cfg.wind_n, cfg.wind_e
+    if ias == cache[i].ias and dti == cache[i].dti:
+        tas0, dtas0, d2tas0, dtas_dcas = cache[i].tas, cache[i].dtas, cache[i].d2tas, cache[i].dtas_dcas
+    else:
         tas0, dtas0, d2tas0, dtas_dcas = cas_hold_s(ias, h, dti, cfg.paper, p_h)
-        cache[i].h, cache[i].ias, cache[i].p, cache[i].tas = h, ias, p_h, tas0
+        cache[i].ias, cache[i].dti, cache[i].tas = ias, dti, tas0
         cache[i].dtas, cache[i].d2tas, cache[i].dtas_dcas = dtas0, d2tas0, dtas_dcas
     gs0 = max(si[i].gs, 1.0)
     config = si[i].config
@@ -292,7 +341,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
         if lat_mode == LOC:
             track_cmd = l_track
     if flying_route or lat_mode == LOC:
-        hdg_cmd = mod_s(wind_correction_s(track_cmd, tas0, cfg.wind_n, cfg.wind_e) - decl, TWO_PI)
+        hdg_cmd = mod_s(wind_correction_s(track_cmd, tas0, w_n, w_e) - decl, TWO_PI)
     if lat_mode == ROUTE and wp_new >= si[i].wp_end:
         lat_mode = HDG
     if passed and wp_new < si[i].wp_end and n_wp > 0:  # the new leg's constraints become clearances
@@ -304,6 +353,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     # ---- speed: target CAS (the schedule's is kept while h and its phase are unchanged)
     h_ground = elev if phase == APPROACH else 0.0
     ph_s = min(phase, DESCENT)  # (an approach flies the descent's performance and schedule)
+    # (not keyed on dT_ISA: the CAS of a scheduled Mach at a pressure altitude does not depend on it)
     if h == cache[i].sched_h and ph_s == cache[i].sched_phase:
         held, sched_cas = cache[i].sched_held != 0.0, cache[i].sched_cas
     else:
@@ -360,8 +410,8 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     # TAS at mid-step, first order in the (small) CAS and altitude changes
     tas_mid = tas0 + 0.5 * (dtas_dcas * (ias_new - ias) + dtas0 * (h_new - h))
     ht = hdg_mid + decl
-    v_n = tas_mid * math.cos(ht) + cfg.wind_n
-    v_e = tas_mid * math.sin(ht) + cfg.wind_e
+    v_n = tas_mid * math.cos(ht) + w_n
+    v_e = tas_mid * math.sin(ht) + w_e
     if lat == cache[i].lat:  # sin, cos of this latitude: the last step's, kept
         s0, c0 = cache[i].sin_lat, cache[i].cos_lat
     else:
@@ -404,6 +454,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, cfg, cache, gro
     so[i].config = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
     so[i].vv_cmd_set, so[i].lat_mode, so[i].wp_next = vv_set, lat_mode, wp_new
     so[i].mass, so[i].fuel_flow, so[i].fuel_burnt = mass_new, ff, si[i].fuel_burnt + ff * dt
+    so[i].wind_n, so[i].wind_e, so[i].dt_isa = w_n, w_e, dti
     # the monitor's input, in this loop rather than a second pass over the new state
     if touch:
         _write_ground(ground, i, lat_new, lon_new, so[i].track_true, so[i].gs)
@@ -433,16 +484,20 @@ class Stepper:
         self.route = route_table(setup)
         self.rwy = runway_table(setup)
         self.dec = cfg.declination.table()
+        self.wx = weather_table(cfg)
         self.settings = step_settings(cfg)
         self.cache = empty_cache(len(setup))
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz, h, vv, active)) of the last step
         self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
+        self.weather_outside = 0  # aircraft-steps flown outside the weather grid (on its edge values), so far
 
     def __call__(self, state: FleetState) -> FleetState:
         out = records(STATE_DTYPE, len(state.lat), zero=False)
         ground = np.empty((len(GROUND_ROWS), len(state.lat)))
-        bad, self.min_mass_hits = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv, self.route,
-                                              self.rwy, self.dec, self.settings, self.cache, ground)
+        bad, self.min_mass_hits, outside = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv,
+                                                       self.route, self.rwy, self.dec, self.wx, self.settings,
+                                                       self.cache, ground)
+        self.weather_outside += outside
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
         new = FleetState.from_records(state.t + self.cfg.dt, out)
@@ -451,24 +506,30 @@ class Stepper:
 
 
 @jit  # (once per run: serial, cheaper to compile than a parallel loop)
-def initial_kernel(si, so, ac, co, gva, rwy_tab, cfg):
+def initial_kernel(t, si, so, ac, co, gva, rwy_tab, wx, cfg):
     """What the scenario leaves to the model, filled in: the scheduled IAS where none is given,
     BADA's Vv and av in climb and descent, the configuration, TAS, ground speed and track, the
-    starting mass (FleetSetup's) and the fuel flow of the first step."""
+    starting mass (FleetSetup's), the fuel flow of the first step and the air at time t."""
     for i in range(si.size):
-        initial_aircraft(i, si, so, ac, co, gva[0], rwy_tab, cfg)
+        initial_aircraft(i, t, si, so, ac, co, gva[0], rwy_tab, wx.grid, wx.t, wx.lnp, wx.data, cfg)
 
 
 @jit
-def initial_aircraft(i, si, so, ac, co, gv, rwy_tab, cfg):
+def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     so[i] = si[i]
     h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
+    p = atm.pressure_s(h)
+    w_n, w_e = cfg.wind_n, cfg.wind_e
+    if cfg.weather:
+        it, wt_, _o = bracket_s(t, wt)
+        k, wk, _o = level_s(wl, wg, math.log(p))
+        w_e, w_n, dev, _o = weather_s(wg, wd, si[i].lat, si[i].lon, it, wt_, k, wk)
+        dti += dev
     ph = min(phase, DESCENT)
     ias = si[i].ias
     if math.isnan(ias):
         held, sched_cas = scheduled_cas_s(co, gv, i, ph, h, mass, dti)
         ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, 0.0, mass, dti)[0]
-    p = atm.pressure_s(h)
     tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
     h_ground = 0.0
     if phase == APPROACH and si[i].rwy >= 0:
@@ -479,8 +540,9 @@ def initial_aircraft(i, si, so, ac, co, gv, rwy_tab, cfg):
     so[i].fuel_flow = fuel_flow_s(co, i, ph, config, h, tas, thrust)
     if not ((phase == CLIMB or phase == DESCENT) and cfg.bada_vertical):
         vv, av = 0.0, 0.0
-    v_n = tas * math.cos(si[i].hdg_true) + cfg.wind_n
-    v_e = tas * math.sin(si[i].hdg_true) + cfg.wind_e
+    v_n = tas * math.cos(si[i].hdg_true) + w_n
+    v_e = tas * math.sin(si[i].hdg_true) + w_e
+    so[i].wind_n, so[i].wind_e, so[i].dt_isa = w_n, w_e, dti
     so[i].ias, so[i].tas, so[i].vv, so[i].av, so[i].config = ias, tas, vv, av, config
     so[i].gs, so[i].track_true = math.hypot(v_n, v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
 
@@ -488,6 +550,6 @@ def initial_aircraft(i, si, so, ac, co, gv, rwy_tab, cfg):
 def initialise(state: FleetState, setup, cfg) -> FleetState:
     """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
     out = records(STATE_DTYPE, len(state.lat))
-    initial_kernel(state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(), cfg.glob.table(),
-                   runway_table(setup), step_settings(cfg))
+    initial_kernel(state.t, state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(),
+                   cfg.glob.table(), runway_table(setup), weather_table(cfg), step_settings(cfg))
     return FleetState.from_records(state.t, out)

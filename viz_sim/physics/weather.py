@@ -1,0 +1,216 @@
+"""Gridded weather (wind and temperature on pressure levels, ERA5/GFS style) at an aircraft's place.
+
+A :class:`WeatherGrid` holds, on a regular latitude/longitude grid, at pressure levels and times:
+the wind's east and north components (m/s) and the temperature's deviation from the ICAO standard
+atmosphere at the level's pressure altitude (K). :func:`weather_s` interpolates them at one point:
+linearly in time, linearly in log pressure (pressure altitude gives the pressure directly, Eq. A-1
+of BADA 3: p does not depend on dT_ISA), bilinearly in latitude and longitude.
+
+Why the deviation and not the temperature: the standard temperature is curved in log p (about
+0.03 K between 300 and 250 hPa, a kink at the tropopause); interpolating the deviation keeps the
+standard structure exact, so a field of ISA + c is c everywhere. The deviation at the aircraft is
+its dT_ISA: the step's atmosphere, TAS/Mach, thrust and fuel take it as they take ``dt_isa_k``.
+
+Outside the grid the nearest values are held and the point is reported as outside (the step counts
+those aircraft-steps); below the lowest level (higher pressure) they are held without being counted
+down to ``hold_below_pa`` beyond it (ERA5 and GFS stop at 1000 hPa, pressure altitude 364 ft).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from viz_sim.physics.atmosphere import pressure_altitude_of_s, pressure_s, std_temperature_s
+from viz_sim.physics.jit import jit
+from viz_sim.units import DEG
+
+RAD_TO_DEG = 1.0 / DEG
+
+U, V, DT = range(3)  # the last axis of WeatherGrid.data: east wind, north wind (m/s), dT_ISA (K)
+
+
+@dataclass(frozen=True)
+class WeatherGrid:
+    """Weather on a regular lat/lon grid (ascending) at pressure levels (ascending) and times.
+
+    ``data[time, level, lat, lon, (U, V, DT)]``. Longitudes run east from ``lon0_deg`` (taken
+    modulo 360, so a grid may cross the antimeridian). ``t_s``: seconds from the scenario's start.
+    """
+
+    t_s: np.ndarray  # (n_t,) ascending
+    p_pa: np.ndarray  # (n_p,) ascending (the top level first)
+    lat0_deg: float
+    dlat_deg: float
+    n_lat: int
+    lon0_deg: float
+    dlon_deg: float
+    n_lon: int
+    data: np.ndarray  # (n_t, n_p, n_lat, n_lon, 3) float64
+    hold_below_pa: float = 0.0
+    source: dict | None = None  # what the reader says of it: file, engine, coverage (summary.json)
+
+    @property
+    def lat_deg(self) -> np.ndarray:
+        return self.lat0_deg + self.dlat_deg * np.arange(self.n_lat)
+
+    @property
+    def lon_deg(self) -> np.ndarray:
+        return self.lon0_deg + self.dlon_deg * np.arange(self.n_lon)
+
+    def table(self) -> WeatherTable:
+        """The grid as the step takes it (the data flat: the step computes its offsets)."""
+        n_t, n_p = self.data.shape[:2]
+        s_i = 3 * self.n_lon
+        s_k = s_i * self.n_lat
+        s_t = s_k * n_p
+        g = np.array([self.lat0_deg, 1.0 / self.dlat_deg, self.n_lat, self.lon0_deg, 1.0 / self.dlon_deg,
+                      self.n_lon, math.log(self.p_pa[-1] + self.hold_below_pa), s_t if n_t > 1 else 0,
+                      s_k if n_p > 1 else 0, s_i], float)
+        return WeatherTable(g, np.ascontiguousarray(self.t_s, float), np.ascontiguousarray(np.log(self.p_pa)),
+                            np.ascontiguousarray(self.data, float).reshape(-1))
+
+    def at(self, lat_rad, lon_rad, h_m, t_s):
+        """``(u, v, dt_isa, outside)`` at geodetic lat/lon (rad), pressure altitude h (m) and time
+        (:func:`weather_s` over arrays)."""
+        lat, lon, h, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (lat_rad, lon_rad, h_m, t_s)))
+        flat = [np.array(a, dtype=float).reshape(-1) for a in (lat, lon, h, t)]
+        out = np.empty((4, flat[0].size))
+        _weather_loop(*flat, self.table(), out)
+        u, v, d, o = (x.reshape(lat.shape) for x in out)
+        return u, v, d, o != 0.0
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.data.nbytes + self.t_s.nbytes + self.p_pa.nbytes)
+
+
+class WeatherTable(NamedTuple):
+    """A :class:`WeatherGrid` for compiled code: ``grid`` = (lat0, 1/dlat, n_lat, lon0, 1/dlon,
+    n_lon, ln(p of the lowest level + hold), and the strides of a time, a level and a latitude in
+    ``data``) in degrees and Pa; ``t`` the times (s), ``lnp`` the levels' ln p (ascending),
+    ``data`` :attr:`WeatherGrid.data` flat."""
+
+    grid: np.ndarray
+    t: np.ndarray
+    lnp: np.ndarray
+    data: np.ndarray
+
+
+def no_weather() -> WeatherTable:
+    """The step's weather argument when the scenario has no weather file (never read)."""
+    return WeatherTable(np.array([0.0, 1.0, 2.0, 0.0, 1.0, 2.0, 0.0, 0.0, 24.0, 6.0]), np.zeros(1), np.zeros(2),
+                        np.zeros(2 * 2 * 2 * 3))
+
+
+@jit(inline="always")
+def bracket_s(x, xs):
+    """``(k, w, outside)``: x lies between xs[k] and xs[k + 1] at weight w (clamped to [0, 1]
+    outside, where ``outside`` is True); xs ascending."""
+    n = xs.size
+    if n == 1:
+        return 0, 0.0, x != xs[0]
+    if x <= xs[0]:
+        return 0, 0.0, x < xs[0]
+    if x >= xs[n - 1]:
+        return n - 2, 1.0, x > xs[n - 1]
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (x - xs[lo]) / (xs[lo + 1] - xs[lo]), False
+
+
+@jit(inline="always")
+def _cell_s(f, n):
+    """A fractional grid index, clamped: ``(index of the cell's first node, weight, outside)``."""
+    if f <= 0.0:
+        return 0, 0.0, f < 0.0
+    if f >= n - 1:
+        return n - 2, 1.0, f > n - 1
+    i = int(f)
+    return i, f - i, False
+
+
+@jit(inline="always")
+def _corners_s(d, o, s_i, w00, w01, w10, w11):
+    """Bilinear in lat/lon from the node at flat offset o (the next longitude 3 on, latitude s_i)."""
+    return w00 * d[o] + w01 * d[o + 3] + w10 * d[o + s_i] + w11 * d[o + s_i + 3]
+
+
+@jit(inline="always")
+def level_s(lnp_axis, g, lnp):
+    """``(k, w, outside)``: the levels k, k + 1 around ln p (the step keeps it while the
+    altitude is unchanged), outside the levels but for the hold below the lowest."""
+    k, w, _o = bracket_s(lnp, lnp_axis)
+    return k, w, lnp < lnp_axis[0] or lnp > g[6]
+
+
+@jit(inline="always")
+def weather_s(g, d, lat, lon, it, wt, k, wk):
+    """``(u, v, dt_isa, outside)`` at geodetic lat/lon (rad), between the times it, it + 1 at weight
+    wt (:func:`bracket_s` of the time: the same for every aircraft of a step) and the levels k, k + 1
+    at weight wk in ln p (:func:`level_s`): east and north wind (m/s) and the temperature's
+    deviation from the standard atmosphere (K), linear in t, linear in ln p, bilinear in lat/lon (the
+    16 nodes around the point, weighted by the products of the four weights); the nearest values held
+    outside the lat/lon grid (``outside`` True).
+
+    ``g``, ``d``: the grid and data of a :class:`WeatherTable`, passed one by one (compiled code that
+    takes an array out of a tuple for every aircraft pays its reference counting each time)."""
+    n_lat, n_lon = int(g[2]), int(g[5])
+    ii, wi, out_i = _cell_s((lat * RAD_TO_DEG - g[0]) * g[1], n_lat)
+    x = lon * RAD_TO_DEG - g[3]
+    x -= 360.0 * math.floor(x * (1.0 / 360.0))  # east of the grid's west edge, [0, 360)
+    fj = x * g[4]
+    out_j = False
+    if fj > n_lon - 1:  # outside in longitude: hold the nearer edge (east of it, or west of the start)
+        out_j = True
+        fj = n_lon - 1.0 if fj - (n_lon - 1) < 360.0 * g[4] - fj else 0.0
+    jj, wj, _o = _cell_s(fj, n_lon)
+    s_t, s_k, s_i = int(g[7]), int(g[8]), int(g[9])
+    w00, w01, w10, w11 = (1.0 - wi) * (1.0 - wj), (1.0 - wi) * wj, wi * (1.0 - wj), wi * wj
+    q00, q01, q10, q11 = (1.0 - wt) * (1.0 - wk), (1.0 - wt) * wk, wt * (1.0 - wk), wt * wk
+    o = it * s_t + k * s_k + ii * s_i + jj * 3
+    u = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
+         + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
+         + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
+    o += 1
+    v = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
+         + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
+         + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
+    o += 1
+    dti = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
+           + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
+           + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
+    return u, v, dti, out_i or out_j
+
+
+@jit
+def _weather_loop(lat, lon, h, t, wx, out):
+    g, t_axis, lnp_axis, data = wx.grid, wx.t, wx.lnp, wx.data
+    for i in range(lat.size):
+        it, wt, out_t = bracket_s(t[i], t_axis)
+        k, wk, out_p = level_s(lnp_axis, g, math.log(pressure_s(h[i])))
+        u, v, d, o = weather_s(g, data, lat[i], lon[i], it, wt, k, wk)
+        out[0, i], out[1, i], out[2, i], out[3, i] = u, v, d, 1.0 if (o or out_t or out_p) else 0.0
+
+
+@jit
+def _std_temperature_p(p, out):
+    for i in range(p.size):
+        out[i] = std_temperature_s(pressure_altitude_of_s(p[i]))
+
+
+def std_temperature_at_pressure(p_pa) -> np.ndarray:
+    """The standard atmosphere's temperature (K) at pressures p (Pa): what a level's deviation is
+    taken from."""
+    p = np.ascontiguousarray(p_pa, dtype=float).reshape(-1)
+    out = np.empty(p.size)
+    _std_temperature_p(p, out)
+    return out.reshape(np.shape(p_pa))
