@@ -327,3 +327,46 @@ def test_outputs_carry_the_air(jet, tmp_path):
     assert t.wind_u_kt.abs().max() > 50
     entities = {ch.entity_path for ch in RrdReader(out / "s.rrd").stream()}
     assert "/world/wind" in entities and any(e.startswith("/plots/tailwind/") for e in entities)
+
+
+def test_tracks_to_scenario_takes_the_wind_out_of_the_ground_speed(tmp_path):
+    """With --weather, each flight's heading and IAS are its first report's ground velocity less the
+    file's wind (vector arithmetic and the compressible CAS formula written out here), and the
+    scenario flies through the file."""
+    import pandas as pd
+    from pygeomag import GeoMag
+
+    tracks = ROOT / "scenarios" / "tracks" / "generated.csv.gz"
+    lat, lon = np.arange(54.0, 48.99, -0.5), np.arange(-5.0, 3.01, 0.5)
+    wind_e, wind_n = 20.0, -10.0  # m/s: toward east-south-east
+    shape = (4, LEVELS.size, lat.size, lon.size)
+    t = np.broadcast_to((std_temperature(LEVELS * 100.0) + 5.0)[None, :, None, None], shape)
+    f = tmp_path / "w.nc"
+    write_netcdf(era5_dataset(np.full(shape, wind_e), np.full(shape, wind_n), t, lat, lon, LEVELS,
+                              hourly(dt.datetime(2026, 6, 1, 9, tzinfo=dt.UTC), 4), dtype=np.float64), f)
+    out = tmp_path / "s.yaml"
+    assert main(["tracks-to-scenario", str(tracks), "--out", str(out), "--weather", str(f), "--no-progress"]) == 0
+    scn, _ = load_scenario_with_bada(out)
+    assert scn.weather is not None and scn.weather.file == f.resolve()
+    df = pd.read_csv(tracks)
+    for fl in scn.flights:
+        rows = df[df.callsign == fl.callsign]
+        first = rows[rows.groundspeed >= 100].iloc[0]
+        trk = np.radians(first.track)
+        gs = first.groundspeed * KT
+        e, n = gs * np.sin(trk) - wind_e, gs * np.cos(trk) - wind_n
+        tas, hdg_true = np.hypot(e, n), np.degrees(np.arctan2(e, n)) % 360
+        when = dt.datetime.fromisoformat(str(first.timestamp).replace("Z", "+00:00"))
+        year = when.year + (when - dt.datetime(when.year, 1, 1, tzinfo=dt.UTC)) / dt.timedelta(days=365)
+        decl = GeoMag().calculate(first.latitude, first.longitude, first.altitude * FT / 1000.0, year).d
+        err = (np.degrees(fl.heading_mag_rad) - (hdg_true - decl) + 180) % 360 - 180
+        assert abs(err) < 0.05, (fl.callsign, err)
+        h = first.altitude * FT
+        p = std_pressure(h)
+        # the paper's atmosphere at dT_ISA +5 (its tropopause moves up by 5 K / 6.5 K/km: GEN202's FL368 is
+        # below it, 220.2 K; the field's own temperature there is 221.65 K, ISA's stratosphere + 5)
+        rho = p / (R * max(T0 + 5.0 - LAPSE * h, T11))
+        qc = p * ((1 + rho * tas**2 / (7 * p)) ** 3.5 - 1)  # impact pressure of the TAS, then its CAS
+        cas = np.sqrt(7 * R * T0 * ((1 + qc / P0) ** (1 / 3.5) - 1))
+        assert abs(fl.ias_ms - cas) < 0.05 * KT, (fl.callsign, fl.ias_ms / KT, cas / KT)
+    assert "less the wind" in out.read_text()

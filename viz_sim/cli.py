@@ -281,14 +281,17 @@ def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, weather, pro
 @click.option("--tolerance-m", type=click.FloatRange(min=1.0), default=50.0, show_default=True,
               help="Douglas-Peucker tolerance of the route's straight parts, m.")
 @BADA_DIR
+@WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, tolerance_m, bada_dir, progress) -> None:
+def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, tolerance_m, bada_dir, weather,
+                           progress) -> None:
     """Turn recorded tracks (traffic/OpenSky columns, Parquet or CSV) into a scenario whose flights
     start where and when the real ones were first seen, with routes and the observed clearances."""
     from viz_sim.jobs.tracks import tracks_to_scenario
 
     tracks_to_scenario(tracks, out_path, types=types, runways=runways, t_from=t_from, t_to=t_to,
-                       tolerance_m=tolerance_m, bada_dir=bada_dir, progress=progress, echo=click.echo)
+                       tolerance_m=tolerance_m, bada_dir=bada_dir, progress=progress, echo=click.echo,
+                       weather=weather)
 
 
 @cli.command("replay")

@@ -12,11 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
-import numpy as np
-
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path
-from viz_sim.physics.geodesy import enu
+from viz_sim.io.extent import traffic_extent_m
 
 DEFAULT_CONNECT = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT, SERVE_PORT, WEB_PORT = 9876, 9877, 9090
@@ -45,20 +43,6 @@ def rerun_executable() -> str:
         raise VizSimError("the Rerun viewer ('rerun', installed with rerun-sdk) is not on PATH",
                           field="--spawn")
     return found
-
-
-def traffic_extent_m(sim) -> float:
-    """Half-width (m) of the area the scenario's flights, runways and fixes cover about its origin."""
-    scn = sim.scenario
-    lat = [f.lat_deg for f in scn.flights] + [f.lat_deg for f in scn.fixes.values()] + \
-        [r.threshold.lat_deg for r in scn.runways.values()]
-    lon = [f.lon_deg for f in scn.flights] + [f.lon_deg for f in scn.fixes.values()] + \
-        [r.threshold.lon_deg for r in scn.runways.values()]
-    if not lat:
-        return 50_000.0
-    e, n, _ = enu(np.radians(lat), np.radians(lon), 0.0, np.radians(scn.origin.lat_deg),
-                  np.radians(scn.origin.lon_deg), 0.0)
-    return float(max(np.abs(e).max(), np.abs(n).max(), 10_000.0))
 
 
 class Recording:

@@ -40,6 +40,7 @@ import rerun.blueprint as rrb
 from pyproj import Geod
 
 from viz_sim import units
+from viz_sim.io.extent import traffic_extent_m
 from viz_sim.io.tables import alert_rows
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import enu
@@ -60,12 +61,18 @@ VIEW_FUEL, VIEW_MASS, VIEW_WIND = "Fuel flow (kg/s)", "Mass (kg)", "Tailwind (kt
 #: the time-series plots under plots/ (converted in :meth:`flush`); "tailwind": the wind along the
 #: track, kt (negative: a headwind)
 PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass", "tailwind")
-#: a wind arrow is the way the air moves in this time (m per m/s): 50 m/s draws 6 km
-WIND_ARROW_S = 120.0
+#: a wind arrow is the way the air moves in a time that draws a 100 kt wind a tenth of the traffic
+#: area's half-width long (rounded to whole minutes)
+WIND_ARROW_FRACTION, WIND_ARROW_REF_MS = 0.1, 100.0 * units.KT
 WIND_RGBA = (90, 170, 255, 200)
 RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
 FINAL_NM = 10.0  # drawn length of the final approach course
 WGS84 = Geod(ellps="WGS84")
+
+
+def wind_arrow_s(extent_m: float) -> float:
+    """The time (s, whole minutes) whose air travel the wind arrows draw (see WIND_ARROW_FRACTION)."""
+    return 60.0 * max(round(WIND_ARROW_FRACTION * extent_m / WIND_ARROW_REF_MS / 60.0), 1)
 
 
 def type_colours(types) -> dict[str, tuple[int, int, int]]:
@@ -160,17 +167,18 @@ def replay_blueprint(extent_m: float, duration_s: float, prefixes=("real", "sim"
 
 def _wind_text(sim) -> str:
     scn, wx = sim.scenario, getattr(sim.config, "weather", None)
+    arrows = f"; the arrows at the aircraft: where the air goes in {wind_arrow_s(traffic_extent_m(sim)) / 60:.0f} min"
     if wx is not None:
         src = wx.source or {}
         lv = src.get("levels_hpa", [])
         return (f"and temperature from `{src.get('file')}` ({src.get('engine')}): "
                 f"{src.get('times_utc', ['?', '?'])[0]} to {src.get('times_utc', ['?', '?'])[-1]}, "
                 f"{len(lv)} levels {max(lv, default=0):g} to {min(lv, default=0):g} hPa, "
-                f"{src.get('grid_deg', [0])[0]:g} deg grid; the arrows show it at each aircraft")
+                f"{src.get('grid_deg', [0])[0]:g} deg grid" + arrows)
     if scn.wind is None:
         return "calm"
     return (f"from {np.degrees(scn.wind.direction_true_rad):.0f} deg true at "
-            f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt")
+            f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt" + arrows)
 
 
 def summary_markdown(sim, state=None, sel=None) -> str:
@@ -224,6 +232,7 @@ class RerunRecorder:
         #: wind arrows at the aircraft (a weather file or a uniform wind)
         self.wind = getattr(cfg, "weather", None) is not None or getattr(cfg, "wind_n", 0.0) != 0.0 \
             or getattr(cfg, "wind_e", 0.0) != 0.0
+        self.arrow_s = wind_arrow_s(traffic_extent_m(sim)) if self.wind else 0.0
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
         self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
@@ -412,7 +421,7 @@ class RerunRecorder:
                                  columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
             if self.wind:  # arrows from each flying aircraft, the way its air moves (east, north)
                 w_e, w_n = np.array(b_["wind_e"])[rr_, cc], np.array(b_["wind_n"])[rr_, cc]
-                vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * WIND_ARROW_S
+                vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * self.arrow_s
                 rec.send_columns(self.p + "world/wind", indexes=times,
                                  columns=rr.Arrows3D.columns(origins=pos, vectors=vec).partition(counts))
             nan = np.float32(np.nan)

@@ -22,7 +22,8 @@ from pyproj import Geod
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
-from viz_sim.io.rerun_out import Recording, RecordTo, traffic_extent_m
+from viz_sim.io.extent import traffic_extent_m
+from viz_sim.io.rerun_out import Recording, RecordTo
 from viz_sim.io.tracks import read_tracks
 from viz_sim.jobs.common import output_dir, progress_bar
 from viz_sim.scenario.from_tracks import MIN_GS_KT
@@ -220,7 +221,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     weather file the twins fly through (``--weather``)."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
     from viz_sim.scenario.from_tracks import flight_type, make_scenario, parse_types
-    from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada, with_weather
+    from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada, weather_spec, with_weather
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
 
@@ -236,7 +237,8 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     if scenario is None:
         bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
         bar = progress_bar(len(ts.tracks), progress, "flights", unit="flight")
-        text, made = make_scenario(ts, bada, types=types, runways=runways, echo=echo, bar=bar)
+        text, made = make_scenario(ts, bada, types=types, runways=runways, echo=echo, bar=bar,
+                                   weather=None if weather is None else weather_spec(weather))
         if bar is not None:
             bar.close()
         scn = load_scenario_text(text, f"{Path(tracks_path).name} (made on the fly)", bada)

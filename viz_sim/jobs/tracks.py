@@ -10,18 +10,21 @@ from viz_sim.scenario.from_tracks import DEFAULT_TOLERANCE_M, make_scenario, par
 
 
 def tracks_to_scenario(tracks_path, out_path, *, types=(), runways=(), t_from=None, t_to=None,
-                       tolerance_m: float = DEFAULT_TOLERANCE_M, bada_dir=None, progress=True, echo=print) -> dict:
+                       tolerance_m: float = DEFAULT_TOLERANCE_M, bada_dir=None, progress=True, echo=print,
+                       weather=None) -> dict:
     """Write the scenario of a track table to ``out_path`` (whole, and only if it loads); returns
-    the report (flights, skipped, dropped reports)."""
+    the report (flights, skipped, dropped reports). ``weather``: a weather file (``--weather``): the
+    flights' air speeds and headings less its wind, and the scenario flies through it."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
-    from viz_sim.scenario.loader import load_scenario_text
+    from viz_sim.scenario.loader import load_scenario_text, weather_spec
 
+    spec = weather_spec(weather) if weather is not None else None
     ts = read_tracks(tracks_path, parse_time(t_from), parse_time(t_to))
     bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
     bar = progress_bar(len(ts.tracks), progress, "flights", unit="flight")
     try:
         text, report = make_scenario(ts, bada, types=types, runways=runways, tolerance_m=tolerance_m, echo=echo,
-                                     bar=bar)
+                                     bar=bar, weather=spec)
     finally:
         if bar is not None:
             bar.close()

@@ -139,12 +139,6 @@ def _cell_s(f, n):
 
 
 @jit(inline="always")
-def _corners_s(d, o, s_i, w00, w01, w10, w11):
-    """Bilinear in lat/lon from the node at flat offset o (the next longitude 3 on, latitude s_i)."""
-    return w00 * d[o] + w01 * d[o + 3] + w10 * d[o + s_i] + w11 * d[o + s_i + 3]
-
-
-@jit(inline="always")
 def level_s(lnp_axis, g, lnp):
     """``(k, w, outside)``: the levels k, k + 1 around ln p (the step keeps it while the
     altitude is unchanged), outside the levels but for the hold below the lowest."""
@@ -152,52 +146,91 @@ def level_s(lnp_axis, g, lnp):
     return k, w, lnp < lnp_axis[0] or lnp > g[6]
 
 
-@jit(inline="always")
-def weather_s(g, d, lat, lon, it, wt, k, wk):
-    """``(u, v, dt_isa, outside)`` at geodetic lat/lon (rad), between the times it, it + 1 at weight
-    wt (:func:`bracket_s` of the time: the same for every aircraft of a step) and the levels k, k + 1
-    at weight wk in ln p (:func:`level_s`): east and north wind (m/s) and the temperature's
-    deviation from the standard atmosphere (K), linear in t, linear in ln p, bilinear in lat/lon (the
-    16 nodes around the point, weighted by the products of the four weights); the nearest values held
-    outside the lat/lon grid (``outside`` True).
+#: the 16 nodes around a point (2 times x 2 levels x 2 latitudes x 2 longitudes) x (U, V, DT), in
+#: that order: what :func:`gather_s` copies out of the grid and :func:`blend_s` weighs
+N_NODES = 48
 
-    ``g``, ``d``: the grid and data of a :class:`WeatherTable`, passed one by one (compiled code that
-    takes an array out of a tuple for every aircraft pays its reference counting each time)."""
+
+@jit(inline="always")
+def cell_s(g, lat, lon):
+    """``(ii, wi, jj, wj, outside)``: the lat/lon cell around geodetic lat/lon (rad) and the weights
+    in it; the nearest edge held outside the grid (``outside`` True). Longitudes are taken modulo
+    360 east of the grid's west edge."""
     n_lat, n_lon = int(g[2]), int(g[5])
     ii, wi, out_i = _cell_s((lat * RAD_TO_DEG - g[0]) * g[1], n_lat)
     x = lon * RAD_TO_DEG - g[3]
-    x -= 360.0 * math.floor(x * (1.0 / 360.0))  # east of the grid's west edge, [0, 360)
+    x -= 360.0 * math.floor(x * (1.0 / 360.0))  # [0, 360)
     fj = x * g[4]
     out_j = False
     if fj > n_lon - 1:  # outside in longitude: hold the nearer edge (east of it, or west of the start)
         out_j = True
         fj = n_lon - 1.0 if fj - (n_lon - 1) < 360.0 * g[4] - fj else 0.0
     jj, wj, _o = _cell_s(fj, n_lon)
+    return ii, wi, jj, wj, out_i or out_j
+
+
+@jit(inline="always")
+def gather_s(g, d, it, k, ii, jj, nodes):
+    """Copy the 16 nodes around (time it, level k, cell ii, jj) out of the flat grid ``d`` into
+    ``nodes`` (:data:`N_NODES` values)."""
     s_t, s_k, s_i = int(g[7]), int(g[8]), int(g[9])
-    w00, w01, w10, w11 = (1.0 - wi) * (1.0 - wj), (1.0 - wi) * wj, wi * (1.0 - wj), wi * wj
-    q00, q01, q10, q11 = (1.0 - wt) * (1.0 - wk), (1.0 - wt) * wk, wt * (1.0 - wk), wt * wk
     o = it * s_t + k * s_k + ii * s_i + jj * 3
-    u = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
-         + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
-         + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
-    o += 1
-    v = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
-         + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
-         + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
-    o += 1
-    dti = (q00 * _corners_s(d, o, s_i, w00, w01, w10, w11) + q01 * _corners_s(d, o + s_k, s_i, w00, w01, w10, w11)
-           + q10 * _corners_s(d, o + s_t, s_i, w00, w01, w10, w11)
-           + q11 * _corners_s(d, o + s_t + s_k, s_i, w00, w01, w10, w11))
-    return u, v, dti, out_i or out_j
+    n = 0
+    for a in range(2):
+        for b in range(2):
+            for c in range(2):
+                base = o + a * s_t + b * s_k + c * s_i
+                for m in range(6):  # (two longitudes x three quantities: contiguous in the grid)
+                    nodes[n + m] = d[base + m]
+                n += 6
+
+
+@jit(inline="always")
+def blend_s(nodes, wt, wk, wi, wj):
+    """``(u, v, dt_isa)``: the 16 ``nodes`` of :func:`gather_s` weighted linearly in time (wt), in
+    ln p (wk), in latitude (wi) and longitude (wj): each node by the product of its four weights."""
+    u = v = d = 0.0
+    n = 0
+    for a in range(2):
+        qa = wt if a else 1.0 - wt
+        for b in range(2):
+            qb = qa * (wk if b else 1.0 - wk)
+            for c in range(2):
+                qc = qb * (wi if c else 1.0 - wi)
+                w0, w1 = qc * (1.0 - wj), qc * wj
+                u += w0 * nodes[n] + w1 * nodes[n + 3]
+                v += w0 * nodes[n + 1] + w1 * nodes[n + 4]
+                d += w0 * nodes[n + 2] + w1 * nodes[n + 5]
+                n += 6
+    return u, v, d
+
+
+@jit(inline="always")
+def weather_s(g, d, lat, lon, it, wt, k, wk, nodes):
+    """``(u, v, dt_isa, outside)`` at geodetic lat/lon (rad), between the times it, it + 1 at weight
+    wt (:func:`bracket_s` of the time: the same for every aircraft of a step) and the levels k, k + 1
+    at weight wk in ln p (:func:`level_s`): east and north wind (m/s) and the temperature's
+    deviation from the standard atmosphere (K), linear in t, linear in ln p, bilinear in lat/lon;
+    the nearest values held outside the lat/lon grid (``outside`` True). ``nodes``: room for
+    :data:`N_NODES` values (:func:`gather_s`). The step does the same in its parts, gathering only
+    when an aircraft's cell, levels or times change.
+
+    ``g``, ``d``: the grid and data of a :class:`WeatherTable`, passed one by one (compiled code that
+    takes an array out of a tuple for every aircraft pays its reference counting each time)."""
+    ii, wi, jj, wj, out = cell_s(g, lat, lon)
+    gather_s(g, d, it, k, ii, jj, nodes)
+    u, v, dti = blend_s(nodes, wt, wk, wi, wj)
+    return u, v, dti, out
 
 
 @jit
 def _weather_loop(lat, lon, h, t, wx, out):
     g, t_axis, lnp_axis, data = wx.grid, wx.t, wx.lnp, wx.data
+    nodes = np.empty(N_NODES)
     for i in range(lat.size):
         it, wt, out_t = bracket_s(t[i], t_axis)
         k, wk, out_p = level_s(lnp_axis, g, math.log(pressure_s(h[i])))
-        u, v, d, o = weather_s(g, data, lat[i], lon[i], it, wt, k, wk)
+        u, v, d, o = weather_s(g, data, lat[i], lon[i], it, wt, k, wk, nodes)
         out[0, i], out[1, i], out[2, i], out[3, i] = u, v, d, 1.0 if (o or out_t or out_p) else 0.0
 
 

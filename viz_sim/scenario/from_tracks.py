@@ -95,18 +95,35 @@ def _num(v, nd=6) -> str:
     return f"{float(v):.{nd}f}".rstrip("0").rstrip(".")
 
 
-def flight_entry(trk, code, model, t0, runways, tolerance_m) -> tuple[list[str], float] | None:
-    """The YAML lines of one flight and its last time (s from t0); None if it is never airborne."""
+def airborne(trk) -> tuple[int, int] | None:
+    """``(first, end)``: the reports from the first at MIN_GS_KT or more to the last; None if fewer than two."""
     air = np.flatnonzero(trk.gs_ms >= MIN_GS_KT * units.KT)
-    if air.size < 2:
+    return None if air.size < 2 else (int(air[0]), int(air[-1]) + 1)
+
+
+def air_vector(gs, track, wind_e, wind_n):
+    """``(tas, heading_true)``: the air's velocity of a ground velocity (gs, track true, rad) in a wind
+    toward (east, north): the ground velocity less the wind."""
+    e, n = gs * np.sin(track) - wind_e, gs * np.cos(track) - wind_n
+    return np.hypot(e, n), np.mod(np.arctan2(e, n), 2 * np.pi)
+
+
+def flight_entry(trk, code, model, t0, runways, tolerance_m, air=(0.0, 0.0, 0.0)
+                 ) -> tuple[list[str], float] | None:
+    """The YAML lines of one flight and its last time (s from t0); None if it is never airborne.
+    ``air``: the wind toward east and north (m/s) and dT_ISA (K) at its first airborne report (the
+    weather's; else calm ISA): its IAS and heading are those of the ground velocity less the wind."""
+    span = airborne(trk)
+    if span is None:
         return None
-    i0, i1 = int(air[0]), int(air[-1]) + 1
+    i0, i1 = span
     t, lat, lon, alt = trk.t[i0:i1], trk.lat_deg[i0:i1], trk.lon_deg[i0:i1], trk.alt_m[i0:i1]
     gs, crs = trk.gs_ms[i0:i1], trk.track_rad[i0:i1]
     start = dt.datetime.fromtimestamp(float(t[0]), dt.UTC)
     decl = float(declination_deg(lat[0], lon[0], max(alt[0], 0.0), decimal_year(start)))
-    hdg_mag = (np.degrees(crs[0]) - decl) % 360.0
-    cas = float(tas_to_cas(gs[0], alt[0], 0.0))
+    tas, hdg_true = air_vector(gs[0], crs[0], air[0], air[1])
+    hdg_mag = (np.degrees(hdg_true) - decl) % 360.0
+    cas = float(tas_to_cas(tas, alt[0], air[2]))
     ias_kt = min(max(cas / units.KT, 60.0), model.vmo_ms / units.KT, 590.0)
     phase = trend(t, alt)
     # approach: the last report low and near a runway's threshold
@@ -128,7 +145,9 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m) -> tuple[list[str],
     spawn = float(t[0] - t0)
     lines = [f"  # {trk.icao24} {trk.callsign or '(no callsign)'}, {code}: seen {start.isoformat()} to "
              f"{dt.datetime.fromtimestamp(float(t[-1]), dt.UTC).isoformat()}, {t.size} reports (rows "
-             f"{int(trk.rows[i0])}-{int(trk.rows[i1 - 1])}); IAS from ground speed {gs[0] / units.KT:.0f} kt",
+             f"{int(trk.rows[i0])}-{int(trk.rows[i1 - 1])}); IAS from ground speed {gs[0] / units.KT:.0f} kt"
+             + ("" if air == (0.0, 0.0, 0.0) else
+                f" less the wind, TAS {tas / units.KT:.0f} kt, dT_ISA {air[2]:+.1f} K"),
              f"  - callsign: {trk.flight_id}", f"    type: {code}", f"    phase: {phase}",
              f"    position: {{lat_deg: {_num(lat[0])}, lon_deg: {_num(lon[0])}, alt_ft: {alt[0] / units.FT:.0f}}}",
              f"    heading_mag_deg: {hdg_mag:.2f}", f"    ias_kt: {ias_kt:.1f}", f"    spawn_s: {spawn:.1f}"]
@@ -155,10 +174,12 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m) -> tuple[list[str],
 
 
 def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAULT_TOLERANCE_M, name=None,
-                  echo=print, bar=None) -> tuple[str, dict]:
+                  echo=print, bar=None, weather=None) -> tuple[str, dict]:
     """The scenario text of a :class:`~viz_sim.io.tracks.TrackSet` (and a report: flights,
     skipped, dropped reports); flights without a known type are skipped with a warning each (the
-    first 20). ``bar``: a tqdm-like progress bar, one update per flight."""
+    first 20). ``bar``: a tqdm-like progress bar, one update per flight. ``weather``: a
+    :class:`~viz_sim.scenario.schema.WeatherSpec`: each flight's IAS and heading from its ground
+    velocity less the file's wind at its first report, and the scenario flies through the file."""
     type_map = parse_types(types)
     rwys = dict(parse_runway(r) for r in runways)
     name = name or Path(ts.file).name
@@ -176,9 +197,11 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
         raise VizSimError(f"no flight with a known aircraft type ({len(skipped)} skipped)", file=ts.file,
                           field="typecode")
     t0 = float(np.floor(min(trk.t[np.argmax(trk.gs_ms >= MIN_GS_KT * units.KT)] for trk, _ in typed)))
+    airs = spawn_air(weather, typed) if weather is not None else {}
     body, t_end, never = [], 0.0, []
     for trk, code in typed:
-        entry = flight_entry(trk, code, bada.resolve(code), t0, rwys, tolerance_m)
+        entry = flight_entry(trk, code, bada.resolve(code), t0, rwys, tolerance_m,
+                             airs.get(trk.flight_id, (0.0, 0.0, 0.0)))
         if bar is not None:
             bar.update(1)
         if entry is None:
@@ -196,11 +219,15 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
             f"({len(skipped)} without a known type and {len(never)} never airborne skipped; "
             f"{ts.dropped_gaps} reports without a position and {ts.dropped_spikes} spikes dropped).",
             f"# Route waypoints: turns' corners, straight parts by Douglas-Peucker at {tolerance_m:g} m; IAS = the "
-            "ground speed as TAS (no wind) in ISA; alt_ft commands where each climb or descent began.",
+            + ("ground speed as TAS (no wind) in ISA" if weather is None else
+               "air speed (the ground velocity less the weather file's wind) at its temperature")
+            + "; alt_ft commands where each climb or descent began.",
             f"name: Tracks of {name}",
             f"start: {start.isoformat().replace('+00:00', 'Z')}",
             f"duration_s: {np.ceil(t_end) + 60:.0f}", "dt_s: 1",
             f"origin: {{lat_deg: {lat0:.5f}, lon_deg: {lon0:.5f}}}"]
+    if weather is not None:
+        head.append(f"weather: {{file: '{weather.file}', engine: {weather.engine}}}")
     if rwys:
         head.append("runways:")
         for rname, (la, lo, el, crs) in rwys.items():
@@ -210,6 +237,28 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
     report = {"flights": n_fl, "skipped_no_type": len(skipped), "skipped_never_airborne": len(never),
               "dropped_no_position": ts.dropped_gaps, "dropped_spikes": ts.dropped_spikes, "rows": ts.rows}
     return text, report
+
+
+def spawn_air(weather, typed) -> dict:
+    """``{flight_id: (wind east, wind north, dT_ISA)}`` at each flight's first airborne report, from
+    the weather file (read for those points and times only)."""
+    from viz_sim.physics.atmosphere import pressure
+    from viz_sim.scenario.weather import MARGIN_DEG, WeatherNeed, read_weather
+
+    rows = [(trk.flight_id, span[0], trk) for trk, _ in typed if (span := airborne(trk)) is not None]
+    if not rows:
+        return {}
+    lat = np.array([trk.lat_deg[i] for _, i, trk in rows])
+    lon = np.array([trk.lon_deg[i] for _, i, trk in rows])
+    alt = np.array([trk.alt_m[i] for _, i, trk in rows])
+    t = np.array([trk.t[i] for _, i, trk in rows])
+    box = (lat.min() - MARGIN_DEG, lat.max() + MARGIN_DEG, lon.min() - MARGIN_DEG, lon.max() + MARGIN_DEG)
+    start = dt.datetime.fromtimestamp(float(t.min()), dt.UTC)
+    p = pressure(alt)
+    grid = read_weather(weather, WeatherNeed(box, box, start, dt.datetime.fromtimestamp(float(t.max()), dt.UTC),
+                                             float(p.min()), float(p.max())))
+    u, v, dti, _out = grid.at(np.radians(lat), np.radians(lon), alt, t - t.min())
+    return {fid: (float(a), float(b), float(c)) for (fid, _, _), a, b, c in zip(rows, u, v, dti, strict=True)}
 
 
 __all__ = ["flight_type", "make_scenario", "parse_runway", "parse_time", "parse_types"]

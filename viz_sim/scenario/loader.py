@@ -777,13 +777,19 @@ def with_weather(scn: Scenario, path, engine: str = "auto") -> Scenario:
     ``weather`` block); a missing file, or a scenario with a uniform ``wind``, is a VizSimError."""
     if path is None:
         return scn
-    p = Path(path).expanduser().resolve()
-    if not p.is_file():
-        raise VizSimError(f"expected an existing weather file, got {str(path)!r}", file=str(path), field="--weather")
+    spec = weather_spec(path, engine)
     if scn.wind is not None:
         raise VizSimError("the scenario has a uniform wind and --weather gives a file that holds the wind; "
                           "remove the scenario's wind block", file=scn.file, field="wind")
-    return replace(scn, weather=WeatherSpec(p, engine, "--weather"))
+    return replace(scn, weather=spec)
+
+
+def weather_spec(path, engine: str = "auto") -> WeatherSpec:
+    """The weather file ``path`` of ``--weather`` (it must exist)."""
+    p = Path(path).expanduser().resolve()
+    if not p.is_file():
+        raise VizSimError(f"expected an existing weather file, got {str(path)!r}", file=str(path), field="--weather")
+    return WeatherSpec(p, engine, "--weather")
 
 
 def read_scenario_file(path) -> str:

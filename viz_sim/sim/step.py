@@ -62,7 +62,17 @@ from viz_sim.physics.lateral import lateral_step_s, sign_s
 from viz_sim.physics.magnetic import declination_s
 from viz_sim.physics.tas_model import cas_hold_s, mach_hold_s
 from viz_sim.physics.vertical_turn import altitude_step_s, level_off_vv_s, vertical_turn_s
-from viz_sim.physics.weather import WeatherTable, bracket_s, level_s, no_weather, weather_s
+from viz_sim.physics.weather import (
+    N_NODES,
+    WeatherTable,
+    blend_s,
+    bracket_s,
+    cell_s,
+    gather_s,
+    level_s,
+    no_weather,
+    weather_s,
+)
 from viz_sim.sim.guidance import (
     altitude_target_s,
     approach_geometry_s,
@@ -127,6 +137,7 @@ def weather_table(cfg) -> WeatherTable:
 CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
     "h", "p",  # the pressure at h
     "wx_k", "wx_w", "wx_out",  # the weather's levels around h: the lower one's index, the weight, 1.0 if outside
+    "wx_it", "wx_kk", "wx_ii", "wx_jj",  # keys (time, level, cell) of the aircraft's row of weather nodes
     "ias", "dti",  # with h, keys of the air data below
     "tas", "dtas", "d2tas", "dtas_dcas",
     "sched_h", "sched_phase",  # keys of the scheduled speed below
@@ -214,7 +225,7 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 
 
 @jit(parallel=True)
-def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, ground):
+def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
     the monitor's input to ``ground``; returns ``(left, at_min_mass, outside_weather)``: how many
     aircraft left the declination grid, how many reached BADA's minimum mass in this step, and how
@@ -229,7 +240,7 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, gro
     outside = 0
     for c in prange(n_chunks):
         b, m, o = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab,
-                             dec, wx, cfg, cache, ground)
+                             dec, wx, cfg, cache, nodes, ground)
         bad += b
         hits += m
         outside += o
@@ -237,7 +248,7 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, gro
 
 
 @jit
-def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, ground):
+def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground):
     """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
     gv = gva[0]
@@ -247,7 +258,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     hits = 0
     outside = 0
     for i in range(lo, hi):
-        air = air_s(i, si, cache, wg, wl, wd, it, wt, out_t, cfg.weather)
+        air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
         r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground)
         bad += r & 1
         hits += (r >> 1) & 1
@@ -256,10 +267,11 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
 
 
 @jit(inline="always")
-def air_s(i, si, cache, wg, wl, wd, it, wt, out_t, weather):
+def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
     """Aircraft i's air at the start of its step: ``(pressure, wind east, wind north, the weather's
     deviation from ISA, outside the weather)`` (zeros without weather). The pressure and the
-    weather's levels are kept in ``cache`` while the altitude is unchanged."""
+    weather's levels are kept in ``cache`` while the altitude is unchanged, and the weather nodes
+    around the aircraft in ``nodes[i]`` while its cell, levels and times are."""
     h = si[i].h
     if h == cache[i].h:
         p_h = cache[i].p
@@ -272,7 +284,14 @@ def air_s(i, si, cache, wg, wl, wd, it, wt, out_t, weather):
             cache[i].wx_k, cache[i].wx_w, cache[i].wx_out = k, wk, 1.0 if out_p else 0.0
     if not weather:
         return p_h, 0.0, 0.0, 0.0, False
-    u, v, dev, out_h = weather_s(wg, wd, si[i].lat, si[i].lon, it, wt, int(cache[i].wx_k), cache[i].wx_w)
+    # weather_s in its parts: the 16 nodes are copied out of the grid only when the aircraft's cell,
+    # levels or times change (every minute or two), and weighed from its own record every step
+    ii, wi, jj, wj, out_h = cell_s(wg, si[i].lat, si[i].lon)
+    k = int(cache[i].wx_k)
+    if it != cache[i].wx_it or k != cache[i].wx_kk or ii != cache[i].wx_ii or jj != cache[i].wx_jj:
+        gather_s(wg, wd, it, k, ii, jj, nodes[i])
+        cache[i].wx_it, cache[i].wx_kk, cache[i].wx_ii, cache[i].wx_jj = it, k, ii, jj
+    u, v, dev = blend_s(nodes[i], wt, cache[i].wx_w, wi, wj)
     return p_h, u, v, dev, out_h or out_t or cache[i].wx_out != 0.0
 
 
@@ -487,6 +506,8 @@ class Stepper:
         self.wx = weather_table(cfg)
         self.settings = step_settings(cfg)
         self.cache = empty_cache(len(setup))
+        # the weather nodes around each aircraft (a row each with a weather file)
+        self.nodes = np.zeros((len(setup) if cfg.weather is not None else 1, N_NODES))
         self.ground_ecef = None  # (state, (x, y, z, vx, vy, vz, h, vv, active)) of the last step
         self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
         self.weather_outside = 0  # aircraft-steps flown outside the weather grid (on its edge values), so far
@@ -496,7 +517,7 @@ class Stepper:
         ground = np.empty((len(GROUND_ROWS), len(state.lat)))
         bad, self.min_mass_hits, outside = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv,
                                                        self.route, self.rwy, self.dec, self.wx, self.settings,
-                                                       self.cache, ground)
+                                                       self.cache, self.nodes, ground)
         self.weather_outside += outside
         if bad:
             raise ValueError(f"{bad} aircraft left the declination grid")
@@ -523,7 +544,7 @@ def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     if cfg.weather:
         it, wt_, _o = bracket_s(t, wt)
         k, wk, _o = level_s(wl, wg, math.log(p))
-        w_e, w_n, dev, _o = weather_s(wg, wd, si[i].lat, si[i].lon, it, wt_, k, wk)
+        w_e, w_n, dev, _o = weather_s(wg, wd, si[i].lat, si[i].lon, it, wt_, k, wk, np.empty(N_NODES))
         dti += dev
     ph = min(phase, DESCENT)
     ias = si[i].ias
