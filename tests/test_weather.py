@@ -370,3 +370,29 @@ def test_tracks_to_scenario_takes_the_wind_out_of_the_ground_speed(tmp_path):
         cas = np.sqrt(7 * R * T0 * ((1 + qc / P0) ** (1 / 3.5) - 1))
         assert abs(fl.ias_ms - cas) < 0.05 * KT, (fl.callsign, fl.ias_ms / KT, cas / KT)
     assert "less the wind" in out.read_text()
+
+
+def test_dt_isa_k_is_an_offset_on_the_file(tmp_path):
+    """atmosphere.dt_isa_k with a weather file: a day that much warmer than the file's."""
+    f = uniform_file(tmp_path / "t.nc", 0.0, 0.0, 4.0)
+    _, block, _ = fly(scenario(tmp_path, "block.yaml", "atmosphere: {dt_isa_k: 10}", duration=300))
+    _, field, _ = fly(scenario(tmp_path, "field.yaml", "atmosphere: {dt_isa_k: 6}", duration=300, weather_file=f))
+    same_runs(block, field)
+
+
+def test_compare_montecarlo_and_replay_take_weather(tmp_path, capsys):
+    f = tmp_path / "jet.nc"
+    write_netcdf(jet_stream_dataset(LAT, LON, LEVELS, START, 4), f)
+    s = scenario(tmp_path, "s.yaml", duration=300)
+    assert main(["compare", str(s), "--mix", "a=A320:1", "--mix", "b=B772:1", "--weather", str(f), "--out",
+                 str(tmp_path / "cmp"), "--no-progress"]) == 0
+    assert (tmp_path / "cmp" / "compare.csv").is_file()
+    assert main(["montecarlo", str(s), "--runs", "2", "--weather", str(f), "--out", str(tmp_path / "mc"),
+                 "--no-progress"]) == 0
+    runs = json.loads((tmp_path / "mc" / "summary.json").read_text())
+    assert runs["results"][0]["replications"] == 2
+    capsys.readouterr()
+    tracks = ROOT / "scenarios" / "tracks" / "generated.csv.gz"
+    assert main(["replay", str(tracks), "--save", str(tmp_path / "r.rrd"), "--weather", str(f)]) == 2
+    assert "--weather: the weather is for the twins: give --fly or --scenario with it" in capsys.readouterr().err
+    assert not (tmp_path / "r.rrd").exists()

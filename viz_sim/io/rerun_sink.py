@@ -16,9 +16,11 @@ Entities (units at this edge: ft, ft/min, ft/min/s; the 3D frame in metres):
   ``world/trails`` the same every ``trail_s`` (the views show the last ``TRAIL_WINDOW_S``);
   ``world/runways``, ``world/fixes`` static; ``world/alerts/los`` and ``world/alerts/predicted``
   a line between the two aircraft of each event while it lasts (a row without it clears it).
+* ``world/wind`` (a weather file or a uniform wind): an arrow at each flying aircraft, the way its
+  air moves in :func:`wind_arrow_s`.
 * ``map/...``: the same as geo points (the map view renders without tiles when offline).
 * ``plots/altitude/<TYPE>``, ``plots/vv/<TYPE>``, ``plots/av/<TYPE>``, ``plots/fuel_flow/<TYPE>``
-  (kg/s), ``plots/mass/<TYPE>`` (kg): one series per aircraft
+  (kg/s), ``plots/mass/<TYPE>`` (kg), ``plots/tailwind/<TYPE>`` (kt): one series per aircraft
   (named by callsign; NaN while not flying), grouped by type so a type or, in the legend, an
   aircraft can be ticked on and off.
 * ``alerts``: a text log, a warning at each event's start and an info at its end (pair, minimum
