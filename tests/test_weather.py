@@ -215,21 +215,24 @@ def test_ground_speed_is_the_wind_triangle_and_the_route_is_held(jet):
 
 
 def test_netcdf_grib_and_other_layouts_fly_the_same(tmp_path):
-    """The example scenario through its generated file, the same numbers as GRIB2 (cfgrib's names:
-    time, isobaricInhPa), and as netCDF with GFS-like names, latitudes ascending, longitudes in 0..360
-    (the region crosses 0 E) and the dimensions in another order: identical trajectories."""
+    """The example scenario through its generated file, the same numbers as GRIB2 analyses (ERA5's
+    GRIB: cfgrib's time, isobaricInhPa), as a GRIB2 forecast at hourly steps (a GFS run: time, step,
+    valid_time), and as netCDF with those names, latitudes ascending, longitudes in 0..360 (the
+    region crosses 0 E) and the dimensions in another order: identical trajectories."""
     import pyarrow.parquet as pq
 
     src = ROOT / "scenarios" / "weather" / "jet_stream.nc"
     ds = xr.open_dataset(src)
     write_grib(ds, tmp_path / "jet.grib2")
+    write_grib(ds, tmp_path / "gfs.grib2", forecast=True)
     other = (ds.rename({"valid_time": "time", "pressure_level": "isobaricInhPa"}).sortby("latitude")
              .assign_coords(longitude=np.mod(ds.longitude.values, 360.0)).sortby("longitude")
              .sortby("isobaricInhPa").transpose("latitude", "longitude", "isobaricInhPa", "time"))
     write_netcdf(other, tmp_path / "other.nc")
     scn = ROOT / "scenarios" / "jet_stream.yaml"
     tables = {}
-    for name, f in (("nc", src), ("grib", tmp_path / "jet.grib2"), ("other", tmp_path / "other.nc")):
+    for name, f in (("nc", src), ("grib", tmp_path / "jet.grib2"), ("gfs", tmp_path / "gfs.grib2"),
+                    ("other", tmp_path / "other.nc")):
         out = tmp_path / name
         assert main(["run", str(scn), "--weather", str(f), "--out", str(out), "--no-record", "--no-progress",
                      "--no-png"]) == 0
@@ -239,6 +242,7 @@ def test_netcdf_grib_and_other_layouts_fly_the_same(tmp_path):
     assert summ["weather"]["engine"] == "netcdf" and summ["weather"]["n_times"] == 2
     assert tables["nc"].num_rows > 20000
     assert tables["grib"].equals(tables["nc"])
+    assert tables["gfs"].equals(tables["nc"])
     assert tables["other"].equals(tables["nc"])
     assert not (tmp_path / "jet.grib2.idx").exists() and not list(tmp_path.glob("*.idx"))  # nothing beside it
 

@@ -88,21 +88,26 @@ def write_netcdf(ds, path) -> None:
     ds.to_netcdf(path, engine="netcdf4", encoding=enc)
 
 
-def write_grib(ds, path) -> None:
-    """``ds`` (u, v, t on valid_time, pressure_level, latitude north to south, longitude) as GRIB2
-    analyses, one message per time, level and variable, IEEE 32-bit values (lossless for float32)."""
+def write_grib(ds, path, forecast: bool = False) -> None:
+    """``ds`` (u, v, t on valid_time, pressure_level, latitude north to south, longitude) as GRIB2,
+    one message per time, level and variable, IEEE 32-bit values (lossless for float32): analyses
+    at each time (ERA5's GRIB), or with ``forecast`` one forecast from the first time at hourly
+    steps (a GFS run: cfgrib gives ``time``, ``step`` and ``valid_time``)."""
     import eccodes
 
     lat, lon = ds["latitude"].values, ds["longitude"].values
+    times = ds["valid_time"].values
     with open(path, "wb") as out:
-        for it, when in enumerate(ds["valid_time"].values):
-            stamp = np.datetime_as_string(when, unit="m")  # YYYY-MM-DDTHH:MM
+        for it, when in enumerate(times):
+            stamp = np.datetime_as_string(times[0] if forecast else when, unit="m")  # YYYY-MM-DDTHH:MM
+            step_h = int((when - times[0]) / np.timedelta64(1, "h")) if forecast else 0
             for ik, lev in enumerate(ds["pressure_level"].values):
                 for name in ("u", "v", "t"):
                     h = eccodes.codes_grib_new_from_samples("regular_ll_pl_grib2")
                     try:
                         for key, val in (("dataDate", int(stamp[:10].replace("-", ""))),
                                          ("dataTime", int(stamp[11:].replace(":", ""))),
+                                         ("stepUnits", 1), ("forecastTime", step_h),
                                          ("typeOfLevel", "isobaricInhPa"), ("level", int(lev)),
                                          ("shortName", name), ("Ni", lon.size), ("Nj", lat.size),
                                          ("latitudeOfFirstGridPointInDegrees", float(lat[0])),
