@@ -394,7 +394,7 @@ def test_compare_montecarlo_and_replay_take_weather(tmp_path, capsys):
     assert main(["montecarlo", str(s), "--runs", "2", "--weather", str(f), "--out", str(tmp_path / "mc"),
                  "--no-progress"]) == 0
     runs = json.loads((tmp_path / "mc" / "summary.json").read_text())
-    assert runs["results"][0]["replications"] == 2
+    assert runs["results"][0]["replications"] == 2 and runs["weather_file"] == str(f.resolve())
     capsys.readouterr()
     tracks = ROOT / "scenarios" / "tracks" / "generated.csv.gz"
     assert main(["replay", str(tracks), "--save", str(tmp_path / "r.rrd"), "--weather", str(f)]) == 2

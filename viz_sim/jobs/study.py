@@ -278,6 +278,7 @@ class Study:
         scn = self.scenario
         return {"scenario": scn.name, "file": self.file, "seed": self.seed, "runs": self.runs,
                 "flights_per_run": len(scn.flights), "duration_s": scn.duration_s,
+                "weather_file": None if scn.weather is None else str(scn.weather.file),
                 "results": [summarise([r for r in self.rows if r["mix"] == (n or "")], n) for n, _ in self.mixes]}
 
     def timing(self) -> dict:
