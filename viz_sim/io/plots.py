@@ -47,16 +47,35 @@ def profile_figure(profile, title: str, target) -> None:
     save_png(fig, target, 110)
 
 
-def run_figure(trajectories, alerts, title: str, target) -> None:
+def weather_arrows(grid, lat_deg, lon_deg, alt_ft: float, t_s: float, n: int = 14) -> dict:
+    """The wind of a :class:`~viz_sim.physics.weather.WeatherGrid` on an n x n lattice over the
+    box of the tracks ``lat_deg``, ``lon_deg``, at one pressure altitude and time: what
+    :func:`run_figure` draws under the tracks."""
+    la = np.linspace(np.nanmin(lat_deg), np.nanmax(lat_deg), n)
+    lo = np.linspace(np.nanmin(lon_deg), np.nanmax(lon_deg), n)
+    la2, lo2 = np.meshgrid(la, lo, indexing="ij")
+    u, v, _d, _o = grid.at(np.radians(la2), np.radians(lo2), alt_ft * units.FT, t_s)
+    return {"lat_deg": la2, "lon_deg": lo2, "u_kt": units.ms_to_kt(u), "v_kt": units.ms_to_kt(v),
+            "label": f"wind at {alt_ft:,.0f} ft, t = {t_s:.0f} s"}
+
+
+def run_figure(trajectories, alerts, title: str, target, wind: dict | None = None) -> None:
     """Plan view of every track (LoS pairs' segments in red) and altitude vs time (the paper's
     Fig. 6), from the recorded trajectory columns (aviation units) and the alert rows
-    (:class:`~viz_sim.io.tables.AlertRow`)."""
+    (:class:`~viz_sim.io.tables.AlertRow`); ``wind``: :func:`weather_arrows`, drawn under the tracks."""
     fig = new_figure(figsize=(15, 6), layout="constrained")
     ax_map, ax_alt = fig.subplots(1, 2)
     cs = np.asarray(trajectories["callsign"])
     t = np.asarray(trajectories["t_s"])
     lat, lon = np.asarray(trajectories["lat_deg"]), np.asarray(trajectories["lon_deg"])
     alt = np.asarray(trajectories["alt_ft"])
+    if wind is not None:
+        q = ax_map.quiver(wind["lon_deg"], wind["lat_deg"], wind["u_kt"], wind["v_kt"], color="0.6", zorder=0,
+                          angles="uv", width=0.003)
+        speed = float(np.nanmax(np.hypot(wind["u_kt"], wind["v_kt"])))
+        ref = max(10.0 * round(speed / 20.0), 10.0)
+        ax_map.quiverkey(q, 0.92, 0.04, ref, f"{ref:.0f} kt", labelpos="W", coordinates="axes",
+                         fontproperties={"size": 8})
     runs = np.asarray(trajectories["run"])
     first_run = runs.min() if runs.size else 0
     sel_run = runs == first_run
@@ -72,7 +91,7 @@ def run_figure(trajectories, alerts, title: str, target) -> None:
             m = sel_run & (cs == c) & (t >= a.start_s) & (t <= a.end_s)
             ax_map.plot(lon[m], lat[m], color="red", lw=2.5, alpha=0.6)
     ax_map.set(xlabel="longitude (deg)", ylabel="latitude (deg)",
-               title="Tracks (red: during a loss of separation)")
+               title="Tracks (red: during a loss of separation)" + (f"; grey: {wind['label']}" if wind else ""))
     ax_map.set_aspect(1.0 / max(np.cos(np.radians(np.nanmean(lat) if lat.size else 0.0)), 0.1))
     ax_alt.set(xlabel="time (s)", ylabel="altitude (ft)", title="Altitude vs. time")
     if len(set(cs[sel_run])) <= 24:

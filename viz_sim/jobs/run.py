@@ -124,12 +124,16 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
         if picture:
             import pyarrow.parquet as pq
 
-            from viz_sim.io.plots import run_figure
+            from viz_sim.io.plots import run_figure, weather_arrows
 
             cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
             table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
+            wind = None
+            if sim.config.weather is not None and table["t_s"]:  # the field at the median altitude flown, mid-run
+                wind = weather_arrows(sim.config.weather, table["lat_deg"], table["lon_deg"],
+                                      float(np.median(table["alt_ft"])), 0.5 * result.sim_s)
             run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
-                       f"separation, {summ['landed']} landed", out / "overview.png")
+                       f"separation, {summ['landed']} landed", out / "overview.png", wind=wind)
     where = ([f"{out}/"] if out is not None else []) + ([str(rrd)] if rrd is not None else [])
     compiling = f", {result.first_step_s:.0f} s of it compiling" if result.first_step_s > 2.0 else ""
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
