@@ -123,14 +123,15 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
 
 
-def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
+def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, weather=None):
     """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
-    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task)."""
+    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task).
+    ``weather``: the scenario's weather file as read already (in-process; a Dask task reads it)."""
     source = source if isinstance(source, Source) else Source.read(source)
     scn, bada = source.load(bada_dir)
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
-    sim = perturbed(build(scn, bada, n_reps=count), scn.stochastic, seed, range(start, start + count))
+    sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
     tally = FlightTally(sim)
     res = run(sim, observers=[tally])
     if res.interrupted:
@@ -213,14 +214,14 @@ def summarise(rows, name=None) -> dict:
     return out
 
 
-def _run_all(path, bada_dir, seed, runs, chunk, mix, client, bar):
+def _run_all(path, bada_dir, seed, runs, chunk, mix, client, bar, weather=None):
     """All chunks of one mix: rows sorted by replication, events, aircraft-steps. With a Dask
     ``client`` the chunks are tasks (retried twice); a chunk that still fails stops the study."""
     parts = chunks(runs, chunk)
     results = {}
     if client is None:
         for start, count in parts:
-            results[start] = run_chunk(path, bada_dir, seed, start, count, mix)
+            results[start] = run_chunk(path, bada_dir, seed, start, count, mix, weather)
             if bar is not None:
                 bar.update(count)
     else:
@@ -305,7 +306,7 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
     if mixes:
         named = named_mixes(mixes)
         variants = [scenario_with_mix(scn, bada, mix) for _name, mix in named]  # every mix checked first
-    load_weather(variants, bada)  # (the weather file checked before any replication flies)
+    wx = load_weather(variants, bada)  # (read once, before any replication flies; Dask workers read their own)
     client = cluster = None
     if scheduler is not None or workers is not None:
         from distributed import Client, LocalCluster
@@ -326,7 +327,7 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
     bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")
     try:
         for name, mix in named:
-            rows, events, k = _run_all(source, bada_dir, seed, runs, chunk, mix, client, bar)
+            rows, events, k = _run_all(source, bada_dir, seed, runs, chunk, mix, client, bar, wx)
             for r in rows:
                 r["mix"] = name or ""
             for e in events:

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from viz_sim.physics.atmosphere import pressure_altitude_of_s, pressure_s, std_temperature_s
-from viz_sim.physics.jit import jit
+from viz_sim.physics.jit import elementwise, jit
 from viz_sim.units import DEG
 
 RAD_TO_DEG = 1.0 / DEG
@@ -52,14 +52,6 @@ class WeatherGrid:
     data: np.ndarray  # (n_t, n_p, n_lat, n_lon, 3) float64
     hold_below_pa: float = 0.0
     source: dict | None = None  # what the reader says of it: file, engine, coverage (summary.json)
-
-    @property
-    def lat_deg(self) -> np.ndarray:
-        return self.lat0_deg + self.dlat_deg * np.arange(self.n_lat)
-
-    @property
-    def lon_deg(self) -> np.ndarray:
-        return self.lon0_deg + self.dlon_deg * np.arange(self.n_lon)
 
     def table(self) -> WeatherTable:
         """The grid as the step takes it (the data flat: the step computes its offsets)."""
@@ -235,15 +227,10 @@ def _weather_loop(lat, lon, h, t, wx, out):
 
 
 @jit
-def _std_temperature_p(p, out):
-    for i in range(p.size):
-        out[i] = std_temperature_s(pressure_altitude_of_s(p[i]))
-
-
-def std_temperature_at_pressure(p_pa) -> np.ndarray:
-    """The standard atmosphere's temperature (K) at pressures p (Pa): what a level's deviation is
+def std_temperature_at_pressure_s(p):
+    """The standard atmosphere's temperature (K) at pressure p (Pa): what a level's deviation is
     taken from."""
-    p = np.ascontiguousarray(p_pa, dtype=float).reshape(-1)
-    out = np.empty(p.size)
-    _std_temperature_p(p, out)
-    return out.reshape(np.shape(p_pa))
+    return std_temperature_s(pressure_altitude_of_s(p))
+
+
+std_temperature_at_pressure = elementwise(std_temperature_at_pressure_s)

@@ -109,28 +109,17 @@ def _name(ds, names, what, path) -> str:
                       field=names[0])
 
 
-def _uniform(values, name, path) -> float:
-    d = np.diff(values)
+def _grid_step(values, name, path, modulo: float | None = None) -> float:
+    """The step of a regular grid's coordinate values; with ``modulo`` (longitudes: 360) taken round
+    the circle, where one larger gap is allowed (a regional grid's east edge coming round to its west
+    edge: a region that crosses the 0/360 or -180/180 cut of its convention has its gap elsewhere)."""
     if values.size < 2:
-        raise VizSimError(f"one {name} only; need a grid of at least 2 x 2 points", file=str(path), field=name)
-    step = float(np.median(d))
-    if not np.allclose(d, step, rtol=1e-5, atol=1e-6):
-        raise VizSimError(f"not evenly spaced (steps {d.min():g} to {d.max():g} deg); expected a regular grid",
-                          file=str(path), field=name)
-    return step
-
-
-def _lon_step(lon, name, path) -> float:
-    """The longitude step of a regular grid taken modulo 360: even steps but for one gap at most
-    (where a regional grid's east edge comes round to its west edge; a region that crosses the
-    0/360 or -180/180 cut of its convention has its gap elsewhere)."""
-    if lon.size < 2:
-        raise VizSimError("one longitude only; need a grid of at least 2 x 2 points", file=str(path), field=name)
-    m = np.sort(np.mod(lon, 360.0))
-    d = np.diff(m)
+        raise VizSimError(f"one {name} value only; need a grid of at least 2 x 2 points", file=str(path), field=name)
+    d = np.diff(np.sort(values if modulo is None else np.mod(values, modulo)))
     step = float(np.median(d))
     uneven = ~np.isclose(d, step, rtol=1e-5, atol=1e-6)
-    if step <= 0 or uneven.sum() > 1 or (uneven.any() and d[uneven][0] < step):
+    gaps = 0 if modulo is None else 1
+    if step <= 0 or uneven.sum() > gaps or (uneven.any() and d[uneven][0] < step):
         raise VizSimError(f"not evenly spaced (steps {d.min():g} to {d.max():g} deg); expected a regular grid",
                           file=str(path), field=name)
     return step
@@ -200,7 +189,7 @@ def _read(ds, path, kind, need: WeatherNeed) -> WeatherGrid:
 
     # -- latitude: ascending, regular, covering the box
     lat_sorted = np.sort(lat_file)
-    dlat = _uniform(lat_sorted, lat_n, path)
+    dlat = _grid_step(lat_file, lat_n, path)
     b_lat0, b_lat1, b_lon0, b_lon1 = need.box
     if b_lat0 < lat_sorted[0] - 1e-9 or b_lat1 > lat_sorted[-1] + 1e-9:
         raise fail(f"covers {lat_sorted[0]:g} to {lat_sorted[-1]:g} deg; the scenario needs {b_lat0:.2f} to "
@@ -210,7 +199,7 @@ def _read(ds, path, kind, need: WeatherNeed) -> WeatherGrid:
 
     # -- longitude, taken modulo 360 east of the box's west edge less a cell
     lon_sorted = np.sort(lon_file)
-    dlon = _lon_step(lon_file, lon_n, path)
+    dlon = _grid_step(lon_file, lon_n, path, modulo=360.0)
     west = min(r_lon0, b_lon0) - dlon
     rel = np.mod(lon_file - west, 360.0)
     span = max(r_lon1, b_lon1) + dlon - west
@@ -260,6 +249,7 @@ def _read(ds, path, kind, need: WeatherNeed) -> WeatherGrid:
     # -- load just that, as (time, level, lat, lon) in ascending order
     out = np.empty((t_need.size, p_need.size, lat_keep.size, lon_sel.size, 3))
     lat_order = np.argsort(lat_file[lat_keep], kind="stable")
+    lat_vals = lat_file[lat_keep][lat_order]
     lev_order = np.argsort(p_file[lev_sel], kind="stable")
     t_order = np.argsort(t_file[t_sel], kind="stable")
     lon_sorted_idx = np.sort(lon_sel)
@@ -269,8 +259,8 @@ def _read(ds, path, kind, need: WeatherNeed) -> WeatherGrid:
         index = {lat_n: lat_keep, lon_n: lon_sorted_idx, lev_n: lev_sel}
         if t_dim is not None:
             index[t_dim] = t_sel
-        a = a.isel(index).squeeze(drop=True) if a.ndim > 4 else a.isel(index)
         dims = ([t_dim] if t_dim is not None else []) + [lev_n, lat_n, lon_n]
+        a = a.isel(index).squeeze([x for x in a.dims if x not in dims], drop=True)  # (size-1 extras only)
         vals = np.asarray(a.transpose(*dims).values, dtype=np.float64)
         if t_dim is None:
             vals = vals[None]
@@ -279,14 +269,13 @@ def _read(ds, path, kind, need: WeatherNeed) -> WeatherGrid:
         if bad.any():
             it, ik, ii, ij = (int(x[0]) for x in np.nonzero(bad))
             raise fail(f"{int(bad.sum()):,} NaN values where the scenario needs it, the first at "
-                       f"{_fmt_time(t_need[it])}, {_hpa(p_need[ik])}, {lat_file[lat_keep][lat_order][ii]:g} N "
+                       f"{_fmt_time(t_need[it])}, {_hpa(p_need[ik])}, {lat_vals[ii]:g} N "
                        f"{lon0 + ij * dlon:g} E", k)
         out[..., c] = vals
     lo, hi = float(out[..., DT].min()), float(out[..., DT].max())
     if lo < TEMPERATURE_RANGE_K[0] or hi > TEMPERATURE_RANGE_K[1]:
         raise fail(f"values {lo:.1f} to {hi:.1f} are not air temperatures in K (units say K)", "t")
     out[..., DT] -= std_temperature_at_pressure(p_need)[None, :, None, None]
-    lat_vals = lat_file[lat_keep][lat_order]
     t_s = (t_need - t0) / np.timedelta64(1, "s")
     source = {
         "file": path, "engine": kind,
