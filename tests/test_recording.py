@@ -38,6 +38,17 @@ def entity_rows(path, entity):
     return np.array(t), batches
 
 
+def recorded_callsigns(path, entity="/world/aircraft"):
+    """Class id -> callsign, from the aircraft's annotation context (its labels: "callsign type")."""
+    for ch in rc.RrdReader(path).stream():
+        if ch.entity_path == entity and ch.is_static:
+            rb = ch.to_record_batch()
+            if "AnnotationContext:context" in rb.schema.names:
+                ctx = rb.column("AnnotationContext:context").to_pylist()[-1][0]  # (the last row's one batch)
+                return {c["class_id"]: c["class_description"]["info"]["label"].split()[0] for c in ctx}
+    raise AssertionError("no annotation context")
+
+
 def verify(path):
     out = subprocess.run([rerun_executable(), "rrd", "verify", str(path)], capture_output=True, text=True,
                          check=False)
@@ -93,12 +104,13 @@ def test_aircraft_positions_are_the_simulated_ones(arrivals):
     origin = load_scenario_with_bada(ARRIVALS, None)[0].origin
     traj = pq.read_table(arrivals / "trajectories.parquet").to_pandas()
     traj = traj[traj.phase != "landed"]
+    callsigns = recorded_callsigns(arrivals / "a.rrd")
     t, batches = entity_rows(arrivals / "a.rrd", "/world/aircraft")
     rows = {}
     for rb in batches:
-        for ts, pos, lab in zip(rb.column("sim_time").to_pylist(), rb.column("Points3D:positions").to_pylist(),
-                                rb.column("Points3D:labels").to_pylist(), strict=True):
-            rows[ts.total_seconds()] = (np.array(pos), [x.split()[0] for x in lab])
+        for ts, pos, ids in zip(rb.column("sim_time").to_pylist(), rb.column("Points3D:positions").to_pylist(),
+                                rb.column("Points3D:class_ids").to_pylist(), strict=True):
+            rows[ts.total_seconds()] = (np.array(pos), [callsigns[k] for k in ids])
     at = traj[traj.t_s == 900.0]
     pos, calls = rows[900.0]
     assert sorted(calls) == sorted(at.callsign)  # the flying aircraft, no more, no fewer

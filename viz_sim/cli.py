@@ -29,6 +29,26 @@ WEATHER = click.option(
 )
 
 
+
+def view_options(fn):
+    """The recording's look (--labels, --colour-by, --plots, --follow), handed to the command as one
+    ``view`` dict of :class:`~viz_sim.io.rerun_out.RecordTo` fields."""
+    import functools
+
+    @click.option("--labels", type=click.Choice(["full", "callsign", "none"]), default="full", show_default=True,
+                  help="The aircraft's data blocks: callsign type / level trend ground speed, the callsign, or none.")
+    @click.option("--colour-by", "colour_by", type=click.Choice(["type", "altitude"]), default="type",
+                  show_default=True, help="Colour aircraft and trails by type or by altitude.")
+    @click.option("--plots", "plots", type=click.Choice(["auto", "aircraft", "types"]), default="auto",
+                  show_default=True, help="Time series per aircraft, or per type (median, 5-95 %%); auto: per "
+                  "aircraft up to 100 aircraft.")
+    @click.option("--follow", default=None, metavar="CALLSIGN", help="Add a 3D view that tracks this flight.")
+    @functools.wraps(fn)
+    def wrapped(*args, labels, colour_by, plots, follow, **kwargs):
+        return fn(*args, view={"labels": labels, "colour_by": colour_by, "plots": plots, "follow": follow}, **kwargs)
+    return wrapped
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="viz-sim")
 def cli() -> None:
@@ -212,13 +232,14 @@ def validate_cmd(scenario_file, bada_dir) -> None:
               help="Record every K-th step in the Rerun recording (decimation for long runs).")
 @click.option("--vz-scale", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
               help="Vertical exaggeration of the 3D view.")
+@view_options
 @BADA_DIR
 @WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
 @click.option("--png/--no-png", "picture", default=True, show_default=True,
               help="Also draw DIR/overview.png (tracks and altitude vs time).")
 def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr, no_record,
-            record_every, vz_scale, bada_dir, weather, progress, picture) -> None:
+            record_every, vz_scale, bada_dir, weather, progress, picture, view) -> None:
     """Fly a scenario; record it for the Rerun viewer and/or write its tables.
 
     With none of --save/--spawn/--serve/--connect the recording is saved as <scenario>.rrd (in
@@ -241,7 +262,7 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
         if save_path is not None and Path(save_path).suffix != ".rrd":
             raise VizSimError(f"expected a path ending in .rrd, got {save_path}", field="--save")
         record = RecordTo(save=None if save_path is None else Path(save_path), spawn=spawn, serve=serve,
-                          connect=connect_addr, every=record_every, vz_scale=vz_scale)
+                          connect=connect_addr, every=record_every, vz_scale=vz_scale, **view)
     code = run_scenario(scenario_file, out_dir, every=every, bada_dir=bada_dir, progress=progress,
                         echo=click.echo, picture=picture, record=record, weather=weather)
     if code:
@@ -257,16 +278,17 @@ def run_cmd(scenario_file, out_dir, every, save_path, spawn, serve, connect_addr
               help="Save one Rerun recording per mix in this .rrd file.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for compare.csv and compare.png.")
+@view_options
 @BADA_DIR
 @WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, weather, progress) -> None:
+def compare_cmd(scenario_file, mixes, save_path, out_dir, bada_dir, weather, progress, view) -> None:
     """Fly the same traffic sample (the scenario's fleet) under several fleet mixes and compare
     losses of separation, conflicts, closest approach and times to cruise and to land."""
     from viz_sim.jobs.compare import compare
 
     compare(scenario_file, mixes, save=save_path, out_dir=out_dir, bada_dir=bada_dir, progress=progress,
-            echo=click.echo, weather=weather)
+            echo=click.echo, weather=weather, view=view)
 
 
 @cli.command("tracks-to-scenario")
@@ -308,11 +330,12 @@ def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, toler
               help="As for tracks-to-scenario.")
 @click.option("--dt", "dt_s", type=click.FloatRange(min=0.1, max=60.0), default=1.0, show_default=True,
               help="The replay's clock without twins, s (with twins: the scenario's step).")
+@view_options
 @BADA_DIR
 @WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
 def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, dt_s, bada_dir, weather,
-               progress) -> None:
+               progress, view) -> None:
     """Replay recorded flights in Rerun (real/, with separation alerts) and, with --fly or
     --scenario, their simulated twins (sim/) and the errors between them."""
     from viz_sim.jobs.replay import replay
@@ -323,7 +346,7 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
         raise VizSimError("expected --save OUT.rrd or --out DIR (where the recording goes)", field="--save")
     rep = replay(tracks, scenario=scenario_file, fly=fly, save=save_path, out_dir=out_dir, types=types,
                  runways=runways, bada_dir=bada_dir, dt_s=dt_s, progress=progress, echo=click.echo,
-                 weather=weather)
+                 weather=weather, view=view)
     line = (f"{rep['flights']} real flights: {rep['real_losses_of_separation']} losses of separation, "
             f"{rep['real_predicted_conflicts']} predicted conflicts")
     if "twins_compared" in rep:
@@ -347,11 +370,12 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
               help="Record the K replications of smallest minimum separation to DIR/worst-<i>.rrd.")
 @click.option("--chunk", type=click.IntRange(min=1), default=250, show_default=True,
               help="Replications per batch of arrays (memory bound).")
+@view_options
 @BADA_DIR
 @WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
 def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir, record_worst, chunk,
-                   bada_dir, weather, progress) -> None:
+                   bada_dir, weather, progress, view) -> None:
     """Stochastic replications of a scenario: rates of losses of separation with confidence intervals."""
     from viz_sim.jobs.montecarlo import montecarlo
 
@@ -361,7 +385,7 @@ def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir
         raise VizSimError("--record-worst needs --out DIR", field="--record-worst")
     montecarlo(scenario_file, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler,
                out_dir=out_dir, record_worst=record_worst, chunk=chunk, bada_dir=bada_dir, progress=progress,
-               echo=click.echo, weather=weather)
+               echo=click.echo, weather=weather, view=view)
 
 
 @cli.command("snapshot")

@@ -14,7 +14,6 @@ from urllib.parse import quote
 
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path
-from viz_sim.io.extent import traffic_extent_m
 
 DEFAULT_CONNECT = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT, SERVE_PORT, WEB_PORT = 9876, 9877, 9090
@@ -31,6 +30,20 @@ class RecordTo:
     connect: str | None = None
     every: int = 1
     vz_scale: float = 1.0
+    labels: str = "full"  # the data blocks: full, callsign or none
+    colour_by: str = "type"  # or altitude
+    plots: str = "auto"  # per aircraft up to PLOT_AIRCRAFT_MAX, else per type; aircraft; types
+    follow: str | None = None  # a callsign the follow view tracks
+
+    @property
+    def live(self) -> bool:
+        """A viewer watches as it goes (its camera is the user's once the run has started)."""
+        return self.spawn or self.serve or self.connect is not None
+
+    def recorder_options(self) -> dict:
+        """The :class:`~viz_sim.io.rerun_sink.RerunRecorder` keywords these destinations ask for."""
+        return {"every": self.every, "vz_scale": self.vz_scale, "labels": self.labels, "colour_by": self.colour_by,
+                "plot_mode": self.plots, "follow": self.follow}
 
 
 def rerun_executable() -> str:
@@ -53,16 +66,20 @@ class Recording:
     :meth:`abort` (an error) it is removed.
     """
 
-    def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None, blueprint=None):
+    def __init__(self, sim, to: RecordTo, echo=print, recording_name: str | None = None, layout=None):
+        """``layout``: frame -> blueprint (default: :func:`~viz_sim.io.rerun_layout.blueprint` over
+        the scenario's duration), sent now for the scenario's box and again by :meth:`reframe`."""
         import rerun as rr
 
-        from viz_sim.io.rerun_sink import blueprint as blueprint_of
+        from viz_sim.io.rerun_layout import blueprint
+        from viz_sim.io.rerun_sink import traffic_frame
 
         self.to, self.echo = to, echo
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
         self.rec.send_recording_name(recording_name or sim.scenario.name)
-        self.blueprint = blueprint if blueprint is not None else \
-            blueprint_of(traffic_extent_m(sim), sim.scenario.duration_s)
+        self.layout = layout if layout is not None else \
+            (lambda frame: blueprint(frame, sim.scenario.duration_s, follow=to.follow))
+        self.blueprint = self.layout(traffic_frame(sim))
         sinks = []
         self._ctx = None
         if to.save is not None:  # written under a temporary name beside the target (atomic_path)
@@ -84,6 +101,12 @@ class Recording:
         if self.url is not None:
             rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=self.url)
             echo(f"web viewer: http://127.0.0.1:{WEB_PORT}/?url={quote(self.url, safe='')}")
+
+    def reframe(self, frame) -> None:
+        """Open the views on ``frame`` (the box the traffic flew in), for a recording written to a
+        file only: a live viewer keeps the camera its user has."""
+        if not self.to.live:
+            self.rec.send_blueprint(self.layout(frame), make_active=True, make_default=True)
 
     def close(self) -> Path | None:
         """Flush every destination; rename the file into place. Returns the file's path."""

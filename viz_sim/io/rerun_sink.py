@@ -38,38 +38,48 @@ from collections import Counter
 
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
-from pyproj import Geod
 
 from viz_sim import units
-from viz_sim.io.extent import traffic_extent_m
+from viz_sim.errors import VizSimError
+from viz_sim.io.datablock import TRANSITION_FT, data_blocks, declutter, level_text, priority
+from viz_sim.io.extent import traffic_en, traffic_extent_m
+from viz_sim.io.ground import ground_provenance
+from viz_sim.io.rerun_context import log_context
+from viz_sim.io.rerun_layout import TIMELINE, UTC_TIMELINE, Frame
 from viz_sim.io.tables import alert_rows
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import enu
 from viz_sim.sim.guidance import along_track_wind
-from viz_sim.sim.state import LANDED
+from viz_sim.sim.state import LANDED, PHASE_NAMES
 
-TIMELINE = "sim_time"
-UTC_TIMELINE = "utc"
 LOS_RGBA = (230, 30, 30, 255)
 PREDICTED_RGBA = (255, 150, 0, 255)
-TRAIL_WINDOW_S = 600.0  # trails show the last 10 minutes
+ZONE_ALPHA = 60  # the protected zones' opacity (of 255): a see-through fill with its rims drawn
 #: distinct, colour-blind-friendly type colours (Okabe-Ito, then Tableau), cycled by type
 PALETTE = [(0, 114, 178), (0, 158, 115), (204, 121, 167), (86, 180, 233), (240, 228, 66),
            (148, 103, 189), (140, 86, 75), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
-VIEW_3D, VIEW_PLAN, VIEW_MAP = "3D airspace", "Plan (top-down)", "Map"
-VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
-VIEW_FUEL, VIEW_MASS, VIEW_WIND = "Fuel flow (kg/s)", "Mass (kg)", "Tailwind (kt)"
 #: the time-series plots under plots/ (converted in :meth:`flush`); "tailwind": the wind along the
 #: track, kt (negative: a headwind)
 PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass", "tailwind")
+#: ``--plots auto``: one series per aircraft up to this many aircraft in the recording, above it
+#: per type the median and the 5-95 % band (a legend of hundreds of series is unreadable, and the
+#: plots were most of a large recording)
+PLOT_AIRCRAFT_MAX = 100
+PLOT_MODES = ("auto", "aircraft", "types")
+COLOUR_MODES = ("type", "altitude")
+#: ``--colour-by altitude``: matplotlib's turbo over 0 ft .. ALT_COLOUR_TOP_FT
+ALT_COLOUR_TOP_FT = 40000.0
+#: the flight strips list at most this many aircraft (alerts first, then the lowest), and above
+#: STRIPS_EVERY_N aircraft they are written every STRIPS_EVERY_S instead of every recorded step
+STRIPS_MAX_ROWS, STRIPS_EVERY_N, STRIPS_EVERY_S = 60, 200, 10.0
+#: a chunk is sent when it holds this many aircraft-steps (memory stays bounded for large fleets)
+CHUNK_ROWS = 2_000_000
 #: a wind arrow is the way the air moves in a time that draws a 100 kt wind a tenth of the traffic
 #: area's half-width long (rounded to whole minutes)
 WIND_ARROW_FRACTION, WIND_ARROW_REF_MS = 0.1, 100.0 * units.KT
 WIND_RGBA = (90, 170, 255, 200)
-RUNWAY_LENGTH_M = 3000.0  # drawn length of every runway (the scenario gives thresholds only)
-FINAL_NM = 10.0  # drawn length of the final approach course
-WGS84 = Geod(ellps="WGS84")
+DROP_ALPHA = 110  # the drop lines' opacity
+COARSE_PX, COARSE_SPEED_MS = 2.0, 250.0  # (see RerunRecorder.coarse_every)
 
 
 def wind_arrow_s(extent_m: float) -> float:
@@ -89,84 +99,6 @@ def _shade(rgb, k, n):
     return tuple(int(round(255 * c)) for c in colorsys.hls_to_rgb(h, l2, s))
 
 
-def blueprint(extent_m: float, duration_s: float) -> rrb.Blueprint:
-    """The default layout: 3D, plan and map views in tabs beside the plots in tabs, the alert log
-    below, the summary, and the time panel on ``sim_time``. ``extent_m``: half-width of the
-    traffic area (sets the eyes); ``duration_s``: the plots' time axis spans the whole run."""
-    trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
-                                 end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
-    eye_h = 3.0 * max(extent_m, 1000.0) + 13000.0  # the traffic area in view, above FL430
-    eye_3d = 1.0 * max(extent_m, 1000.0)  # oblique, from the south-west
-    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
-                                                  end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
-    spatial = rrb.Tabs(
-        rrb.Spatial3DView(name=VIEW_3D, origin="/world", overrides={"world/trails": trail},
-                          eye_controls=rrb.EyeControls3D(position=(-0.45 * eye_3d, -0.85 * eye_3d, 0.4 * eye_3d),
-                                                         look_target=(0.0, 0.0, 0.0), eye_up=(0.0, 0.0, 1.0))),
-        rrb.Spatial3DView(name=VIEW_PLAN, origin="/world", overrides={"world/trails": trail},
-                          eye_controls=rrb.EyeControls3D(position=(0.0, 0.0, eye_h), look_target=(0.0, 0.0, 0.0),
-                                                         eye_up=(0.0, 1.0, 0.0))),
-        rrb.MapView(name=VIEW_MAP, origin="/map", overrides={"map/trails": trail}),
-    )
-    plots = rrb.Tabs(
-        rrb.TimeSeriesView(name=VIEW_ALT, origin="/plots/altitude", axis_x=whole),
-        rrb.TimeSeriesView(name=VIEW_VV, origin="/plots/vv", axis_x=whole),
-        rrb.TimeSeriesView(name=VIEW_AV, origin="/plots/av", axis_x=whole),
-        rrb.TimeSeriesView(name=VIEW_FUEL, origin="/plots/fuel_flow", axis_x=whole),
-        rrb.TimeSeriesView(name=VIEW_MASS, origin="/plots/mass", axis_x=whole),
-        rrb.TimeSeriesView(name=VIEW_WIND, origin="/plots/tailwind", axis_x=whole),
-    )
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(spatial, rrb.TextLogView(name=VIEW_ALERTS, origin="/alerts"), row_shares=[3, 1]),
-            rrb.Vertical(plots, rrb.TextDocumentView(name="Scenario", origin="/summary"), row_shares=[3, 1]),
-            column_shares=[3, 2],
-        ),
-        rrb.TimePanel(timeline=TIMELINE),
-        collapse_panels=False,
-    )
-
-
-def replay_blueprint(extent_m: float, duration_s: float, prefixes=("real", "sim")) -> rrb.Blueprint:
-    """:func:`blueprint`'s layout over several recorders' entities (``<prefix>/world/...``), the
-    flights of each prefix together in every view, and a tab of the per-flight errors."""
-    trail = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_WINDOW_S),
-                                 end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.0))
-    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
-                                                  end=rrb.TimeRangeBoundary.absolute(seconds=float(duration_s))))
-    eye_h = 3.0 * max(extent_m, 1000.0) + 13000.0
-
-    def under(path):
-        return [f"/{p}/{path}/**" for p in prefixes]
-
-    spatial = rrb.Tabs(
-        rrb.Spatial3DView(name=VIEW_3D, origin="/", contents=under("world"),
-                          overrides={f"{p}/world/trails": trail for p in prefixes}),
-        rrb.Spatial3DView(name=VIEW_PLAN, origin="/", contents=under("world"),
-                          overrides={f"{p}/world/trails": trail for p in prefixes},
-                          eye_controls=rrb.EyeControls3D(position=(0.0, 0.0, eye_h), look_target=(0.0, 0.0, 0.0),
-                                                         eye_up=(0.0, 1.0, 0.0))),
-        rrb.MapView(name=VIEW_MAP, origin="/", contents=under("map"),
-                    overrides={f"{p}/map/trails": trail for p in prefixes}),
-    )
-    plots = rrb.Tabs(*(rrb.TimeSeriesView(name=name, origin="/", contents=under(f"plots/{plot}"), axis_x=whole)
-                       for name, plot in ((VIEW_ALT, "altitude"), (VIEW_VV, "vv"), (VIEW_AV, "av"),
-                                          (VIEW_FUEL, "fuel_flow"), (VIEW_MASS, "mass"),
-                                          (VIEW_WIND, "tailwind"))),
-                     rrb.TimeSeriesView(name="Errors", origin="/errors", axis_x=whole))
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(spatial, rrb.TextLogView(name=VIEW_ALERTS, origin="/",
-                                                  contents=[f"/{p}/alerts" for p in prefixes]), row_shares=[3, 1]),
-            rrb.Vertical(plots, rrb.TextDocumentView(name="Scenario", origin=f"/{prefixes[0]}/summary"),
-                         row_shares=[3, 1]),
-            column_shares=[3, 2],
-        ),
-        rrb.TimePanel(timeline=TIMELINE),
-        collapse_panels=False,
-    )
-
-
 def _wind_text(sim) -> str:
     scn, wx = sim.scenario, getattr(sim.config, "weather", None)
     arrows = f"; the arrows at the aircraft: where the air goes in {wind_arrow_s(traffic_extent_m(sim)) / 60:.0f} min"
@@ -183,7 +115,7 @@ def _wind_text(sim) -> str:
             f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt" + arrows)
 
 
-def summary_markdown(sim, state=None, sel=None) -> str:
+def summary_markdown(sim, state=None, sel=None, colour_by: str = "type") -> str:
     """The scenario as a short Markdown document; with the final ``state``, the fuel and CO2 of its
     aircraft ``sel`` (default: replication 0)."""
     scn = sim.scenario
@@ -199,7 +131,21 @@ def summary_markdown(sim, state=None, sel=None) -> str:
              f"dT_ISA {scn.dt_isa_k:+g} K",
              "* wind: " + _wind_text(sim),
              f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}",
-             "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)")]
+             "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)"),
+             "", "## Reading the picture", "",
+             "* data block: `callsign type` over `level trend speed`: `085↓ 210` is FL085 descending at 210 kt "
+             f"ground speed (`A045`: 4,500 ft, below the {TRANSITION_FT:,.0f} ft transition altitude)",
+             "* where labels would overlap, the aircraft in alert, else the lowest, keeps its label and shows "
+             "`+k` for the k it hides; hover or click an aircraft for its type, phase, mass, fuel flow and Vv",
+             "* colour: " + ("the aircraft's type (red: loss of separation, orange: predicted conflict)"
+                             if colour_by == "type" else
+                             f"altitude, matplotlib's turbo from 0 ft (dark blue) to {ALT_COLOUR_TOP_FT:,.0f} ft "
+                             "(red); alerts red and orange"),
+             "* under the aircraft: drop lines to the ground; translucent cylinders: the protected zones "
+             "(horizontal minimum's radius, vertical minimum's half-height) of the aircraft in alert; orange "
+             "dots joined: where a predicted conflict's pair will be at its closest approach",
+             f"* ground: {ground_provenance()}; range rings every 10 NM about the origin; runways with their "
+             "extended centrelines, a tick every NM"]
     if state is not None:
         sel = np.flatnonzero(np.asarray(sim.setup.rep) == 0) if sel is None else sel
         burnt = np.asarray(state.fuel_burnt)[sel]
@@ -213,18 +159,103 @@ def summary_markdown(sim, state=None, sel=None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def traffic_frame(sim, vz_scale: float = 1.0) -> Frame:
+    """The box the cameras open on before anything has flown: where the scenario's flights start,
+    their waypoints, the fixes and the runways with their finals."""
+    e, n = traffic_en(sim, finals=False)  # (a final's far end is often empty: the box the traffic fills)
+    return Frame.of_points(e, n)
+
+
+def altitude_colours(alt_ft) -> np.ndarray:
+    """RGBA (uint8) of altitudes on matplotlib's turbo colour map, 0 ft to ALT_COLOUR_TOP_FT."""
+    from matplotlib import colormaps
+
+    x = np.clip(np.asarray(alt_ft, dtype=float) / ALT_COLOUR_TOP_FT, 0.0, 1.0)
+    return (colormaps["turbo"](x) * 255.0).round().astype(np.uint8)
+
+
+def row_percentiles(vals, qs) -> np.ndarray:
+    """Per row of ``vals`` (T, m) the percentiles ``qs`` of its finite values (numpy's default
+    linear interpolation, as ``np.nanpercentile``), NaN for a row without any: (T, len(qs))."""
+    v = np.sort(np.asarray(vals, dtype=np.float64), axis=1)  # (NaN sorts last)
+    k = np.isfinite(v).sum(axis=1)
+    out = np.full((v.shape[0], len(qs)), np.nan)
+    ok = k > 0
+    rows = np.flatnonzero(ok)
+    for c, q in enumerate(qs):
+        x = (k[ok] - 1) * (q / 100.0)
+        lo = np.floor(x).astype(np.int64)
+        hi = np.minimum(lo + 1, k[ok] - 1)
+        out[ok, c] = v[rows, lo] + (v[rows, hi] - v[rows, lo]) * (x - lo)
+    return out.astype(np.float32)
+
+
+def _any_columns(counts, **fields) -> list:
+    """Rerun component columns of named values (what the viewer shows on hovering an instance),
+    ``counts[r]`` of them at row r: built as arrow list arrays in one go (``rr.AnyValues.columns``
+    converts element by element)."""
+    import pyarrow as pa
+
+    offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+    return [rr.ComponentColumn(name, _ArrowBatch(name, v if isinstance(v, pa.Array) else pa.array(v)),
+                               offsets=offsets) for name, v in fields.items()]
+
+
+def segments_column(a, b, counts):
+    """LineStrips3D's strips as a column of two-point strips from ``a`` to ``b`` ((k, 3) each),
+    ``counts[r]`` of them at row r, built as one arrow array (Rerun's converter loops per strip)."""
+    import pyarrow as pa
+
+    k = a.shape[0]
+    pts = np.stack([a, b], axis=1).astype(np.float32).reshape(-1)
+    point = pa.list_(pa.field("item", pa.float32(), nullable=False), 3)
+    inner = pa.FixedSizeListArray.from_arrays(pa.array(pts), type=point)
+    strips = pa.ListArray.from_arrays(pa.array(np.arange(0, 2 * k + 1, 2, dtype=np.int32)), inner,
+                                      type=pa.list_(pa.field("item", point, nullable=False)))
+    offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+    return rr.ComponentColumn(rr.LineStrips3D.descriptor_strips(),
+                              _ArrowBatch(rr.LineStrips3D.descriptor_strips(), strips), offsets=offsets)
+
+
+class _ArrowBatch:
+    """An arrow array as a Rerun component batch (no conversion on the way)."""
+
+    def __init__(self, name, array):
+        self.descriptor = rr.ComponentDescriptor(name) if isinstance(name, str) else name
+        self.array = array
+
+    def component_descriptor(self):
+        return self.descriptor
+
+    def as_arrow_array(self):
+        return self.array
+
+
+def _cells(values, fmt: str) -> list[str]:
+    """Table cells of numbers, a dash where there is none (NaN: a real flight's IAS or fuel)."""
+    return [fmt.format(v) if np.isfinite(v) else "—" for v in np.asarray(values, dtype=float)]
+
+
 class RerunRecorder:
     """A run observer: ``recorder(state, monitor)`` each step, then :meth:`finish`.
 
     ``rec``: the :class:`rerun.RecordingStream` (its sinks: a file, a viewer, ...). ``every``:
     record every K-th step. ``rep``: the replication recorded (a run has one). ``prefix``: the
-    entities go under it (``real``, ``sim``: :func:`replay_blueprint`); ``colour``: one colour for
-    every aircraft instead of the type colours; ``plots``: which of :data:`PLOTS` to draw.
+    entities go under it (``real``, ``sim``: a replay); ``colour``: one colour for every aircraft
+    instead of the type colours; ``plots``: which of :data:`PLOTS` to draw. ``labels``: the data
+    blocks (``full``, ``callsign``, ``none``); ``colour_by``: ``type`` or ``altitude``;
+    ``plot_mode``: :data:`PLOT_MODES`; ``follow``: a callsign the follow view tracks;
+    ``transition_ft``: the data blocks' transition altitude; ``ground``: draw the Natural Earth layer;
+    ``frame``: the box the traffic is expected in (default: the scenario's, :func:`traffic_frame`).
+    :attr:`frame` is the box the recorded aircraft flew in (for :meth:`Recording.reframe`).
     """
 
     def __init__(self, sim, rec: rr.RecordingStream, *, every: int = 1, chunk_s: float = 300.0,
                  vz_scale: float = 1.0, trail_s: float = 10.0, rep: int = 0, prefix: str = "",
-                 colour: tuple[int, int, int] | None = None, plots: tuple[str, ...] = PLOTS):
+                 colour: tuple[int, int, int] | None = None, plots: tuple[str, ...] = PLOTS,
+                 labels: str = "full", colour_by: str = "type", plot_mode: str = "auto",
+                 follow: str | None = None, transition_ft: float = TRANSITION_FT, ground: bool = True,
+                 frame: Frame | None = None):
         if not vz_scale > 0:
             raise ValueError(f"vz_scale must be positive, got {vz_scale}")
         self.sim, self.rec = sim, rec
@@ -237,95 +268,130 @@ class RerunRecorder:
         self.arrow_s = wind_arrow_s(traffic_extent_m(sim)) if self.wind else 0.0
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
-        self.trail_every = max(int(round(trail_s / (sim.config.dt * self.every))), 1)
+        self.dt_rec = sim.config.dt * self.every
+        self.trail_every = max(int(round(trail_s / self.dt_rec)), 1)
         self.sel = np.flatnonzero(np.asarray(sim.setup.rep) == rep)
+        contiguous = self.sel.size and self.sel[-1] - self.sel[0] + 1 == self.sel.size
+        #: how a state's arrays are cut to the recorded aircraft (a slice copies least)
+        self._cut = slice(int(self.sel[0]), int(self.sel[-1]) + 1) if contiguous else self.sel
         n = sim.n_per_rep
         local = np.asarray(sim.setup.ac_id)[self.sel] % n
         self.callsigns = [sim.callsigns[k] for k in local]
         self.types = [sim.types[k] for k in local]
+        m = len(self.callsigns)
         self.pos_of = np.full(len(sim.setup.rep), -1)
         self.pos_of[self.sel] = np.arange(self.sel.size)
         colours = type_colours(self.types) if colour is None else {t: colour for t in self.types}
-        self.rgba = np.array([(*colours[t], 255) for t in self.types], dtype=np.uint8)
-        self.labels = np.array([f"{c} {t}" for c, t in zip(self.callsigns, self.types, strict=True)])
-        self.groups = {t: np.flatnonzero(np.array(self.types) == t) for t in sorted(set(self.types))}
+        self.rgba = np.array([(*colours[t], 255) for t in self.types], dtype=np.uint8).reshape(-1, 4)
+        self.label_mode, self.colour_by, self.transition_ft = labels, colour_by, float(transition_ft)
+        self.head = np.array([f"{c} {t}" if labels == "full" else c
+                              for c, t in zip(self.callsigns, self.types, strict=True)], dtype=object)
+        self.type_arr = np.array(self.types, dtype=object)
+        self.callsign_arr = np.array(self.callsigns, dtype=object)
+        self.groups = {t: np.flatnonzero(self.type_arr == t) for t in sorted(set(self.types))}
+        self.per_aircraft = plot_mode == "aircraft" or (plot_mode == "auto" and m <= PLOT_AIRCRAFT_MAX)
+        self.follow = None
+        if follow is not None:
+            if follow not in self.callsigns:
+                near = ", ".join(sorted(self.callsigns)[:8]) + (", ..." if m > 8 else "")
+                raise VizSimError(f"no flight with callsign {follow!r}; expected one of {near}", field="--follow")
+            self.follow = self.callsigns.index(follow)
+        sep = sim.scenario.separation
+        self.h_sep, self.v_sep = float(sep.horizontal_m), float(sep.vertical_m)
         o = sim.scenario.origin
         self.lat0, self.lon0 = np.radians(o.lat_deg), np.radians(o.lon_deg)
         self.t0 = sim.scenario.start
+        self.frame0 = frame if frame is not None else traffic_frame(sim)
+        #: a label's box on the ground at the default plan camera (m): the declutter rule's scale
+        from viz_sim.io.datablock import LABEL_H_PX, LABEL_W_PX
+
+        mpp = self.frame0.m_per_px()
+        self.label_box = (LABEL_W_PX * mpp, LABEL_H_PX * mpp)
+        self.strips_every = 1 if m <= STRIPS_EVERY_N else max(int(round(STRIPS_EVERY_S / self.dt_rec)), 1)
+        #: the drop lines, the map's points and the declutter decisions are renewed every
+        #: coarse_every-th recorded step: as often as an airliner (250 m/s) moves COARSE_PX pixels
+        #: at the default plan camera (every step in a terminal area; every ~15 s over a continent)
+        self.coarse_every = max(int(COARSE_PX * mpp / (COARSE_SPEED_MS * self.dt_rec)), 1)
+        self._hidden_last = np.zeros(m, np.int64)
+        #: the aircraft's class ids (their index here): hovering one shows its class, "callsign type"
+        self.classes = m <= np.iinfo(np.uint16).max
         self.k = 0
         self.n_steps = 0
         self._mark = 0
         self.last = None
+        self._seen = [np.inf, -np.inf, np.inf, -np.inf, 0.0]  # e0, e1, n0, n1, top of what was recorded
         self._logged = set()  # (kind, callsign_a, callsign_b, start_s, end_s) sent
         self._reset()
-        self._static(colours)
+        self._static(colours, ground)
+
+    @staticmethod
+    def phase_dict(codes):
+        """Phase codes as an arrow dictionary array of their names (one byte per aircraft-step)."""
+        import pyarrow as pa
+
+        return pa.DictionaryArray.from_arrays(pa.array(np.asarray(codes, dtype=np.int8)), pa.array(PHASE_NAMES))
+
+    @property
+    def frame(self) -> Frame:
+        """The box the recorded aircraft flew in, with the runways and fixes (before anything was
+        recorded: the scenario's)."""
+        e0, e1, n0, n1, top = self._seen
+        if not np.isfinite(e0):
+            return self.frame0
+        return Frame(e0, e1, n0, n1, top).union(self.frame0)
 
     # ------------------------------------------------------------------ static content
-    def _static(self, colours) -> None:
-        rec, sim = self.rec, self.sim
-        rec.log(self.p + "summary", rr.TextDocument(summary_markdown(sim), media_type=rr.MediaType.MARKDOWN),
+    def _static(self, colours, ground) -> None:
+        rec, sim, p = self.rec, self.sim, self.p
+        rec.log(p + "summary", rr.TextDocument(summary_markdown(sim, colour_by=self.colour_by),
+                                               media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log(p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
                 static=True)
-        rec.log(self.p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
-                static=True)
-        rec.log(self.p + "world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
-        rec.log(self.p + "map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
-        rec.log(self.p + "map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        if self.classes:
+            rec.log(p + "world/aircraft", rr.AnnotationContext([
+                rr.ClassDescription(info=rr.AnnotationInfo(id=k, label=f"{c} {t}", color=tuple(self.rgba[k, :3])))
+                for k, (c, t) in enumerate(zip(self.callsigns, self.types, strict=True))]), static=True)
+        rec.log(p + "world/trails", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        rec.log(p + "world/drop", rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(0.6)), static=True)
+        rec.log(p + "map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
+        rec.log(p + "map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
+        if self.follow is not None:
+            rec.log(p + "world/follow", rr.Points3D.from_fields(radii=rr.Radius.ui_points(9.0), show_labels=True),
+                    static=True)
         if self.wind:
-            rec.log(self.p + "world/wind", rr.Arrows3D.from_fields(colors=WIND_RGBA, radii=rr.Radius.ui_points(1.5)),
+            rec.log(p + "world/wind", rr.Arrows3D.from_fields(colors=WIND_RGBA, radii=rr.Radius.ui_points(1.5)),
                     static=True)
         for kind, rgba in (("los", LOS_RGBA), ("predicted", PREDICTED_RGBA)):
-            rec.log(self.p + f"world/alerts/{kind}",
+            rec.log(p + f"world/alerts/{kind}",
                     rr.LineStrips3D.from_fields(colors=rgba, radii=rr.Radius.ui_points(2.0)), static=True)
+            rec.log(p + f"world/alerts/zones/{kind}",
+                    rr.Cylinders3D.from_fields(colors=(*rgba[:3], ZONE_ALPHA),
+                                               fill_mode="transparentfillmajorwireframe",
+                                               line_radii=rr.Radius.ui_points(0.8)), static=True)
+        rec.log(p + "world/alerts/cpa", rr.LineStrips3D.from_fields(colors=PREDICTED_RGBA,
+                                                                   radii=rr.Radius.ui_points(1.5)), static=True)
+        rec.log(p + "world/alerts/cpa/points", rr.Points3D.from_fields(colors=PREDICTED_RGBA,
+                                                                      radii=rr.Radius.ui_points(3.5)), static=True)
         for plot in self.plots:
             for t, idx in self.groups.items():
-                shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
-                rec.log(self.p + f"plots/{plot}/{t}",
-                        rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades), static=True)
-        self._runways_and_fixes()
-
-    def _runways_and_fixes(self) -> None:
-        rec, scn, su = self.rec, self.sim.scenario, self.sim.setup
-        if scn.runways:
-            lat, lon = np.asarray(su.rwy_lat, dtype=float), np.asarray(su.rwy_lon, dtype=float)
-            z, crs = np.asarray(su.rwy_elev) * self.vz_scale, np.asarray(su.rwy_course_true, dtype=float)
-
-            def along(d_m):  # the points d_m along each runway's course (the WGS-84 geodesic) from its threshold
-                lon2, lat2, _ = WGS84.fwd(np.degrees(lon), np.degrees(lat), np.degrees(crs), np.full(lat.shape, d_m))
-                return np.radians(np.asarray(lat2, dtype=float)), np.radians(np.asarray(lon2, dtype=float))
-
-            def local(la, lo):
-                e, n, _ = enu(la, lo, 0.0, self.lat0, self.lon0, 0.0)
-                return np.column_stack([e, n, z])
-
-            end, outer = along(RUNWAY_LENGTH_M), along(-FINAL_NM * units.NM)
-            p0 = local(lat, lon)
-            names = list(scn.runways)
-            rec.log(self.p + "world/runways", rr.LineStrips3D(np.stack([p0, local(*end)], axis=1), labels=names,
-                                                     colors=(230, 230, 230), radii=rr.Radius.ui_points(3.0)),
-                    static=True)
-            rec.log(self.p + "world/runways/final", rr.LineStrips3D(np.stack([local(*outer), p0], axis=1),
-                                                           colors=(120, 120, 120), radii=rr.Radius.ui_points(1.0)),
-                    static=True)
-            geo = np.degrees(np.stack([np.column_stack([lat, lon]), np.column_stack(end)], axis=1))
-            rec.log(self.p + "map/runways", rr.GeoLineStrings(lat_lon=geo, colors=(60, 60, 60),
-                                                     radii=rr.Radius.ui_points(3.0)), static=True)
-        if scn.fixes:
-            fx = list(scn.fixes.values())
-            flat = np.radians([f.lat_deg for f in fx])
-            flon = np.radians([f.lon_deg for f in fx])
-            e, n, _ = enu(flat, flon, 0.0, self.lat0, self.lon0, 0.0)
-            rec.log(self.p + "world/fixes", rr.Points3D(np.column_stack([e, n, np.zeros_like(e)]),
-                                               labels=[f.name for f in fx], colors=(170, 170, 170),
-                                               radii=rr.Radius.ui_points(3.0)), static=True)
-            rec.log(self.p + "map/fixes", rr.GeoPoints(lat_lon=np.column_stack([[f.lat_deg for f in fx],
-                                                                       [f.lon_deg for f in fx]]),
-                                              colors=(120, 120, 120), radii=rr.Radius.ui_points(3.0)),
-                    static=True)
+                if self.per_aircraft:
+                    shades = [_shade(colours[t], k, idx.size) for k in range(idx.size)]
+                    lines = rr.SeriesLines(names=[self.callsigns[k] for k in idx], colors=shades)
+                else:  # the median, and the 5 and 95 % percentiles thinner
+                    c = colours[t]
+                    lines = rr.SeriesLines(names=[f"{t} median", f"{t} 5 %", f"{t} 95 %"],
+                                           colors=[c, _shade(c, 0, 2), _shade(c, 1, 2)], widths=[2.0, 0.75, 0.75])
+                rec.log(p + f"plots/{plot}/{t}", lines, static=True)
+        log_context(rec, p, sim, self.frame0, self.vz_scale, ground=ground)
 
     # ------------------------------------------------------------------ per step
+    _FIELDS = ("lat", "lon", "h", "vv", "gs", "track_true", "ias", "hdg_mag", "phase", "mass", "fuel_flow",
+               "fuel_burnt")
+
     def _reset(self) -> None:
-        self.b = {k: [] for k in ("t", "active", "lat", "lon", "h", "vv", "av", "fuel_flow", "mass", "los",
-                                  "predicted", "wind_n", "wind_e", "track_true")}
+        self.b = {k: [] for k in ("t", "active", "los", "predicted", "t_cpa", "av", "wind_n", "wind_e",
+                                  *self._FIELDS)}
+        self._rows = 0
 
     def __call__(self, state, monitor=None) -> None:
         self.last = state
@@ -335,26 +401,39 @@ class RerunRecorder:
 
     def _add(self, st, monitor) -> None:
         """Keep this step's raw arrays (converted a chunk at a time in :meth:`flush`)."""
-        sel, b_ = self.sel, self.b
+        sel, b_ = self._cut, self.b
+        copy = isinstance(sel, slice)  # (a slice is a view of arrays the next step overwrites)
+
+        def take(a):
+            return a[sel].copy() if copy else a[sel]
+
         active = st.spawned[sel] & (st.phase[sel] != LANDED)
         for kind in ("los", "predicted"):
             pairs = getattr(monitor, f"now_{kind}", None) if monitor is not None else None
             if pairs is None or pairs[0].size == 0:
                 b_[kind].append(np.zeros((0, 2), np.int64))
+                if kind == "predicted":
+                    b_["t_cpa"].append(np.zeros(0))
                 continue
             i, j = self.pos_of[pairs[0]], self.pos_of[pairs[1]]
             ok = (i >= 0) & (j >= 0)
             b_[kind].append(np.column_stack([i[ok], j[ok]]))
+            if kind == "predicted":
+                t_cpa = getattr(monitor, "now_predicted_t_cpa", None)
+                b_["t_cpa"].append(np.asarray(t_cpa)[ok] if t_cpa is not None and len(t_cpa) == ok.size
+                                   else np.full(int(ok.sum()), st.t))
         b_["t"].append(st.t)
         b_["active"].append(active)
-        for k in ("lat", "lon", "h", "vv", "av", "fuel_flow", "mass"):
-            if k in ("lat", "lon", "h") or k in self.plots:  # (a plot's name is its state field, but altitude's)
-                b_[k].append(getattr(st, k)[sel])
+        for k in self._FIELDS:
+            b_[k].append(take(getattr(st, k)))
+        if "av" in self.plots:
+            b_["av"].append(take(st.av))
         if self.wind or "tailwind" in self.plots:
-            for k in ("wind_n", "wind_e", "track_true"):
-                b_[k].append(getattr(st, k)[sel])
+            for k in ("wind_n", "wind_e"):
+                b_[k].append(take(getattr(st, k)))
         self.n_steps += 1
-        if st.t - b_["t"][0] >= self.chunk_s:
+        self._rows += self.sel.size
+        if st.t - b_["t"][0] >= self.chunk_s or self._rows >= CHUNK_ROWS:
             self.flush(monitor)
 
     # ------------------------------------------------------------------ sending
@@ -366,84 +445,242 @@ class RerunRecorder:
 
     def flush(self, monitor=None) -> None:
         """Send the buffered steps (and the alerts closed so far) to the recording."""
-        b_, rec = self.b, self.rec
+        b_ = self.b
         if b_["t"]:
-            t = np.asarray(b_["t"])
-            act = np.array(b_["active"])  # (T, m)
-            lat, lon, h = (np.array(b_[k]) for k in ("lat", "lon", "h"))
-            # positions of the flying aircraft only (everything below reads those; a day's replay
-            # has a few in ten of its flights in the air at a time)
-            fly = np.nonzero(act)
-            e, n, _ = enu(lat[fly], lon[fly], 0.0, self.lat0, self.lon0, 0.0)
-            xyz = np.zeros((*act.shape, 3), np.float32)  # (T, m, 3)
-            xyz[fly] = np.column_stack([e, n, h[fly] * self.vz_scale])
-            lat_lon = np.zeros((*act.shape, 2))
-            lat_lon[fly] = np.column_stack([np.degrees(lat[fly]), np.degrees(lon[fly])])
-            status = np.zeros(act.shape, np.int8)  # 1 predicted conflict, 2 loss of separation
-            segs = {}
-            for kind, code in (("predicted", 1), ("los", 2)):
-                rows = np.repeat(np.arange(t.size), [p.shape[0] for p in b_[kind]])
-                ij = np.concatenate(b_[kind]) if rows.size else np.zeros((0, 2), np.int64)
-                live = act[rows, ij[:, 0]] & act[rows, ij[:, 1]] if rows.size else np.zeros(0, bool)
-                rows, ij = rows[live], ij[live]
-                for c in (0, 1):
-                    np.maximum.at(status, (rows, ij[:, c]), code)
-                segs[kind] = (np.stack([xyz[rows, ij[:, 0]], xyz[rows, ij[:, 1]]], axis=1),
-                              np.bincount(rows, minlength=t.size))
-            counts = act.sum(axis=1)
-            rr_, cc = np.nonzero(act)  # row-major: each row's active aircraft in order
-            pos = xyz[rr_, cc]
-            rgba = self.rgba[cc].copy()
-            st_ = status[rr_, cc]
-            rgba[st_ == 1] = PREDICTED_RGBA
-            rgba[st_ == 2] = LOS_RGBA
-            times = self._times(t)
-            rec.send_columns(self.p + "world/aircraft", indexes=times,
-                             columns=rr.Points3D.columns(positions=pos, colors=rgba,
-                                                         labels=self.labels[cc]).partition(counts))
-            rec.send_columns(self.p + "map/aircraft", indexes=times,
-                             columns=rr.GeoPoints.columns(positions=lat_lon[rr_, cc], colors=rgba).partition(counts))
-            # trails: every trail_every-th recorded step, on the global step count so chunks agree
-            steps = np.arange(self.n_steps - t.size, self.n_steps)
-            tr = np.flatnonzero(steps % self.trail_every == 0)
-            if tr.size:
-                tact = act[tr]
-                tr_, tcc = np.nonzero(tact)
-                trgba = (self.rgba[tcc] * np.array([1, 1, 1, 0.6])).astype(np.uint8)
-                ttimes = self._times(t[tr])
-                tc = tact.sum(axis=1)
-                rec.send_columns(self.p + "world/trails", indexes=ttimes,
-                                 columns=rr.Points3D.columns(positions=xyz[tr][tr_, tcc], colors=trgba).partition(tc))
-                rec.send_columns(self.p + "map/trails", indexes=ttimes,
-                                 columns=rr.GeoPoints.columns(positions=lat_lon[tr][tr_, tcc],
-                                                              colors=trgba).partition(tc))
-            for kind in ("los", "predicted"):
-                strips, n_seg = segs[kind]
-                rec.send_columns(self.p + f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
-                                 columns=rr.LineStrips3D.columns(strips=strips).partition(n_seg))
-            if self.wind:  # arrows from each flying aircraft, the way its air moves (east, north)
-                w_e, w_n = np.array(b_["wind_e"])[rr_, cc], np.array(b_["wind_n"])[rr_, cc]
-                vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * self.arrow_s
-                rec.send_columns(self.p + "world/wind", indexes=times,
-                                 columns=rr.Arrows3D.columns(origins=pos, vectors=vec).partition(counts))
-            nan = np.float32(np.nan)
-            convert = {"altitude": lambda: units.m_to_ft(h), "vv": lambda: units.ms_to_fpm(np.array(b_["vv"])),
-                       "av": lambda: units.ms2_to_fpm_s(np.array(b_["av"])),
-                       "fuel_flow": lambda: np.array(b_["fuel_flow"]), "mass": lambda: np.array(b_["mass"]),
-                       "tailwind": lambda: units.ms_to_kt(along_track_wind(
-                           np.array(b_["wind_n"]), np.array(b_["wind_e"]), np.array(b_["track_true"])))}
-            plots = {p: convert[p]() for p in self.plots}
-            for plot, vals in plots.items():
-                vals = np.where(act, vals, nan).astype(np.float32)  # (T, m); NaN: not flying
-                for typ, g in self.groups.items():
-                    rec.send_columns(self.p + f"plots/{plot}/{typ}", indexes=times,
-                                     columns=rr.Scalars.columns(scalars=vals[:, g].reshape(-1)).partition(
-                                         np.full(t.size, g.size)))
+            self._send_chunk({k: (np.asarray(v) if k in ("t",) else v) for k, v in b_.items()})
             self._reset()
         if monitor is not None:
             ev, self._mark = monitor.tracker.emitted_since(self._mark)
             self._alerts(ev)
 
+    def _send_chunk(self, b_) -> None:
+        rec, p = self.rec, self.p
+        t = b_["t"]
+        act = np.array(b_["active"])  # (T, m)
+        arr = {k: np.array(b_[k]) for k in self._FIELDS}
+        lat, lon, h = arr["lat"], arr["lon"], arr["h"]
+        steps = np.arange(self.n_steps - t.size, self.n_steps)  # the global recorded-step count
+        coarse = steps % self.coarse_every == 0
+        # positions of the flying aircraft only (everything below reads those; a day's replay
+        # has a few in ten of its flights in the air at a time)
+        fly = np.nonzero(act)
+        e, n, _ = enu(lat[fly], lon[fly], 0.0, self.lat0, self.lon0, 0.0)
+        xyz = np.zeros((*act.shape, 3), np.float32)  # (T, m, 3)
+        xyz[fly] = np.column_stack([e, n, h[fly] * self.vz_scale])
+        if e.size:
+            s = self._seen
+            s[:] = [min(s[0], e.min()), max(s[1], e.max()), min(s[2], n.min()), max(s[3], n.max()),
+                    max(s[4], float(h[fly].max()) * self.vz_scale)]
+        status = np.zeros(act.shape, np.int8)  # 1 predicted conflict, 2 loss of separation
+        pairs = {}
+        for kind, code in (("predicted", 1), ("los", 2)):
+            rows = np.repeat(np.arange(t.size), [q.shape[0] for q in b_[kind]])
+            ij = np.concatenate(b_[kind]) if rows.size else np.zeros((0, 2), np.int64)
+            live = act[rows, ij[:, 0]] & act[rows, ij[:, 1]] if rows.size else np.zeros(0, bool)
+            extra = np.concatenate(b_["t_cpa"])[live] if kind == "predicted" and rows.size else np.zeros(0)
+            rows, ij = rows[live], ij[live]
+            for c in (0, 1):
+                np.maximum.at(status, (rows, ij[:, c]), code)
+            pairs[kind] = (rows, ij, extra)
+        counts = act.sum(axis=1)
+        rr_, cc = np.nonzero(act)  # row-major: each row's active aircraft in order
+        pos = xyz[rr_, cc]
+        h_f = h[rr_, cc]
+        st_ = status[rr_, cc]
+        rgba = self.rgba[cc].copy() if self.colour_by == "type" else altitude_colours(units.m_to_ft(h_f))
+        rgba[st_ == 1] = PREDICTED_RGBA
+        rgba[st_ == 2] = LOS_RGBA
+        times = self._times(t)
+        vv_f = arr["vv"][rr_, cc]
+        cols = rr.Points3D.columns(positions=pos, colors=rgba, class_ids=cc.astype(np.uint16) if self.classes
+                                   else None).partition(counts)
+        if self.label_mode != "none":
+            cols = [*cols, *rr.Points3D.columns(labels=self._labels(act, coarse, st_, pos, h_f, vv_f, rr_, cc,
+                                                                    arr["gs"][rr_, cc])).partition(counts)]
+        # what hovering an aircraft shows besides its class (callsign and type)
+        hover = _any_columns(counts, phase=self.phase_dict(arr["phase"][rr_, cc]),
+                             vv_fpm=np.round(units.ms_to_fpm(vv_f)).astype(np.float32),
+                             mass_kg=np.round(arr["mass"][rr_, cc]).astype(np.float32),
+                             fuel_flow_kg_s=arr["fuel_flow"][rr_, cc].astype(np.float32))
+        rec.send_columns(p + "world/aircraft", indexes=times, columns=[*cols, *hover])
+        self._coarse(t, coarse, act, xyz, status, lat, lon, h)
+        if self.follow is not None:
+            f = act[:, self.follow]
+            rec.send_columns(p + "world/follow", indexes=times,
+                             columns=rr.Points3D.columns(positions=xyz[f, self.follow],
+                                                         colors=np.tile(self.rgba[self.follow], (int(f.sum()), 1)),
+                                                         labels=np.full(int(f.sum()), self.callsigns[self.follow])
+                                                         ).partition(f.astype(np.int64)))
+        self._trails(t, act, xyz, lat, lon, h)
+        self._alert_marks(t, times, pairs, xyz, arr, act)
+        self._strips(t, act, status, arr)
+        if self.wind:  # arrows from each flying aircraft, the way its air moves (east, north)
+            w_e, w_n = np.array(b_["wind_e"])[rr_, cc], np.array(b_["wind_n"])[rr_, cc]
+            vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * self.arrow_s
+            rec.send_columns(p + "world/wind", indexes=times,
+                             columns=rr.Arrows3D.columns(origins=pos, vectors=vec).partition(counts))
+        self._plots(times, act, h, arr, b_)
+
+    def _coarse(self, t, coarse, act, xyz, status, lat, lon, h) -> None:
+        """The drop lines (aircraft to ground) and the map's points, every coarse_every-th step."""
+        cr = np.flatnonzero(coarse)
+        if not cr.size:
+            return
+        c_act = act[cr]
+        c_rr, c_cc = np.nonzero(c_act)
+        c_pos = xyz[cr][c_rr, c_cc]
+        c_counts = c_act.sum(axis=1)
+        c_times = self._times(t[cr])
+        ground = c_pos.copy()
+        ground[:, 2] = 0.0
+        colour = (self.rgba[c_cc] if self.colour_by == "type" else
+                  altitude_colours(units.m_to_ft(h[cr][c_rr, c_cc]))).copy()
+        colour[:, 3] = DROP_ALPHA
+        self.rec.send_columns(self.p + "world/drop", indexes=c_times,
+                              columns=[segments_column(c_pos, ground, c_counts),
+                                       *rr.LineStrips3D.columns(colors=colour).partition(c_counts)])
+        c_status = status[cr][c_rr, c_cc]
+        colour[:, 3] = 255
+        colour[c_status == 1] = PREDICTED_RGBA
+        colour[c_status == 2] = LOS_RGBA
+        lat_lon = np.column_stack([np.degrees(lat[cr][c_rr, c_cc]), np.degrees(lon[cr][c_rr, c_cc])])
+        self.rec.send_columns(self.p + "map/aircraft", indexes=c_times,
+                              columns=rr.GeoPoints.columns(positions=lat_lon, colors=colour).partition(c_counts))
+
+    def _labels(self, act, coarse, st_, pos, h_f, vv_f, rr_, cc, gs_f):
+        """The data blocks of the flying aircraft (row-major, as ``rr_, cc``): the declutter rule
+        decided every coarse_every-th recorded step (and held between, per aircraft), the text of
+        the shown ones made every step."""
+        import pyarrow as pa
+
+        T, m = act.shape
+        dec = coarse[rr_]
+        held = np.zeros((T + 1, m), np.int64)  # row 0: what the previous chunk decided last
+        held[0] = self._hidden_last
+        if dec.any():
+            d_counts = np.bincount(rr_[dec], minlength=T)[coarse]
+            held[rr_[dec] + 1, cc[dec]] = declutter(pos[dec, 0], pos[dec, 1], priority(st_[dec], h_f[dec]),
+                                                    d_counts, self.label_box)
+        src = np.maximum.accumulate(np.where(np.concatenate([[True], coarse]), np.arange(T + 1), 0))
+        hidden = held[src[rr_ + 1], cc]  # (each row's last decided row)
+        self._hidden_last = held[src[-1]]
+        show = np.flatnonzero(hidden >= 0)
+        text = data_blocks(self.head[cc[show]], h_f[show], vv_f[show], gs_f[show], self.label_mode,
+                           self.transition_ft, hidden[show])
+        where = np.full(rr_.size, show.size, dtype=np.int64)  # a hidden label: the "" after the shown ones
+        where[show] = np.arange(show.size)
+        return pa.array([*text, ""], type=pa.string()).take(pa.array(where))
+
+    def _trails(self, t, act, xyz, lat, lon, h) -> None:
+        """Every trail_every-th recorded step, on the global step count so chunks agree."""
+        steps = np.arange(self.n_steps - t.size, self.n_steps)
+        tr = np.flatnonzero(steps % self.trail_every == 0)
+        if not tr.size:
+            return
+        tact = act[tr]
+        tr_, tcc = np.nonzero(tact)
+        base = self.rgba[tcc] if self.colour_by == "type" else altitude_colours(units.m_to_ft(h[tr][tr_, tcc]))
+        trgba = (base * np.array([1, 1, 1, 0.6])).astype(np.uint8)
+        ttimes = self._times(t[tr])
+        tc = tact.sum(axis=1)
+        self.rec.send_columns(self.p + "world/trails", indexes=ttimes,
+                              columns=rr.Points3D.columns(positions=xyz[tr][tr_, tcc], colors=trgba).partition(tc))
+        lat_lon = np.column_stack([np.degrees(lat[tr][tr_, tcc]), np.degrees(lon[tr][tr_, tcc])])
+        self.rec.send_columns(self.p + "map/trails", indexes=ttimes,
+                              columns=rr.GeoPoints.columns(positions=lat_lon, colors=trgba).partition(tc))
+
+    def _alert_marks(self, t, times, pairs, xyz, arr, act) -> None:
+        """While a pair is in a loss of separation or a predicted conflict: a line between the two,
+        the protected zone about each (a cylinder of the horizontal minimum's radius and the vertical
+        minimum's half-height) and, for a predicted conflict, the closest-approach points of the
+        state-based prediction (each aircraft on its current ground velocity and Vv) joined."""
+        rec, p = self.rec, self.p
+        for kind in ("los", "predicted"):
+            rows, ij, t_cpa = pairs[kind]
+            n_seg = np.bincount(rows, minlength=t.size)
+            rec.send_columns(p + f"world/alerts/{kind}", indexes=times,  # (n, 2, 3): rerun's numpy path
+                             columns=[segments_column(xyz[rows, ij[:, 0]], xyz[rows, ij[:, 1]], n_seg)])
+            # one zone per aircraft in the row (an aircraft in two pairs has one)
+            key = np.unique(np.concatenate([rows * act.shape[1] + ij[:, 0], rows * act.shape[1] + ij[:, 1]]))
+            zr, zc = np.divmod(key, act.shape[1])
+            centres = xyz[zr, zc]
+            n_z = zr.size
+            rec.send_columns(p + f"world/alerts/zones/{kind}", indexes=times, columns=rr.Cylinders3D.columns(
+                centers=centres, radii=np.full(n_z, self.h_sep, np.float32),
+                lengths=np.full(n_z, 2.0 * self.v_sep * self.vz_scale, np.float32)
+            ).partition(np.bincount(zr, minlength=t.size)))
+            if kind == "predicted":
+                ahead = np.maximum(t_cpa - t[rows], 0.0)
+
+                a, b = (self._at_cpa(arr, rows, ij[:, c], ahead) for c in (0, 1))
+                rec.send_columns(p + "world/alerts/cpa", indexes=times,
+                                 columns=[segments_column(a, b, n_seg)])
+                rec.send_columns(p + "world/alerts/cpa/points", indexes=times,
+                                 columns=rr.Points3D.columns(positions=np.stack([a, b], axis=1).reshape(-1, 3)
+                                                             ).partition(2 * n_seg))
+
+    def _at_cpa(self, arr, rows, cols, ahead):
+        """Where the aircraft (rows, cols) will be ``ahead`` seconds on, on their current track,
+        ground speed and Vv (the state-based prediction's straight lines), in the local frame: the
+        track flown on the WGS-84 geodesic (pyproj), as the ground point's north differs from the
+        frame's by the meridians' convergence (0.5 deg 50 km east of London's origin)."""
+        from viz_sim.io.rerun_context import WGS84
+
+        lat, lon = np.degrees(arr["lat"][rows, cols]), np.degrees(arr["lon"][rows, cols])
+        lon2, lat2, _ = WGS84.fwd(lon, lat, np.degrees(arr["track_true"][rows, cols]), arr["gs"][rows, cols] * ahead)
+        e, n, _ = enu(np.radians(np.asarray(lat2, float)), np.radians(np.asarray(lon2, float)), 0.0, self.lat0,
+                      self.lon0, 0.0)
+        z = (arr["h"][rows, cols] + arr["vv"][rows, cols] * ahead) * self.vz_scale
+        return np.column_stack([np.atleast_1d(e), np.atleast_1d(n), z]).astype(np.float32)
+
+    def _strips(self, t, act, status, arr) -> None:
+        """The flight strips: a table of the flying aircraft at each recorded step (every
+        STRIPS_EVERY_S above STRIPS_EVERY_N aircraft), alerts first, then by callsign."""
+        steps = np.arange(self.n_steps - t.size, self.n_steps)
+        rows = np.flatnonzero(steps % self.strips_every == 0)
+        if not rows.size:
+            return
+        texts = []
+        head = ("| callsign | type | phase | FL | IAS kt | Vv ft/min | HDG | fuel kg | alert |\n"
+                "|---|---|---|--:|--:|--:|--:|--:|---|")
+        for r in rows:
+            idx = np.flatnonzero(act[r])
+            order = np.lexsort((self.callsign_arr[idx].astype(str), -status[r, idx]))
+            idx = idx[order]
+            more = max(idx.size - STRIPS_MAX_ROWS, 0)
+            idx = idx[:STRIPS_MAX_ROWS]
+            lvl = level_text(units.m_to_ft(arr["h"][r, idx]), self.transition_ft)
+            ias = _cells(units.ms_to_kt(arr["ias"][r, idx]), "{:.0f}")
+            vv = _cells(np.rint(units.ms_to_fpm(arr["vv"][r, idx]) / 10.0) * 10.0, "{:+.0f}")
+            hdg = _cells((np.rint(np.degrees(arr["hdg_mag"][r, idx])) + 359.0) % 360.0 + 1.0, "{:03.0f}")
+            fuel = _cells(arr["fuel_burnt"][r, idx], "{:,.0f}")
+            mark = np.array(["", "conflict", "**LOS**"], dtype=object)[status[r, idx]]
+            body = [f"| {self.callsign_arr[k]} | {self.type_arr[k]} | {PHASE_NAMES[arr['phase'][r, k]]} | {lv} | "
+                    f"{s_} | {v} | {hd} | {fu} | {mk} |"
+                    for k, mk, lv, s_, v, hd, fu in zip(idx, mark, lvl, ias, vv, hdg, fuel, strict=True)]
+            tail = [f"\n… and {more} more" if more else ""]
+            texts.append(f"**t = {t[r]:g} s**: {int(act[r].sum())} flying\n\n" + "\n".join([head, *body]) + tail[0])
+        self.rec.send_columns(self.p + "strips", indexes=self._times(t[rows]),
+                              columns=rr.TextDocument.columns(text=texts,
+                                                              media_type=[rr.MediaType.MARKDOWN] * len(texts)))
+
+    def _plots(self, times, act, h, arr, b_) -> None:
+        nan = np.float32(np.nan)
+        convert = {"altitude": lambda: units.m_to_ft(h), "vv": lambda: units.ms_to_fpm(arr["vv"]),
+                   "av": lambda: units.ms2_to_fpm_s(np.array(b_["av"])),
+                   "fuel_flow": lambda: arr["fuel_flow"], "mass": lambda: arr["mass"],
+                   "tailwind": lambda: units.ms_to_kt(along_track_wind(
+                       np.array(b_["wind_n"]), np.array(b_["wind_e"]), arr["track_true"]))}
+        T = act.shape[0]
+        for plot in self.plots:
+            vals = np.where(act, convert[plot](), nan).astype(np.float32)  # (T, m); NaN: not flying
+            for typ, g in self.groups.items():
+                if self.per_aircraft:
+                    col, k = vals[:, g].reshape(-1), g.size
+                else:  # median, 5 %, 95 % of the type's flying aircraft (NaN when none flies)
+                    col, k = row_percentiles(vals[:, g], (50.0, 5.0, 95.0)).reshape(-1), 3
+                self.rec.send_columns(self.p + f"plots/{plot}/{typ}", indexes=times,
+                                      columns=rr.Scalars.columns(scalars=col).partition(np.full(T, k)))
     def _alerts(self, events) -> None:
         """Text-log entries of closed events not logged yet: a warning at the start, an info at
         the end (the rows of ``alerts.csv``, so the two agree)."""
@@ -483,5 +720,6 @@ class RerunRecorder:
         if events is not None:
             self._alerts(events)
         if self.last is not None:  # (static again: the last write is the one shown)
-            self.rec.log(self.p + "summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel),
+            self.rec.log(self.p + "summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel,
+                                                                              self.colour_by),
                                                     media_type=rr.MediaType.MARKDOWN), static=True)

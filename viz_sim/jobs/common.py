@@ -48,10 +48,11 @@ def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo
             from viz_sim.io.rerun_sink import RerunRecorder  # (imports rerun: only when recording)
 
             recording = Recording(sim, record, echo=echo, recording_name=recording_name)
-            recorder = RerunRecorder(sim, recording.rec, every=record.every, vz_scale=record.vz_scale)
+            recorder = RerunRecorder(sim, recording.rec, **record.recorder_options())
         result = loop.run(sim, observers=[*observers, *([recorder] if recorder else [])], progress=progress)
         if recorder is not None:
             recorder.finish(result.events)
+            recording.reframe(recorder.frame)
     except BaseException:
         if recording is not None:
             recording.abort()

@@ -262,13 +262,14 @@ def _parts_dir(save: Path) -> Path:
                           field="--save") from exc
 
 
-def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print):
+def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print, view=None):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
-    path): ``(result, log)``. An interrupted run's recording is removed."""
+    path, looking as ``view`` says: RecordTo's fields): ``(result, log)``. An interrupted run's
+    recording is removed."""
     log = FlightLog(sim)
     bar = progress_bar(n_steps(sim), progress, label)
     try:
-        record = RecordTo(save=Path(record_to)) if record_to is not None else None
+        record = RecordTo(save=Path(record_to), **(view or {})) if record_to is not None else None
         result, recording = run_recorded(sim, record, [log], bar, echo, recording_name)
     finally:
         if bar is not None:
@@ -282,7 +283,7 @@ def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=N
 
 
 def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=True, echo=print,
-            weather=None) -> list[dict]:
+            weather=None, view=None) -> list[dict]:
     """Fly the scenario's traffic sample under each mix; returns one row per mix (:data:`COLUMNS`).
 
     ``mixes``: ``NAME=TYPE:FRACTION,...`` strings (or ``(name, mix)`` pairs). ``out_dir``: write
@@ -306,7 +307,7 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
             sim = build(scn_mix, bada, decl=decl, weather=wx)
             part = parts_dir / f"mix{k:03d}.rrd" if parts_dir is not None else None
             result, log = fly_mix(sim, label=f"{Path(path).name} [{name}]", progress=progress, record_to=part,
-                                  recording_name=f"{scn.name} — {name}", echo=echo)
+                                  view=view, recording_name=f"{scn.name} — {name}", echo=echo)
             if result.interrupted:
                 interrupted = True
                 break

@@ -21,7 +21,7 @@ EVENT_COLUMNS = ("mix", "replication", *ALERT_COLUMNS[1:])
 
 def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, out_dir=None,
                record_worst: int = 0, chunk: int = 250, bada_dir=None, progress=True, echo=print,
-               weather=None) -> dict:
+               weather=None, view=None) -> dict:
     """Run the study; write ``DIR/runs.parquet``, ``events.parquet``, ``summary.json``,
     ``min_separation.png`` (and ``worst-<i>.rrd``). Returns the summary (and ``"timing"``)."""
     study = run_study(path, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler, chunk=chunk,
@@ -34,7 +34,7 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
                        if r["mix"] == (n or "") and np.isfinite(r["min_separation_nm"])]) for n, _ in study.mixes]
         save_png(min_separation_figure(values, runs, scn.name, scn.separation), out / "min_separation.png", 110)
         if record_worst:
-            _record_worst(study, record_worst, out, echo)
+            _record_worst(study, record_worst, out, echo, view)
     for res in summary["results"]:
         lo = res["losses_of_separation"]
         ci = lo["ci95"]
@@ -76,7 +76,7 @@ def _write_tables(out, rows, events, summary):
     write_json(out / "summary.json", summary)  # (no wall time: the same seed gives the same file)
 
 
-def _record_worst(study: Study, k: int, out, echo):
+def _record_worst(study: Study, k: int, out, echo, view=None):
     """Fly again, one at a time, the k replications with the smallest minimum separation and record
     each to DIR/worst-<i>.rrd (the same draws: replication j's stream)."""
     finite = [r for r in study.rows if np.isfinite(r["min_separation_nm"])]
@@ -87,7 +87,7 @@ def _record_worst(study: Study, k: int, out, echo):
         scn = scenario_with_mix(scn0, bada, mixes[r["mix"]]) if r["mix"] else scn0
         sim = perturbed(build(scn, bada, n_reps=1), scn.stochastic, study.seed, [r["replication"]])
         target = out / f"worst-{i}.rrd"
-        _result, rec = run_recorded(sim, RecordTo(save=target), echo=echo,
+        _result, rec = run_recorded(sim, RecordTo(save=target, **(view or {})), echo=echo,
                                     recording_name=f"{scn.name} replication {r['replication']} {r['mix']}".strip())
         rec.close()
         echo(f"{target}: replication {r['replication']} {r['mix']} (min {r['min_separation_nm']:.2f} NM)")

@@ -22,7 +22,6 @@ from pyproj import Geod
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
-from viz_sim.io.extent import traffic_extent_m
 from viz_sim.io.rerun_out import Recording, RecordTo
 from viz_sim.io.tracks import read_tracks
 from viz_sim.jobs.common import output_dir, progress_bar
@@ -214,11 +213,12 @@ def _time_error_last(e) -> float:
 
 
 def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, types=(), runways=(), bada_dir=None,
-           dt_s: float = 1.0, progress=True, echo=print, weather=None) -> dict:
+           dt_s: float = 1.0, progress=True, echo=print, weather=None, view=None) -> dict:
     """Record the real flights (and, with ``fly`` or ``scenario``, their twins) to ``save`` (an
     .rrd) and, with ``out_dir``, write errors.parquet and errors.csv. Returns counts and errors.
     ``dt_s``: the clock of a replay without twins (with them: the scenario's). ``weather``: a
-    weather file the twins fly through (``--weather``)."""
+    weather file the twins fly through (``--weather``); ``view``: the recording's look (RecordTo's
+    fields; ``follow`` tracks a twin, or a real flight without twins)."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
     from viz_sim.scenario.from_tracks import flight_type, make_scenario, parse_types
     from viz_sim.scenario.loader import load_scenario_text, load_scenario_with_bada, weather_spec, with_weather
@@ -233,7 +233,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     ts = read_tracks(tracks_path)  # (bad input: an error before anything is made)
     out = output_dir(out_dir) if out_dir is not None else None
     if not twins:
-        return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo)
+        return _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo, view or {})
     if scenario is None:
         bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
         bar = progress_bar(len(ts.tracks), progress, "flights", unit="flight")
@@ -259,26 +259,31 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     stem = Path(tracks_path).name.split(".")[0]
     target = Path(save) if save is not None else (out / f"{stem}-replay.rrd" if out else None)
     recording = None
+    view = view or {}
     if target is not None:
-        from viz_sim.io.rerun_sink import RerunRecorder, replay_blueprint
+        from viz_sim.io.rerun_layout import blueprint
+        from viz_sim.io.rerun_sink import RerunRecorder
 
-        recording = Recording(sim, RecordTo(save=target), echo=echo, recording_name=f"replay: {scn.name}",
-                              blueprint=replay_blueprint(traffic_extent_m(sim), duration,
-                                                         ("real", "sim")))
+        recording = Recording(sim, RecordTo(save=target, **view), echo=echo, recording_name=f"replay: {scn.name}",
+                              layout=lambda frame: blueprint(frame, duration, view.get("follow"), ("real", "sim"),
+                                                             errors=True))
     def work():
         fleet = real_fleet(scn, tracks, codes, sim.setup)
         bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
-        report = {"flights": len(tracks), **fly_real(real, fleet, scn, steps, scn.dt_s, recording, bar)}
+        report = {"flights": len(tracks), **fly_real(real, fleet, scn, steps, scn.dt_s, recording, bar,
+                                                     {**view, "follow": None})}
         log = TwinLog()
         observers = [log]
         if recording is not None:
-            observers.append(RerunRecorder(sim, recording.rec, prefix="sim"))
+            observers.append(RerunRecorder(sim, recording.rec, prefix="sim", ground=False,
+                                           **recording.to.recorder_options()))
         bar = progress_bar(int(round(scn.duration_s / scn.dt_s)), progress, f"{Path(tracks_path).name} [sim]")
         res = run(sim, observers=observers, progress=bar)
         if bar is not None:
             bar.close()
         if recording is not None:
             observers[1].finish(res.events)
+            recording.reframe(report.pop("_frame").union(observers[1].frame))
         report.update(_errors(real, tracks, codes, sim, log, out, recording))
         return report
 
@@ -300,16 +305,22 @@ def _recorded(recording, target, work) -> dict:
     return report
 
 
-def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar) -> dict:
+def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar, view=None) -> dict:
     """The real flights' states at 0, dt_s, ... steps dt_s: the separation monitor sees each (and
-    the recorder, under ``real/``, grey); returns the counts of losses and predicted conflicts."""
+    the recorder, under ``real/``, grey, looking as ``view`` says); returns the counts of losses and
+    predicted conflicts (and, recorded, ``_frame``: the box they flew in)."""
     from viz_sim.io.rerun_sink import RerunRecorder
     from viz_sim.separation.monitor import SeparationMonitor
 
     monitor = SeparationMonitor(scn.separation, fleet.setup.rep, fleet.setup.ac_id, 1, True)
     # (altitude and vertical rate only: av, fuel and mass are not in the reports)
-    rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB,
-                        plots=("altitude", "vv")) if recording is not None else None
+    view = view or {}
+    rec = None
+    if recording is not None:
+        rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB, plots=("altitude", "vv"),
+                            labels=view.get("labels", "full"), colour_by=view.get("colour_by", "type"),
+                            plot_mode=view.get("plots", "auto"), follow=view.get("follow"),
+                            frame=_frame(real, scn))
     for k in range(steps + 1):
         st = real.state(k * dt_s)
         monitor.observe(st, None)
@@ -323,7 +334,8 @@ def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar) -> dict:
     if rec is not None:
         rec.finish(events)
     return {"real_losses_of_separation": int(np.count_nonzero(events["kind"] == "los")),
-            "real_predicted_conflicts": int(np.count_nonzero(events["kind"] == "predicted"))}
+            "real_predicted_conflicts": int(np.count_nonzero(events["kind"] == "predicted")),
+            **({"_frame": rec.frame} if rec is not None else {})}
 
 
 def display_scenario(ts, runways, dt_s: float):
@@ -362,10 +374,10 @@ def display_scenario(ts, runways, dt_s: float):
     return scn, setup
 
 
-def _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo) -> dict:
+def _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, progress, echo, view) -> dict:
     """The real flights alone (no twins, no scenario built): every flight shown, its type from
     --type or the typecode ('unknown' if neither)."""
-    from viz_sim.io.rerun_sink import replay_blueprint
+    from viz_sim.io.rerun_layout import blueprint
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
     from viz_sim.scenario.from_tracks import flight_type, parse_types
 
@@ -380,21 +392,29 @@ def _replay_real(ts, tracks_path, save, out, types, runways, bada_dir, dt_s, pro
     steps = int(math.ceil((float(real.last.max())) / dt_s))
     stem = Path(tracks_path).name.split(".")[0]
     target = Path(save) if save is not None else (out / f"{stem}-replay.rrd" if out else None)
-    extent = _extent(real, scn)
-    recording = Recording(fleet, RecordTo(save=target), echo=echo, recording_name=f"replay: {scn.name}",
-                          blueprint=replay_blueprint(extent, steps * dt_s, ("real",))) if target else None
+    recording = Recording(fleet, RecordTo(save=target, **view), echo=echo, recording_name=f"replay: {scn.name}",
+                          layout=lambda frame: blueprint(frame, steps * dt_s, view.get("follow"), ("real",))) \
+        if target else None
     bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
-    return _recorded(recording, target,
-                     lambda: {"flights": len(ts.tracks), **fly_real(real, fleet, scn, steps, dt_s, recording, bar)})
+
+    def work():
+        report = {"flights": len(ts.tracks), **fly_real(real, fleet, scn, steps, dt_s, recording, bar, view)}
+        if recording is not None:
+            recording.reframe(report.pop("_frame"))
+        return report
+
+    return _recorded(recording, target, work)
 
 
-def _extent(real, scn) -> float:
+def _frame(real, scn):
+    """The box the real flights' reports cover (a sample of them is plenty for the views)."""
+    from viz_sim.io.rerun_layout import Frame
     from viz_sim.physics.geodesy import enu
 
-    every = max(real.lat.size // 200_000, 1)  # (a sample of the reports is plenty for the view's extent)
+    every = max(real.lat.size // 200_000, 1)
     e, n, _ = enu(real.lat[::every], real.lon[::every], 0.0, np.radians(scn.origin.lat_deg),
                   np.radians(scn.origin.lon_deg), 0.0)
-    return float(max(np.abs(e).max(), np.abs(n).max(), 10_000.0))
+    return Frame.of_points(e, n)
 
 
 def _errors(real, tracks, codes, sim, log, out, recording) -> dict:

@@ -67,6 +67,8 @@ class SeparationMonitor:
         #: conflicts of the last probe (indices into the state), for sinks that draw them
         self.now_los = (sep._EMPTY_I, sep._EMPTY_I)
         self.now_predicted = (sep._EMPTY_I, sep._EMPTY_I)
+        #: the simulated time (s) of each predicted conflict's closest approach, as last probed
+        self.now_predicted_t_cpa = np.zeros(0)
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz, h, vv, active), contiguous, if the
@@ -84,9 +86,10 @@ class SeparationMonitor:
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
-            pi, pj, _t, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, h, vv, self.rep, active,
+            pi, pj, t_cpa, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, h, vv, self.rep, active,
                                                  self.h_sep, self.v_sep, self.lookahead, cache=self._probe_cache)
             self.now_predicted = (pi, pj)
+            self.now_predicted_t_cpa = state.t + t_cpa
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
         self.t_last = state.t
 
