@@ -43,9 +43,13 @@ def view_options(fn):
                   show_default=True, help="Time series per aircraft, or per type (median, 5-95 %%); auto: per "
                   "aircraft up to 100 aircraft.")
     @click.option("--follow", default=None, metavar="CALLSIGN", help="Add a 3D view that tracks this flight.")
+    @click.option("--transition-ft", "transition_ft", type=click.FloatRange(min=0.0, max=60000.0), default=6000.0,
+                  show_default=True, help="Transition altitude of the data blocks: flight levels above it, "
+                  "A045-style altitudes at or below.")
     @functools.wraps(fn)
-    def wrapped(*args, labels, colour_by, plots, follow, **kwargs):
-        return fn(*args, view={"labels": labels, "colour_by": colour_by, "plots": plots, "follow": follow}, **kwargs)
+    def wrapped(*args, labels, colour_by, plots, follow, transition_ft, **kwargs):
+        return fn(*args, view={"labels": labels, "colour_by": colour_by, "plots": plots, "follow": follow,
+                               "transition_ft": transition_ft}, **kwargs)
     return wrapped
 
 

@@ -34,6 +34,7 @@ class RecordTo:
     colour_by: str = "type"  # or altitude
     plots: str = "auto"  # per aircraft up to PLOT_AIRCRAFT_MAX, else per type; aircraft; types
     follow: str | None = None  # a callsign the follow view tracks
+    transition_ft: float = 6000.0  # the data blocks' transition altitude
 
     @property
     def live(self) -> bool:
@@ -43,7 +44,7 @@ class RecordTo:
     def recorder_options(self) -> dict:
         """The :class:`~viz_sim.io.rerun_sink.RerunRecorder` keywords these destinations ask for."""
         return {"every": self.every, "vz_scale": self.vz_scale, "labels": self.labels, "colour_by": self.colour_by,
-                "plot_mode": self.plots, "follow": self.follow}
+                "plot_mode": self.plots, "follow": self.follow, "transition_ft": self.transition_ft}
 
 
 def rerun_executable() -> str:
@@ -96,8 +97,11 @@ class Recording:
             server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=SERVE_PORT)
             sinks.append(server)
             self.url = server.uri
+        #: a file alone gets its layout once, at the end, framed on what was flown (:meth:`reframe`);
+        #: a live viewer gets it now
+        self._laid_out = to.live
         if sinks:
-            self.rec.set_sinks(*sinks, default_blueprint=self.blueprint)
+            self.rec.set_sinks(*sinks, **({"default_blueprint": self.blueprint} if to.live else {}))
         if self.url is not None:
             rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=self.url)
             echo(f"web viewer: http://127.0.0.1:{WEB_PORT}/?url={quote(self.url, safe='')}")
@@ -105,11 +109,18 @@ class Recording:
     def reframe(self, frame) -> None:
         """Open the views on ``frame`` (the box the traffic flew in), for a recording written to a
         file only: a live viewer keeps the camera its user has."""
-        if not self.to.live:
-            self.rec.send_blueprint(self.layout(frame), make_active=True, make_default=True)
+        if not self._laid_out:
+            self.blueprint = self.layout(frame)
+            self._lay_out()
+
+    def _lay_out(self) -> None:
+        self.rec.send_blueprint(self.blueprint, make_active=True, make_default=True)
+        self._laid_out = True
 
     def close(self) -> Path | None:
         """Flush every destination; rename the file into place. Returns the file's path."""
+        if not self._laid_out:
+            self._lay_out()
         self.rec.flush()
         self.rec.disconnect()
         if self._ctx is None:

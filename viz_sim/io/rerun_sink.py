@@ -115,7 +115,8 @@ def _wind_text(sim) -> str:
             f"{units.ms_to_kt(scn.wind.speed_ms):.0f} kt" + arrows)
 
 
-def summary_markdown(sim, state=None, sel=None, colour_by: str = "type") -> str:
+def summary_markdown(sim, state=None, sel=None, colour_by: str = "type",
+                     transition_ft: float = TRANSITION_FT) -> str:
     """The scenario as a short Markdown document; with the final ``state``, the fuel and CO2 of its
     aircraft ``sel`` (default: replication 0)."""
     scn = sim.scenario
@@ -134,7 +135,7 @@ def summary_markdown(sim, state=None, sel=None, colour_by: str = "type") -> str:
              "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)"),
              "", "## Reading the picture", "",
              "* data block: `callsign type` over `level trend speed`: `085↓ 210` is FL085 descending at 210 kt "
-             f"ground speed (`A045`: 4,500 ft, below the {TRANSITION_FT:,.0f} ft transition altitude)",
+             f"ground speed (`A045`: 4,500 ft, at or below the {transition_ft:,.0f} ft transition altitude)",
              "* where labels would overlap, the aircraft in alert, else the lowest, keeps its label and shows "
              "`+k` for the k it hides; hover or click an aircraft for its type, phase, mass, fuel flow and Vv",
              "* colour: " + ("the aircraft's type (red: loss of separation, orange: predicted conflict)"
@@ -260,11 +261,12 @@ class RerunRecorder:
             raise ValueError(f"vz_scale must be positive, got {vz_scale}")
         self.sim, self.rec = sim, rec
         self.p = f"{prefix.strip('/')}/" if prefix else ""  # every entity under it (replay: real/, sim/)
-        self.plots = tuple(plots)
         cfg = getattr(sim, "config", None)  # (a replay's real fleet knows no wind)
         #: wind arrows at the aircraft (a weather file or a uniform wind)
         self.wind = getattr(cfg, "weather", None) is not None or getattr(cfg, "wind_n", 0.0) != 0.0 \
             or getattr(cfg, "wind_e", 0.0) != 0.0
+        #: (in calm air the tailwind is 0 everywhere: no plot of it)
+        self.plots = tuple(q for q in plots if q != "tailwind" or self.wind)
         self.arrow_s = wind_arrow_s(traffic_extent_m(sim)) if self.wind else 0.0
         self.every = max(int(every), 1)
         self.chunk_s, self.vz_scale = float(chunk_s), float(vz_scale)
@@ -313,6 +315,8 @@ class RerunRecorder:
         #: at the default plan camera (every step in a terminal area; every ~15 s over a continent)
         self.coarse_every = max(int(COARSE_PX * mpp / (COARSE_SPEED_MS * self.dt_rec)), 1)
         self._hidden_last = np.zeros(m, np.int64)
+        #: recorded steps per chunk: chunk_s of simulated time, at most CHUNK_ROWS aircraft-steps
+        self._cap = max(min(int(self.chunk_s / self.dt_rec) + 1, CHUNK_ROWS // max(m, 1)), 1)
         #: the aircraft's class ids (their index here): hovering one shows its class, "callsign type"
         self.classes = m <= np.iinfo(np.uint16).max
         self.k = 0
@@ -343,7 +347,8 @@ class RerunRecorder:
     # ------------------------------------------------------------------ static content
     def _static(self, colours, ground) -> None:
         rec, sim, p = self.rec, self.sim, self.p
-        rec.log(p + "summary", rr.TextDocument(summary_markdown(sim, colour_by=self.colour_by),
+        rec.log(p + "summary", rr.TextDocument(summary_markdown(sim, colour_by=self.colour_by,
+                                                                transition_ft=self.transition_ft),
                                                media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log(p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
                 static=True)
@@ -389,9 +394,18 @@ class RerunRecorder:
                "fuel_burnt")
 
     def _reset(self) -> None:
-        self.b = {k: [] for k in ("t", "active", "los", "predicted", "t_cpa", "av", "wind_n", "wind_e",
-                                  *self._FIELDS)}
-        self._rows = 0
+        """A new chunk: lists for the alert pairs, and (made at the chunk's first step, from its
+        state's dtypes) one (rows, aircraft) array per field, filled a row per recorded step. Each
+        chunk has arrays of its own: what was sent may still be read by the recording stream."""
+        self.b = {k: [] for k in ("los", "predicted", "t_cpa")}
+        self._row = 0
+
+    def _buffers(self, st, fields) -> None:
+        cap, m = self._cap, self.sel.size
+        self.b["t"] = np.empty(cap)
+        self.b["active"] = np.empty((cap, m), bool)
+        for k in fields:
+            self.b[k] = np.empty((cap, m), getattr(st, k).dtype)
 
     def __call__(self, state, monitor=None) -> None:
         self.last = state
@@ -401,13 +415,11 @@ class RerunRecorder:
 
     def _add(self, st, monitor) -> None:
         """Keep this step's raw arrays (converted a chunk at a time in :meth:`flush`)."""
-        sel, b_ = self._cut, self.b
-        copy = isinstance(sel, slice)  # (a slice is a view of arrays the next step overwrites)
-
-        def take(a):
-            return a[sel].copy() if copy else a[sel]
-
-        active = st.spawned[sel] & (st.phase[sel] != LANDED)
+        sel, b_, r = self._cut, self.b, self._row
+        fields = self._FIELDS + (("av",) if "av" in self.plots else ()) + \
+            (("wind_n", "wind_e") if self.wind or "tailwind" in self.plots else ())
+        if r == 0:
+            self._buffers(st, fields)
         for kind in ("los", "predicted"):
             pairs = getattr(monitor, f"now_{kind}", None) if monitor is not None else None
             if pairs is None or pairs[0].size == 0:
@@ -422,18 +434,13 @@ class RerunRecorder:
                 t_cpa = getattr(monitor, "now_predicted_t_cpa", None)
                 b_["t_cpa"].append(np.asarray(t_cpa)[ok] if t_cpa is not None and len(t_cpa) == ok.size
                                    else np.full(int(ok.sum()), st.t))
-        b_["t"].append(st.t)
-        b_["active"].append(active)
-        for k in self._FIELDS:
-            b_[k].append(take(getattr(st, k)))
-        if "av" in self.plots:
-            b_["av"].append(take(st.av))
-        if self.wind or "tailwind" in self.plots:
-            for k in ("wind_n", "wind_e"):
-                b_[k].append(take(getattr(st, k)))
+        b_["t"][r] = st.t
+        np.logical_and(st.spawned[sel], st.phase[sel] != LANDED, out=b_["active"][r])
+        for k in fields:
+            b_[k][r] = getattr(st, k)[sel]
         self.n_steps += 1
-        self._rows += self.sel.size
-        if st.t - b_["t"][0] >= self.chunk_s or self._rows >= CHUNK_ROWS:
+        self._row = r + 1
+        if self._row == self._cap or st.t - b_["t"][0] >= self.chunk_s:
             self.flush(monitor)
 
     # ------------------------------------------------------------------ sending
@@ -445,9 +452,9 @@ class RerunRecorder:
 
     def flush(self, monitor=None) -> None:
         """Send the buffered steps (and the alerts closed so far) to the recording."""
-        b_ = self.b
-        if b_["t"]:
-            self._send_chunk({k: (np.asarray(v) if k in ("t",) else v) for k, v in b_.items()})
+        b_, r = self.b, self._row
+        if r:
+            self._send_chunk({k: (v if isinstance(v, list) else v[:r]) for k, v in b_.items()})
             self._reset()
         if monitor is not None:
             ev, self._mark = monitor.tracker.emitted_since(self._mark)
@@ -456,8 +463,8 @@ class RerunRecorder:
     def _send_chunk(self, b_) -> None:
         rec, p = self.rec, self.p
         t = b_["t"]
-        act = np.array(b_["active"])  # (T, m)
-        arr = {k: np.array(b_[k]) for k in self._FIELDS}
+        act = b_["active"]  # (T, m)
+        arr = {k: b_[k] for k in self._FIELDS}
         lat, lon, h = arr["lat"], arr["lon"], arr["h"]
         steps = np.arange(self.n_steps - t.size, self.n_steps)  # the global recorded-step count
         coarse = steps % self.coarse_every == 0
@@ -515,7 +522,7 @@ class RerunRecorder:
         self._alert_marks(t, times, pairs, xyz, arr, act)
         self._strips(t, act, status, arr)
         if self.wind:  # arrows from each flying aircraft, the way its air moves (east, north)
-            w_e, w_n = np.array(b_["wind_e"])[rr_, cc], np.array(b_["wind_n"])[rr_, cc]
+            w_e, w_n = b_["wind_e"][rr_, cc], b_["wind_n"][rr_, cc]
             vec = np.column_stack([w_e, w_n, np.zeros_like(w_e)]).astype(np.float32) * self.arrow_s
             rec.send_columns(p + "world/wind", indexes=times,
                              columns=rr.Arrows3D.columns(origins=pos, vectors=vec).partition(counts))
@@ -667,10 +674,10 @@ class RerunRecorder:
     def _plots(self, times, act, h, arr, b_) -> None:
         nan = np.float32(np.nan)
         convert = {"altitude": lambda: units.m_to_ft(h), "vv": lambda: units.ms_to_fpm(arr["vv"]),
-                   "av": lambda: units.ms2_to_fpm_s(np.array(b_["av"])),
+                   "av": lambda: units.ms2_to_fpm_s(b_["av"]),
                    "fuel_flow": lambda: arr["fuel_flow"], "mass": lambda: arr["mass"],
                    "tailwind": lambda: units.ms_to_kt(along_track_wind(
-                       np.array(b_["wind_n"]), np.array(b_["wind_e"]), arr["track_true"]))}
+                       b_["wind_n"], b_["wind_e"], arr["track_true"]))}
         T = act.shape[0]
         for plot in self.plots:
             vals = np.where(act, convert[plot](), nan).astype(np.float32)  # (T, m); NaN: not flying
@@ -721,5 +728,5 @@ class RerunRecorder:
             self._alerts(events)
         if self.last is not None:  # (static again: the last write is the one shown)
             self.rec.log(self.p + "summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel,
-                                                                              self.colour_by),
+                                                                              self.colour_by, self.transition_ft),
                                                     media_type=rr.MediaType.MARKDOWN), static=True)

@@ -309,6 +309,7 @@ def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar, view=Non
     """The real flights' states at 0, dt_s, ... steps dt_s: the separation monitor sees each (and
     the recorder, under ``real/``, grey, looking as ``view`` says); returns the counts of losses and
     predicted conflicts (and, recorded, ``_frame``: the box they flew in)."""
+    from viz_sim.io.datablock import TRANSITION_FT
     from viz_sim.io.rerun_sink import RerunRecorder
     from viz_sim.separation.monitor import SeparationMonitor
 
@@ -320,6 +321,7 @@ def fly_real(real, fleet, scn, steps: int, dt_s: float, recording, bar, view=Non
         rec = RerunRecorder(fleet, recording.rec, prefix="real", colour=REAL_RGB, plots=("altitude", "vv"),
                             labels=view.get("labels", "full"), colour_by=view.get("colour_by", "type"),
                             plot_mode=view.get("plots", "auto"), follow=view.get("follow"),
+                            transition_ft=view.get("transition_ft", TRANSITION_FT),
                             frame=_frame(real, scn))
     for k in range(steps + 1):
         st = real.state(k * dt_s)
