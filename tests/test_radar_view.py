@@ -75,7 +75,7 @@ def test_level_text_trend_and_data_block():
     ft, fpm, kt = 0.3048, 0.3048 / 60.0, 1852.0 / 3600.0
     got = data_blocks(["BAW12 A320", "EZY3 A319"], np.array([8530.0, 3000.0]) * ft, np.array([-900.0, 0.0]) * fpm,
                       np.array([210.4, 180.6]) * kt, hidden=[2, 0])
-    assert list(got) == ["BAW12 A320 +2\n085↓ 210", "EZY3 A319\nA030 181"]
+    assert list(got) == ["BAW12 A320 +2 / 085↓ 210", "EZY3 A319 / A030 181"]
     assert list(data_blocks(["BAW12"], [1000.0], [0.0], [100.0], mode="callsign", hidden=[-1])) == [""]
 
 
@@ -186,7 +186,7 @@ def test_data_blocks_carry_the_flight_level_trend_and_speed(arrivals):
             cs = callsigns[k]
             if not lab:
                 continue
-            m = re.fullmatch(r"(\S+) (\S+)( \+\d+)?\n(A?)(\d{3})([↑↓]?) (\d+)", lab)
+            m = re.fullmatch(r"(\S+) (\S+)( \+\d+)? / (A?)(\d{3})([↑↓]?) (\d+)", lab)
             assert m, lab
             row = at.loc[cs]
             assert m[1] == cs and m[2] == row.type
@@ -212,7 +212,7 @@ def test_labels_on_final_do_not_pile_up(arrivals):
     labels = rows_of(arrivals / "a.rrd", "/world/aircraft", "Points3D:labels")[1500.0]
     shown = [k for k, lab in enumerate(labels) if lab]
     assert 0 < len(shown) < len(labels)
-    assert any("+" in labels[k].split("\n")[0] for k in shown)
+    assert any("+" in labels[k].split(" / ")[0] for k in shown)
     for a, b in itertools.combinations(shown, 2):
         assert abs(pos[a, 0] - pos[b, 0]) >= LABEL_W_PX * mpp or abs(pos[a, 1] - pos[b, 1]) >= LABEL_H_PX * mpp
 

@@ -1,7 +1,8 @@
 """Radar data blocks and the rule that keeps them readable where traffic is dense.
 
 A data block reads like a controller's label: the callsign and type, then the level and its trend
-and the ground speed, e.g. ``BAW12 A320`` over ``085↓ 210``: flight level 85, descending, 210 kt.
+and the ground speed, e.g. ``BAW12 A320 / 085↓ 210``: flight level 85, descending, 210 kt. It is
+one line: Rerun's viewer cuts a multi-line label to its first line once more than a few show.
 Below the transition altitude the level is the altitude in hundreds of feet with an ``A`` (``A045``).
 
 Declutter rule (:func:`declutter`): two aircraft whose plan positions are closer than a label's
@@ -24,8 +25,8 @@ LABEL_MODES = ("full", "callsign", "none")
 TREND_FPM = 300.0
 #: the default transition altitude (ft): levels above it are flight levels (London TMA: 6,000 ft)
 TRANSITION_FT = 6000.0
-#: a two-line data block's box as the viewer draws it (px: ~11 characters by two lines of its font)
-LABEL_W_PX, LABEL_H_PX = 100.0, 36.0
+#: a data block's box as the viewer draws it (px: ~24 characters of its font by one line, measured)
+LABEL_W_PX, LABEL_H_PX = 170.0, 24.0
 _ARROWS = np.array(["", "↑", "↓"], dtype=object)
 _FL = np.array([f"{k:03d}" for k in range(1000)], dtype=object)  # (table look-ups: no formatting per label)
 _ALT = np.array([f"A{k:03d}" for k in range(1000)], dtype=object)
@@ -63,7 +64,7 @@ def data_blocks(head, alt_m, vv_ms, gs_ms, mode: str = "full", transition_ft: fl
         out = first
     else:
         gs = np.clip(np.rint(np.nan_to_num(units.ms_to_kt(np.asarray(gs_ms, dtype=float)))), 0, 999).astype(int)
-        out = (first + "\n" + level_text(units.m_to_ft(np.asarray(alt_m, dtype=float)), transition_ft)
+        out = (first + " / " + level_text(units.m_to_ft(np.asarray(alt_m, dtype=float)), transition_ft)
                + _ARROWS[trend(units.ms_to_fpm(np.asarray(vv_ms, dtype=float)))] + " " + _KT[gs])
     if hidden is not None:
         out = np.where(np.asarray(hidden) < 0, "", out).astype(object)

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import colorsys
 import datetime as _dt
+import math
 from collections import Counter
 
 import numpy as np
@@ -134,7 +135,7 @@ def summary_markdown(sim, state=None, sel=None, colour_by: str = "type",
              f"* runways: {', '.join(scn.runways) or 'none'}; fixes: {', '.join(scn.fixes) or 'none'}",
              "* fuel: " + ("burnt, the mass falls" if scn.fuel else "constant mass (`fuel: false`)"),
              "", "## Reading the picture", "",
-             "* data block: `callsign type` over `level trend speed`: `085↓ 210` is FL085 descending at 210 kt "
+             "* data block: `callsign type / level trend speed`: `BAW12 A320 / 085↓ 210` is FL085 descending at 210 kt "
              f"ground speed (`A045`: 4,500 ft, at or below the {transition_ft:,.0f} ft transition altitude)",
              "* where labels would overlap, the aircraft in alert, else the lowest, keeps its label and shows "
              "`+k` for the k it hides; hover or click an aircraft for its type, phase, mass, fuel flow and Vv",
@@ -234,7 +235,7 @@ class _ArrowBatch:
 
 def _cells(values, fmt: str) -> list[str]:
     """Table cells of numbers, a dash where there is none (NaN: a real flight's IAS or fuel)."""
-    return [fmt.format(v) if np.isfinite(v) else "—" for v in np.asarray(values, dtype=float)]
+    return [fmt.format(v) if math.isfinite(v) else "—" for v in np.asarray(values, dtype=float).tolist()]
 
 
 class RerunRecorder:
@@ -337,12 +338,17 @@ class RerunRecorder:
 
     @property
     def frame(self) -> Frame:
-        """The box the recorded aircraft flew in, with the runways and fixes (before anything was
-        recorded: the scenario's)."""
+        """The box the recorded aircraft flew in, with the runways (before anything was recorded:
+        the scenario's)."""
         e0, e1, n0, n1, top = self._seen
         if not np.isfinite(e0):
             return self.frame0
-        return Frame(e0, e1, n0, n1, top).union(self.frame0)
+        seen = Frame(e0, e1, n0, n1, top)
+        su = self.sim.setup
+        if getattr(su, "rwy_lat", None) is not None and np.size(su.rwy_lat):  # (and the runways)
+            e, n, _ = enu(np.asarray(su.rwy_lat, float), np.asarray(su.rwy_lon, float), 0.0, self.lat0, self.lon0, 0.0)
+            seen = seen.union(Frame.of_points(e, n, min_half_m=0.0))
+        return seen
 
     # ------------------------------------------------------------------ static content
     def _static(self, colours, ground) -> None:
