@@ -12,7 +12,7 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
-from viz_sim.io.rerun_out import DEFAULT_CONNECT
+from viz_sim.io.rerun_out import COLOUR_MODES, DEFAULT_CONNECT, LABEL_MODES, PLOT_MODES
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
 BADA_DIR = click.option(
@@ -35,12 +35,12 @@ def view_options(fn):
     ``view`` dict of :class:`~viz_sim.io.rerun_out.RecordTo` fields."""
     import functools
 
-    @click.option("--labels", type=click.Choice(["full", "callsign", "none"]), default="full", show_default=True,
+    @click.option("--labels", type=click.Choice(LABEL_MODES), default="full", show_default=True,
                   help="The aircraft's data blocks: callsign type / level trend ground speed, the callsign, or none.")
-    @click.option("--colour-by", "colour_by", type=click.Choice(["type", "altitude"]), default="type",
+    @click.option("--colour-by", "colour_by", type=click.Choice(COLOUR_MODES), default="type",
                   show_default=True, help="Colour aircraft and trails by type or by altitude.")
-    @click.option("--plots", "plots", type=click.Choice(["auto", "aircraft", "types"]), default="auto",
-                  show_default=True, help="Time series per aircraft, or per type (median, 5-95 %%); auto: per "
+    @click.option("--plots", "plots", type=click.Choice(PLOT_MODES), default="auto",
+                  show_default=True, help="Time series per aircraft, or per type (median, 5-95 %); auto: per "
                   "aircraft up to 100 aircraft.")
     @click.option("--follow", default=None, metavar="CALLSIGN", help="Add a 3D view that tracks this flight.")
     @click.option("--transition-ft", "transition_ft", type=click.FloatRange(min=0.0, max=60000.0), default=6000.0,

@@ -19,8 +19,6 @@ import numpy as np
 
 from viz_sim import units
 
-#: the label modes of ``--labels``
-LABEL_MODES = ("full", "callsign", "none")
 #: a climb or descent shows its arrow beyond this vertical rate (ft/min); level flight shows none
 TREND_FPM = 300.0
 #: the default transition altitude (ft): levels above it are flight levels (London TMA: 6,000 ft)

@@ -18,6 +18,9 @@ from viz_sim.io.atomic import atomic_path
 DEFAULT_CONNECT = "rerun+http://127.0.0.1:9876/proxy"
 SPAWN_PORT, SERVE_PORT, WEB_PORT = 9876, 9877, 9090
 APPLICATION_ID = "viz-sim"
+#: the recording's looks (RecordTo's labels, colour_by, plots)
+LABEL_MODES, COLOUR_MODES = ("full", "callsign", "none"), ("type", "altitude")
+PLOT_MODES = ("auto", "aircraft", "types")
 
 
 @dataclass(frozen=True)

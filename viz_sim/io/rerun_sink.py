@@ -66,8 +66,6 @@ PLOTS = ("altitude", "vv", "av", "fuel_flow", "mass", "tailwind")
 #: per type the median and the 5-95 % band (a legend of hundreds of series is unreadable, and the
 #: plots were most of a large recording)
 PLOT_AIRCRAFT_MAX = 100
-PLOT_MODES = ("auto", "aircraft", "types")
-COLOUR_MODES = ("type", "altitude")
 #: ``--colour-by altitude``: matplotlib's turbo over 0 ft .. ALT_COLOUR_TOP_FT
 ALT_COLOUR_TOP_FT = 40000.0
 #: the flight strips list at most this many aircraft (alerts first, then the lowest), and above
@@ -246,7 +244,8 @@ class RerunRecorder:
     entities go under it (``real``, ``sim``: a replay); ``colour``: one colour for every aircraft
     instead of the type colours; ``plots``: which of :data:`PLOTS` to draw. ``labels``: the data
     blocks (``full``, ``callsign``, ``none``); ``colour_by``: ``type`` or ``altitude``;
-    ``plot_mode``: :data:`PLOT_MODES`; ``follow``: a callsign the follow view tracks;
+    ``plot_mode``: ``auto``, ``aircraft`` or ``types`` (:data:`PLOT_AIRCRAFT_MAX`); ``follow``: a
+    callsign the follow view tracks;
     ``transition_ft``: the data blocks' transition altitude; ``ground``: draw the Natural Earth layer;
     ``frame``: the box the traffic is expected in (default: the scenario's, :func:`traffic_frame`).
     :attr:`frame` is the box the recorded aircraft flew in (for :meth:`Recording.reframe`).
@@ -367,8 +366,8 @@ class RerunRecorder:
         rec.log(p + "map/aircraft", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(5.0)), static=True)
         rec.log(p + "map/trails", rr.GeoPoints.from_fields(radii=rr.Radius.ui_points(1.5)), static=True)
         if self.follow is not None:
-            rec.log(p + "world/follow", rr.Points3D.from_fields(radii=rr.Radius.ui_points(9.0), show_labels=True),
-                    static=True)
+            rec.log(p + "world/follow", rr.Points3D.from_fields(radii=rr.Radius.ui_points(9.0),  # (a ring about it)
+                                                                colors=(255, 255, 255, 70)), static=True)
         if self.wind:
             rec.log(p + "world/wind", rr.Arrows3D.from_fields(colors=WIND_RGBA, radii=rr.Radius.ui_points(1.5)),
                     static=True)
@@ -520,10 +519,7 @@ class RerunRecorder:
         if self.follow is not None:
             f = act[:, self.follow]
             rec.send_columns(p + "world/follow", indexes=times,
-                             columns=rr.Points3D.columns(positions=xyz[f, self.follow],
-                                                         colors=np.tile(self.rgba[self.follow], (int(f.sum()), 1)),
-                                                         labels=np.full(int(f.sum()), self.callsigns[self.follow])
-                                                         ).partition(f.astype(np.int64)))
+                             columns=rr.Points3D.columns(positions=xyz[f, self.follow]).partition(f.astype(np.int64)))
         self._trails(t, act, xyz, lat, lon, h)
         self._alert_marks(t, times, pairs, xyz, arr, act)
         self._strips(t, act, status, arr)
