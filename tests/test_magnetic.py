@@ -1,4 +1,5 @@
-"""WMM2025 declination: the vectorised model and the interpolation grid against pygeomag (the reference)."""
+"""WMM declination (the model of the date): the vectorised model and the interpolation grid against
+pygeomag (the reference)."""
 
 from __future__ import annotations
 
@@ -129,9 +130,46 @@ def test_date_sets_the_secular_variation():
     assert g29.year == pytest.approx(2029.0 + 243.0 / 365.0)
 
 
-def test_date_outside_model_life_span_raises():
-    with pytest.raises(ValueError, match="life span"):
-        DeclinationGrid.build(2024.5, 40.0, 50.0, 0.0, 10.0)
+def test_date_outside_every_model_raises():
+    from viz_sim.errors import VizSimError
+
+    for year in (2009.5, 2030.01):
+        with pytest.raises(VizSimError, match=r"outside every World Magnetic Model .*2010\.0 to 2030\.0"):
+            DeclinationGrid.build(year, 40.0, 50.0, 0.0, 10.0)
+
+
+@pytest.mark.parametrize("year, cof", [(2012.3, "WMM_2010.COF"), (2018.6, "WMM_2015v2.COF"), (2015.0, "WMM_2015v2.COF"),
+                                       (2022.1, "WMM_2020.COF"), (2027.9, "WMM_2025.COF"), (2030.0, "WMM_2025.COF")])
+def test_the_model_of_the_date_matches_pygeomag(year, cof):
+    """Each date is flown with the model whose life span holds it: exactly pygeomag's own calculation
+    with that model's coefficients (the exact path), and within 0.01 deg on the step's grid."""
+    ref = GeoMag(coefficients_file=f"wmm/{cof}")
+    lat_deg, lon_deg, h_m = _random_points((-60.0, 70.0, -180.0, 180.0), 200, 3, (0.0, 12000.0))
+    want = np.array([ref.calculate(a, b, c / 1000.0, year).d for a, b, c in zip(lat_deg, lon_deg, h_m, strict=True)])
+    assert np.abs(_wrap_deg(declination_deg(lat_deg, lon_deg, h_m, year) - want)).max() < 1e-6
+    box = REGIONS["europe"]
+    grid = DeclinationGrid.build(year, *box)
+    la, lo, hh = _random_points(box, 300, 4)
+    near = np.array([ref.calculate(a, b, c / 1000.0, year).d for a, b, c in zip(la, lo, hh, strict=True)])
+    assert np.abs(_wrap_deg(grid.declination_rad(la * DEG, lo * DEG, hh) / DEG - near)).max() < 0.01
+
+
+def test_a_scenario_of_2019_flies_and_one_of_2005_is_refused(tmp_path, capsys):
+    from pathlib import Path
+
+    from viz_sim.cli import main
+
+    text = (Path(__file__).resolve().parents[1] / "scenarios" / "crossing.yaml").read_text()
+    for year, code in (("2019", 0), ("2005", 2)):
+        scn = tmp_path / f"c{year}.yaml"
+        scn.write_text(text.replace("start: 2026-06-01T12:00:00Z", f"start: {year}-06-01T12:00:00Z")
+                       .replace("duration_s: 1800", "duration_s: 60"))
+        capsys.readouterr()
+        args = ["run", str(scn), "--out", str(tmp_path / year), "--no-record", "--no-progress", "--no-png"]
+        assert main(args) == code
+        if code:
+            err = capsys.readouterr().err.strip().splitlines()
+            assert len(err) == 1 and str(scn) in err[0] and "start" in err[0] and "2005" in err[0], err
 
 
 def test_vectorised_call_timing():
@@ -149,3 +187,38 @@ def test_vectorised_call_timing():
     t_call = (time.perf_counter() - t0) / n_rep
     print(f"build {t_build * 1e3:.1f} ms; 10,000-point declination_rad {t_call * 1e3:.2f} ms")
     assert d.shape == (10_000,)
+
+
+def test_tracks_of_2018_convert_with_the_declination_of_2018(tmp_path):
+    """The generated example tracks moved to 2018: tracks-to-scenario works (it was a traceback) and
+    each flight's magnetic heading is its true heading less WMM2015v2's declination there then."""
+    import gzip
+    from pathlib import Path
+
+    import yaml
+
+    from viz_sim.cli import main
+
+    src = Path(__file__).resolve().parents[1] / "scenarios" / "tracks" / "generated.csv.gz"
+    text = gzip.open(src, "rt").read().replace('"2026-06-01T', '"2018-06-01T')
+    (tmp_path / "t2018.csv").write_text(text)
+    out = tmp_path / "s.yaml"
+    assert main(["tracks-to-scenario", str(tmp_path / "t2018.csv"), "--out", str(out), "--no-progress"]) == 0
+    scn = yaml.safe_load(out.read_text())
+    assert scn["start"].startswith("2018-06-01") if isinstance(scn["start"], str) else scn["start"].year == 2018
+    ref = GeoMag(coefficients_file="wmm/WMM_2015v2.COF")
+    ref25 = GeoMag(coefficients_file="wmm/WMM_2025.COF")
+    year = decimal_year(dt.datetime(2018, 6, 1, 10, tzinfo=dt.UTC))
+    checked = 0
+    for f in scn["flights"]:
+        p = f["position"]
+        d18 = ref.calculate(p["lat_deg"], p["lon_deg"], p["alt_ft"] * 0.3048 / 1000.0, year).d
+        d25 = ref25.calculate(p["lat_deg"], p["lon_deg"], p["alt_ft"] * 0.3048 / 1000.0, 2026.4).d
+        assert abs(d18 - d25) > 0.5  # (the two dates' declinations differ: the check can tell them apart)
+        # the scenario flies these flights from their heading: true = magnetic + the declination of 2018
+        true_hdg = (f["heading_mag_deg"] + d18) % 360.0
+        rows = [r.split(",") for r in text.splitlines()[1:] if f'"{f["callsign"]}"' in r]
+        tracks = np.array([float(r[8]) for r in rows if float(r[7]) >= 100.0])  # airborne reports' true tracks
+        assert abs(_wrap_deg(true_hdg - tracks[0])) < 1.0  # (calm air: heading = track at the first airborne report)
+        checked += 1
+    assert checked >= 3

@@ -347,12 +347,13 @@ def display_scenario(ts, runways, dt_s: float):
     import datetime as dt
 
     from viz_sim.physics.magnetic import decimal_year, declination_deg
-    from viz_sim.scenario.from_tracks import parse_runway
+    from viz_sim.scenario.from_tracks import check_model_date, parse_runway
     from viz_sim.scenario.schema import DEFAULTS, GeoPoint, Runway, Scenario, Separation
     from viz_sim.scenario.stochastic import StochasticSpec
 
     t0 = float(np.floor(min(trk.t[0] for trk in ts.tracks)))
     t1 = float(max(trk.t[-1] for trk in ts.tracks))
+    check_model_date(t0, ts.file)
     start = dt.datetime.fromtimestamp(t0, dt.UTC)
     rw = {}
     for text in runways:

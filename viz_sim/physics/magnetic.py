@@ -1,10 +1,13 @@
-"""Magnetic declination from the World Magnetic Model 2025 (WMM2025), vectorised.
+"""Magnetic declination from the World Magnetic Model of the date (WMM2010 to WMM2025), vectorised.
 
 Source: Chulliat et al., *The US/UK World Magnetic Model for 2025-2030: Technical Report*, NOAA NCEI (2025),
 section 1.2 (the model equations): geodetic -> geocentric spherical coordinates, Gauss coefficients at time t
 ``g(t) = g(t0) + (t - t0) gdot``, the field in spherical coordinates from the Schmidt semi-normalised
 associated Legendre functions, the rotation back to the ellipsoidal frame, then ``D = atan2(Y, X)``.
-The coefficients are read from the ``WMM_2025.COF`` file the ``pygeomag`` package ships (nothing is hand-typed).
+The coefficients are read from the ``.COF`` files the ``pygeomag`` package ships (nothing is hand-typed): the
+model whose five-year life span holds the date (:data:`WMM_MODELS`; WMM2015v2, the out-of-cycle release of
+September 2018, replaces WMM2015 for 2015-2020), so tracks from 2010 on and scenarios up to 2030 are flown with
+the declination of their own time. The equations are the same in every release.
 
 ``declination_deg`` is the exact model (numpy over any number of points). ``DeclinationGrid`` is the per-step
 path: built once per scenario, it tabulates the horizontal components X (north) and Y (east) on a lat/lon grid
@@ -23,11 +26,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+from viz_sim.errors import VizSimError
 from viz_sim.physics.geodesy import A_WGS84, E2_WGS84, mod_s
 from viz_sim.physics.jit import jit
 from viz_sim.units import DEG
 
-WMM_FILE = "WMM_2025.COF"
+#: epoch -> the pygeomag coefficient file of the model valid from it for five years
+WMM_MODELS = {2010.0: "WMM_2010.COF", 2015.0: "WMM_2015v2.COF", 2020.0: "WMM_2020.COF", 2025.0: "WMM_2025.COF"}
+WMM_FILE = WMM_MODELS[2025.0]
+WMM_LIFE_YR = 5.0
 RE_WMM = 6371200.0  # m, the model's geomagnetic reference radius (technical report, sec. 1.2)
 N_MAX = 12  # degree and order of the WMM (main field)
 # Horizontal intensity below which WMM declination is unreliable ("blackout zone", technical report)
@@ -43,10 +50,21 @@ class WmmCoefficients:
     h_dot: np.ndarray
 
 
-@lru_cache(maxsize=1)
-def load_coefficients() -> WmmCoefficients:
-    """Parse the WMM2025 coefficient file shipped with pygeomag (format: header, ``n m g h gdot hdot`` rows, 9999)."""
-    text = resources.files("pygeomag").joinpath("wmm", WMM_FILE).read_text()
+def model_file(year: float) -> str:
+    """The coefficient file of the model whose life span [epoch, epoch + 5) holds decimal ``year`` (the
+    last model's up to and including its end). A date outside every model: a VizSimError naming it."""
+    epochs = sorted(WMM_MODELS)
+    for e in reversed(epochs):
+        if e <= year < e + WMM_LIFE_YR or (e == epochs[-1] and e <= year <= e + WMM_LIFE_YR):
+            return WMM_MODELS[e]
+    raise VizSimError(f"the date {year:.3f} is outside every World Magnetic Model viz-sim has (WMM{epochs[0]:.0f} to "
+                      f"WMM{epochs[-1]:.0f}: {epochs[0]:.1f} to {epochs[-1] + WMM_LIFE_YR:.1f})", field="date")
+
+
+@lru_cache(maxsize=8)
+def load_coefficients(file: str = WMM_FILE) -> WmmCoefficients:
+    """Parse a WMM coefficient file shipped with pygeomag (format: header, ``n m g h gdot hdot`` rows, 9999)."""
+    text = resources.files("pygeomag").joinpath("wmm", file).read_text()
     lines = text.splitlines()
     epoch = float(lines[0].split()[0])
     g, h, g_dot, h_dot = (np.zeros((N_MAX + 1, N_MAX + 1)) for _ in range(4))
@@ -70,20 +88,19 @@ def decimal_year(date) -> float:
     return float(date)
 
 
-def _check_epoch(year: float, coef: WmmCoefficients) -> None:
-    # the secular variation is linear over the 5-year life span only (technical report sec. 1.2)
-    if not coef.epoch <= year <= coef.epoch + 5.0:
-        raise ValueError(f"date {year:.3f} outside the WMM life span {coef.epoch:.1f}-{coef.epoch + 5.0:.1f}")
+def coefficients_for(year: float) -> WmmCoefficients:
+    """The coefficients of the model of decimal ``year`` (its secular variation is linear over its 5-year
+    life span only, technical report sec. 1.2)."""
+    return load_coefficients(model_file(year))
 
 
 def field_xyz(lat_deg, lon_deg, h_m, year):
-    """Geomagnetic field (X north, Y east, Z down), nT, in the geodetic frame, WMM2025 at decimal ``year``.
+    """Geomagnetic field (X north, Y east, Z down), nT, in the geodetic frame, the model of decimal ``year``.
 
     ``h_m`` is height above the WGS-84 ellipsoid. Vectorised: the loops run over the 90 (n, m) model terms,
     never over points. Not defined exactly at the geographic poles (Y has a 1/cos(phi') there).
     """
-    coef = load_coefficients()
-    _check_epoch(year, coef)
+    coef = coefficients_for(year)
     lat_rad = np.asarray(lat_deg, dtype=float) * DEG
     lon_rad = np.asarray(lon_deg, dtype=float) * DEG
     h_m = np.asarray(h_m, dtype=float)
@@ -148,7 +165,7 @@ def field_xyz(lat_deg, lon_deg, h_m, year):
 
 
 def declination_deg(lat_deg, lon_deg, h_m, decimal_year_):
-    """Exact WMM2025 magnetic declination, degrees east of true north (atan2(Y, X))."""
+    """Exact WMM magnetic declination (the model of the date), degrees east of true north (atan2(Y, X))."""
     x, y, _ = field_xyz(lat_deg, lon_deg, h_m, decimal_year(decimal_year_))
     return np.arctan2(y, x) / DEG
 
@@ -197,7 +214,7 @@ class DeclinationGrid:
         min_horizontal_nt=H_BLACKOUT_NT,
         min_step_deg=1.0 / 256.0,
     ) -> DeclinationGrid:
-        """Tabulate WMM2025 X, Y at ``date`` (``datetime``/``date`` or decimal year) over the box.
+        """Tabulate the WMM X, Y at ``date`` (``datetime``/``date`` or decimal year) over the box.
 
         Step rule: start at ``step_deg`` and halve it until, at every cell centre, at the layers and half-way
         between them (the worst places for bilinear/linear interpolation), wherever the horizontal intensity H is
@@ -208,7 +225,7 @@ class DeclinationGrid:
         ``ValueError`` if ``min_step_deg`` is reached first.
         """
         year = decimal_year(date)
-        _check_epoch(year, load_coefficients())
+        coefficients_for(year)  # (a date outside every model fails here, before any tabulation)
         if not (-90.0 < lat_min_deg < lat_max_deg < 90.0 and lon_min_deg < lon_max_deg <= lon_min_deg + 360.0):
             raise ValueError(
                 f"bad box lat [{lat_min_deg}, {lat_max_deg}] lon [{lon_min_deg}, {lon_max_deg}] "

@@ -26,7 +26,7 @@ from pyproj import Geod
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.physics.airspeed import tas_to_cas
-from viz_sim.physics.magnetic import decimal_year, declination_deg
+from viz_sim.physics.magnetic import decimal_year, declination_deg, model_file
 from viz_sim.scenario.observed import clearances, route_points, trend, turn_bank_deg
 
 MIN_GS_KT = 100.0
@@ -173,6 +173,14 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m, air=(0.0, 0.0, 0.0)
     return lines, float(t[-1] - t0)
 
 
+def check_model_date(t_unix: float, file) -> None:
+    """A VizSimError naming the track file if its date is outside every magnetic model."""
+    try:
+        model_file(decimal_year(dt.datetime.fromtimestamp(float(t_unix), dt.UTC)))
+    except VizSimError as exc:
+        raise VizSimError(exc.message, file=file, field="timestamp") from exc
+
+
 def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAULT_TOLERANCE_M, name=None,
                   echo=print, bar=None, weather=None) -> tuple[str, dict]:
     """The scenario text of a :class:`~viz_sim.io.tracks.TrackSet` (and a report: flights,
@@ -197,6 +205,7 @@ def make_scenario(ts, bada, *, types=(), runways=(), tolerance_m: float = DEFAUL
         raise VizSimError(f"no flight with a known aircraft type ({len(skipped)} skipped)", file=ts.file,
                           field="typecode")
     t0 = float(np.floor(min(trk.t[np.argmax(trk.gs_ms >= MIN_GS_KT * units.KT)] for trk, _ in typed)))
+    check_model_date(t0, ts.file)
     airs = spawn_air(weather, typed) if weather is not None else {}
     body, t_end, never = [], 0.0, []
     for trk, code in typed:

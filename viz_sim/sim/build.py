@@ -93,8 +93,12 @@ def reach_box(scn: Scenario) -> tuple[float, float, float, float]:
 
 
 def declination_grid(scn: Scenario) -> DeclinationGrid:
-    """A WMM grid over every point of the scenario plus the distance a flight can cover."""
-    return DeclinationGrid.build(scn.start, *reach_box(scn), alt_layers_m=(0.0, 14000.0), step_deg=1.0)
+    """A WMM grid (the model of the scenario's date) over every point of the scenario plus the
+    distance a flight can cover."""
+    try:
+        return DeclinationGrid.build(scn.start, *reach_box(scn), alt_layers_m=(0.0, 14000.0), step_deg=1.0)
+    except VizSimError as exc:  # (a date outside every model: the scenario's start)
+        raise VizSimError(exc.message, file=scn.file, field="start") from exc
 
 
 def weather_need(scn: Scenario, bada: BadaDirectory) -> WeatherNeed:
