@@ -191,7 +191,9 @@ def _table(**changes):
             "latitude": list(50.0 + 0.01 * np.arange(n)), "longitude": [5.0] * n, "altitude": [30000.0] * n,
             "groundspeed": [450.0] * n, "track": [0.5] * n, "vertical_rate": [0.0] * n, "typecode": ["A320"] * n}
     for k, v in changes.items():
-        if v is None:
+        if k not in cols:
+            cols[k] = v([None] * n)
+        elif v is None:
             cols.pop(k)
         else:
             cols[k] = v(cols[k])
@@ -213,13 +215,24 @@ def _set(i, value):
     return f
 
 
+def _text(i, value):
+    """As _set, the column as text (a CSV column that does not read as numbers)."""
+    def f(col):
+        col = [str(v) for v in col]
+        col[i] = value
+        return col
+    return f
+
+
 @pytest.mark.parametrize("change, needle", [
     (dict(latitude=None), "missing column 'latitude'"),
     (dict(timestamp=lambda c: ["2026-06-01T12:00:0" + str(k % 10) + "Z" if k != 7 else "noon"
                                for k in range(len(c))]), "row 8"),
     (dict(latitude=_set(12, 95.0)), "latitude within +-90"),
     (dict(timestamp=_set(20, START.timestamp())), "time does not increase"),
-    (dict(latitude=lambda c: [np.nan if k in (9, 10) else v for k, v in enumerate(c)]), "no position on two reports"),
+    (dict(latitude=_text(12, "abc")), "latitude: expected a number, got 'abc' (row 13)"),
+    (dict(altitude=_text(3, "FL350")), "altitude: expected a number, got 'FL350' (row 4)"),
+    (dict(onground=lambda c: ["False"] * 6 + ["maybe"] * 34), "onground: expected true or false, got 'maybe' (row 7)"),
 ])
 def test_bad_track_files_are_one_line_and_exit_2(tmp_path, capsys, change, needle):
     path = _write(tmp_path / "bad.csv", _table(**change))
@@ -236,11 +249,13 @@ def test_isolated_gaps_and_spikes_are_dropped_and_counted(tmp_path, capsys):
     cols = _table(latitude=_set(5, np.nan), altitude=_set(15, 45000.0))
     cols["longitude"] = _set(25, 6.5)(cols["longitude"])  # 100 km off for one report
     ts = read_tracks(_write(tmp_path / "spiky.csv", cols))
-    assert (ts.dropped_gaps, ts.dropped_spikes) == (1, 2) and len(ts.tracks) == 1
-    assert ts.tracks[0].t.size == 37
+    # (the report without a position, 5 s from each neighbour, is interpolated since issue 20)
+    assert (ts.dropped_gaps, ts.dropped_spikes, ts.interpolated) == (0, 2, 1) and len(ts.tracks) == 1
+    assert ts.tracks[0].t.size == 38
     code = main(["tracks-to-scenario", str(tmp_path / "spiky.csv"), "--out", str(tmp_path / "s.yaml")])
     out = capsys.readouterr().out
-    assert code == 0 and "1 reports without a position and 2 spikes dropped" in out
+    assert code == 0 and "1 reports interpolated in 1 gaps" in out
+    assert "0 reports without a position and 2 spikes dropped" in out
 
 
 def test_flights_split_at_gaps_and_unknown_types_are_skipped(tmp_path, capsys):
@@ -272,3 +287,229 @@ def test_arrival_gets_the_approach(tmp_path):
     text = (tmp_path / "a.yaml").read_text()
     assert "approach: 09X" in text
     assert main(["validate", str(tmp_path / "a.yaml")]) == 0
+
+
+# ------------------------------------------------------------------------------- real-data conventions (issue 20)
+
+
+def _summary(capsys):
+    out = capsys.readouterr().out
+    return next(x for x in out.splitlines() if "flights from" in x)
+
+
+def _take_off(n_ground=20, n_air=60, onground=True):
+    """A flight that sits on the ground (no altitude, ground speed 0) for ``n_ground`` reports, 5 s
+    apart, then takes off and climbs north."""
+    t0 = START.timestamp()
+    n = n_ground + n_air
+    k = np.arange(n)
+    air = k >= n_ground
+    ka = np.maximum(k - n_ground, 0)
+    cols = {"timestamp": list(t0 + 5.0 * k), "icao24": ["4b1805"] * n, "callsign": ["SWR12"] * n,
+            "latitude": list(np.where(air, 47.45 + 0.0004 * ka * (1 + ka / 60), 47.45)),
+            "longitude": [8.56] * n, "altitude": list(np.where(air, 1500.0 + 170.0 * ka, np.nan)),
+            "groundspeed": list(np.where(air, 150.0 + 1.5 * ka, 0.0)), "track": [0.0] * n,
+            "vertical_rate": list(np.where(air, 2000.0, np.nan)), "typecode": ["A320"] * n}
+    if onground:
+        cols["onground"] = list(~air)
+    return cols
+
+
+@pytest.mark.parametrize("onground", [True, False])
+def test_a_flight_starts_where_it_first_flies(tmp_path, capsys, onground):
+    """The first 20 reports on the ground (onground true, or just no altitude at ground speed 0):
+    skipped and counted, not an error; the flight starts at its first airborne report."""
+    from viz_sim.io.tracks import read_tracks
+
+    path = _write(tmp_path / "takeoff.csv", _take_off(onground=onground))
+    ts = read_tracks(path)
+    assert ts.ground == 20 and len(ts.tracks) == 1 and ts.tracks[0].t.size == 60
+    assert ts.tracks[0].rows[0] == 21 and np.all(np.isfinite(ts.tracks[0].alt_m))
+    code = main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "s.yaml")])
+    line = _summary(capsys)
+    assert code == 0 and "1 flights from 80 reports" in line and "20 ground reports skipped" in line, line
+    assert "0 flights split" in line
+    assert "alt_ft: 1500}" in (tmp_path / "s.yaml").read_text()
+
+
+def test_ground_between_two_flights_splits_them(tmp_path, capsys):
+    cols = _take_off()
+    twice = {k: v + v for k, v in cols.items()}
+    twice["timestamp"] = cols["timestamp"] + [t + 400.0 for t in cols["timestamp"]]
+    path = _write(tmp_path / "twice.csv", twice)
+    code = main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "s.yaml")])
+    line = _summary(capsys)
+    assert code == 0 and "2 flights from 160 reports" in line and "40 ground reports skipped" in line, line
+    assert "1 flights split" in line
+    text = (tmp_path / "s.yaml").read_text()
+    assert "callsign: SWR12\n" in text and "callsign: SWR12_2\n" in text
+
+
+def _gappy():
+    """A cruise, a report every 5 s: no position for 30 s (reports 60-64: interpolated) and no
+    position or altitude for 20 min (reports 120-359: split)."""
+    n = 420
+    cols = _table()
+    t0 = START.timestamp()
+    k = np.arange(n)
+    lat = 50.0 + 0.01 * k
+    cols = {"timestamp": list(t0 + 5.0 * k), "icao24": ["abc123"] * n, "callsign": ["TST1"] * n,
+            "latitude": list(np.where((k >= 60) & (k < 65) | (k >= 120) & (k < 360), np.nan, lat)),
+            "longitude": list(np.where((k >= 60) & (k < 65), np.nan, 5.0)),
+            "altitude": list(np.where((k >= 120) & (k < 360), np.nan, 30000.0 + 10.0 * k)),
+            "groundspeed": [450.0] * n, "track": [0.5] * n, "vertical_rate": [0.0] * n, "typecode": ["A320"] * n}
+    return cols, lat
+
+
+def test_gaps_are_interpolated_up_to_60_s_and_split_beyond(tmp_path, capsys):
+    from viz_sim.io.tracks import read_tracks
+
+    cols, lat = _gappy()
+    path = _write(tmp_path / "gappy.csv", cols)
+    ts = read_tracks(path)
+    assert (ts.interpolated, ts.gaps_filled, ts.splits, ts.dropped_gaps) == (5, 1, 1, 240)
+    first, second = ts.tracks
+    assert first.t.size == 120 and second.t.size == 60 and second.flight_id == "TST1_2"
+    i = np.arange(60, 65)
+    assert np.allclose(first.lat_deg[i], lat[i], atol=1e-9) and np.allclose(first.lon_deg[i], 5.0)
+    assert np.allclose(first.alt_m[i], (30000.0 + 10.0 * i) * FT)
+    code = main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "s.yaml")])
+    line = _summary(capsys)
+    assert code == 0 and "2 flights from 420 reports" in line, line
+    assert "5 reports interpolated in 1 gaps" in line and "1 flights split" in line
+    assert "240 reports without a position" in line
+    assert "callsign: TST1_2\n" in (tmp_path / "s.yaml").read_text()
+
+
+def _climbing_turn():
+    """Traffic columns: a climb with a turn, a report every 5 s."""
+    n = 120
+    k = np.arange(n)
+    t0 = START.timestamp()
+    trk = np.where(k < 50, 20.0, np.minimum(20.0 + 3.0 * (k - 50), 110.0))
+    gs = 280.0 + 0.5 * k
+    d = gs * KT * 5.0 / 6371e3
+    lat = 49.0 + np.degrees(np.concatenate([[0.0], np.cumsum(d[:-1] * np.cos(np.radians(trk[:-1])))]))
+    lon = 6.0 + np.degrees(np.concatenate([[0.0], np.cumsum(d[:-1] * np.sin(np.radians(trk[:-1])))
+                                           / np.cos(np.radians(49.0))]))
+    alt = np.minimum(9000.0 + 30.0 * k, 11000.0)
+    vr = np.where(alt < 11000.0, 360.0, 0.0)
+    return {"timestamp": list(t0 + 5.0 * k), "icao24": ["3c6444"] * n, "callsign": ["DLH4AB"] * n,
+            "latitude": list(lat), "longitude": list(lon), "altitude": list(alt), "groundspeed": list(gs),
+            "track": list(trk), "vertical_rate": list(vr), "typecode": ["A320"] * n, "onground": [False] * n}
+
+
+def _opensky(cols, geo_offset_m=30.0):
+    """The same reports as OpenSky state vectors (SI), with the extra columns OpenSky has."""
+    n = len(cols["timestamp"])
+    baro = np.asarray(cols["altitude"]) * FT
+    return {"time": [int(round(t)) for t in cols["timestamp"]], "icao24": cols["icao24"], "lat": cols["latitude"],
+            "lon": cols["longitude"], "velocity": list(np.asarray(cols["groundspeed"]) * KT),
+            "heading": cols["track"], "vertrate": list(np.asarray(cols["vertical_rate"]) * FT / 60.0),
+            "callsign": [c + "  " for c in cols["callsign"]], "onground": cols["onground"], "alert": [False] * n,
+            "spi": [False] * n, "squawk": ["1000"] * n, "baroaltitude": list(baro),
+            "geoaltitude": list(baro + geo_offset_m), "lastposupdate": cols["timestamp"],
+            "lastcontact": cols["timestamp"], "typecode": cols["typecode"]}
+
+
+def _flights(path):
+    import yaml
+
+    return yaml.safe_load(Path(path).read_text())["flights"]
+
+
+@pytest.mark.parametrize("fmt", ["csv", "parquet"])
+def test_opensky_state_vectors_make_the_same_scenario(tmp_path, capsys, fmt):
+    """OpenSky columns in SI (barometric altitude preferred to the geometric, 30 m higher) give
+    the scenario the same reports in traffic columns give: positions, altitudes in ft, IAS in kt,
+    headings, routes and commands within rounding."""
+    traffic = _climbing_turn()
+    a = _write(tmp_path / "traffic.csv", traffic)
+    if fmt == "csv":
+        import gzip
+
+        b = tmp_path / "states.csv.gz"
+        b.write_bytes(gzip.compress(_write(tmp_path / "states.csv", _opensky(traffic)).read_bytes()))
+    else:
+        b = tmp_path / "states.parquet"
+        pq.write_table(pa.table(_opensky(traffic)), b)
+    assert main(["tracks-to-scenario", str(a), "--out", str(tmp_path / "a.yaml")]) == 0
+    capsys.readouterr()
+    assert main(["tracks-to-scenario", str(b), "--out", str(tmp_path / "b.yaml")]) == 0
+    line = _summary(capsys)
+    assert "1 flights from 120 reports" in line and "0 altitudes from geoaltitude" in line, line
+    fa, fb = _flights(tmp_path / "a.yaml"), _flights(tmp_path / "b.yaml")
+    assert len(fa) == len(fb) == 1
+    x, y = fa[0], fb[0]
+    assert x["callsign"] == y["callsign"] == "DLH4AB" and x["type"] == y["type"] == "A320"
+    for k in ("lat_deg", "lon_deg"):
+        assert abs(x["position"][k] - y["position"][k]) <= 1e-6
+    assert abs(x["position"]["alt_ft"] - y["position"]["alt_ft"]) <= 1
+    assert abs(x["ias_kt"] - y["ias_kt"]) <= 0.15 and abs(x["heading_mag_deg"] - y["heading_mag_deg"]) <= 0.015
+    assert x["phase"] == y["phase"] and x.get("cleared_alt_ft") == y.get("cleared_alt_ft")
+    assert len(x.get("route", [])) == len(y.get("route", []))
+    for p, q in zip(x.get("route", []), y.get("route", []), strict=True):
+        assert abs(p["lat_deg"] - q["lat_deg"]) <= 1e-5 and abs(p["lon_deg"] - q["lon_deg"]) <= 1e-5
+    assert x.get("commands") == y.get("commands")
+
+
+def test_opensky_falls_back_to_geoaltitude_and_counts_it(tmp_path, capsys):
+    from viz_sim.io.tracks import read_tracks
+
+    states = _opensky(_climbing_turn())
+    for i in (10, 11, 40):
+        states["baroaltitude"][i] = None
+    path = _write(tmp_path / "states.csv", states)
+    ts = read_tracks(path)
+    assert ts.convention == "opensky" and ts.geo_altitude == 3
+    alt = ts.tracks[0].alt_m
+    geo, baro = np.asarray(states["geoaltitude"]), np.asarray(states["baroaltitude"], dtype=float)
+    assert np.allclose(alt[[10, 11, 40]], geo[[10, 11, 40]])
+    assert np.allclose(alt[:10], baro[:10])
+    assert ts.tracks[0].callsign == "DLH4AB"
+    assert main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "s.yaml")]) == 0
+    assert "3 altitudes from geoaltitude" in _summary(capsys)
+
+
+def _bad(capsys, path, tmp_path):
+    code = main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "s.yaml")])
+    err = capsys.readouterr().err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert code == 2 and len(lines) == 1 and path.name in lines[0] and "Traceback" not in err, err
+    assert not (tmp_path / "s.yaml").exists()
+    return lines[0]
+
+
+def test_malformed_files_are_one_line_naming_file_row_and_column(tmp_path, capsys):
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    assert "cannot read the track table" in _bad(capsys, empty, tmp_path)
+    header = tmp_path / "header.csv"
+    header.write_text(",".join(_table()) + "\n")
+    assert "no rows" in _bad(capsys, header, tmp_path)
+    states = _opensky(_climbing_turn())
+    states.pop("velocity")
+    line = _bad(capsys, _write(tmp_path / "novel.csv", states), tmp_path)
+    assert "missing column 'velocity'" in line and "heading" in line
+    states = _opensky(_climbing_turn())
+    states["lat"] = _text(7, "47N")(states["lat"])  # ("n/a", "NaN", "" read as missing)
+    assert "lat: expected a number, got '47N' (row 8)" in _bad(capsys, _write(tmp_path / "nan.csv", states), tmp_path)
+    junk = tmp_path / "junk.parquet"
+    junk.write_bytes(b"PAR1 not really")
+    assert "cannot read the track table" in _bad(capsys, junk, tmp_path)
+    gz = tmp_path / "broken.csv.gz"
+    gz.write_bytes(b"\x1f\x8b\x08\x00garbage")
+    assert "cannot read the track table" in _bad(capsys, gz, tmp_path)
+    neither = tmp_path / "neither.csv"
+    neither.write_text("a,b\n1,2\n")
+    assert "missing column 'timestamp'" in _bad(capsys, neither, tmp_path)
+
+
+def test_two_reports_without_a_position_in_a_row_now_read(tmp_path):
+    """(Refused before issue 20 as 'no position on two reports in a row'.)"""
+    from viz_sim.io.tracks import read_tracks
+
+    cols = _table(latitude=lambda c: [np.nan if k in (9, 10) else v for k, v in enumerate(c)])
+    ts = read_tracks(_write(tmp_path / "two.csv", cols))
+    assert (ts.interpolated, ts.gaps_filled, len(ts.tracks), ts.tracks[0].t.size) == (2, 1, 1, 40)
+    assert np.allclose(ts.tracks[0].lat_deg[[9, 10]], [50.09, 50.10])

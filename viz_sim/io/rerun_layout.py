@@ -48,13 +48,13 @@ class Frame:
     top_m: float = 0.0
 
     @classmethod
-    def of_points(cls, e, n, z=(0.0,), min_half_m: float = 5000.0) -> Frame:
+    def of_points(cls, e, n, min_half_m: float = 5000.0) -> Frame:
         e, n = np.asarray(e, dtype=float), np.asarray(n, dtype=float)
         if e.size == 0:
             return cls(-min_half_m, min_half_m, -min_half_m, min_half_m, 0.0)
         ce, cn = 0.5 * (e.min() + e.max()), 0.5 * (n.min() + n.max())
         he, hn = max(0.5 * np.ptp(e), min_half_m), max(0.5 * np.ptp(n), min_half_m)
-        return cls(ce - he, ce + he, cn - hn, cn + hn, float(np.max(z)) if np.size(z) else 0.0)
+        return cls(ce - he, ce + he, cn - hn, cn + hn)
 
     def union(self, other: Frame) -> Frame:
         return Frame(min(self.e0, other.e0), max(self.e1, other.e1), min(self.n0, other.n0),
@@ -75,7 +75,7 @@ class Frame:
 
     def m_per_px(self) -> float:
         """Metres per pixel on the ground at the default plan camera (a 1600 x 1000 window)."""
-        return 2.0 * (self.plan_height_m() - 0.0) * TAN_HALF_FOV / VIEW_HEIGHT_PX
+        return 2.0 * self.plan_height_m() * TAN_HALF_FOV / VIEW_HEIGHT_PX
 
     def plan_eye(self) -> rrb.EyeControls3D:
         ce, cn = self.centre
@@ -143,11 +143,11 @@ def blueprint(frame: Frame, duration_s: float, follow: str | None = None, prefix
                                 axis_x=_whole(duration_s), **under(f"plots/{plot}")) for name, plot in PLOT_VIEWS]
     if errors:
         plots.append(rrb.TimeSeriesView(name="Errors", origin="/errors", axis_x=_whole(duration_s)))
-    first = f"/{prefixes[-1]}/" if prefixes != ("",) else "/"
+    last = f"/{prefixes[-1]}/" if prefixes != ("",) else "/"  # (a replay's strips: the twins', else the real)
     alerts = rrb.TextLogView(name=VIEW_ALERTS, origin="/alerts") if prefixes == ("",) else \
         rrb.TextLogView(name=VIEW_ALERTS, origin="/", contents=[f"/{p}/alerts" for p in prefixes])
     summary = f"/{prefixes[0]}/summary" if prefixes[0] else "/summary"
-    docs = rrb.Tabs(rrb.TextDocumentView(name=VIEW_STRIPS, origin=f"{first}strips"),
+    docs = rrb.Tabs(rrb.TextDocumentView(name=VIEW_STRIPS, origin=f"{last}strips"),
                     rrb.TextDocumentView(name=VIEW_SCENARIO, origin=summary))
     return rrb.Blueprint(
         rrb.Horizontal(

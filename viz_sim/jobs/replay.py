@@ -243,8 +243,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
             bar.close()
         scn = load_scenario_text(text, f"{Path(tracks_path).name} (made on the fly)", bada)
         echo(f"the scenario made on the fly: {made['flights']} flights; {made['skipped_no_type']} skipped without "
-             f"a known type; {made['dropped_no_position']} reports without a position and {made['dropped_spikes']} "
-             "spikes dropped")
+             f"a known type; {ts.summary()}")
     else:
         scn, bada = load_scenario_with_bada(scenario, bada_dir)
     scn = with_weather(scn, weather)

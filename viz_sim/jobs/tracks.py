@@ -32,8 +32,7 @@ def tracks_to_scenario(tracks_path, out_path, *, types=(), runways=(), t_from=No
     with atomic_text(out_path) as fh:
         fh.write(text)
     echo(f"{out_path}: {report['flights']} flights from {report['rows']} reports; {report['skipped_no_type']} "
-         f"skipped without a known type, {report['skipped_never_airborne']} never airborne; "
-         f"{report['dropped_no_position']} reports without a position and {report['dropped_spikes']} spikes dropped")
+         f"skipped without a known type, {report['skipped_never_airborne']} never airborne; {ts.summary()}")
     return report
 
 
