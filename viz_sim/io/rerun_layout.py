@@ -32,8 +32,9 @@ VIEW_ASPECT = 1.3
 FILL = 0.8
 ELEVATION_DEG, AZIMUTH_DEG = 32.0, 200.0  # the 3D eye: from the south-south-west, 32 deg up
 OBLIQUE_DISTANCE = 0.95  # the 3D eye's distance to the box's centre, in plan heights
-#: the plan view's height in pixels in the default 1600 x 1000 window (sets the labels' size in m)
-VIEW_HEIGHT_PX = 700.0
+#: the plan view's height in pixels in the default 1600 x 1000 window (measured: its snapshot is
+#: 653 x 500), which sets the labels' size in metres
+VIEW_HEIGHT_PX = 500.0
 BACKGROUND = (14, 20, 30)  # a radar screen's dark blue-grey
 
 

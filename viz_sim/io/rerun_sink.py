@@ -166,6 +166,14 @@ def traffic_frame(sim, vz_scale: float = 1.0) -> Frame:
     return Frame.of_points(e, n)
 
 
+def label_box_m(frame: Frame) -> tuple[float, float]:
+    """A data block's box on the ground (m) at the default plan camera on ``frame``: the declutter's scale."""
+    from viz_sim.io.datablock import LABEL_H_PX, LABEL_W_PX
+
+    mpp = frame.m_per_px()
+    return LABEL_W_PX * mpp, LABEL_H_PX * mpp
+
+
 def altitude_colours(alt_ft) -> np.ndarray:
     """RGBA (uint8) of altitudes on matplotlib's turbo colour map, 0 ft to ALT_COLOUR_TOP_FT."""
     from matplotlib import colormaps
@@ -304,11 +312,8 @@ class RerunRecorder:
         self.lat0, self.lon0 = np.radians(o.lat_deg), np.radians(o.lon_deg)
         self.t0 = sim.scenario.start
         self.frame0 = frame if frame is not None else traffic_frame(sim)
-        #: a label's box on the ground at the default plan camera (m): the declutter rule's scale
-        from viz_sim.io.datablock import LABEL_H_PX, LABEL_W_PX
-
         mpp = self.frame0.m_per_px()
-        self.label_box = (LABEL_W_PX * mpp, LABEL_H_PX * mpp)
+        self.label_box = label_box_m(self.frame0)
         self.strips_every = 1 if m <= STRIPS_EVERY_N else max(int(round(STRIPS_EVERY_S / self.dt_rec)), 1)
         #: the drop lines, the map's points and the declutter decisions are renewed every
         #: coarse_every-th recorded step: as often as an airliner (250 m/s) moves COARSE_PX pixels
@@ -355,8 +360,9 @@ class RerunRecorder:
         rec.log(p + "summary", rr.TextDocument(summary_markdown(sim, colour_by=self.colour_by,
                                                                 transition_ft=self.transition_ft),
                                                media_type=rr.MediaType.MARKDOWN), static=True)
-        rec.log(p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0), show_labels=True),
-                static=True)
+        # (--labels none hides the annotation classes' labels too, which show where a point has none)
+        rec.log(p + "world/aircraft", rr.Points3D.from_fields(radii=rr.Radius.ui_points(5.0),
+                                                              show_labels=self.label_mode != "none"), static=True)
         if self.classes:
             rec.log(p + "world/aircraft", rr.AnnotationContext([
                 rr.ClassDescription(info=rr.AnnotationInfo(id=k, label=f"{c} {t}", color=tuple(self.rgba[k, :3])))
@@ -507,6 +513,9 @@ class RerunRecorder:
         cols = rr.Points3D.columns(positions=pos, colors=rgba, class_ids=cc.astype(np.uint16) if self.classes
                                    else None).partition(counts)
         if self.label_mode != "none":
+            # (the views open on where the traffic flew: a box that grows as it flies beyond the scenario's)
+            self.label_box = label_box_m(self.frame0.union(Frame(*self._seen)) if np.isfinite(self._seen[0])
+                                         else self.frame0)
             cols = [*cols, *rr.Points3D.columns(labels=self._labels(act, coarse, st_, pos, h_f, vv_f, rr_, cc,
                                                                     arr["gs"][rr_, cc])).partition(counts)]
         # what hovering an aircraft shows besides its class (callsign and type)

@@ -261,7 +261,7 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     view = view or {}
     if target is not None:
         from viz_sim.io.rerun_layout import blueprint
-        from viz_sim.io.rerun_sink import RerunRecorder
+        from viz_sim.io.rerun_sink import RerunRecorder, traffic_frame
 
         recording = Recording(sim, RecordTo(save=target, **view), echo=echo, recording_name=f"replay: {scn.name}",
                               layout=lambda frame: blueprint(frame, duration, view.get("follow"), ("real", "sim"),
@@ -269,12 +269,15 @@ def replay(tracks_path, *, scenario=None, fly=False, save=None, out_dir=None, ty
     def work():
         fleet = real_fleet(scn, tracks, codes, sim.setup)
         bar = progress_bar(steps + 1, progress, f"{Path(tracks_path).name} [real]")
+        # (the real flights without data blocks: each would lie on its twin's; hovering names it)
         report = {"flights": len(tracks), **fly_real(real, fleet, scn, steps, scn.dt_s, recording, bar,
-                                                     {**view, "follow": None})}
+                                                     {**view, "follow": None, "labels": "none"})}
         log = TwinLog()
         observers = [log]
         if recording is not None:
+            # (the views open on the real and the twin traffic: the labels' declutter at that scale)
             observers.append(RerunRecorder(sim, recording.rec, prefix="sim", ground=False,
+                                           frame=_frame(real, scn).union(traffic_frame(sim)),
                                            **recording.to.recorder_options()))
         bar = progress_bar(int(round(scn.duration_s / scn.dt_s)), progress, f"{Path(tracks_path).name} [sim]")
         res = run(sim, observers=observers, progress=bar)
