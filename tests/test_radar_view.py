@@ -272,6 +272,8 @@ def test_flight_strips_list_the_flying_aircraft(arrivals):
     assert len(rows) == len(at)
     for r in rows:
         cells = [c.strip() for c in r.strip("|").split("|")]
+        alert = cells.pop(1)  # (the alert column, beside the callsign)
+        assert alert in ("", "conflict", "**LOS**")
         f = at[at.callsign == cells[0]].iloc[0]
         assert cells[1] == f.type and cells[2] == f.phase
         assert cells[3] == level_text([f.alt_ft])[0]

@@ -159,7 +159,7 @@ def summary_markdown(sim, state=None, sel=None, colour_by: str = "type",
     return "\n".join(lines) + "\n"
 
 
-def traffic_frame(sim, vz_scale: float = 1.0) -> Frame:
+def traffic_frame(sim) -> Frame:
     """The box the cameras open on before anything has flown: where the scenario's flights start,
     their waypoints, the fixes and the runways with their finals."""
     e, n = traffic_en(sim, finals=False)  # (a final's far end is often empty: the box the traffic fills)
@@ -514,8 +514,7 @@ class RerunRecorder:
                                    else None).partition(counts)
         if self.label_mode != "none":
             # (the views open on where the traffic flew: a box that grows as it flies beyond the scenario's)
-            self.label_box = label_box_m(self.frame0.union(Frame(*self._seen)) if np.isfinite(self._seen[0])
-                                         else self.frame0)
+            self.label_box = label_box_m(self.frame0.union(self.frame))
             cols = [*cols, *rr.Points3D.columns(labels=self._labels(act, coarse, st_, pos, h_f, vv_f, rr_, cc,
                                                                     arr["gs"][rr_, cc])).partition(counts)]
         # what hovering an aircraft shows besides its class (callsign and type)
@@ -659,8 +658,9 @@ class RerunRecorder:
         if not rows.size:
             return
         texts = []
-        head = ("| callsign | type | phase | FL | IAS kt | Vv ft/min | HDG | fuel kg | alert |\n"
-                "|---|---|---|--:|--:|--:|--:|--:|---|")
+        # (the alert beside the callsign: a narrow pane cuts the table's right-hand columns)
+        head = ("| callsign | alert | type | phase | FL | IAS kt | Vv ft/min | HDG | fuel kg |\n"
+                "|---|---|---|---|--:|--:|--:|--:|--:|")
         for r in rows:
             idx = np.flatnonzero(act[r])
             order = np.lexsort((self.callsign_arr[idx].astype(str), -status[r, idx]))
@@ -673,8 +673,8 @@ class RerunRecorder:
             hdg = _cells((np.rint(np.degrees(arr["hdg_mag"][r, idx])) + 359.0) % 360.0 + 1.0, "{:03.0f}")
             fuel = _cells(arr["fuel_burnt"][r, idx], "{:,.0f}")
             mark = np.array(["", "conflict", "**LOS**"], dtype=object)[status[r, idx]]
-            body = [f"| {self.callsign_arr[k]} | {self.type_arr[k]} | {PHASE_NAMES[arr['phase'][r, k]]} | {lv} | "
-                    f"{s_} | {v} | {hd} | {fu} | {mk} |"
+            body = [f"| {self.callsign_arr[k]} | {mk} | {self.type_arr[k]} | {PHASE_NAMES[arr['phase'][r, k]]} | "
+                    f"{lv} | {s_} | {v} | {hd} | {fu} |"
                     for k, mk, lv, s_, v, hd, fu in zip(idx, mark, lvl, ias, vv, hdg, fuel, strict=True)]
             tail = [f"\n… and {more} more" if more else ""]
             texts.append(f"**t = {t[r]:g} s**: {int(act[r].sum())} flying\n\n" + "\n".join([head, *body]) + tail[0])
