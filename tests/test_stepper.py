@@ -497,3 +497,34 @@ def test_an_overshoot_comes_back_onto_the_leg(bada):
     assert np.abs(xt[after & (along > 2000.0) & (along < 15000.0)]).max() > 1000.0  # (the overshoot)
     k = np.flatnonzero(after & (along > 25000.0) & (along < 55000.0))
     assert k.size > 100 and np.abs(xt[k]).max() <= 50.0, np.abs(xt[k]).max()
+
+
+def test_a_flight_leaves_the_traffic_at_leave_s(bada, tmp_path, capsys):
+    """``leave_s``: from then on the flight is frozen where it was and out of the traffic (inactive:
+    no separation check, no views' traffic), its end state ``left``, not counted as landed; before
+    its spawn it is one line, exit 2."""
+    import csv
+    import json
+
+    text = header(300) + flight("LV1", 50.0, 5.0, 20000, 90, extra="leave_s: 120") + flight("ST1", 50.2, 5.0,
+                                                                                            20000, 90)
+    _, _, r = fly(bada, text)
+    t = r["t"]
+    moving = t <= 120.0
+    assert r["active"][moving, 0].all() and not r["active"][t >= 122.0, 0].any() and r["active"][:, 1].all()
+    frozen = t >= 122.0
+    assert np.ptp(r["lat"][frozen, 0]) == 0.0 and np.ptp(r["lon"][frozen, 0]) == 0.0
+    assert np.ptp(r["lon"][moving, 0]) > 0.0  # (it flew until then)
+    path = tmp_path / "leave.yaml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-record", "--no-progress"]) == 0
+    ends = {row["callsign"]: row["end_state"] for row in csv.DictReader((tmp_path / "out" / "flights.csv").open())}
+    assert ends == {"LV1": "left", "ST1": "cruise"}
+    summ = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summ["left"] == 1 and summ["landed"] == 0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(header(300) + flight("LV1", 50.0, 5.0, 20000, 90, extra="spawn_s: 100\nleave_s: 50"))
+    capsys.readouterr()
+    assert main(["validate", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "leave_s" in err[0] and "Traceback" not in err[0], err

@@ -717,7 +717,9 @@ def test_a_turn_and_a_hold_are_flown_within_100_m(tmp_path):
     assert e.t_s.size >= n - 2
     assert np.abs(e.cross_track_m).max() <= 100.0, np.abs(e.cross_track_m).max()
     assert main(["tracks-to-scenario", str(path), "--out", str(tmp_path / "h.yaml"), "--type", "HOLD1=A320"]) == 0
-    assert "bank_nom_deg: 25.0" in (tmp_path / "h.yaml").read_text()  # (the bank it was generated at)
+    made = (tmp_path / "h.yaml").read_text()
+    assert "bank_nom_deg: 25.0" in made  # (the bank it was generated at)
+    assert f"leave_s: {t[-1]:.1f}\n" in made  # (its twin leaves where the real flight was last seen)
 
 
 def _landing(n_air=300):

@@ -53,7 +53,9 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
     st = result.state
     los = [a for a in alerts if a.kind == "los"]
     pred = [a for a in alerts if a.kind == "predicted"]
-    landed = int(np.count_nonzero(st.phase == LANDED))
+    left = int(np.count_nonzero(flights["end_state"] == "left")) if flights is not None else \
+        int(np.count_nonzero((st.phase == LANDED) & (sim.setup.leave_t <= st.t)))
+    landed = int(np.count_nonzero(st.phase == LANDED)) - left
     min_h = float(np.min(result.min_h_m)) if np.isfinite(result.min_h_m).any() else None
     return {
         "scenario": sim.scenario.name,
@@ -73,6 +75,7 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
             "in_loss_min_v_ft": min((a.min_v_ft for a in los), default=None),
         },
         "landed": landed,
+        "left": left,
         "min_mass_events": sum(a.kind == "min_mass" for a in alerts),
         **({"fuel": fuel_summary(sim, flights)} if flights is not None else {}),
         "weather": weather_summary(sim, result),

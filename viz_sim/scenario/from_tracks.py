@@ -213,7 +213,8 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m, air=(0.0, 0.0, 0.0)
                 f" less the wind, TAS {tas / units.KT:.0f} kt, dT_ISA {air[2]:+.1f} K"),
              f"  - callsign: {trk.flight_id}", f"    type: {code}", f"    phase: {phase}",
              f"    position: {{lat_deg: {_num(lat[0])}, lon_deg: {_num(lon[0])}, alt_ft: {alt[0] / units.FT:.0f}}}",
-             f"    heading_mag_deg: {hdg_mag:.2f}", f"    ias_kt: {ias_kt:.1f}", f"    spawn_s: {spawn:.1f}"]
+             f"    heading_mag_deg: {hdg_mag:.2f}", f"    ias_kt: {ias_kt:.1f}", f"    spawn_s: {spawn:.1f}",
+             f"    leave_s: {float(t[-1] - t0):.1f}"]  # (its twin leaves where the real flight was last seen)
     cmds = []
     if cl and cl[0][0] <= t[0] + 1e-6:
         lines.append(f"    cleared_alt_ft: {cl[0][1] / units.FT:.0f}")

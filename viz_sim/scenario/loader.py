@@ -82,7 +82,7 @@ KEYS: dict[str, tuple[str, ...]] = {
     "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode"),
     "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
                "mass_fraction", "spawn_s", "route", "cleared_alt_ft", "commands", "bank_nom_deg",
-               "roll_rate_deg_s", "av_cmd_fpm_s"),
+               "roll_rate_deg_s", "av_cmd_fpm_s", "leave_s"),
     "position": ("lat_deg", "lon_deg", "fix", "alt_ft"),
     "waypoint": ("fix", "lat_deg", "lon_deg", "alt_ft", "ias_kt"),
     "command": ("t_s", "heading_mag_deg", "ias_kt", "alt_ft", "vv_fpm", "direct_to", "approach"),
@@ -463,6 +463,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
         elif mass_kg is None:
             mass_kg = model.mass_ref_kg
     spawn = c.time(m["spawn_s"], f"{path}.spawn_s") if "spawn_s" in m else DEFAULTS["spawn_s"]
+    leave = c.time(m["leave_s"], f"{path}.leave_s", lo=spawn) if "leave_s" in m else None
     route = tuple(_waypoint(c, w, f"{path}.route[{i}]")
                   for i, w in enumerate(r.sequence(m["route"], f"{path}.route", "a list of waypoints"))) \
         if "route" in m else ()
@@ -485,7 +486,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
         heading_true_rad=None, ias_ms=ias, mass_kg=mass_kg, mass_fraction=mass_fraction, spawn_s=spawn,
         route=route, cleared_alt_m=cleared, commands=commands, bank_nom_rad=bank,
         roll_rate_rad_s=roll * units.DEG, av_cmd_ms2=av * units.FPM_S, generated=False, line=_line(node),
-        ias_schedule=schedule,
+        ias_schedule=schedule, leave_s=leave,
     )
 
 

@@ -157,6 +157,7 @@ class Flight:
     generated: bool
     line: int  # line of the flight's mapping (or of ``fleet:`` for generated ones)
     ias_schedule: bool = False  # ``ias_kt: schedule`` (or a fleet without an IAS range): ias_ms is BADA's
+    leave_s: float | None = None  # s: it leaves the traffic then (a recorded flight's last report); None: never
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ class FlightTally:
         n = len(sim.setup)
         self.dt = float(sim.config.dt)
         self.spawn_t = np.asarray(sim.setup.spawn_t, dtype=float)
+        self.leave_t = np.asarray(sim.setup.leave_t, dtype=float)
         self.started_climb = np.asarray(sim.state.phase) == CLIMB
         self.t_cruise = np.full(n, np.nan)
         self.t_landed = np.full(n, np.nan)
@@ -28,7 +29,8 @@ class FlightTally:
     def __call__(self, state, monitor=None) -> None:
         cruise_now = state.spawned & (state.phase == CRUISE) & np.isnan(self.t_cruise)
         self.t_cruise[cruise_now] = state.t
-        landed_now = (state.phase == LANDED) & np.isnan(self.t_landed)
+        # (frozen at its leave_s is no landing: end_state "left")
+        landed_now = (state.phase == LANDED) & np.isnan(self.t_landed) & (state.t < self.leave_t)
         self.t_landed[landed_now] = state.t
         act = state.active
         self.flown += np.where(act, state.gs, 0.0) * self.dt
@@ -36,12 +38,14 @@ class FlightTally:
         self.last = state
 
     def records(self, sim) -> dict[str, np.ndarray]:
-        """One element per aircraft: the state at the end (``end_state``: its phase, or
-        ``not spawned``), time and distance flown, fuel burnt and its CO2 (kg), the time from
-        spawn to cruise (flights that started in climb) and to landing (NaN where none).
-        The time and distance of the last state (the run's end) are not counted: no step follows it."""
+        """One element per aircraft: the state at the end (``end_state``: its phase, ``not spawned``,
+        or ``left`` for one out of the traffic at its ``leave_s``), time and distance flown, fuel
+        burnt and its CO2 (kg), the time from spawn to cruise (flights that started in climb) and to
+        landing (NaN where none). The time and distance of the last state (the run's end) are not
+        counted: no step follows it."""
         st = self.last
         end = np.where(st.spawned, np.asarray(PHASE_NAMES, dtype=object)[st.phase], "not spawned")
+        end = np.where((st.phase == LANDED) & np.isnan(self.t_landed), "left", end)
         last_active = st.active
         fuel = np.asarray(st.fuel_burnt, dtype=float)
         to_cruise = np.where(self.started_climb, self.t_cruise - self.spawn_t, np.nan)

@@ -310,6 +310,8 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
     so[i].roll_rate = 0.0
     phase = si[i].phase
+    if si[i].spawned and phase != LANDED and ac[i].leave_t <= t + SPAWN_TOL_S:  # it leaves the traffic
+        so[i].phase = phase = LANDED
     if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
         if phase == LANDED:
             so[i].fuel_flow = 0.0
