@@ -145,11 +145,10 @@ def test_error_columns_are_against_the_real_path(replayed):
     sim = build(scn, bada)
     log = TwinLog()
     run(sim, observers=[log], separation=False)
-    t_sim, cols = log.arrays()
     real = RealTraffic(ts.tracks, scn.start.timestamp())
     r = [k.flight_id for k in ts.tracks].index("GEN404")
     k = sim.callsigns.index("GEN404")
-    e = flight_errors(real, r, t_sim, cols, k)
+    e = flight_errors(real, r, *log.twin(k))
     table = pq.read_table(replayed / "out" / "errors.parquet").to_pandas()
     mine = table[table.callsign == "GEN404"]
     assert np.allclose(mine.cross_track_m.to_numpy(), e["cross_track_m"], atol=1e-6)
@@ -780,3 +779,27 @@ def test_a_landing_as_receivers_report_it(tmp_path, capsys):
     assert "6 spikes dropped" in line, line
     text = (tmp_path / "s.yaml").read_text()
     assert "35000" not in text and "7900" not in text and "7950" not in text
+
+
+def test_the_twin_log_keeps_each_twin_while_it_flies():
+    """TwinLog keeps only the flying twins' rows; each twin's series comes back in time order,
+    exactly what it was given at its flying steps."""
+    from types import SimpleNamespace
+
+    from viz_sim.jobs.replay import TwinLog
+
+    rng = np.random.default_rng(3)
+    n, steps = 5, 40
+    act = rng.random((steps, n)) < 0.6
+    vals = rng.random((steps, 5, n))
+    log = TwinLog()
+    for i in range(steps):
+        log(SimpleNamespace(t=float(i), active=act[i], lat=vals[i, 0], lon=vals[i, 1], h=vals[i, 2],
+                            gs=vals[i, 3], vv=vals[i, 4]))
+    for k in range(n):
+        t, cols = log.twin(k)
+        assert np.array_equal(t, np.flatnonzero(act[:, k]).astype(float))
+        assert np.array_equal(cols, vals[act[:, k], :, k].T)
+    with pytest.raises(RuntimeError):
+        log(SimpleNamespace(t=99.0, active=act[0], lat=vals[0, 0], lon=vals[0, 1], h=vals[0, 2], gs=vals[0, 3],
+                            vv=vals[0, 4]))

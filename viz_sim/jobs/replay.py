@@ -124,17 +124,41 @@ class RealTraffic:
 
 
 class TwinLog:
-    """A run observer: every step's position, altitude, ground speed and Vv of the twins."""
+    """A run observer: each step's position, altitude, ground speed and Vv of the twins flying.
+
+    Only the flying twins are kept (a day's twins fly an hour or two each: every twin every
+    step would be 6 x steps x aircraft floats, 41 GB for 10,000 flights at 1 s)."""
 
     def __init__(self):
-        self.t, self.rows = [], []
+        self.t, self.idx, self.rows = [], [], []
+        self._by = None
 
     def __call__(self, st, monitor=None):
+        if self._by is not None:
+            raise RuntimeError("TwinLog: a step logged after the log was read")
+        on = np.flatnonzero(st.active).astype(np.int32)
         self.t.append(st.t)
-        self.rows.append(np.stack([st.lat, st.lon, st.h, st.gs, st.vv, st.active.astype(float)]))
+        self.idx.append(on)
+        self.rows.append(np.stack([st.lat[on], st.lon[on], st.h[on], st.gs[on], st.vv[on]]))
 
-    def arrays(self):
-        return np.asarray(self.t), np.stack(self.rows, axis=1)  # (6, steps, aircraft)
+    def _index(self):
+        """The kept rows sorted by twin (stable: by step within a twin), with each twin's offsets."""
+        if self._by is None:
+            t = np.asarray(self.t, dtype=float)
+            n_per = np.fromiter((i.size for i in self.idx), np.int64, len(self.idx))
+            step = np.repeat(np.arange(t.size), n_per)
+            ac = np.concatenate(self.idx) if self.idx else np.zeros(0, np.int32)
+            order = np.argsort(ac, kind="stable")
+            vals = np.concatenate(self.rows, axis=1)[:, order] if self.rows else np.zeros((5, 0))
+            self.idx, self.rows = [], []  # (the sorted copy replaces the per-step lists)
+            self._by = (t, ac[order], t[step[order]], vals)
+        return self._by
+
+    def twin(self, k: int):
+        """Twin k's flying steps: times (s) and its (5, n) columns lat, lon (rad), h (m), gs (m/s), Vv (m/s)."""
+        _t, ac, t_of, vals = self._index()
+        a, b = np.searchsorted(ac, [k, k + 1])
+        return t_of[a:b], vals[:, a:b]
 
 
 def real_fleet(scn, tracks, types, setup=None):
@@ -147,15 +171,14 @@ def real_fleet(scn, tracks, types, setup=None):
                            n_reps=1, callsigns=tuple(trk.flight_id for trk in tracks), types=tuple(types))
 
 
-def flight_errors(real: RealTraffic, r: int, t_sim, sim_cols, k: int):
-    """Per second both fly: the error columns (:data:`ERROR_COLUMNS` after the callsign) of twin k
-    of real flight r, as arrays."""
-    act = sim_cols[5, :, k] > 0
-    t = t_sim[act & (t_sim >= real.first[r] - 1e-9) & (t_sim <= real.last[r] + 1e-9)]
+def flight_errors(real: RealTraffic, r: int, t_twin, twin_cols):
+    """Per second both fly: the error columns (:data:`ERROR_COLUMNS` after the callsign) of a twin
+    of real flight r, as arrays; ``t_twin, twin_cols`` are :meth:`TwinLog.twin`'s."""
+    keep = (t_twin >= real.first[r] - 1e-9) & (t_twin <= real.last[r] + 1e-9)
+    t = t_twin[keep]
     if t.size == 0:
         return None
-    idx = np.searchsorted(t_sim, t)
-    s_lat, s_lon, s_h, s_gs, s_vv = (sim_cols[q, idx, k] for q in range(5))
+    s_lat, s_lon, s_h, s_gs, s_vv = twin_cols[:, keep]
     lat, lon, h, gs, trk, vr = real.sample(r, t)
     a, b = real.off[r], real.off[r + 1]
     ref_lat, ref_lon = np.degrees(real.lat[a:b]), np.degrees(real.lon[a:b])
@@ -471,14 +494,13 @@ def _frame(real, scn):
 
 
 def _errors(real, tracks, codes, sim, log, out, recording) -> dict:
-    t_sim, cols = log.arrays()
     by_cs = {trk.flight_id: r for r, trk in enumerate(tracks)}
     rows, per = [], []
     for k, cs in enumerate(sim.callsigns):
         r = by_cs.get(cs)
         if r is None:
             continue
-        e = flight_errors(real, r, t_sim, cols, k)
+        e = flight_errors(real, r, *log.twin(k))
         if e is None:
             continue
         e["_t_rel"] = e["t_s"] - (tracks[r].t[0] - real.t0)
