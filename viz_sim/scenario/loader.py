@@ -31,6 +31,7 @@ from viz_sim.scenario.schema import (
     TAS_MODELS,
     VERTICAL_MODELS,
     WEATHER_ENGINES,
+    ArrivalsSpec,
     Command,
     Fix,
     FleetSpec,
@@ -73,7 +74,7 @@ FLEET_COUNT_MAX = 100000
 KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "start", "duration_s", "dt_s", "origin", "atmosphere", "wind", "separation",
                  "vertical_model", "tas_model", "fuel", "bada_dir", "seed", "runways", "fixes",
-                 "flights", "fleet", "stochastic", "weather"),
+                 "flights", "fleet", "stochastic", "weather", "arrivals"),
     "point": ("lat_deg", "lon_deg"),
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),
@@ -82,12 +83,13 @@ KEYS: dict[str, tuple[str, ...]] = {
     "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode"),
     "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
                "mass_fraction", "spawn_s", "route", "cleared_alt_ft", "commands", "bank_nom_deg",
-               "roll_rate_deg_s", "av_cmd_fpm_s", "leave_s"),
+               "roll_rate_deg_s", "av_cmd_fpm_s", "leave_s", "approach_at_route_end"),
     "position": ("lat_deg", "lon_deg", "fix", "alt_ft"),
     "waypoint": ("fix", "lat_deg", "lon_deg", "alt_ft", "ias_kt"),
     "command": ("t_s", "heading_mag_deg", "ias_kt", "alt_ft", "vv_fpm", "direct_to", "approach"),
     "fleet": ("count", "mix", "spawn_window_s", "region", "entry_fixes", "alt_ft", "phase", "ias_kt",
               "heading", "route", "mass_fraction", "callsign_prefix", "seed"),
+    "arrivals": ("runway", "hold", "hold_leg_min", "offset_max_nm", "buffer_s", "passes"),
     "region": ("lat_min_deg", "lat_max_deg", "lon_min_deg", "lon_max_deg"),
     "heading": ("heading_mag_deg", "toward", "approach"),
     "stochastic": (*QUANTITIES, *OVERRIDES),
@@ -464,6 +466,8 @@ def _flight(c: _Context, node, path: str) -> Flight:
             mass_kg = model.mass_ref_kg
     spawn = c.time(m["spawn_s"], f"{path}.spawn_s") if "spawn_s" in m else DEFAULTS["spawn_s"]
     leave = c.time(m["leave_s"], f"{path}.leave_s", lo=spawn) if "leave_s" in m else None
+    app_end = c.runway(m["approach_at_route_end"], f"{path}.approach_at_route_end") \
+        if "approach_at_route_end" in m else None
     route = tuple(_waypoint(c, w, f"{path}.route[{i}]")
                   for i, w in enumerate(r.sequence(m["route"], f"{path}.route", "a list of waypoints"))) \
         if "route" in m else ()
@@ -486,7 +490,7 @@ def _flight(c: _Context, node, path: str) -> Flight:
         heading_true_rad=None, ias_ms=ias, mass_kg=mass_kg, mass_fraction=mass_fraction, spawn_s=spawn,
         route=route, cleared_alt_m=cleared, commands=commands, bank_nom_rad=bank,
         roll_rate_rad_s=roll * units.DEG, av_cmd_ms2=av * units.FPM_S, generated=False, line=_line(node),
-        ias_schedule=schedule, leave_s=leave,
+        ias_schedule=schedule, leave_s=leave, approach_at_route_end=app_end,
     )
 
 
@@ -578,6 +582,25 @@ def _fleet(c: _Context, node, seed: int) -> tuple[FleetSpec, dict]:
 
 
 _DIST = "a number or a distribution ({dist: FAMILY, ...} or {preset: NAME})"
+
+
+def _arrivals(c: _Context, node) -> ArrivalsSpec:
+    """The ``arrivals`` block (an arrival manager for one runway)."""
+    r, p = c.r, "arrivals"
+    m = r.mapping(node, p, KEYS["arrivals"], ("runway",), "an arrivals mapping")
+    d = ArrivalsSpec(runway="")
+    return ArrivalsSpec(
+        runway=c.runway(m["runway"], f"{p}.runway"),
+        hold=r.boolean(m["hold"], f"{p}.hold") if "hold" in m else d.hold,
+        hold_leg_min=r.number(m["hold_leg_min"], f"{p}.hold_leg_min", "a leg time in minutes", 0.5, 5.0)
+        if "hold_leg_min" in m else d.hold_leg_min,
+        offset_max_nm=r.number(m["offset_max_nm"], f"{p}.offset_max_nm", "an offset in NM", 0.0, 30.0)
+        if "offset_max_nm" in m else d.offset_max_nm,
+        buffer_s=r.number(m["buffer_s"], f"{p}.buffer_s", "a buffer in seconds", 0.0, 600.0)
+        if "buffer_s" in m else d.buffer_s,
+        passes=int(r.number(m["passes"], f"{p}.passes", "a number of correction passes", 0, 10, integer=True))
+        if "passes" in m else d.passes,
+        line=_line(node))
 
 
 def _dist(r: _Reader, node, path: str, unit: str) -> Dist:
@@ -765,11 +788,12 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
     if not flights:
         raise r.err("no flights: give flights, fleet or both", root, "flights")
     stochastic = _stochastic(r, top["stochastic"]) if "stochastic" in top else StochasticSpec()
+    arrivals = _arrivals(c, top["arrivals"]) if "arrivals" in top else None
     return Scenario(
         name=name, file=file, start=start, duration_s=duration, dt_s=dt, origin=origin, dt_isa_k=dt_isa,
         wind=wind, separation=separation, vertical_model=vmodel, tas_model=tmodel, fuel=fuel,
         bada_dir=bada_dir, seed=seed, runways=runways, fixes=fixes, flights=tuple(flights), fleet=spec,
-        stochastic=stochastic, weather=weather,
+        stochastic=stochastic, weather=weather, arrivals=arrivals,
     )
 
 

@@ -158,6 +158,7 @@ class Flight:
     line: int  # line of the flight's mapping (or of ``fleet:`` for generated ones)
     ias_schedule: bool = False  # ``ias_kt: schedule`` (or a fleet without an IAS range): ias_ms is BADA's
     leave_s: float | None = None  # s: it leaves the traffic then (a recorded flight's last report); None: never
+    approach_at_route_end: str | None = None  # runway: cleared for its approach when the route ends (None: not)
 
 
 @dataclass(frozen=True)
@@ -191,6 +192,19 @@ class FleetSpec:
 
 
 @dataclass(frozen=True)
+class ArrivalsSpec:
+    """The ``arrivals`` block: an arrival manager for one runway (viz_sim.sim.arrival_manager)."""
+
+    runway: str
+    hold: bool = True  # hold at the entry point when speed and the arc are not enough
+    hold_leg_min: float = 1.0  # min, the racetrack's straight legs
+    offset_max_nm: float = 8.0  # NM, the dog-leg's largest offset off the direct line
+    buffer_s: float = 0.0  # s added to every required interval
+    passes: int = 6  # corrections of the plans on their flown landings
+    line: int = 0
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     file: str
@@ -214,6 +228,8 @@ class Scenario:
     stochastic: StochasticSpec = field(default_factory=StochasticSpec)
     #: the ``weather`` block: wind and temperature from a file (None: ``wind`` and ``atmosphere``)
     weather: WeatherSpec | None = None
+    #: the ``arrivals`` block: sequencing and delay absorption for one runway (None: none)
+    arrivals: ArrivalsSpec | None = None
 
 
 def schema_text() -> str:

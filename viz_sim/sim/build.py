@@ -258,6 +258,8 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         rep=offs, ac_id=tile(np.arange(n)) + offs * n, type_idx=tile(type_idx), coef=coef,
         mass=tile(mass), spawn_t=tile([f.spawn_s for f in flights]),
         leave_t=tile([np.inf if f.leave_s is None else f.leave_s for f in flights]),
+        app_rwy=tile([-1.0 if f.approach_at_route_end is None else float(rwy_of[f.approach_at_route_end])
+                      for f in flights]),
         bank_nom=tile(bank_nom), bank_nom_low=tile(bank_low),
         roll_rate=tile([f.roll_rate_rad_s for f in flights]),
         av_cmd=tile([f.av_cmd_ms2 for f in flights]), acc_long=np.full(N, glob.acc_long_max_ms2),

@@ -114,8 +114,9 @@ class _DeferredInterrupt:
             self._old = None
 
 
-def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True) -> RunResult:
-    """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None.
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, until=None) -> RunResult:
+    """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None;
+    ``until(state)``: True ends the run there, after the observers saw that state (None: never).
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
     hold whole steps: the result holds what was simulated, marked ``interrupted`` so the caller can
@@ -146,7 +147,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                 monitor.observe(state, inputs)
             for obs in observers:
                 obs(state, monitor)
-            if k == total:
+            if k == total or (until is not None and until(state)):
                 break
             ac_steps += int(np.count_nonzero(inputs[GACTIVE] if inputs else state.active))
             before, state = state, advance(state)

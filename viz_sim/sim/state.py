@@ -72,6 +72,7 @@ class FleetSetup:
     mass: np.ndarray  # kg, at spawn (the state's mass falls from it)
     spawn_t: np.ndarray  # s
     leave_t: np.ndarray  # s: out of the traffic from then on (frozen, as landed); inf: never
+    app_rwy: np.ndarray  # runway index it is cleared to when its route ends (-1: none), as float
     bank_nom: np.ndarray  # rad, nominal bank (BADA: 30 deg; 15 in take-off and landing)
     bank_nom_low: np.ndarray  # rad, nominal bank in take-off / landing
     roll_rate: np.ndarray  # rad/s
@@ -202,7 +203,7 @@ def _table(dtype, n, **columns) -> np.ndarray:
 
 #: per-aircraft constants of :class:`FleetSetup` the step reads (``mass``: at spawn), plus the
 #: step's dT_ISA (K)
-AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "bank_nom", "bank_nom_low",
+AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "app_rwy", "bank_nom", "bank_nom_low",
                                                      "roll_rate", "av_cmd", "acc_long", "dt_isa")], align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
 ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64)],
@@ -215,6 +216,7 @@ RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.f
 
 def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
     return _table(AIRCRAFT_DTYPE, len(setup), mass=setup.mass, spawn_t=setup.spawn_t, leave_t=setup.leave_t,
+                  app_rwy=setup.app_rwy,
                   bank_nom=setup.bank_nom,
                   bank_nom_low=setup.bank_nom_low, roll_rate=setup.roll_rate, av_cmd=setup.av_cmd,
                   acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float))

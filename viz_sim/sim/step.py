@@ -367,8 +367,11 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
             track_cmd = l_track
     if flying_route or lat_mode == LOC:
         hdg_cmd = mod_s(wind_correction_s(track_cmd, tas0, w_n, w_e) - decl, TWO_PI)
+    cleared_app = False
     if lat_mode == ROUTE and wp_new >= si[i].wp_end:
         lat_mode = HDG
+        # (cleared for the approach as the route ends: as the command would be, from the next step)
+        cleared_app = ac[i].app_rwy >= 0.0 and n_rwy > 0 and phase != APPROACH
     if passed and wp_new < si[i].wp_end and n_wp > 0:  # the new leg's constraints become clearances
         kw = min(wp_new, n_wp - 1)
         if not math.isnan(route[kw].alt):
@@ -480,6 +483,11 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     so[i].vv_cmd_set, so[i].lat_mode, so[i].wp_next = vv_set, lat_mode, wp_new
     so[i].mass, so[i].fuel_flow, so[i].fuel_burnt = mass_new, ff, si[i].fuel_burnt + ff * dt
     so[i].wind_n, so[i].wind_e, so[i].dt_isa = w_n, w_e, dti
+    if cleared_app and phase_new != LANDED:
+        # (and the route's speed control ends: the approach's speed law slows it from here)
+        so[i].rwy, so[i].lat_mode = int(ac[i].app_rwy), LOC
+        so[i].phase, so[i].vsrc, so[i].vv_cmd_set = APPROACH, KINEMATIC, False
+        so[i].spd_cmd, so[i].spd_cmd_mach = np.nan, False
     # the monitor's input, in this loop rather than a second pass over the new state
     if touch:
         _write_ground(ground, i, lat_new, lon_new, so[i].track_true, so[i].gs)
