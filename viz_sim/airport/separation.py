@@ -179,3 +179,28 @@ def runway_occupancy_s(table: WakeTable, overrides: dict[str, float] | None = No
         raise VizSimError(f"category {unknown[0]!r} is not in {table.name} ({', '.join(table.categories)})",
                           field="--rot-s")
     return np.array([overrides.get(c, base.get(c, math.nan)) for c in table.categories], dtype=float)
+
+
+def scheme_minimum_nm(table: WakeTable, scheme: str) -> np.ndarray:
+    """``table``'s wake minima (NM) re-indexed in the order of ``scheme``'s categories (J, H, M, L or
+    A .. F), so a fleet's category indices of that scheme index it directly; ``table`` must hold
+    exactly those categories (in any order)."""
+    from viz_sim.airport.categories import scheme_categories
+
+    idx = table.index(scheme_categories(scheme))
+    return table.minimum_nm[np.ix_(idx, idx)]
+
+
+def runway_wake_table(wake: str, wake_table=None) -> WakeTable | None:
+    """A runway's wake matrix: its ``wake_table`` file, else the shipped table of ``wake``
+    (``recat_eu`` or ``icao``); None for ``wake: none``."""
+    if wake == "none":
+        return None
+    if wake_table is not None:
+        return read_wake_table(wake_table, scheme=wake)
+    return wake_table_shipped(wake)
+
+
+def wake_table_shipped(name: str) -> WakeTable:
+    """The shipped table ``recat_eu`` or ``icao``, read once."""
+    return _shipped(name)

@@ -24,8 +24,8 @@ Entities (units at this edge: ft, ft/min, ft/min/s; the 3D frame in metres):
   (named by callsign; NaN while not flying), grouped by type so a type or, in the legend, an
   aircraft can be ticked on and off.
 * ``alerts``: a text log, a warning at each event's start and an info at its end (pair, minimum
-  distances, time of minimum), and a warning when a flight reaches its minimum mass: the same
-  events as ``alerts.csv``.
+  distances, time of minimum; a wake infringement names follower and leader and its wake minimum),
+  and a warning when a flight reaches its minimum mass: the same events as ``alerts.csv``.
 * ``summary``: a Markdown document of the scenario (name, fleet mix, settings), with the fuel and
   CO2 totals per type once the run has ended.
 """
@@ -53,6 +53,8 @@ from viz_sim.physics.geodesy import enu
 from viz_sim.sim.guidance import along_track_wind
 from viz_sim.sim.state import LANDED, PHASE_NAMES
 
+#: the alert log's words for each event kind
+ALERT_WHAT = {"los": "loss of separation", "predicted": "predicted conflict", "wake": "wake infringement"}
 LOS_RGBA = (230, 30, 30, 255)
 PREDICTED_RGBA = (255, 150, 0, 255)
 ZONE_ALPHA = 60  # the protected zones' opacity (of 255): a see-through fill with its rims drawn
@@ -468,7 +470,7 @@ class RerunRecorder:
             self._send_chunk({k: (v if isinstance(v, list) else v[:r]) for k, v in b_.items()})
             self._reset()
         if monitor is not None:
-            ev, self._mark = monitor.tracker.emitted_since(self._mark)
+            ev, self._mark = monitor.emitted_since(self._mark)
             self._alerts(ev)
 
     def _send_chunk(self, b_) -> None:
@@ -719,12 +721,16 @@ class RerunRecorder:
                 text.append(f"{r.callsign_a} reached its minimum mass (BADA); flies on at that mass")
                 level.append("WARN")
                 continue
-            what = "loss of separation" if r.kind == "los" else "predicted conflict"
+            what = ALERT_WHAT.get(r.kind, r.kind)
             pair = f"{r.callsign_a} / {r.callsign_b}"
+            need = ""
+            if r.kind == "wake":  # (leader / follower, and the wake minimum it infringed)
+                pair = f"{r.callsign_b} behind {r.callsign_a}"
+                need = f" (wake minimum {r.required_nm:g} NM)"
             t += [r.start_s, r.end_s]
-            text += [f"{what} {pair} starts",
+            text += [f"{what} {pair} starts{need}",
                      f"{what} {pair} ends after {r.end_s - r.start_s:g} s: min {r.min_h_nm:.2f} NM / "
-                     f"{r.min_v_ft:.0f} ft at t = {r.t_min_s:g} s"]
+                     f"{r.min_v_ft:.0f} ft at t = {r.t_min_s:g} s{need}"]
             level += ["WARN", "INFO"]
         order = np.argsort(np.asarray(t), kind="stable")
         self.rec.send_columns(self.p + "alerts", indexes=self._times(np.asarray(t)[order]),

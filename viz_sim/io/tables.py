@@ -24,10 +24,12 @@ TRAJECTORY_COLUMNS = ("run", "t_s", "callsign", "type", "lat_deg", "lon_deg", "a
 
 class AlertRow(NamedTuple):
     """One event as a row of ``alerts.csv`` (aviation units): a separation event, or a flight
-    reaching BADA's minimum mass (``min_mass``: no second callsign, no distances, start = end)."""
+    reaching BADA's minimum mass (``min_mass``: no second callsign, no distances, start = end). A
+    ``wake`` infringement's ``callsign_a`` is the leader, ``callsign_b`` the follower, and
+    ``required_nm`` the wake minimum between them (empty for the other kinds)."""
 
     run: int  # the replication (0 in a plain run)
-    kind: str  # "los", "predicted" or "min_mass"
+    kind: str  # "los", "predicted", "wake" or "min_mass"
     callsign_a: str
     callsign_b: str
     start_s: float
@@ -35,6 +37,7 @@ class AlertRow(NamedTuple):
     min_h_nm: float
     min_v_ft: float
     t_min_s: float
+    required_nm: float = float("nan")
 
 
 ALERT_COLUMNS = AlertRow._fields
@@ -152,7 +155,8 @@ def alert_rows(events, sim) -> list[AlertRow]:
         rows.append(AlertRow(run=a // n, kind=str(e["kind"]), callsign_a=sim.callsigns[a % n],
                              callsign_b=sim.callsigns[b % n] if b >= 0 else "", start_s=float(e["start_s"]),
                              end_s=float(e["end_s"]), min_h_nm=float(e["min_h_m"]) / units.NM,
-                             min_v_ft=float(e["min_v_m"]) / units.FT, t_min_s=float(e["t_min_s"])))
+                             min_v_ft=float(e["min_v_m"]) / units.FT, t_min_s=float(e["t_min_s"]),
+                             required_nm=float(e["required_m"]) / units.NM))
     rows.sort(key=lambda r: (r.run, r.start_s, r.kind, r.callsign_a, r.callsign_b))
     return rows
 
@@ -163,7 +167,8 @@ def write_alerts(path, rows: list[AlertRow]) -> None:
         w.writerow(ALERT_COLUMNS)
         for r in rows:
             w.writerow([r.run, r.kind, r.callsign_a, r.callsign_b, f"{r.start_s:g}", f"{r.end_s:g}",
-                        _num(r.min_h_nm, ".4f"), _num(r.min_v_ft, ".1f"), f"{r.t_min_s:g}"])
+                        _num(r.min_h_nm, ".4f"), _num(r.min_v_ft, ".1f"), f"{r.t_min_s:g}",
+                        _num(r.required_nm, "g")])
 
 
 def _num(v: float, fmt: str) -> str:

@@ -40,7 +40,8 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
         ci = lo["ci95"]
         echo(f"{res.get('mix') or scn.name}: {res['replications']} runs, {res['flight_hours']:.1f} flight h, "
              f"{lo['count']} losses of separation = {lo['per_flight_hour'] or 0:.4f} per flight h "
-             f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f}); closest approach "
+             f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f}); wake infringements "
+             f"{_rate_text(res['wake_infringements'])}; closest approach "
              + ("none within the vertical minimum" if res["min_separation_nm"]["min"] is None
                 else f"{res['min_separation_nm']['min']:.3f} NM")
              + f"; fuel {_mean_ci_text(res['fuel_kg'])} kg, CO2 {_mean_ci_text(res['co2_kg'])} kg per run")
@@ -48,6 +49,12 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
     echo(f"{n_runs} replications in {wall:.1f} s ({n_runs / max(wall, 1e-9):.1f} runs/s, "
          f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s)")
     return {**summary, "timing": timing}
+
+
+def _rate_text(stat) -> str:
+    ci = stat["ci95"]
+    return (f"{stat['count']} = {stat['per_flight_hour'] or 0:.4f} per flight h "
+            f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f})")
 
 
 def _mean_ci_text(stat) -> str:

@@ -68,6 +68,7 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
         "interrupted": result.interrupted,
         "losses_of_separation": len(los),
         "predicted_conflicts": len(pred),
+        "wake_infringements": sum(a.kind == "wake" for a in alerts),
         "min_separation": {
             "horizontal_nm_within_vertical_minimum":
                 None if min_h is None else min_h / units.NM,
@@ -141,8 +142,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     compiling = f", {result.first_step_s:.0f} s of it compiling" if result.first_step_s > 2.0 else ""
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
          f"{result.wall_s:.2f} s{compiling} ({summ['aircraft_steps_per_s']:.0f} aircraft-steps/s); "
-         f"{summ['losses_of_separation']} losses of separation, {summ['predicted_conflicts']} "
-         f"predicted conflicts, {summ['landed']} landed; {summ['fuel']['total_fuel_kg']:,.0f} kg fuel, "
+         f"{summ['losses_of_separation']} losses of separation, {summ['wake_infringements']} wake "
+         f"infringements, {summ['predicted_conflicts']} predicted conflicts, {summ['landed']} landed; "
+         f"{summ['fuel']['total_fuel_kg']:,.0f} kg fuel, "
          f"{summ['fuel']['total_co2_kg']:,.0f} kg CO2 -> {', '.join(where) or 'the viewer'}")
     if result.weather_outside:
         echo(f"warning: {result.weather_outside:,} aircraft-steps flew outside the weather file's grid, on its edge "

@@ -43,7 +43,7 @@ from viz_sim.sim.state import CLIMB
 
 #: the columns of one replication's row (runs.parquet, with the mix's name before them)
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
-               "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events")
+               "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events", "wake_infringements")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -141,6 +141,7 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
     ev_rep = ev["a"] // n
     los = np.bincount(ev_rep[ev["kind"] == "los"], minlength=count)
     pred = np.bincount(ev_rep[ev["kind"] == "predicted"], minlength=count)
+    wake = np.bincount(ev_rep[ev["kind"] == "wake"], minlength=count)
     light = np.bincount(ev_rep[ev["kind"] == "min_mass"], minlength=count)
     fuel = np.bincount(np.asarray(sim.setup.rep), weights=np.asarray(res.state.fuel_burnt), minlength=count)
     completed = (tally.started_climb & np.isfinite(tally.t_cruise)) | np.isfinite(tally.t_landed)
@@ -154,7 +155,8 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
                      "min_separation_nm": float(units.m_to_nm(mh)) if np.isfinite(mh) else math.nan,
                      "flights_completed": int(done[r]),
                      "flight_hours": float(flown_s[r] / 3600.0),
-                     "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r])})
+                     "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r]),
+                     "wake_infringements": int(wake[r])})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
     events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
               for a in alert_rows(ev, sim)]
@@ -200,7 +202,8 @@ def summarise(rows, name=None) -> dict:
     out = {"replications": len(rows), "flight_hours": round(hours, 6)}
     if name is not None:
         out = {"mix": name, **out}
-    for key, k in (("losses_of_separation", los), ("predicted_conflicts", pred)):
+    wake = sum(r["wake_infringements"] for r in rows)
+    for key, k in (("losses_of_separation", los), ("wake_infringements", wake), ("predicted_conflicts", pred)):
         rate, lo, hi = poisson_rate_ci(k, hours)
         out[key] = {"count": k, "per_flight_hour": rate, "ci95": [lo, hi]}
     m, lo, hi = mean_ci([r["min_separation_nm"] for r in rows])

@@ -28,8 +28,10 @@ from viz_sim.scenario.schema import (
     DEFAULTS,
     MIX_SUM_TOL,
     PHASES,
+    SPACINGS,
     TAS_MODELS,
     VERTICAL_MODELS,
+    WAKE_SCHEMES,
     WEATHER_ENGINES,
     Command,
     Fix,
@@ -66,6 +68,7 @@ IAS_KT = (40.0, 600.0)
 VV_FPM = (-10000.0, 10000.0)
 DT_ISA_K = (-50.0, 50.0)
 WIND_KT = (0.0, 300.0)
+MRS_NM = (0.0, 10.0)  # a runway's minimum radar separation, NM (above 0)
 DT_S_MAX = 60.0
 FLEET_COUNT_MAX = 100000
 
@@ -79,7 +82,8 @@ KEYS: dict[str, tuple[str, ...]] = {
     "wind": ("direction_deg", "speed_kt"),
     "weather": ("file", "engine"),
     "separation": ("horizontal_nm", "vertical_ft", "lookahead_s"),
-    "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode"),
+    "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode", "wake", "spacing",
+               "mrs_nm", "reduced_mrs", "wake_table"),
     "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
                "mass_fraction", "spawn_s", "route", "cleared_alt_ft", "commands", "bank_nom_deg",
                "roll_rate_deg_s", "av_cmd_fpm_s", "leave_s"),
@@ -324,6 +328,37 @@ def _start(r: _Reader, node) -> datetime:
     if v.tzinfo is None:
         raise r.err(f"{msg} (no time zone given), got {_got(node)}", node, "start")
     return v.astimezone(UTC)
+
+
+def _runway_spacing(r: _Reader, rw: dict, p: str, base: Path) -> dict:
+    """A runway's separation-on-final keys (``wake``, ``spacing``, ``mrs_nm``, ``reduced_mrs``,
+    ``wake_table``) as :class:`Runway` fields (SI); a ``wake_table`` file is read and checked here."""
+    from viz_sim.airport.categories import scheme_categories
+    from viz_sim.airport.separation import read_wake_table
+
+    wake = r.choice(rw["wake"], f"{p}.wake", WAKE_SCHEMES) if "wake" in rw else DEFAULTS["wake"]
+    out = {"wake": wake,
+           "spacing": r.choice(rw["spacing"], f"{p}.spacing", SPACINGS) if "spacing" in rw else DEFAULTS["spacing"],
+           "reduced_mrs": r.boolean(rw["reduced_mrs"], f"{p}.reduced_mrs") if "reduced_mrs" in rw
+           else DEFAULTS["reduced_mrs"]}
+    if "mrs_nm" in rw:
+        out["mrs_m"] = r.number(rw["mrs_nm"], f"{p}.mrs_nm", "a distance in NM", *MRS_NM, lo_open=True) * units.NM
+    if "wake_table" in rw:
+        node, field = rw["wake_table"], f"{p}.wake_table"
+        raw = r.string(node, field, "a wake matrix file path (FILE.csv)")
+        if wake == "none":
+            raise r.err("a wake matrix with wake: none; give wake: recat_eu or icao (the categories of the "
+                        "file), or remove wake_table", node, field)
+        path = (base / Path(raw).expanduser()).resolve()
+        if not path.is_file():
+            raise r.err(f"expected an existing matrix file, got {raw!r} ({path} does not exist)", node, field)
+        table = read_wake_table(path)  # (its own errors name the matrix file, line and cell)
+        cats = scheme_categories(wake)
+        if set(table.categories) != set(cats):
+            raise r.err(f"the matrix {raw!r} has the categories {', '.join(table.categories)}; wake: {wake} "
+                        f"needs exactly {', '.join(cats)} (any order)", node, field)
+        out["wake_table"] = path
+    return out
 
 
 class _Context:
@@ -738,7 +773,8 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
                 r.number(rw["elevation_ft"], f"{p}.elevation_ft", "an elevation in feet", *ELEV_FT) * units.FT,
                 _heading(r, rw["course_mag_deg"], f"{p}.course_mag_deg"), glide * units.DEG, _line(v),
                 r.choice(rw["approach_mode"], f"{p}.approach_mode", APPROACH_MODES)
-                if "approach_mode" in rw else DEFAULTS["approach_mode"])
+                if "approach_mode" in rw else DEFAULTS["approach_mode"],
+                **_runway_spacing(r, rw, p, Path(base_dir) if base_dir is not None else Path(file).parent))
 
     c = _Context(r, duration, fixes, runways, bada)
     flights: list[Flight] = []

@@ -30,13 +30,17 @@ MIX_SUM_TOL = 1e-3
 #: runway approach_mode: the glide path at the runway's angle (default), or the paper's straight glide
 #: from wherever the clearance finds the aircraft to the threshold
 APPROACH_MODES = ("glide_path", "direct")
+#: runway ``wake``: the wake turbulence separation scheme on final (or none: no wake minima, no wake alerts)
+WAKE_SCHEMES = ("recat_eu", "icao", "none")
+#: runway ``spacing``: distance-based minima, or time-based (the time the distance minimum takes in calm air)
+SPACINGS = ("distance", "time")
 #: how a weather file is read: by its first bytes (auto), as netCDF (netCDF4) or as GRIB (cfgrib)
 WEATHER_ENGINES = ("auto", "netcdf", "grib")
 #: Defaults of the optional fields (YAML units; SCHEMA.md documents each).
 DEFAULTS = {
     "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
     "vertical_model": "bada", "tas_model": "bada", "fuel": True, "seed": 0, "glide_deg": 3.0,
-    "approach_mode": "glide_path",
+    "approach_mode": "glide_path", "wake": "recat_eu", "spacing": "distance", "reduced_mrs": False,
     "spawn_s": 0.0,
     "roll_rate_deg_s": 3.0, "av_cmd_fpm_s": 200.0, "callsign_prefix": "GEN",
 }
@@ -81,6 +85,15 @@ class Runway:
     glide_rad: float
     line: int
     approach_mode: str = "glide_path"  # APPROACH_MODES: follow the glide path, or the paper's direct glide
+    #: separation on final (SCHEMA.md, runways): the wake scheme (WAKE_SCHEMES), distance- or time-based
+    #: spacing (SPACINGS), the minimum radar separation (m; None: rules.yaml's 3 NM), whether the reduced
+    #: MRS (2.5 NM within 10 NM of the threshold) is allowed, and a user's wake matrix (absolute path;
+    #: None: the scheme's shipped table) whose categories are those of ``wake``
+    wake: str = "recat_eu"
+    spacing: str = "distance"
+    mrs_m: float | None = None
+    reduced_mrs: bool = False
+    wake_table: Path | None = None
 
 
 @dataclass(frozen=True)

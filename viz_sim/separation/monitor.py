@@ -46,7 +46,9 @@ def _closest(rep, i, j, d2, dv, h2, min_h, min_v):
 class SeparationMonitor:
     """Observe each state; read :attr:`events` (a numpy record array) after :meth:`finish`."""
 
-    def __init__(self, separation, rep, ac_id, n_reps, predict=True, probe_s=PROBE_S):
+    def __init__(self, separation, rep, ac_id, n_reps, predict=True, probe_s=PROBE_S, wake=None):
+        """``wake``: a :class:`viz_sim.separation.wake.WakeCheck` (wake infringements on final, events
+        of kind ``wake``), or None."""
         self.h_sep = separation.horizontal_m
         self.v_sep = separation.vertical_m
         self.lookahead = separation.lookahead_s
@@ -69,6 +71,9 @@ class SeparationMonitor:
         self.now_predicted = (sep._EMPTY_I, sep._EMPTY_I)
         #: the simulated time (s) of each predicted conflict's closest approach, as last probed
         self.now_predicted_t_cpa = np.zeros(0)
+        self.wake = wake if wake is not None and wake.enabled else None
+        #: the (leader, follower) pairs in wake infringement at the last state observed
+        self.now_wake = (sep._EMPTY_I, sep._EMPTY_I)
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz, h, vv, active), contiguous, if the
@@ -84,6 +89,10 @@ class SeparationMonitor:
         i, j, dh, dv = _closest(self.rep, i, j, d2, dv, self._h2, self.min_h, self.min_v)
         self.now_los = (i, j)
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
+        if self.wake is not None:
+            wl, wf, wdh, wdv, _req = self.wake.pairs(state, x, y, z, h, active, self.rep, self.ids)
+            self.now_wake = (wl, wf)
+            self.tracker.update(state.t, wl, wf, wdh, wdv, "wake", ids=self.ids)
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
             pi, pj, t_cpa, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, h, vv, self.rep, active,
@@ -93,6 +102,16 @@ class SeparationMonitor:
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
         self.t_last = state.t
 
+    def emitted_since(self, mark=0):
+        """:meth:`EventTracker.emitted_since`, wake events labelled (leader, follower, minimum)."""
+        ev, mark = self.tracker.emitted_since(mark)
+        if self.wake is not None and len(ev):
+            self.wake.label(ev)
+        return ev, mark
+
     def finish(self):
         self.tracker.close_all(self.t_last)
-        return self.tracker.events()
+        events = self.tracker.events()
+        if self.wake is not None:  # (a wake event's a, b: leader, follower; and its minimum)
+            self.wake.label(events)
+        return events

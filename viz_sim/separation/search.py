@@ -762,7 +762,7 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
 # Events
 # ----------------------------------------------------------------------------------------------
 
-EVENT_KINDS = ("los", "predicted")
+EVENT_KINDS = ("los", "predicted", "wake")
 
 #: Record layout of :meth:`EventTracker.events`.
 EVENT_DTYPE = np.dtype(
@@ -776,6 +776,7 @@ EVENT_DTYPE = np.dtype(
         ("min_v_m", np.float64),
         ("t_min_s", np.float64),
         ("censored", np.bool_),
+        ("required_m", np.float64),  # a wake event's wake minimum (viz_sim.separation.wake); NaN otherwise
     ]
 )
 
@@ -892,7 +893,7 @@ class EventTracker:
         i, j : (M,) int arrays, aircraft ids of the pairs (any order within a pair). With ``ids``
             given, ``i`` and ``j`` are indices into ``ids`` (as returned by :func:`losses`).
         d_h, d_v : (M,) horizontal and vertical distances (m) of the pairs at this step.
-        kind : ``"los"`` or ``"predicted"``.
+        kind : ``"los"``, ``"predicted"`` or ``"wake"``.
         ids : optional (N,) int array mapping aircraft index -> global id.
         """
         kind = self._check_kind(kind)
@@ -933,6 +934,7 @@ class EventTracker:
         rec["min_v_m"] = o["min_v"]
         rec["t_min_s"] = o["t_min"]
         rec["censored"] = censored
+        rec["required_m"] = np.nan
         self._closed.append(rec)
 
     def emitted_since(self, mark=0):

@@ -58,6 +58,9 @@ class Simulation:
     types: tuple[str, ...]
     models: tuple[str, ...]  # BADA model code per aircraft
     n_reps: int
+    #: (aircraft, 2) wake category indices per aircraft of one replication: RECAT-EU (0 A .. 5 F) and
+    #: ICAO (0 J .. 3 L), from :func:`viz_sim.airport.categories.categorise` of its BADA model
+    wake_cat: np.ndarray | None = None
 
     @property
     def n_per_rep(self) -> int:
@@ -308,4 +311,17 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
                      wind_n=float(wind_n), wind_e=float(wind_e), fuel=scn.fuel, weather=weather)
     state = initialise(state, setup, cfg)
     return Simulation(scn, setup, state, cfg, table, tuple(f.callsign for f in flights),
-                      tuple(f.type for f in flights), tuple(models[k].code for k in type_idx), R)
+                      tuple(f.type for f in flights), tuple(models[k].code for k in type_idx), R,
+                      wake_categories(models, bada)[type_idx])
+
+
+def wake_categories(models, bada: BadaDirectory) -> np.ndarray:
+    """(len(models), 2) wake category indices of each BADA model: RECAT-EU, ICAO (the order of
+    :data:`viz_sim.separation.wake.SCHEME_COLUMN`)."""
+    from viz_sim.airport.categories import categorise, indices
+
+    open_fleet = bada.source == "open fleet"
+    cats = [categorise(m.code, m.wake, mtow_kg=m.mass_max_kg, span_m=m.span_m, open_fleet=open_fleet)
+            for m in models]
+    return np.column_stack([indices([c.recat_eu for c in cats], "recat_eu"),
+                            indices([c.icao for c in cats], "icao")]).reshape(len(models), 2).astype(np.int64)

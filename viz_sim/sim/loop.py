@@ -15,8 +15,10 @@ import numpy as np
 
 from viz_sim.separation.monitor import SeparationMonitor
 from viz_sim.separation.search import EVENT_DTYPE
+from viz_sim.separation.wake import SCHEME_COLUMN, WakeCheck
 from viz_sim.sim import commands
 from viz_sim.sim.build import Simulation
+from viz_sim.sim.state import APPROACH
 from viz_sim.sim.step import GACTIVE
 
 
@@ -64,7 +66,7 @@ def min_mass_events(before, after, mass_min) -> np.ndarray:
     ev = np.zeros(idx.size, dtype=EVENT_DTYPE)
     ev["kind"], ev["a"], ev["b"] = "min_mass", idx, -1
     ev["start_s"] = ev["end_s"] = ev["t_min_s"] = after.t
-    ev["min_h_m"] = ev["min_v_m"] = np.nan
+    ev["min_h_m"] = ev["min_v_m"] = ev["required_m"] = np.nan
     return ev
 
 
@@ -72,6 +74,30 @@ def merged_events(*parts) -> np.ndarray:
     """Events of several sources as one array, sorted by (start_s, kind, a, b) as the monitor's are."""
     ev = np.concatenate([np.asarray(p, dtype=EVENT_DTYPE) for p in parts if len(p)] or [np.zeros(0, EVENT_DTYPE)])
     return ev[np.lexsort((ev["b"], ev["a"], ev["kind"], ev["start_s"]))]
+
+
+def wake_check(sim: Simulation) -> WakeCheck | None:
+    """The wake infringement check of ``sim`` (its runways' ``wake`` schemes and matrices, its
+    aircraft's categories), or None when no runway has one."""
+    from viz_sim import units
+    from viz_sim.airport.separation import runway_wake_table, scheme_minimum_nm
+
+    runways = list(sim.scenario.runways.values())
+    if sim.wake_cat is None or not runways or all(rw.wake == "none" for rw in runways):
+        return None
+    k = 6  # (the largest scheme, RECAT-EU's A .. F; ICAO's four fill its corner)
+    minimum = np.zeros((len(runways), k, k))
+    scheme = np.full(len(runways), -1, np.int64)
+    for r, rw in enumerate(runways):
+        table = runway_wake_table(rw.wake, rw.wake_table)
+        if table is None:
+            continue
+        m = units.nm_to_m(scheme_minimum_nm(table, rw.wake))
+        minimum[r, :m.shape[0], :m.shape[1]] = m
+        scheme[r] = SCHEME_COLUMN[rw.wake]
+    cat = np.tile(np.asarray(sim.wake_cat, np.int64), (sim.n_reps, 1))
+    su = sim.setup
+    return WakeCheck(cat, scheme, minimum, su.rwy_lat, su.rwy_lon, su.rwy_course_true, APPROACH)
 
 
 def _same(a, b, names) -> bool:
@@ -123,7 +149,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     stops at once.
     """
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
-                                sim.n_reps, predict) if separation else None
+                                sim.n_reps, predict, wake=wake_check(sim)) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
     advance = stepper_for(sim)
     total = n_steps(sim)

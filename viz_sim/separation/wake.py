@@ -1,0 +1,173 @@
+"""Wake turbulence infringements on final: a follower in trail behind a leader on the same final
+approach closer than the wake minimum of their (leader, follower) categories.
+
+The geometry (ICAO Doc 4444 5.8 / 8.7.3.4, "directly behind ... at the same altitude or less than
+300 m (1,000 ft) below"): both aircraft in the approach phase on the same runway (same
+replication), the follower farther from the threshold along the final course than the leader, not
+1,000 ft or more below it (anywhere above it counts: on a glide path the follower is above), and
+their horizontal distance below the runway's wake minimum for the pair. A cell without a wake
+minimum (0) never infringes; the minimum radar separation is not a wake minimum and is not checked
+here (losses of separation are the monitor's).
+
+Everything is arrays: the along-track distance to go of every aircraft from the same ECEF ground
+points the separation monitor uses (the threshold's tangent plane), one lexsort by (replication,
+runway, distance to go), then one compiled pass that checks each follower against the aircraft
+ahead of it on its final within the largest minimum of the runway's table (:func:`wake_pairs`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from viz_sim.physics.geodesy import ground_ecef
+from viz_sim.separation.search import _ID_BITS, TOL_M
+
+#: the follower may be at most this far below the leader (m): ICAO's 1,000 ft
+WAKE_BELOW_M = 304.8
+#: per-aircraft category columns: RECAT-EU then ICAO (``scheme`` of a runway indexes them)
+SCHEME_COLUMN = {"recat_eu": 0, "icao": 1}
+
+
+@njit(cache=True)
+def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m):
+    """The infringing (leader, follower) pairs among ``order`` (aircraft indices sorted by
+    replication, runway and distance to go): (leader, follower, d_h, d_v, required), m."""
+    n = order.shape[0]
+    cap = 16
+    lead = np.empty(cap, np.int64)
+    foll = np.empty(cap, np.int64)
+    dh = np.empty(cap, np.float64)
+    dv = np.empty(cap, np.float64)
+    req = np.empty(cap, np.float64)
+    m = 0
+    for kf in range(1, n):
+        f = order[kf]
+        r = rwy[f]
+        s = scheme[r]
+        kl = kf - 1
+        while kl >= 0:
+            ld = order[kl]
+            if rep[ld] != rep[f] or rwy[ld] != r or to_go[f] - to_go[ld] > reach_m[r]:
+                break
+            kl -= 1
+            if not to_go[f] > to_go[ld]:  # (side by side: neither is in trail)
+                continue
+            if h[ld] - h[f] >= below_m:
+                continue
+            need = minimum_m[r, cat[ld, s], cat[f, s]]
+            if need <= 0.0:
+                continue
+            d = np.sqrt((x[f] - x[ld]) ** 2 + (y[f] - y[ld]) ** 2 + (z[f] - z[ld]) ** 2)
+            if d < need - TOL_M:
+                if m == cap:
+                    cap *= 2
+                    lead, foll, dh, dv, req = (_grow(lead, cap), _grow(foll, cap), _grow(dh, cap), _grow(dv, cap),
+                                               _grow(req, cap))
+                lead[m], foll[m], dh[m], dv[m], req[m] = ld, f, d, abs(h[f] - h[ld]), need
+                m += 1
+    return lead[:m], foll[:m], dh[:m], dv[:m], req[:m]
+
+
+@njit(cache=True)
+def _grow(a, cap):
+    out = np.empty(cap, a.dtype)
+    out[:a.shape[0]] = a
+    return out
+
+
+def along_to_go(x, y, z, rwy, thr_xyz, course_xyz) -> np.ndarray:
+    """Distance to go to the threshold along the final course (m, > 0 before it) of each aircraft
+    (ground ECEF points ``x, y, z``) on its runway ``rwy`` (>= 0), in the threshold's tangent plane:
+    minus the offset from the threshold projected on the course's unit vector."""
+    r = np.maximum(rwy, 0)
+    t = thr_xyz[r]
+    u = course_xyz[r]
+    return -((x - t[:, 0]) * u[:, 0] + (y - t[:, 1]) * u[:, 1] + (z - t[:, 2]) * u[:, 2])
+
+
+def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz,
+               below_m=WAKE_BELOW_M):
+    """Wake infringements of one step, all arrays.
+
+    ``rep``, ``rwy`` (runway index, -1 none), ``on_final`` (bool: flying, in the approach phase),
+    ``x, y, z`` (ground ECEF points, m), ``h`` (m) and ``cat`` ((N, 2) category indices, RECAT-EU
+    and ICAO) per aircraft; per runway: ``scheme`` (the column of ``cat``, -1: no wake check),
+    ``minimum_m`` ((n_rwy, K, K) leader x follower wake minima, m, 0: none), ``thr_xyz`` and
+    ``course_xyz`` ((n_rwy, 3): the threshold's ground ECEF point and the final course's unit
+    vector there). Returns (leader, follower, d_h, d_v, required) of the infringing pairs."""
+    rwy = np.asarray(rwy, np.int64)
+    ok = np.asarray(on_final, bool) & (rwy >= 0)
+    if ok.any():
+        ok &= np.asarray(scheme)[np.maximum(rwy, 0)] >= 0
+    idx = np.flatnonzero(ok)
+    empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0)
+    if idx.size < 2:
+        return empty_i, empty_i, empty_f, empty_f, empty_f
+    to_go = np.zeros(len(rwy))
+    to_go[idx] = along_to_go(x[idx], y[idx], z[idx], rwy[idx], thr_xyz, course_xyz)
+    rep = np.asarray(rep, np.int64)
+    order = idx[np.lexsort((to_go[idx], rwy[idx], rep[idx]))]
+    minimum_m = np.ascontiguousarray(minimum_m, np.float64)
+    reach = minimum_m.reshape(len(minimum_m), -1).max(axis=1) if minimum_m.size else np.zeros(len(minimum_m))
+    return _pairs_sorted(order, rep, rwy, to_go, np.asarray(h, np.float64), np.asarray(x, np.float64),
+                         np.asarray(y, np.float64), np.asarray(z, np.float64), np.asarray(cat, np.int64),
+                         np.asarray(scheme, np.int64), minimum_m, reach, float(below_m))
+
+
+class WakeCheck:
+    """The wake check of a fleet: per-aircraft categories and the runways' minima (see
+    :func:`wake_pairs`), called by the separation monitor each step; it remembers each pair's
+    leader, follower and required minimum so its events can name them (:meth:`label`)."""
+
+    def __init__(self, cat, scheme, minimum_m, rwy_lat, rwy_lon, rwy_course_true, approach_phase: int):
+        self.cat = np.ascontiguousarray(cat, np.int64)
+        self.scheme = np.asarray(scheme, np.int64)
+        self.minimum_m = np.asarray(minimum_m, np.float64)
+        x, y, z, vx, vy, vz = ground_ecef(np.asarray(rwy_lat, float), np.asarray(rwy_lon, float),
+                                          np.asarray(rwy_course_true, float), np.ones(len(self.scheme)))
+        self.thr_xyz = np.stack([x, y, z], axis=1).reshape(-1, 3)
+        self.course_xyz = np.stack([vx, vy, vz], axis=1).reshape(-1, 3)
+        self.approach = int(approach_phase)
+        self._key = np.zeros(0, np.int64)  # sorted pair keys (min id << 31 | max id) seen so far
+        self._lead = np.zeros(0, np.int64)  # their leader's and follower's ids, required minimum (m)
+        self._foll = np.zeros(0, np.int64)
+        self._req = np.zeros(0)
+
+    @property
+    def enabled(self) -> bool:
+        return bool((self.scheme >= 0).any())
+
+    def pairs(self, state, x, y, z, h, active, rep, ids):
+        """The infringing pairs of ``state`` as indices (leader, follower, d_h, d_v, required)."""
+        on_final = np.asarray(active, bool) & (state.phase == self.approach)
+        out = wake_pairs(rep, state.rwy, on_final, x, y, z, h, self.cat, self.scheme, self.minimum_m,
+                         self.thr_xyz, self.course_xyz)
+        lead, foll = out[0], out[1]
+        if lead.size:
+            self._remember(ids[lead], ids[foll], out[4])
+        return out
+
+    def _remember(self, lead, foll, req):
+        key = (np.minimum(lead, foll) << _ID_BITS) | np.maximum(lead, foll)
+        new = ~np.isin(key, self._key)
+        if new.any():
+            key, u = np.unique(key[new], return_index=True)
+            k = np.concatenate([self._key, key])
+            o = np.argsort(k, kind="stable")
+            self._key = k[o]
+            self._lead = np.concatenate([self._lead, lead[new][u]])[o]
+            self._foll = np.concatenate([self._foll, foll[new][u]])[o]
+            self._req = np.concatenate([self._req, req[new][u]])[o]
+
+    def label(self, events) -> None:
+        """Write leader (``a``), follower (``b``) and the required minimum (``required_m``) into
+        the ``wake`` events of ``events`` (in place), as first seen for each pair."""
+        w = np.flatnonzero(events["kind"] == "wake")
+        if not w.size:
+            return
+        key = (events["a"][w] << _ID_BITS) | events["b"][w]
+        pos = np.searchsorted(self._key, key)
+        events["a"][w] = self._lead[pos]
+        events["b"][w] = self._foll[pos]
+        events["required_m"][w] = self._req[pos]
