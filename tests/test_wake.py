@@ -1,0 +1,229 @@
+"""Wake infringements on final (viz_sim/separation/wake.py) against geometry computed by hand:
+aircraft placed on the extended centreline with pyproj's WGS-84 geodesic at chosen distances from
+the threshold, the minima read from ICAO Doc 4444 / RECAT-EU as the shipped tables cite them; the
+runway keys of the scenario (wake, spacing, mrs_nm, reduced_mrs, wake_table) and their errors; and
+one scenario flown end to end, its alerts.csv rows of kind wake."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from pyproj import Geod
+
+from viz_sim import units
+from viz_sim.airport.separation import runway_wake_table, scheme_minimum_nm
+from viz_sim.errors import VizSimError
+from viz_sim.physics.geodesy import ground_ecef
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.separation.wake import SCHEME_COLUMN, wake_pairs
+
+GEOD = Geod(ellps="WGS84")
+THR = (51.4648, -0.4341)  # lat, lon deg
+COURSE_DEG = 270.0  # true final course: the final lies east of the threshold
+# ICAO categories J H M L -> 0 1 2 3; RECAT-EU A .. F -> 0 .. 5
+ICAO = {"J": 0, "H": 1, "M": 2, "L": 3}
+RECAT = {c: i for i, c in enumerate("ABCDEF")}
+
+
+def _on_final(dist_nm, thr=THR, course=COURSE_DEG):
+    """(lat, lon) rad of a point dist_nm out on the extended centreline (geodesic from the threshold
+    against the course)."""
+    lon, lat, _ = GEOD.fwd(thr[1], thr[0], (course + 180.0) % 360.0, dist_nm * units.NM)
+    return math.radians(lat), math.radians(lon)
+
+
+def _check(dists_nm, alts_ft, cats, scheme="icao", rwy=None, runways=1):
+    """wake_pairs of aircraft at these distances (NM), altitudes (ft) and categories ((recat, icao)
+    per aircraft), runway 0 (or ``rwy``) of ``runways`` runways all using ``scheme``."""
+    n = len(dists_nm)
+    lat, lon = np.array([_on_final(d) for d in dists_nm]).T
+    x, y, z, *_ = ground_ecef(lat, lon, np.zeros(n), np.zeros(n))
+    thr_lat, thr_lon = np.radians([THR[0]] * runways), np.radians([THR[1]] * runways)
+    tx, ty, tz, ux, uy, uz = ground_ecef(thr_lat, thr_lon, np.radians([COURSE_DEG] * runways), np.ones(runways))
+    minimum = np.zeros((runways, 6, 6))
+    sch = np.full(runways, -1)
+    if scheme != "none":
+        m = units.nm_to_m(scheme_minimum_nm(runway_wake_table(scheme), scheme))
+        minimum[:, :m.shape[0], :m.shape[1]] = m
+        sch[:] = SCHEME_COLUMN[scheme]
+    return wake_pairs(np.zeros(n, int), np.zeros(n, int) if rwy is None else np.asarray(rwy), np.ones(n, bool),
+                      x, y, z, np.asarray(alts_ft, float) * units.FT, np.asarray(cats), sch, minimum,
+                      np.column_stack([tx, ty, tz]), np.column_stack([ux, uy, uz]))
+
+
+def _glide_ft(d_nm):  # 3 deg glide path above a 78 ft threshold
+    return 78.0 + d_nm * units.NM * math.tan(math.radians(3.0)) / units.FT
+
+
+HEAVY, MEDIUM = (1, ICAO["H"]), (4, ICAO["M"])  # (RECAT-EU, ICAO): a B744-like C/H and an E-like M
+
+
+def test_icao_heavy_leading_medium_at_4nm_infringes_5nm():
+    # leader at 2 NM, follower 4.0 NM behind at 6 NM, both on the glide path (follower 1,274 ft above)
+    lead, foll, dh, dv, req = _check([2.0, 6.0], [_glide_ft(2.0), _glide_ft(6.0)], [HEAVY, MEDIUM])
+    assert (lead.tolist(), foll.tolist()) == ([0], [1])
+    assert req[0] == pytest.approx(5.0 * units.NM)  # Doc 4444 8.7.3.4: HEAVY -> MEDIUM 5 NM
+    assert dh[0] / units.NM == pytest.approx(4.0, abs=1e-3)  # the chord of two points on one geodesic
+    assert dv[0] / units.FT == pytest.approx(_glide_ft(6.0) - _glide_ft(2.0))
+
+
+def test_order_in_the_arrays_does_not_matter():
+    lead, foll, *_ = _check([6.0, 2.0], [2000.0, 1000.0], [MEDIUM, HEAVY])
+    assert (lead.tolist(), foll.tolist()) == ([1], [0])
+
+
+def test_icao_at_5_5nm_is_clear():
+    assert _check([2.0, 7.5], [_glide_ft(2.0), _glide_ft(7.5)], [HEAVY, MEDIUM])[0].size == 0
+
+
+def test_follower_1500ft_below_is_clear_900ft_below_is_not():
+    assert _check([2.0, 6.0], [3000.0, 1500.0], [HEAVY, MEDIUM])[0].size == 0
+    assert _check([2.0, 6.0], [3000.0, 2100.0], [HEAVY, MEDIUM])[0].size == 1
+
+
+def test_another_runway_is_clear():
+    assert _check([2.0, 6.0], [1000.0, 2000.0], [HEAVY, MEDIUM], rwy=[0, 1], runways=2)[0].size == 0
+    assert _check([2.0, 6.0], [1000.0, 2000.0], [HEAVY, MEDIUM], rwy=[1, 1], runways=2)[0].size == 1
+
+
+def test_medium_leading_heavy_has_no_wake_minimum():
+    assert _check([2.0, 4.0], [1000.0, 1500.0], [MEDIUM, HEAVY])[0].size == 0
+
+
+def test_every_pair_on_the_final_not_only_consecutive_ones():
+    # H at 2, M at 5 (3 NM: infringes H-M 5), L at 7.5 (5.5 NM behind H: infringes H-L 6; 2.5 behind M: M-L 5)
+    light = (5, ICAO["L"])
+    lead, foll, _dh, _dv, req = _check([2.0, 5.0, 7.5], [1000.0, 1500.0, 2000.0], [HEAVY, MEDIUM, light])
+    got = sorted(zip(lead.tolist(), foll.tolist(), np.round(req / units.NM, 6).tolist(), strict=True))
+    assert got == [(0, 1, 5.0), (0, 2, 6.0), (1, 2, 5.0)]
+
+
+def test_recat_eu_upper_heavy_leading_lower_medium():
+    b, e, d = (RECAT["B"], 1), (RECAT["E"], 2), (RECAT["D"], 2)
+    lead, _f, _dh, _dv, req = _check([2.0, 6.0], [1000.0, 1500.0], [b, e], scheme="recat_eu")
+    assert lead.size == 1 and req[0] == pytest.approx(5.0 * units.NM)  # RECAT-EU B -> E 5 NM
+    assert _check([2.0, 7.1], [1000.0, 1500.0], [b, e], scheme="recat_eu")[0].size == 0
+    # D behind D: no wake minimum (the radar minimum only), even 2 NM apart
+    assert _check([2.0, 4.0], [1000.0, 1500.0], [d, d], scheme="recat_eu")[0].size == 0
+
+
+def test_wake_none_checks_nothing():
+    assert _check([2.0, 3.0], [1000.0, 1100.0], [HEAVY, MEDIUM], scheme="none")[0].size == 0
+
+
+# ---------------------------------------------------------------- the scenario keys
+
+BASE = """name: wake
+start: 2026-06-01T08:00:00Z
+duration_s: 60
+origin: {lat_deg: 51.47, lon_deg: -0.45}
+runways:
+  27L:
+    threshold: {lat_deg: 51.4648, lon_deg: -0.4341}
+    elevation_ft: 78
+    course_mag_deg: 268.65
+RUNWAY_KEYS
+flights:
+  - {callsign: A1, type: A320, phase: cruise, position: {lat_deg: 51.5, lon_deg: 0.0, alt_ft: 5000},
+     heading_mag_deg: 270, ias_kt: 200}
+"""
+
+
+def _load(keys: str, tmp_path=None):
+    text = BASE.replace("RUNWAY_KEYS", "\n".join("    " + k for k in keys.splitlines()) if keys else "")
+    return load_scenario_text(text, "s.yaml", base_dir=tmp_path)
+
+
+def test_runway_defaults_and_keys(tmp_path):
+    rw = _load("").runways["27L"]
+    assert (rw.wake, rw.spacing, rw.mrs_m, rw.reduced_mrs, rw.wake_table) == ("recat_eu", "distance", None, False,
+                                                                              None)
+    rw = _load("wake: icao\nspacing: time\nmrs_nm: 2.5\nreduced_mrs: true").runways["27L"]
+    assert (rw.wake, rw.spacing, rw.reduced_mrs) == ("icao", "time", True)
+    assert rw.mrs_m == pytest.approx(2.5 * 1852.0)
+
+
+def test_a_users_matrix_in_any_category_order(tmp_path):
+    (tmp_path / "m.csv").write_text("# mine\nleader,M,L,H,J\nH,6,7,5,\nJ,7,8,6,\nM,,6,,\nL,,,,\n")
+    rw = _load("wake: icao\nwake_table: m.csv", tmp_path).runways["27L"]
+    m = scheme_minimum_nm(runway_wake_table(rw.wake, rw.wake_table), "icao")  # J H M L order
+    assert m[ICAO["H"], ICAO["M"]] == 6.0 and m[ICAO["H"], ICAO["H"]] == 5.0 and m[ICAO["M"], ICAO["L"]] == 6.0
+
+
+@pytest.mark.parametrize("keys, field, words", [
+    ("wake: recat", "runways.27L.wake", "expected one of recat_eu, icao, none"),
+    ("spacing: distances", "runways.27L.spacing", "expected one of distance, time"),
+    ("mrs_nm: 0", "runways.27L.mrs_nm", "a distance in NM"),
+    ("reduced_mrs: 2.5", "runways.27L.reduced_mrs", "true or false"),
+    ("wake_table: nowhere.csv", "runways.27L.wake_table", "existing matrix file"),
+    ("wake: none\nwake_table: m.csv", "runways.27L.wake_table", "wake: none"),
+    ("wake_table: m.csv", "runways.27L.wake_table", "needs exactly A, B, C, D, E, F"),
+])
+def test_runway_key_errors_name_file_line_field(tmp_path, keys, field, words):
+    (tmp_path / "m.csv").write_text("leader,J,H,M,L\nJ,,6,7,8\nH,,4,5,6\nM,,,,5\nL,,,,\n")
+    with pytest.raises(VizSimError) as e:
+        _load(keys, tmp_path)
+    text = str(e.value)
+    assert "s.yaml:" in text and field in text and words in text and "\n" not in text
+    assert e.value.line is not None and 9 <= e.value.line <= 11
+
+
+def test_a_bad_matrix_names_its_own_file_and_line(tmp_path):
+    (tmp_path / "m.csv").write_text("leader,J,H,M,L\nJ,,6,7,8\nH,,four,5,6\nM,,,,5\nL,,,,\n")
+    with pytest.raises(VizSimError) as e:
+        _load("wake: icao\nwake_table: m.csv", tmp_path)
+    assert "m.csv" in str(e.value) and e.value.line == 3 and "H-H" in str(e.value)
+
+
+# ---------------------------------------------------------------- end to end
+
+E2E = """name: wake end to end
+start: 2026-06-01T08:00:00Z
+duration_s: 20
+origin: {lat_deg: 51.47, lon_deg: -0.45}
+separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 60}
+runways:
+  27L:
+    threshold: {lat_deg: 51.4648, lon_deg: -0.4341}
+    elevation_ft: 78
+    course_mag_deg: 268.65
+    wake: WAKE
+flights:
+  - {callsign: HVY, type: B744, phase: approach, position: {lat_deg: LAT, lon_deg: LON1, alt_ft: ALT1},
+     heading_mag_deg: 268.65, ias_kt: 160, commands: [{t_s: 0, approach: 27L}]}
+  - {callsign: MED, type: A320, phase: approach, position: {lat_deg: LAT, lon_deg: LON2, alt_ft: ALT2},
+     heading_mag_deg: 268.65, ias_kt: 160, commands: [{t_s: 0, approach: 27L}]}
+"""
+
+
+def _fly(tmp_path, wake, gap_nm=4.0):
+    from viz_sim.jobs.run import run_scenario
+
+    lat1, lon1 = _on_final(4.0)
+    lat2, lon2 = _on_final(4.0 + gap_nm)
+    text = (E2E.replace("WAKE", wake).replace("LAT", f"{math.degrees(lat1):.6f}")
+            .replace("LON1", f"{math.degrees(lon1):.6f}").replace("LON2", f"{math.degrees(lon2):.6f}")
+            .replace("ALT1", f"{_glide_ft(4.0):.0f}").replace("ALT2", f"{_glide_ft(4.0 + gap_nm):.0f}"))
+    (tmp_path / "s.yaml").write_text(text)
+    out = tmp_path / wake
+    assert run_scenario(tmp_path / "s.yaml", out_dir=out, progress=False, echo=lambda *_: None,
+                        picture=False) == 0
+    with open(out / "alerts.csv", newline="") as fh:
+        return [r for r in csv.DictReader(fh) if r["kind"] == "wake"]
+
+
+def test_flown_heavy_leading_medium_4nm_icao_and_none(tmp_path):
+    # (the threshold's course is magnetic 268.65; the final placed on true 270 is ~1.3 deg off it, a
+    # few hundred metres at 8 NM: the aircraft stay within a metre or so of 4 NM apart along it)
+    rows = _fly(tmp_path, "icao")
+    assert len(rows) == 1
+    r = rows[0]
+    assert (r["callsign_a"], r["callsign_b"], float(r["required_nm"])) == ("HVY", "MED", 5.0)
+    assert 3.5 < float(r["min_h_nm"]) < 4.1 and float(r["start_s"]) == 0.0
+    assert _fly(tmp_path, "none") == []
+    # RECAT-EU (the default): B744 B (upper heavy) -> A320 D (upper medium) 4 NM; 3.5 NM apart infringes
+    rows = _fly(tmp_path, "recat_eu", gap_nm=3.5)
+    assert len(rows) == 1 and float(rows[0]["required_nm"]) == 4.0
