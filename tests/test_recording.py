@@ -134,9 +134,11 @@ def test_alert_texts_and_times_equal_alerts_csv(arrivals):
             logged.append((ts.total_seconds(), text[0], level[0]))
     expected = []
     for a in alerts:
-        what = "loss of separation" if a["kind"] == "los" else "predicted conflict"
+        what = {"los": "loss of separation", "predicted": "predicted conflict", "wake": "wake infringement"}[a["kind"]]
         pair = f"{what} {a['callsign_a']} / {a['callsign_b']}"
-        expected.append((float(a["start_s"]), pair + " starts", "WARN"))
+        need = (f"; {a['callsign_b']} behind {a['callsign_a']}, wake minimum {float(a['required_nm']):g} NM"
+                if a["kind"] == "wake" else "")
+        expected.append((float(a["start_s"]), pair + " starts" + need, "WARN"))
         expected.append((float(a["end_s"]), pair + " ends", "INFO"))
     assert len(logged) == len(expected) == 2 * len(alerts)
     got = sorted((ts, text if level == "WARN" else text.split(" after ")[0], level) for ts, text, level in logged)

@@ -725,8 +725,7 @@ class RerunRecorder:
             pair = f"{r.callsign_a} / {r.callsign_b}"
             need = ""
             if r.kind == "wake":  # (leader / follower, and the wake minimum it infringed)
-                pair = f"{r.callsign_b} behind {r.callsign_a}"
-                need = f" (wake minimum {r.required_nm:g} NM)"
+                need = f"; {r.callsign_b} behind {r.callsign_a}, wake minimum {r.required_nm:g} NM"
             t += [r.start_s, r.end_s]
             text += [f"{what} {pair} starts{need}",
                      f"{what} {pair} ends after {r.end_s - r.start_s:g} s: min {r.min_h_nm:.2f} NM / "

@@ -77,7 +77,9 @@ def _write_tables(out, rows, events, summary):
     schema = pa.schema([("mix", pa.string()), ("replication", pa.int64()), ("kind", pa.string()),
                         ("callsign_a", pa.string()), ("callsign_b", pa.string())]
                        + [(c, pa.float64()) for c in EVENT_COLUMNS[5:]])
-    et = pa.table({c: [e[c] for e in events] for c in EVENT_COLUMNS}, schema=schema)
+    # (required_nm: a wake event's minimum; null, not NaN, for the other kinds)
+    et = pa.table({c: [None if c == "required_nm" and not np.isfinite(e[c]) else e[c] for e in events]
+                   for c in EVENT_COLUMNS}, schema=schema)
     with atomic_path(out / "events.parquet") as tmp:
         pq.write_table(et, tmp)
     write_json(out / "summary.json", summary)  # (no wall time: the same seed gives the same file)
