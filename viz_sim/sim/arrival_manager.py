@@ -48,12 +48,13 @@ import numpy as np
 from pyproj import Geod
 
 from viz_sim import units
-from viz_sim.airport.categories import categorise
-from viz_sim.airport.separation import radar_minimum_nm, runway_occupancy_s, separation_minimum_m, wake_table
+from viz_sim.airport.categories import scheme_categories
+from viz_sim.airport.separation import radar_minimum_nm, runway_occupancy_s, runway_wake_table, scheme_minimum_nm
 from viz_sim.errors import VizSimError
 from viz_sim.performance.codes import CR
 from viz_sim.physics.geodesy import enu
 from viz_sim.scenario.schema import ArrivalsSpec, Command, Flight, Scenario, Waypoint
+from viz_sim.separation.wake import SCHEME_COLUMN
 from viz_sim.sim.state import APPROACH, LANDED
 
 WGS84 = Geod(ellps="WGS84")
@@ -167,10 +168,16 @@ def _trial(scn: Scenario, bada, flights: list[Flight], runway: str, duration_s: 
 
 # ---------------------------------------------------------------- the interval between two landings
 
-def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot_s: float) -> float:
+#: the reduced radar minimum applies within this distance of the threshold (ICAO Doc 4444 8.7.3.2)
+REDUCED_MRS_WITHIN_M = 10.0 * units.NM
+
+
+def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot_s: float,
+                        sep_near_m: float | None = None) -> float:
     """The least time between the leader's and the follower's threshold crossings that keeps the
     follower at least ``sep_m`` behind the leader wherever both are on the final, the leader's
-    runway occupancy ``rot_s`` its floor (NaN: none).
+    runway occupancy ``rot_s`` its floor (NaN: none); ``sep_near_m`` (None: ``sep_m``) holds instead
+    where the follower is within REDUCED_MRS_WITHIN_M of the threshold (the reduced radar minimum).
 
     ``t``: the trial's step times; ``x_lead``/``x_follow``: their distances to go there (NaN off the
     final); ``t_lead``/``t_follow``: their trial landings. Shifted to land ``d`` apart, the follower is
@@ -190,8 +197,9 @@ def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot
         ok = (q >= tau_f[0]) & (q <= tau_f[-1])
         if not ok.any():
             return -1.0
-        gap = np.interp(q[ok], tau_f, xf) - xl[ok]
-        return float(sep_m - gap.min())
+        x_f = np.interp(q[ok], tau_f, xf)
+        need = sep_m if sep_near_m is None else np.where(x_f <= REDUCED_MRS_WITHIN_M, sep_near_m, sep_m)
+        return float(np.max(need - (x_f - xl[ok])))
 
     lo, hi = 0.0, 60.0
     while short(hi) > 0.0 and hi < 3600.0:
@@ -340,8 +348,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     if spec is None:
         raise VizSimError("no arrivals block to manage", file=scn.file, field="arrivals")
     rwy = scn.runways[spec.runway]
-    wake, spacing = getattr(rwy, "wake", "recat_eu"), getattr(rwy, "spacing", "distance")
-    table = None if wake == "none" else wake_table(getattr(rwy, "wake_table", None) or wake)
+    table = runway_wake_table(rwy.wake, rwy.wake_table)
     managed, unmanaged = bound_for(scn, spec.runway)
     if not managed:
         raise VizSimError(f"no flight with a route and an approach to {spec.runway} to manage", file=scn.file,
@@ -355,35 +362,28 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         raise VizSimError(f"flight {base[k].callsign} does not land on {spec.runway} within "
                           f"{TRIAL_EXTRA_S / 3600:.0f} h of the scenario's end flying its route alone",
                           file=scn.file, line=base[k].line, field="arrivals.runway")
-    if spacing == "time" and (scn.wind is not None or scn.weather is not None):
+    if rwy.spacing == "time" and (scn.wind is not None or scn.weather is not None):
         _sim_c, eta_c, t_p, x_p = _trial(scn, bada, base, spec.runway, float(np.nanmax(eta)) + TRIAL_FIRST_S,
                                          calm=True)
     else:
         eta_c, t_p, x_p = eta, t, x
-    # wake categories and minima, leader x follower
-    cats, cat_idx = [], []
-    for f in base:
-        model = bada.resolve(f.bada_code or f.type)
-        c = categorise(f.type, model.wake, mtow_kg=model.mass_max_kg, span_m=model.span_m,
-                       open_fleet=bada.source == "open fleet")
-        if table is None:
-            cats.append(c.recat_eu)
-            cat_idx.append(0)
-        else:
-            name = getattr(c, table.scheme) if table.scheme else c.recat_eu
-            cats.append(name)
-            cat_idx.append(int(table.index(name)))
-    mrs_nm = getattr(rwy, "mrs_nm", None)
-    rot = runway_occupancy_s(table) if table is not None else None
+    # wake categories (the build's, per aircraft) and minima, leader x follower, in the scheme's order
+    mrs_far = rwy.mrs_m if rwy.mrs_m is not None else units.nm_to_m(radar_minimum_nm())
+    mrs_near = units.nm_to_m(radar_minimum_nm(reduced=True)) if rwy.reduced_mrs else mrs_far
+    if table is None:
+        cats = ["-"] * len(base)
+    else:
+        names = scheme_categories(rwy.wake)
+        cat_idx = np.asarray(sim.wake_cat, dtype=np.intp)[:, SCHEME_COLUMN[rwy.wake]]
+        cats = [names[c] for c in cat_idx]
+        wake_m = units.nm_to_m(scheme_minimum_nm(table, rwy.wake))
+        rot = runway_occupancy_s(table)[table.index(names)]
 
     def required(a, b):
-        if table is None:
-            sep = units.nm_to_m(radar_minimum_nm() if mrs_nm is None else mrs_nm)
-            floor = math.nan
-        else:
-            sep = float(separation_minimum_m(cat_idx[a], cat_idx[b], table, mrs_nm))
-            floor = float(rot[cat_idx[a]])
-        return required_interval_s(t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b], sep, floor) + spec.buffer_s
+        wake_ab = 0.0 if table is None else float(wake_m[cat_idx[a], cat_idx[b]])
+        floor = math.nan if table is None else float(rot[cat_idx[a]])
+        return required_interval_s(t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b], max(wake_ab, mrs_far), floor,
+                                   sep_near_m=max(wake_ab, mrs_near)) + spec.buffer_s
 
     order, slots, req = sequence(eta, required)
     # what each flight's delay can be absorbed with
