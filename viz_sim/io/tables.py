@@ -178,6 +178,9 @@ def _num(v: float, fmt: str) -> str:
 #: columns of flights.csv (aviation units), from :meth:`viz_sim.sim.flights.FlightTally.records`
 FLIGHT_COLUMNS = ("callsign", "type", "spawn_s", "end_state", "time_flown_s", "distance_flown_nm", "fuel_kg",
                   "co2_kg", "time_to_cruise_s", "time_to_land_s")
+#: flights.csv's columns of an arrival manager's flights (s from the start; empty for the others)
+ARRIVAL_COLUMNS = ("sequence", "eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s", "delay_path_s",
+                   "delay_hold_s", "hold_laps")
 
 
 def write_flights(path, rec: dict) -> None:
@@ -187,9 +190,12 @@ def write_flights(path, rec: dict) -> None:
            "time_to_cruise_s": "g", "time_to_land_s": "g"}
     with atomic_text(path) as fh:
         w = csv.writer(fh)
-        w.writerow(FLIGHT_COLUMNS)
+        names = FLIGHT_COLUMNS + (ARRIVAL_COLUMNS if "slot_s" in cols else ())
+        fmt.update({k: ".1f" for k in ARRIVAL_COLUMNS})
+        fmt.update({"sequence": ".0f", "hold_laps": ".0f"})
+        w.writerow(names)
         for i in range(len(cols["callsign"])):
-            w.writerow([_num(float(cols[k][i]), fmt[k]) if k in fmt else cols[k][i] for k in FLIGHT_COLUMNS])
+            w.writerow([_num(float(cols[k][i]), fmt[k]) if k in fmt else cols[k][i] for k in names])
 
 
 def write_json(path, obj) -> None:

@@ -8,6 +8,8 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from viz_sim.errors import VizSimError
 from viz_sim.io.rerun_out import Recording, RecordTo
 from viz_sim.sim import loop
@@ -60,4 +62,92 @@ def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo
     return result, recording
 
 
-__all__ = ["output_dir", "progress_bar", "run_recorded"]
+def managed(scn, bada, echo=print):
+    """The scenario with its ``arrivals`` block's plan flown (:mod:`viz_sim.sim.arrival_manager`),
+    and the plan; (scn, None) without the block."""
+    if scn.arrivals is None:
+        return scn, None
+    import time
+
+    from viz_sim.sim.arrival_manager import manage_arrivals
+
+    t0 = time.perf_counter()
+    out, plan = manage_arrivals(scn, bada)
+    miss = plan.landed_s - plan.slot_s
+    unmanaged = f"; not managed (no route): {', '.join(plan.unmanaged)}" if plan.unmanaged else ""
+    echo(f"arrival manager: {len(plan.callsign)} arrivals to {plan.runway} sequenced in "
+         f"{time.perf_counter() - t0:.1f} s; delay mean {float(np.mean(plan.delay_s)):.0f} s, "
+         f"max {float(np.max(plan.delay_s)):.0f} s; planned landings {float(np.nanmin(miss)):+.1f} .. "
+         f"{float(np.nanmax(miss)):+.1f} s of their slots{unmanaged}")
+    return out, plan
+
+
+def final_observer(sim, plan):
+    """The observer of the managed runway's final, or None without a plan."""
+    if plan is None:
+        return None
+    from viz_sim.sim.arrival_manager import FinalObserver
+
+    return FinalObserver(sim, list(sim.scenario.runways).index(plan.runway))
+
+
+def arrivals_summary(sim, plan, obs) -> dict:
+    """The run's landings on the managed runway (:mod:`viz_sim.sim.landings`), aviation units."""
+    from viz_sim import units
+    from viz_sim.sim import landings
+
+    k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
+    order = np.array([k_of[cs] for cs in plan.callsign])
+    t, to_go = obs.profiles()
+    crossed = obs.crossings()
+    landed = crossed[order]
+    first, last = landings.saturated_period(plan.slot_s, plan.eta_s, landed)
+    spacing = landings.threshold_spacing(t, to_go, crossed, order)
+    interval = np.concatenate([[np.nan], np.diff(landed)])
+    pairs = landings.pair_spacing(plan.category, spacing, interval, plan.required_m)
+    delay = landings.delay_stats(landed - plan.eta_s)
+
+    def nm(x):
+        return None if not np.isfinite(x) else round(float(x) / units.NM, 3)
+
+    def sec(x):
+        return None if not np.isfinite(x) else round(float(x), 1)
+
+    below = int(np.sum(spacing[1:] < plan.required_m[1:] - 1.0))
+    return {
+        "runway": plan.runway, "managed": len(plan.callsign), "not_managed": list(plan.unmanaged),
+        "landed": int(np.isfinite(landed).sum()),
+        "landings_per_hour": None if last <= first else round(landings.landing_rate_per_h(landed, first, last), 2),
+        "saturated_period": None if last <= first else {
+            "first": plan.callsign[first], "last": plan.callsign[last], "landings": last - first + 1,
+            "from_s": sec(landed[first]), "to_s": sec(landed[last])},
+        "delay": {k: sec(v) for k, v in delay.items()},
+        "planned_delay": {k: sec(v) for k, v in landings.delay_stats(plan.delay_s).items()},
+        "spacing_below_minimum_at_threshold": below,
+        "spacing_at_threshold": {
+            key: {"n": v["n"], "mean_nm": nm(v["mean_m"]), "min_nm": nm(v["min_m"]),
+                  "required_nm": nm(v.get("required_m", np.nan)), "mean_interval_s": sec(v["mean_interval_s"]),
+                  "min_interval_s": sec(v["min_interval_s"])} for key, v in pairs.items()},
+    }
+
+
+def arrival_columns(sim, plan, obs) -> dict:
+    """flights.csv's arrival columns per aircraft (empty where not managed), SI seconds."""
+    n = len(sim.callsigns)
+    rows = plan.rows()
+    crossed = obs.crossings()
+    cols = {c: np.full(n, np.nan) for c in ("sequence", "eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s",
+                                            "delay_path_s", "delay_hold_s", "hold_laps")}
+    for k, cs in enumerate(sim.callsigns):
+        r = rows.get(cs)
+        if r is None:
+            continue
+        for c, v in r.items():
+            cols[c][k] = v
+        cols["landed_s"][k] = crossed[k]
+        cols["delay_s"][k] = crossed[k] - r["eta_s"]
+    return cols
+
+
+__all__ = ["arrival_columns", "arrivals_summary", "final_observer", "managed", "output_dir", "progress_bar",
+           "run_recorded"]

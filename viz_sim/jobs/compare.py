@@ -31,7 +31,7 @@ from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.io.plots import compare_figure
 from viz_sim.io.rerun_out import RecordTo
-from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
+from viz_sim.jobs.common import arrivals_summary, final_observer, managed, output_dir, progress_bar, run_recorded
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
@@ -43,7 +43,8 @@ from viz_sim.sim.state import LANDED
 #: Columns of compare.csv, in order: the keys of each row returned by :func:`compare`.
 COLUMNS = ("mix", "types", "flights", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
            "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed", "fuel_kg", "co2_kg",
-           "fuel_per_flight_kg", "co2_per_flight_kg", "fuel_vs_first_kg", "fuel_vs_first_pct")
+           "fuel_per_flight_kg", "co2_per_flight_kg", "fuel_vs_first_kg", "fuel_vs_first_pct",
+           "wake_infringements", "landings_per_hour", "mean_delay_s", "p95_delay_s", "min_spacing_nm")
 #: Columns of compare_flights.csv: one row per flight per mix.
 FLIGHT_COLUMNS = ("mix", "callsign", "type", "spawn_s", "end_state", "fuel_kg", "co2_kg", "fuel_vs_first_kg")
 #: Samples kept per mix for the picture (flights x recorded steps); beyond it, decimated in time.
@@ -120,9 +121,10 @@ def flight_times(spawn_t, started_climb, t_cruise, t_landed) -> tuple[float | No
             int(np.count_nonzero(climbed | landed)))
 
 
-def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None) -> dict:
+def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None, arrivals: dict | None = None) -> dict:
     """One row of the comparison (keys :data:`COLUMNS`; NM, s and kg; None where nothing counts);
-    ``first``: the first mix's row (the fuel differences are against it)."""
+    ``first``: the first mix's row (the fuel differences are against it); ``arrivals``: the
+    arrival manager's summary (:func:`viz_sim.jobs.common.arrivals_summary`), None without one."""
     kind = np.asarray(result.events["kind"]) if len(result.events) else np.zeros(0, str)
     min_h = float(np.min(result.min_h_m)) if len(result.min_h_m) else math.inf
     to_cruise, to_land, completed = flight_times(log.spawn_t, log.started_climb, log.t_cruise, log.t_landed)
@@ -137,6 +139,12 @@ def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None) -
         "mean_time_to_land_s": to_land,
         "flights_completed": completed,
         **fuel_cells(log.records(sim)["fuel_kg"], first),
+        "wake_infringements": int(np.count_nonzero(kind == "wake")),
+        "landings_per_hour": None if arrivals is None else arrivals["landings_per_hour"],
+        "mean_delay_s": None if arrivals is None else arrivals["delay"]["mean_s"],
+        "p95_delay_s": None if arrivals is None else arrivals["delay"]["p95_s"],
+        "min_spacing_nm": None if arrivals is None else min(
+            (v["min_nm"] for v in arrivals["spacing_at_threshold"].values() if v["min_nm"] is not None), default=None),
     }
 
 
@@ -170,9 +178,13 @@ def table_lines(rows) -> list[str]:
              "mean_time_to_cruise_s": "to cruise s",
              "mean_time_to_land_s": "to land s", "flights_completed": "completed", "fuel_kg": "fuel kg",
              "co2_kg": "CO2 kg", "fuel_per_flight_kg": "kg/flight", "fuel_vs_first_pct": "fuel vs 1st %"}
+    if any(r.get("landings_per_hour") is not None for r in rows):  # (an arrival manager's scenario)
+        shown.update({"wake_infringements": "wake", "landings_per_hour": "landings/h", "mean_delay_s": "delay s",
+                      "p95_delay_s": "delay p95 s", "min_spacing_nm": "min spacing NM"})
     head = tuple(shown.values())
     fmt = {"min_separation_nm": "{:.2f}", "mean_time_to_cruise_s": "{:.0f}", "mean_time_to_land_s": "{:.0f}",
-           "fuel_kg": "{:,.0f}", "co2_kg": "{:,.0f}", "fuel_per_flight_kg": "{:,.0f}", "fuel_vs_first_pct": "{:+.1f}"}
+           "fuel_kg": "{:,.0f}", "co2_kg": "{:,.0f}", "fuel_per_flight_kg": "{:,.0f}", "fuel_vs_first_pct": "{:+.1f}",
+           "landings_per_hour": "{:.1f}", "mean_delay_s": "{:.0f}", "p95_delay_s": "{:.0f}", "min_spacing_nm": "{:.2f}"}
     cells = [[("-" if r[k] is None else fmt.get(k, "{}").format(r[k])) for k in shown] for r in rows]
     widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(head)]
     left = {0, 1}
@@ -262,7 +274,8 @@ def _parts_dir(save: Path) -> Path:
                           field="--save") from exc
 
 
-def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print, view=None):
+def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print, view=None,
+            extra=()):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
     path, looking as ``view`` says: RecordTo's fields): ``(result, log)``. An interrupted run's
     recording is removed."""
@@ -270,7 +283,7 @@ def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=N
     bar = progress_bar(n_steps(sim), progress, label)
     try:
         record = RecordTo(save=Path(record_to), **(view or {})) if record_to is not None else None
-        result, recording = run_recorded(sim, record, [log], bar, echo, recording_name)
+        result, recording = run_recorded(sim, record, [log, *extra], bar, echo, recording_name)
     finally:
         if bar is not None:
             bar.close()
@@ -304,14 +317,18 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
     interrupted = False
     try:
         for k, (name, mix, scn_mix) in enumerate(variants):
+            scn_mix, plan = managed(scn_mix, bada, echo)  # (each mix sequenced on its own: its speeds, its wakes)
             sim = build(scn_mix, bada, decl=decl, weather=wx)
+            final = final_observer(sim, plan)
             part = parts_dir / f"mix{k:03d}.rrd" if parts_dir is not None else None
             result, log = fly_mix(sim, label=f"{Path(path).name} [{name}]", progress=progress, record_to=part,
-                                  view=view, recording_name=f"{scn.name} — {name}", echo=echo)
+                                  view=view, recording_name=f"{scn.name} — {name}", echo=echo,
+                                  extra=[final] if final else ())
             if result.interrupted:
                 interrupted = True
                 break
-            row = mix_row(name, mix, sim, result, log, rows[0] if rows else None)
+            row = mix_row(name, mix, sim, result, log, rows[0] if rows else None,
+                          arrivals_summary(sim, plan, final) if plan is not None else None)
             rows.append(row)
             flights += flight_rows(name, sim, log, {f["callsign"]: f for f in flights if f["mix"] == rows[0]["mix"]}
                                    if k else None)

@@ -9,7 +9,15 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.io.tables import AlertRow, TrajectoryWriter, alert_rows, write_alerts, write_flights, write_json
-from viz_sim.jobs.common import output_dir, progress_bar, run_recorded
+from viz_sim.jobs.common import (
+    arrival_columns,
+    arrivals_summary,
+    final_observer,
+    managed,
+    output_dir,
+    progress_bar,
+    run_recorded,
+)
 from viz_sim.performance.fuel import CO2_PER_KG_FUEL
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.sim.build import build
@@ -98,15 +106,18 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     (``--weather``, in place of the scenario's)."""
     t0 = time.perf_counter()
     scn, bada = load_scenario_with_bada(path, bada_dir)
-    sim = build(with_weather(scn, weather), bada)
+    scn, plan = managed(with_weather(scn, weather), bada, echo)
+    sim = build(scn, bada)
     build_s = time.perf_counter() - t0
+    final = final_observer(sim, plan)
     out = output_dir(out_dir) if out_dir is not None else None
     writer = bar = None
     tally = FlightTally(sim)
     try:
         writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
         bar = progress_bar(n_steps(sim), progress, Path(path).name)
-        result, recording = run_recorded(sim, record, [tally, *([writer] if writer else [])], bar, echo)
+        result, recording = run_recorded(sim, record, [tally, *([writer] if writer else []),
+                                                       *([final] if final else [])], bar, echo)
     except BaseException:
         if writer is not None:
             writer.abort()
@@ -118,6 +129,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     alerts = alert_rows(result.events, sim)
     flights = tally.records(sim)
     summ = summary(sim, result, alerts, build_s, flights)
+    if plan is not None:
+        flights.update(arrival_columns(sim, plan, final))
+        summ["arrivals"] = arrivals_summary(sim, plan, final)
     if out is not None:
         writer.close()
         write_alerts(out / "alerts.csv", alerts)
@@ -146,6 +160,13 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
          f"infringements, {summ['predicted_conflicts']} predicted conflicts, {summ['landed']} landed; "
          f"{summ['fuel']['total_fuel_kg']:,.0f} kg fuel, "
          f"{summ['fuel']['total_co2_kg']:,.0f} kg CO2 -> {', '.join(where) or 'the viewer'}")
+    if plan is not None:
+        a = summ["arrivals"]
+        echo(f"arrivals to {a['runway']}: {a['landed']} of {a['managed']} landed, "
+             + (f"{a['landings_per_hour']:.1f} landings per hour over the saturated period "
+                f"({a['saturated_period']['landings']} landings), " if a["landings_per_hour"] else "")
+             + f"delay mean {a['delay']['mean_s']} s, 95th percentile {a['delay']['p95_s']} s; "
+             f"{a['spacing_below_minimum_at_threshold']} spacings at the threshold below their minimum")
     if result.weather_outside:
         echo(f"warning: {result.weather_outside:,} aircraft-steps flew outside the weather file's grid, on its edge "
              "values (summary.json: weather.outside_aircraft_steps)")

@@ -24,9 +24,9 @@ Absorbing the delay ``slot - ETA``, in this order:
    way along it, both x off the line on the side away from the runway threshold (a controller's
    vectors off the direct line and back; on a downwind it is the trombone's extension). The path
    is 2 sqrt((L/4)^2 + x^2) - L/2 longer (L = |P M|); x is at most ``offset_max_nm``;
-3. **holding** at the entry point, in whole laps of a racetrack (right turns, ``hold_leg_min``
-   minute legs, 2 turn radii apart), when speed and the whole dog-leg are not enough; the dog-leg
-   then takes what is left over the laps.
+3. **holding** at the entry point, in whole laps of a racetrack (right turns, 2 turn radii apart,
+   straight legs of up to ``hold_leg_min`` minutes, shortened so that the laps take exactly what
+   speed and the whole dog-leg cannot), level at the entry altitude, cleared down on leaving it.
 
 A delay plan does not land a flight on its slot exactly (turns cut corners, the descent meets the
 slower speed at other heights), so the plan is corrected on the flown result: ``passes`` times, the
@@ -65,6 +65,11 @@ CLEAN_MARGIN_MS = 12.0 * units.KT
 TRIAL_FIRST_S, TRIAL_EXTRA_S, TRIAL_AFTER_SLOT_S = 1800.0, 3 * 3600.0, 900.0
 #: the least delay that is planned at all (s): below it the flight flies its own trajectory
 MIN_DELAY_S = 0.5
+#: a plan aims this late of its slot and is done within LATE_S of that aim (early would infringe; a
+#: landing flown again after a small change moves by a second or two: the step, the turns' geometry)
+LATE_S = 2.5
+#: rounds of repairs of losses of separation before the final, and the time each adds beyond the shortfall (s)
+REPAIRS, REPAIR_STEP_S = 3, 5.0
 
 
 @dataclass(frozen=True)
@@ -77,6 +82,7 @@ class ArrivalPlan:
     eta_s: np.ndarray  # the unconstrained landing time
     slot_s: np.ndarray
     required_s: np.ndarray  # the interval behind the one before (NaN for the first)
+    required_m: np.ndarray  # the separation minimum behind the one before, away from the threshold (NaN first)
     delay_s: np.ndarray  # slot - ETA
     speed_s: np.ndarray  # delay planned by the speed cut
     path_s: np.ndarray  # by the dog-leg (the rest of the delay over the holds)
@@ -148,10 +154,28 @@ class FinalObserver:
         """(t (steps,), to_go (steps, flights)) with NaN where a flight is not on this final."""
         return np.asarray(self.t), np.asarray(self.to_go)
 
+    def crossings(self) -> np.ndarray:
+        """Per flight the time (s) it crossed the threshold, between the steps: its last distance to
+        go on the final over the speed of its last step there (NaN: it did not land)."""
+        t, x = self.profiles()
+        out = np.full(self.landed.shape, np.nan)
+        if t.size < 2:
+            return out
+        for k in np.flatnonzero(np.isfinite(self.landed)):  # (once per landing, after the run)
+            on = np.flatnonzero(np.isfinite(x[:, k]) & (t < self.landed[k]))
+            if on.size < 2:
+                out[k] = self.landed[k]
+                continue
+            a, b = on[-2], on[-1]
+            v = (x[a, k] - x[b, k]) / (t[b] - t[a])
+            out[k] = t[b] + x[b, k] / v if v > 0 else self.landed[k]
+        return out
 
-def _trial(scn: Scenario, bada, flights: list[Flight], runway: str, duration_s: float, calm: bool = False):
-    """Fly ``flights`` alone (no separation check) for ``duration_s``: their landing times and final
-    profiles."""
+
+def _trial(scn: Scenario, bada, flights: list[Flight], runway: str, duration_s: float, calm: bool = False,
+           separation: bool = False):
+    """Fly ``flights`` alone (no separation check, unless ``separation``: then ``sim.events`` holds
+    its events) for ``duration_s``: the simulation, their threshold crossings and final profiles."""
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
 
@@ -161,9 +185,10 @@ def _trial(scn: Scenario, bada, flights: list[Flight], runway: str, duration_s: 
     sim = build(trial, bada)
     obs = FinalObserver(sim, list(scn.runways).index(runway))
     # (ended once all have landed: the rest of the scenario's time would change nothing)
-    run(sim, observers=[obs], separation=False, until=lambda st: bool(np.all(st.phase == LANDED)))
+    res = run(sim, observers=[obs], separation=separation, predict=False,
+              until=lambda st: bool(np.all(st.phase == LANDED)))
     t, to_go = obs.profiles()
-    return sim, obs.landed, t, to_go
+    return sim, obs.crossings(), t, to_go, res.events
 
 
 # ---------------------------------------------------------------- the interval between two landings
@@ -175,7 +200,7 @@ REDUCED_MRS_WITHIN_M = 10.0 * units.NM
 def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot_s: float,
                         sep_near_m: float | None = None) -> float:
     """The least time between the leader's and the follower's threshold crossings that keeps the
-    follower at least ``sep_m`` behind the leader wherever both are on the final, the leader's
+    follower at least ``sep_m`` behind the leader wherever the leader is on the final, the leader's
     runway occupancy ``rot_s`` its floor (NaN: none); ``sep_near_m`` (None: ``sep_m``) holds instead
     where the follower is within REDUCED_MRS_WITHIN_M of the threshold (the reduced radar minimum).
 
@@ -192,12 +217,17 @@ def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot
     if tau_l.size == 0 or tau_f.size == 0:
         return max(floor, sep_m / 60.0)
 
+    # (before its final the follower is taken on at its speed of the final's first 10 s, straight on:
+    # the leader's entry to the common path binds in the opening case, the follower still outside it)
+    k10 = min(int(np.searchsorted(tau_f, tau_f[0] + 10.0)), tau_f.size - 1)
+    v_in = (xf[0] - xf[k10]) / (tau_f[k10] - tau_f[0]) if k10 > 0 else 0.0
+
     def short(d):
         q = tau_l - d  # the follower's own time to landing when the leader is at tau_l
-        ok = (q >= tau_f[0]) & (q <= tau_f[-1])
+        ok = q <= tau_f[-1]
         if not ok.any():
             return -1.0
-        x_f = np.interp(q[ok], tau_f, xf)
+        x_f = np.where(q[ok] < tau_f[0], xf[0] + v_in * (tau_f[0] - q[ok]), np.interp(q[ok], tau_f, xf))
         need = sep_m if sep_near_m is None else np.where(x_f <= REDUCED_MRS_WITHIN_M, sep_near_m, sep_m)
         return float(np.max(need - (x_f - xl[ok])))
 
@@ -287,28 +317,44 @@ class _Flyable:
     radius_m: float  # turn radius at spawn (its nominal bank)
     leg_m: float  # |P M|
     side: float
+    path_eff: float = 1.0  # the flown delay of the whole dog-leg over its straight-line estimate
 
 
 def _split(d: float, fl: _Flyable, spec: ArrivalsSpec) -> dict:
-    """The delay d (s) split into speed, dog-leg and hold laps (the order in the module docstring)."""
+    """The delay d (s) split into speed, dog-leg and hold (the order in the module docstring). The
+    laps' straight legs are stretched or shrunk (0 .. ``hold_leg_min``) so that whole laps take
+    what speed and the whole dog-leg cannot: the split is continuous in d."""
     speed_max = fl.route_time_s * max(fl.ias_ms / fl.v_min_ms - 1.0, 0.0)
-    path_max = float(dogleg_extra_m(fl.leg_m, units.nm_to_m(spec.offset_max_nm))) / max(fl.tas_ms, 1.0)
-    lap = _lap_s(fl, spec)
+    path_max = fl.path_eff * _path_max_s(fl, spec)
     d = max(d, 0.0)
-    speed = min(d, speed_max)
-    rest = d - speed
-    laps = 0
-    if rest > path_max and spec.hold:
-        laps = int(math.ceil((rest - path_max) / lap))
-        rest = max(rest - laps * lap, 0.0)
-    path = min(rest, path_max)
-    return {"speed": speed, "path": path, "laps": laps, "hold": laps * lap, "unabsorbed": rest - path}
+    none = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+    if d <= speed_max:
+        return {**none, "speed": d}
+    if d <= speed_max + path_max or not spec.hold:
+        path = min(d - speed_max, path_max)
+        return {**none, "speed": speed_max, "path": path, "unabsorbed": d - speed_max - path}
+    excess = d - speed_max - path_max
+    lap_max, lap_min = _lap_s(fl, spec.hold_leg_min * 60.0 * fl.tas_ms), _lap_s(fl, 0.0)
+    laps = int(math.ceil(excess / lap_max))
+    lap = excess / laps
+    speed, path = speed_max, path_max
+    if lap < lap_min:  # (one lap shorter than a full turn cannot be flown: the rest takes less)
+        lap = lap_min
+        rest = d - lap
+        speed = min(rest, speed_max)
+        path = min(max(rest - speed, 0.0), path_max)
+    leg = max(0.5 * (lap * fl.tas_ms - 2.0 * math.pi * fl.radius_m), 0.0)
+    return {**none, "speed": speed, "path": path, "laps": laps, "hold": laps * lap, "hold_leg_m": leg}
 
 
-def _lap_s(fl: _Flyable, spec: ArrivalsSpec) -> float:
-    """A racetrack lap's time at the spawn TAS: two legs, two half turns."""
-    leg = spec.hold_leg_min * 60.0 * fl.tas_ms
-    return (2.0 * leg + 2.0 * math.pi * fl.radius_m) / max(fl.tas_ms, 1.0)
+def _path_max_s(fl: _Flyable, spec: ArrivalsSpec) -> float:
+    """The whole dog-leg's added path over the spawn TAS (s), before calibration."""
+    return float(dogleg_extra_m(fl.leg_m, units.nm_to_m(spec.offset_max_nm))) / max(fl.tas_ms, 1.0)
+
+
+def _lap_s(fl: _Flyable, leg_m: float) -> float:
+    """A racetrack lap's time at the spawn TAS: two straight legs of ``leg_m``, two half turns."""
+    return (2.0 * leg_m + 2.0 * math.pi * fl.radius_m) / max(fl.tas_ms, 1.0)
 
 
 def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Flight, float, float]:
@@ -319,15 +365,17 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
     extra: list[Waypoint] = []
     if part["laps"]:
         inbound = WGS84.inv(p[1], p[0], m[1], m[0])[0]
-        extra += _hold_waypoints(p, inbound, fl.radius_m, spec.hold_leg_min * 60.0 * fl.tas_ms, part["laps"],
+        # (the corners' fly-by turns take 2 R of each long side: the sides are the leg and 2 R)
+        extra += _hold_waypoints(p, inbound, fl.radius_m, part["hold_leg_m"] + 2.0 * fl.radius_m, part["laps"],
                                  f.line)
-    offset = dogleg_offset_m(fl.leg_m, part["path"] * fl.tas_ms) if part["path"] > 0.0 else 0.0
+    offset = dogleg_offset_m(fl.leg_m, part["path"] / fl.path_eff * fl.tas_ms) if part["path"] > 0.0 else 0.0
     if offset > 1.0:
         q = extra[-1] if extra else None
         extra += _dogleg_waypoints(p if q is None else (q.lat_deg, q.lon_deg), m, fl.side, offset, f.line)
     commands = f.commands
     ias = math.nan
     route = f.route
+    n_hold = 4 * part["laps"]  # (the hold's waypoints come first)
     if part["speed"] > MIN_DELAY_S:
         # t_route (v / v_cut - 1) = the speed part: the cut IAS
         ias = max(fl.ias_ms / (1.0 + part["speed"] / fl.route_time_s), fl.v_min_ms)
@@ -335,7 +383,84 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
                                 key=lambda c: c.t_s))
         route = tuple(dataclasses.replace(w, ias_ms=min(w.ias_ms, ias)) if w.ias_ms is not None else w
                       for w in route)
-    return dataclasses.replace(f, route=(*extra, *route), commands=commands), ias, offset
+    legs = [*extra, *route]
+    cleared = f.cleared_alt_m
+    if n_hold and n_hold < len(legs) and f.cleared_alt_m is not None:
+        # (a stack: it holds level at its entry altitude, and is cleared down as it leaves the hold)
+        cleared = f.alt_m
+        if legs[n_hold].alt_m is None:
+            legs[n_hold] = dataclasses.replace(legs[n_hold], alt_m=f.cleared_alt_m)
+    return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared), ias, offset
+
+
+def _calibrate(scn, bada, spec, base, fly, eta) -> None:
+    """The speed cut's and the dog-leg's delays as flown, not as estimated: every flight flown once
+    at its minimum clean speed, once on its whole dog-leg; ``route_time_s`` and ``path_eff`` set so
+    that the split's largest parts are those flown (the descent meets the slower speed at other
+    heights, the turns cut the dog-leg's corners)."""
+    none = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+    end = float(np.max(eta)) + 2 * TRIAL_FIRST_S
+    slow = [_planned_flight(fl, {**none, "speed": 1e6}, spec)[0] for fl in fly]
+    got = _trial(scn, bada, slow, spec.runway, end)[1] - eta
+    for fl, g in zip(fly, got, strict=True):
+        gain = fl.ias_ms / fl.v_min_ms - 1.0
+        if np.isfinite(g) and g > 1.0 and gain > 0:
+            fl.route_time_s = float(g) / gain
+        else:  # (no slower speed to fly)
+            fl.v_min_ms = fl.ias_ms
+    wide = [_planned_flight(fl, {**none, "path": _path_max_s(fl, spec)}, spec)[0] for fl in fly]
+    got = _trial(scn, bada, wide, spec.runway, end)[1] - eta
+    for fl, g in zip(fly, got, strict=True):
+        est = _path_max_s(fl, spec)
+        fl.path_eff = float(g) / est if np.isfinite(g) and g > 1.0 and est > 1.0 else 1.0
+
+
+def _fly_plans(scn, bada, spec, base, fly, eta, slot_of, order, req, progress):
+    """Each flight's plan for its slot, corrected on its flown landing (module docstring): (planned
+    flights, splits, IAS cuts, dog-leg offsets, landings of the last pass, slots)."""
+    n = len(base)
+    slot_of = slot_of.copy()
+    demand = slot_of + LATE_S - eta
+    landed = eta.copy()
+    parts = [None] * n
+    planned = list(base)
+    ias_cut = np.full(n, np.nan)
+    offset_m = np.zeros(n)
+    prev = best = None
+    late = slot_of - eta > MIN_DELAY_S
+    for k_pass in range(max(spec.passes, 1)):
+        for k in range(n):
+            if late[k]:
+                parts[k] = _split(demand[k], fly[k], spec)
+                planned[k], ias_cut[k], offset_m[k] = _planned_flight(fly[k], parts[k], spec)
+            else:
+                parts[k] = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+                planned[k], ias_cut[k], offset_m[k] = base[k], math.nan, 0.0
+        if not late.any():
+            break
+        _s, landed, _t, _x, _e = _trial(scn, bada, planned, spec.runway, float(np.max(slot_of)) + TRIAL_AFTER_SLOT_S)
+        miss = slot_of + LATE_S - landed
+        worst = float(np.max(np.abs(np.where(np.isnan(miss), 0.0, miss))))
+        if progress is not None:
+            progress(k_pass + 1, worst)
+        if best is None or worst < best[0]:  # (the passes' landings scatter by seconds: the best pass is kept)
+            best = (worst, list(planned), list(parts), ias_cut.copy(), offset_m.copy(), landed.copy())
+        if worst <= LATE_S:
+            break
+        # secant steps on each flight's (demand, landing) (a plan's delay is not its demand: turns cut
+        # corners, the slower descent); slope 1 first, and kept within [0.5, 2] where it is noisy
+        got = landed - eta
+        if prev is None:
+            step = miss
+        else:
+            dd, dg = demand - prev[0], got - prev[1]
+            slope = np.where(np.abs(dg) > 1.0, dd / np.where(dg == 0.0, 1.0, dg), 1.0)
+            step = miss * np.clip(slope, 0.5, 2.0)
+        prev = (demand.copy(), got)
+        demand = np.where(np.isnan(landed) | ~late, demand, demand + step)
+    if best is not None:
+        planned, parts, ias_cut, offset_m, landed = best[1:]
+    return planned, parts, ias_cut, offset_m, landed, slot_of
 
 
 # ---------------------------------------------------------------- the manager
@@ -354,16 +479,16 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         raise VizSimError(f"no flight with a route and an approach to {spec.runway} to manage", file=scn.file,
                           line=spec.line, field="arrivals.runway")
     base = [_cleared_at_route_end(scn.flights[i], spec.runway) for i in managed]
-    sim, eta, t, x = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_FIRST_S)
+    sim, eta, t, x, _e = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_FIRST_S)
     if np.isnan(eta).any():
-        sim, eta, t, x = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_EXTRA_S)
+        sim, eta, t, x, _e = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_EXTRA_S)
     if np.isnan(eta).any():
         k = int(np.flatnonzero(np.isnan(eta))[0])
         raise VizSimError(f"flight {base[k].callsign} does not land on {spec.runway} within "
                           f"{TRIAL_EXTRA_S / 3600:.0f} h of the scenario's end flying its route alone",
                           file=scn.file, line=base[k].line, field="arrivals.runway")
     if rwy.spacing == "time" and (scn.wind is not None or scn.weather is not None):
-        _sim_c, eta_c, t_p, x_p = _trial(scn, bada, base, spec.runway, float(np.nanmax(eta)) + TRIAL_FIRST_S,
+        _sim_c, eta_c, t_p, x_p, _e = _trial(scn, bada, base, spec.runway, float(np.nanmax(eta)) + TRIAL_FIRST_S,
                                          calm=True)
     else:
         eta_c, t_p, x_p = eta, t, x
@@ -379,13 +504,15 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         wake_m = units.nm_to_m(scheme_minimum_nm(table, rwy.wake))
         rot = runway_occupancy_s(table)[table.index(names)]
 
+    sep_of = {}
+
     def required(a, b):
         wake_ab = 0.0 if table is None else float(wake_m[cat_idx[a], cat_idx[b]])
         floor = math.nan if table is None else float(rot[cat_idx[a]])
+        sep_of[b] = max(wake_ab, mrs_far)
         return required_interval_s(t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b], max(wake_ab, mrs_far), floor,
                                    sep_near_m=max(wake_ab, mrs_near)) + spec.buffer_s
 
-    order, slots, req = sequence(eta, required)
     # what each flight's delay can be absorbed with
     su = sim.setup
     vstall = su.coef.vstall[:, CR] * np.sqrt(su.mass / su.coef.mass_ref)
@@ -403,42 +530,35 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         fly.append(_Flyable(f, max(on_final_t[k] - f.spawn_s, 1.0), float(st0.ias[k]), float(v_min[k]), tas,
                             tas * tas / (9.80665 * math.tan(bank)), float(WGS84.inv(m[1], m[0], p[1], p[0])[2]),
                             _dogleg_side(p, m, thr)))
-    slot_of = np.empty(len(base))
-    slot_of[order] = slots
-    demand = slot_of - eta
-    landed = eta.copy()
-    parts = [None] * len(base)
-    planned = list(base)
-    ias_cut = np.full(len(base), np.nan)
-    offset_m = np.zeros(len(base))
-    prev = None
-    for _pass in range(max(spec.passes, 1)):
-        for k in range(len(base)):
-            parts[k] = _split(demand[k], fly[k], spec)
-            if slot_of[k] - eta[k] <= MIN_DELAY_S:
-                parts[k] = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "unabsorbed": 0.0}
-                planned[k], ias_cut[k], offset_m[k] = base[k], math.nan, 0.0
-            else:
-                planned[k], ias_cut[k], offset_m[k] = _planned_flight(fly[k], parts[k], spec)
-        if not any(slot_of[k] - eta[k] > MIN_DELAY_S for k in range(len(base))):
+    n = len(base)
+    _calibrate(scn, bada, spec, base, fly, eta)
+    extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
+    cs_of = {f.callsign: k for k, f in enumerate(base)}
+    for repair in range(REPAIRS + 1):
+        order, slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
+        slot_of = np.empty(n)
+        slot_of[order] = slots
+        planned, parts, ias_cut, offset_m, landed, slot_of = _fly_plans(scn, bada, spec, base, fly, eta, slot_of,
+                                                                        order, req, progress)
+        slots = slot_of[order]
+        if repair == REPAIRS:
             break
-        _s, landed, _t, _x = _trial(scn, bada, planned, spec.runway, float(slots[-1]) + TRIAL_AFTER_SLOT_S)
-        miss = slot_of - landed
-        if np.all(np.abs(np.where(np.isnan(miss), 0.0, miss)) < 0.5):
+        # the plans flown together: a loss of separation between two of them before the final (the
+        # final's spacing is the interval's) moves the later one back by the shortfall's time
+        sim_c, _l, _t, _x, ev = _trial(scn, bada, planned, spec.runway, float(slots[-1]) + TRIAL_AFTER_SLOT_S,
+                                       separation=True)
+        los = ev[ev["kind"] == "los"] if ev.size else ev
+        if los.size == 0:
             break
-        # secant steps on each flight's (demand, landing) (a plan's delay is not its demand: turns cut
-        # corners, the slower descent); slope 1 first, and kept within [0.5, 2] where it is noisy
-        got = landed - eta
-        if prev is None:
-            step = miss
-        else:
-            dd, dg = demand - prev[0], got - prev[1]
-            slope = np.where(np.abs(dg) > 1.0, dd / np.where(dg == 0.0, 1.0, dg), 1.0)
-            step = miss * np.clip(slope, 0.5, 2.0)
-        prev = (demand.copy(), got)
-        demand = np.where(np.isnan(landed), demand, demand + step)
-        if progress is not None:
-            progress(_pass + 1, float(np.nanmax(np.abs(miss))))
+        pos = np.empty(n, dtype=int)
+        pos[order] = np.arange(n)
+        h_sep = scn.separation.horizontal_m
+        for e in los:
+            a, b = cs_of.get(sim_c.callsigns[int(e["a"])]), cs_of.get(sim_c.callsigns[int(e["b"])])
+            if a is None or b is None:
+                continue
+            later = a if pos[a] > pos[b] else b
+            extra[later] += (h_sep - float(e["min_h_m"])) / max(fly[later].tas_ms, 1.0) + REPAIR_STEP_S
     flights = list(scn.flights)
     for k, i in enumerate(managed):
         flights[i] = planned[k]
@@ -446,7 +566,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     pick = np.asarray(order)
     plan = ArrivalPlan(
         runway=spec.runway, callsign=tuple(base[k].callsign for k in pick), category=tuple(cats[k] for k in pick),
-        eta_s=eta[pick], slot_s=slots, required_s=req, delay_s=slots - eta[pick],
+        eta_s=eta[pick], slot_s=slots, required_s=req,
+        required_m=np.array([sep_of.get(int(k), math.nan) for k in pick]), delay_s=slots - eta[pick],
         speed_s=np.array([parts[k]["speed"] for k in pick]), path_s=np.array([parts[k]["path"] for k in pick]),
         hold_s=np.array([parts[k]["hold"] for k in pick]),
         hold_laps=np.array([parts[k]["laps"] for k in pick], dtype=int), ias_ms=ias_cut[pick],

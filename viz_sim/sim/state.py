@@ -203,8 +203,9 @@ def _table(dtype, n, **columns) -> np.ndarray:
 
 #: per-aircraft constants of :class:`FleetSetup` the step reads (``mass``: at spawn), plus the
 #: step's dT_ISA (K)
-AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "app_rwy", "bank_nom", "bank_nom_low",
-                                                     "roll_rate", "av_cmd", "acc_long", "dt_isa")], align=True)
+AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "app_rwy", "bank_nom",
+                                                     "bank_nom_low", "roll_rate", "av_cmd", "acc_long", "dt_isa")],
+                          align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
 ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64)],
                        align=True)

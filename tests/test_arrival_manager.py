@@ -1,0 +1,170 @@
+"""The arrival manager (issue 21 item 4) and what a run's landings measure (item 5).
+
+The interval between two landings is checked against the closed form of the classic runway
+capacity model (Blumstein 1959; de Neufville & Odoni 2003, ch. 10: closing case s/v_j, opening
+case (gamma + s)/v_j - gamma/v_i), here found by a different method (a search on the two flights'
+distance-to-go profiles); the dog-leg's added path against pyproj's geodesics; a managed stream
+end to end against the minima it must keep, and against the same stream unmanaged."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pyproj import Geod
+
+from viz_sim import units
+from viz_sim.cli import main
+from viz_sim.sim import landings
+from viz_sim.sim.arrival_manager import (
+    REDUCED_MRS_WITHIN_M,
+    _dogleg_waypoints,
+    dogleg_extra_m,
+    dogleg_offset_m,
+    required_interval_s,
+    sequence,
+)
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+WGS84 = Geod(ellps="WGS84")
+
+
+def _profiles(v_lead, v_follow, gamma, dt=0.05):
+    """Two flights at constant speeds over the common path gamma, each landing at t = 0 of its own
+    clock (their trial landings ``t_lead = t_follow = 0``): (t, x_lead, x_follow)."""
+    t = np.arange(-gamma / min(v_lead, v_follow) - 10.0, 10.0 + dt / 2, dt)
+    x_l = np.where((t <= 0) & (-v_lead * t <= gamma), -v_lead * t, np.nan)
+    x_f = np.where((t <= 0) & (-v_follow * t <= gamma), -v_follow * t, np.nan)
+    return t, x_l, x_f
+
+
+@pytest.mark.parametrize("v_lead_kt, v_follow_kt", [(130.0, 150.0), (150.0, 130.0), (140.0, 140.0),
+                                                    (160.0, 120.0)])
+def test_interval_is_the_closing_or_opening_case(v_lead_kt, v_follow_kt):
+    """Closing (v_i <= v_j): s / v_j; opening: (gamma + s) / v_j - gamma / v_i, to 0.05 s."""
+    vi, vj = v_lead_kt * units.KT, v_follow_kt * units.KT
+    gamma, s = 8.0 * units.NM, 4.0 * units.NM
+    t, x_l, x_f = _profiles(vi, vj, gamma)
+    got = required_interval_s(t, x_l, x_f, 0.0, 0.0, s, float("nan"))
+    want = s / vj if vi <= vj else (gamma + s) / vj - gamma / vi
+    assert got == pytest.approx(want, abs=0.05)
+
+
+def test_interval_has_the_leaders_runway_occupancy_as_floor():
+    vi = vj = 140 * units.KT
+    t, x_l, x_f = _profiles(vi, vj, 8 * units.NM)
+    s = 2.5 * units.NM
+    assert s / vj < 70.0
+    assert required_interval_s(t, x_l, x_f, 0.0, 0.0, s, 70.0) == pytest.approx(70.0)
+    assert required_interval_s(t, x_l, x_f, 0.0, 0.0, s, float("nan")) == pytest.approx(s / vj, abs=0.05)
+
+
+def test_interval_with_the_reduced_radar_minimum_near_the_threshold():
+    """3 NM away from the threshold, 2.5 NM within 10 NM of it (the follower's distance): a common
+    path of 6 NM keeps the follower inside 10 NM while the leader is on it, so 2.5 NM sets the
+    interval; one of 14 NM has the follower 3 NM back out there."""
+    v = 140 * units.KT
+    t, x_l, x_f = _profiles(v, v, 6 * units.NM)
+    got = required_interval_s(t, x_l, x_f, 0.0, 0.0, 3 * units.NM, float("nan"), sep_near_m=2.5 * units.NM)
+    assert got == pytest.approx(2.5 * units.NM / v, abs=0.05)
+    t, x_l, x_f = _profiles(v, v, 14 * units.NM)
+    got = required_interval_s(t, x_l, x_f, 0.0, 0.0, 3 * units.NM, float("nan"), sep_near_m=2.5 * units.NM)
+    assert REDUCED_MRS_WITHIN_M < 14 * units.NM
+    assert got == pytest.approx(3 * units.NM / v, abs=0.05)  # (same speeds: 3 NM held out there)
+
+
+def test_sequence_is_first_come_first_served_with_the_interval():
+    eta = np.array([100.0, 20.0, 50.0, 400.0])
+    order, slots, req = sequence(eta, lambda a, b: 60.0)
+    assert list(order) == [1, 2, 0, 3]
+    assert list(slots) == [20.0, 80.0, 140.0, 400.0]  # max(ETA, previous slot + 60 s)
+    assert np.isnan(req[0]) and list(req[1:]) == [60.0, 60.0, 60.0]
+
+
+@pytest.mark.parametrize("leg_nm, offset_nm", [(20.0, 2.0), (13.0, 6.0), (30.0, 0.5)])
+def test_dogleg_adds_the_path_the_formula_says(leg_nm, offset_nm):
+    """P -> S1 -> S2 -> M measured on WGS-84 geodesics (pyproj) against 2 sqrt((L/4)^2 + x^2) - L/2,
+    and the offset's inverse."""
+    p, m = (51.7517, 0.22463), (51.46533, 0.10059)
+    az, _b, _d = WGS84.inv(p[1], p[0], m[1], m[0])
+    lon, lat, _c = WGS84.fwd(p[1], p[0], az, leg_nm * units.NM)
+    m = (lat, lon)
+    x = offset_nm * units.NM
+    s1, s2 = _dogleg_waypoints(p, m, 1.0, x, 0)
+    pts = [p, (s1.lat_deg, s1.lon_deg), (s2.lat_deg, s2.lon_deg), m]
+    flown = sum(WGS84.inv(a[1], a[0], b[1], b[0])[2] for a, b in zip(pts[:-1], pts[1:], strict=True))
+    extra = flown - leg_nm * units.NM
+    assert extra == pytest.approx(float(dogleg_extra_m(leg_nm * units.NM, x)), rel=0.01, abs=5.0)
+    assert dogleg_offset_m(leg_nm * units.NM, float(dogleg_extra_m(leg_nm * units.NM, x))) == pytest.approx(x)
+
+
+def test_saturated_period_and_rate():
+    """Held followers 2..5 (slot above ETA): the period is landings 1..5, rate (5 - 1) x 3600 / span."""
+    eta = np.array([0.0, 100.0, 150.0, 160.0, 170.0, 180.0, 900.0])
+    slot = np.array([0.0, 100.0, 190.0, 280.0, 370.0, 460.0, 900.0])
+    landed = slot + 0.5
+    first, last = landings.saturated_period(slot, eta, landed)
+    assert (first, last) == (1, 5)
+    assert landings.landing_rate_per_h(landed, first, last) == pytest.approx(4 * 3600.0 / 360.0)
+    assert landings.saturated_period(eta, eta, eta) == (0, -1)
+
+
+@pytest.fixture(scope="module")
+def managed_runs(tmp_path_factory):
+    """arrivals.yaml as it is, and flown with the arrival manager (its text and an arrivals block)."""
+    root = tmp_path_factory.mktemp("aman")
+    managed = root / "managed.yaml"
+    managed.write_text((SCENARIOS / "arrivals.yaml").read_text() + "\narrivals: {runway: 27L}\n")
+    out = {}
+    for name, path in (("managed", managed), ("unmanaged", SCENARIOS / "arrivals.yaml")):
+        assert main(["run", str(path), "--out", str(root / name), "--no-record", "--no-png"]) == 0
+        out[name] = root / name
+    return out
+
+
+def test_a_managed_stream_keeps_its_minima(managed_runs):
+    """arrivals.yaml's 20 arrivals: unmanaged they lose separation and infringe wake minima;
+    managed, no wake infringement and no loss of separation, every landing pair at least its
+    minimum apart at the threshold as the run measures it (to 0.1 NM: the plans land within a few
+    seconds of their slots, 0.11 NM at 140 kt per 3 s), every slot at or after its estimate."""
+    un = json.loads((managed_runs["unmanaged"] / "summary.json").read_text())
+    assert un["losses_of_separation"] > 0 and un["wake_infringements"] > 0
+    s = json.loads((managed_runs["managed"] / "summary.json").read_text())
+    assert s["wake_infringements"] == 0
+    assert s["losses_of_separation"] == 0
+    a = s["arrivals"]
+    assert a["managed"] == 20 and a["landed"] == 20
+    for pair, v in a["spacing_at_threshold"].items():
+        assert v["min_nm"] >= v["required_nm"] - 0.1, pair
+    with open(managed_runs["managed"] / "flights.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {"sequence", "eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s", "delay_path_s", "delay_hold_s",
+            "hold_laps"} <= set(rows[0])
+    assert sorted(int(r["sequence"]) for r in rows) == list(range(1, 21))
+    for r in rows:
+        assert float(r["slot_s"]) >= float(r["eta_s"]) - 1e-6
+        assert abs(float(r["landed_s"]) - float(r["slot_s"])) < 10.0
+    assert sum(float(r["delay_s"]) for r in rows) > 300.0  # (90 s apart over three entries: some waited)
+
+
+def _two_flights() -> str:
+    text = (SCENARIOS / "arrivals.yaml").read_text()
+    head, flights = text.split("flights:\n", 1)
+    items = flights.split("\n  - callsign: ")
+    return head + "flights:\n" + items[0] + "\n  - callsign: " + items[1] + "\n"
+
+
+def test_arrivals_block_errors_are_one_line(tmp_path, capsys):
+    text = _two_flights() + "arrivals: {runway: 09R}\n"
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "arrivals.runway" in err[0] and "09R" in err[0] and "bad.yaml" in err[0]
+    path.write_text(_two_flights() + "arrivals: {runway: 27L, passes: many}\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "arrivals.passes" in err[0]

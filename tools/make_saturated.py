@@ -1,0 +1,66 @@
+"""Write ``scenarios/saturated.yaml``: a saturated arrival stream onto EGLL 27L for the arrival
+manager, one arrival offered every 60 s for an hour (60 flights), from the three entry fixes of
+``arrivals.yaml`` in turn, at 10,000-15,000 ft (a different level per flight of an entry, so the
+holding stacks are vertically apart).
+
+    python tools/make_saturated.py
+
+The types are today's mix of ``arrivals.yaml`` (its ten types, one flight in ten each);
+``viz-sim compare scenarios/saturated.yaml --mix ...`` flies the same stream under other mixes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+ENTRIES = (("ENE30", 197), ("E28", 272), ("ESE30", 337))
+TYPES = ("A320", "B738", "E190", "A332", "B772", "A321", "B744", "E75L", "A319", "B763")
+HEADER = """name: Saturated arrival stream onto EGLL 27L (one offered every 60 s for an hour)
+# Written by tools/make_saturated.py. The arrival manager sequences them (arrivals block): compare
+# mixes with `viz-sim compare scenarios/saturated.yaml --mix ...` (README, Arrival management).
+start: 2026-06-01T08:00:00Z
+duration_s: 9000
+dt_s: 1
+origin: {lat_deg: 51.4700, lon_deg: -0.4543}
+separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 90}
+seed: 1
+runways:
+  27L:
+    threshold: {lat_deg: 51.4648, lon_deg: -0.4341}
+    elevation_ft: 78
+    course_mag_deg: 268.65
+    glide_deg: 3
+fixes:
+  CL12: {lat_deg: 51.46541, lon_deg: -0.11329}
+  CL20: {lat_deg: 51.46533, lon_deg: 0.10059}
+  ENE30: {lat_deg: 51.7517, lon_deg: 0.22463}
+  E28: {lat_deg: 51.46486, lon_deg: 0.31447}
+  ESE30: {lat_deg: 51.17852, lon_deg: 0.22119}
+arrivals: {runway: 27L}
+flights:
+"""
+
+
+def main() -> None:
+    lines = [HEADER.rstrip("\n")]
+    for k in range(60):
+        fix, hdg = ENTRIES[k % 3]
+        level = 10000 + 1000 * ((k // 3) % 6)
+        lines.append(f"""  - callsign: SAT{k + 1:02d}
+    type: {TYPES[k % len(TYPES)]}
+    phase: descent
+    position: {{fix: {fix}, alt_ft: {level}}}
+    heading_mag_deg: {hdg}
+    ias_kt: 250
+    mass_fraction: 0.4
+    spawn_s: {60 * k}
+    cleared_alt_ft: 4000
+    route: [{{fix: CL20, ias_kt: 210}}, {{fix: CL12}}]
+    approach_at_route_end: 27L""")
+    out = Path(__file__).resolve().parents[1] / "scenarios" / "saturated.yaml"
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
