@@ -11,7 +11,7 @@ from viz_sim.io.plots import min_separation_figure, save_png
 from viz_sim.io.rerun_out import RecordTo
 from viz_sim.io.tables import ALERT_COLUMNS, write_json
 from viz_sim.jobs.common import output_dir, run_recorded
-from viz_sim.jobs.study import RUN_COLUMNS, Study, perturbed, run_study
+from viz_sim.jobs.study import RUN_COLUMNS, Study, perturbed, planned, run_study
 from viz_sim.scenario.mixes import scenario_with_mix
 from viz_sim.sim.build import build
 
@@ -93,7 +93,7 @@ def _record_worst(study: Study, k: int, out, echo, view=None):
     scn0, bada = study.scenario, study.bada
     mixes = dict(study.mixes)
     for i, r in enumerate(worst, 1):
-        scn = scenario_with_mix(scn0, bada, mixes[r["mix"]]) if r["mix"] else scn0
+        scn = planned(scenario_with_mix(scn0, bada, mixes[r["mix"]]) if r["mix"] else scn0, bada)
         sim = perturbed(build(scn, bada, n_reps=1), scn.stochastic, study.seed, [r["replication"]])
         target = out / f"worst-{i}.rrd"
         _result, rec = run_recorded(sim, RecordTo(save=target, **(view or {})), echo=echo,

@@ -123,6 +123,17 @@ def perturbed(sim, spec: StochasticSpec, seed: int, reps):
     return dataclasses.replace(sim, setup=su2, state=st2, commands=tab2, config=cfg)
 
 
+def planned(scn, bada):
+    """The scenario with its ``arrivals`` block's plan (every replication flies the nominal plan:
+    a controller's plan meets the day's errors); the scenario itself without one. Deterministic,
+    so every chunk and every Dask worker plans the same."""
+    if scn.arrivals is None:
+        return scn
+    from viz_sim.sim.arrival_manager import manage_arrivals
+
+    return manage_arrivals(scn, bada)[0]
+
+
 def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, weather=None):
     """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
     (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task).
@@ -131,6 +142,7 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
     scn, bada = source.load(bada_dir)
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
+    scn = planned(scn, bada)
     sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
     tally = FlightTally(sim)
     res = run(sim, observers=[tally])
