@@ -134,6 +134,10 @@ def planned(scn, bada):
     return manage_arrivals(scn, bada)[0]
 
 
+#: the last planned scenario of this process, by its source and mix (see run_chunk)
+_PLANNED: dict = {}
+
+
 def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, weather=None):
     """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
     (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task).
@@ -142,7 +146,12 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
     scn, bada = source.load(bada_dir)
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
-    scn = planned(scn, bada)
+    if scn.arrivals is not None:  # (planned once per process and mix: every chunk's plan is the same)
+        key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+        if key not in _PLANNED:
+            _PLANNED.clear()
+            _PLANNED[key] = planned(scn, bada)
+        scn = _PLANNED[key]
     sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
     tally = FlightTally(sim)
     res = run(sim, observers=[tally])
