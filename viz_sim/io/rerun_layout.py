@@ -23,7 +23,7 @@ TRAIL_WINDOW_S = 600.0  # trails show the last 10 minutes
 VIEW_3D, VIEW_PLAN, VIEW_MAP, VIEW_FOLLOW = "3D airspace", "Plan (top-down)", "Map", "Follow"
 VIEW_ALT, VIEW_VV, VIEW_AV, VIEW_ALERTS = "Altitude (ft)", "Vv (ft/min)", "av (ft/min/s)", "Alerts"
 VIEW_FUEL, VIEW_MASS, VIEW_WIND = "Fuel flow (kg/s)", "Mass (kg)", "Tailwind (kt)"
-VIEW_STRIPS, VIEW_SCENARIO = "Flight strips", "Scenario"
+VIEW_STRIPS, VIEW_SCENARIO, VIEW_ARRIVALS = "Flight strips", "Scenario", "Arrival sequence"
 #: the time-series tabs: (name, plot under plots/)
 PLOT_VIEWS = ((VIEW_ALT, "altitude"), (VIEW_VV, "vv"), (VIEW_AV, "av"), (VIEW_FUEL, "fuel_flow"),
               (VIEW_MASS, "mass"), (VIEW_WIND, "tailwind"))
@@ -132,11 +132,12 @@ def _spatial(frame: Frame, prefixes, follow: str | None):
 
 
 def blueprint(frame: Frame, duration_s: float, follow: str | None = None, prefixes=("",),
-              errors: bool = False) -> rrb.Blueprint:
+              errors: bool = False, arrivals: bool = False) -> rrb.Blueprint:
     """The default layout: the 3D, plan and map views in tabs above the alert log; the plots in
     tabs above the flight strips and the scenario; the time panel on ``sim_time``. ``prefixes``:
     several recorders' entities (``<prefix>/world/...``: a replay's real/ and sim/) shown together;
-    ``errors``: a tab of the replay's per-flight errors."""
+    ``errors``: a tab of the replay's per-flight errors; ``arrivals``: a tab of the arrival
+    manager's sequence."""
     def under(path):
         return {} if prefixes == ("",) else {"contents": [f"/{p}/{path}/**" for p in prefixes]}
 
@@ -149,7 +150,8 @@ def blueprint(frame: Frame, duration_s: float, follow: str | None = None, prefix
         rrb.TextLogView(name=VIEW_ALERTS, origin="/", contents=[f"/{p}/alerts" for p in prefixes])
     summary = f"/{prefixes[0]}/summary" if prefixes[0] else "/summary"
     docs = rrb.Tabs(rrb.TextDocumentView(name=VIEW_STRIPS, origin=f"{last}strips"),
-                    rrb.TextDocumentView(name=VIEW_SCENARIO, origin=summary))
+                    rrb.TextDocumentView(name=VIEW_SCENARIO, origin=summary),
+                    *([rrb.TextDocumentView(name=VIEW_ARRIVALS, origin="/arrivals/sequence")] if arrivals else []))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(_spatial(frame, prefixes, follow), alerts, row_shares=[3, 1]),

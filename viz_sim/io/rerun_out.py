@@ -82,7 +82,8 @@ class Recording:
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
         self.rec.send_recording_name(recording_name or sim.scenario.name)
         self.layout = layout if layout is not None else \
-            (lambda frame: blueprint(frame, sim.scenario.duration_s, follow=to.follow))
+            (lambda frame: blueprint(frame, sim.scenario.duration_s, follow=to.follow,
+                                     arrivals=getattr(sim.scenario, "arrivals", None) is not None))
         self.blueprint = self.layout(traffic_frame(sim))
         sinks = []
         self._ctx = None

@@ -746,3 +746,35 @@ class RerunRecorder:
             self.rec.log(self.p + "summary", rr.TextDocument(summary_markdown(self.sim, self.last, self.sel,
                                                                               self.colour_by, self.transition_ft),
                                                     media_type=rr.MediaType.MARKDOWN), static=True)
+
+
+def log_arrival_sequence(rec, scn, rows: list[dict]) -> None:
+    """An arrival manager's sequence in the recording: the queue as a Markdown table
+    (``arrivals/sequence``, the "Arrival sequence" tab) and, on the timeline, each slot and each
+    flown landing in the alert log (``alerts/arrivals``). ``rows``: per flight in landing order,
+    callsign, category, eta_s, slot_s, landed_s, delay_s, delay_speed_s, delay_path_s, delay_hold_s,
+    hold_laps (s from the start; the run's landings, NaN where none)."""
+
+    def s(x):
+        return "-" if not np.isfinite(x) else f"{round(x):d}"
+
+    lines = ["# Arrival sequence", "", f"`{scn.file}`: {len(rows)} arrivals, first come first served by "
+             "their estimates; delay absorbed by speed, then a dog-leg, then holding (README, Arrival management).",
+             "", "| # | callsign | cat | ETA s | slot s | landed s | delay s | speed s | dog-leg s | hold s (laps) |",
+             "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    t, text, level = [], [], []
+    for k, r in enumerate(rows, 1):
+        lines.append(f"| {k} | {r['callsign']} | {r['category']} | {s(r['eta_s'])} | {s(r['slot_s'])} | "
+                     f"{s(r['landed_s'])} | {s(r['delay_s'])} | {s(r['delay_speed_s'])} | {s(r['delay_path_s'])} | "
+                     f"{s(r['delay_hold_s'])} ({r['hold_laps']}) |")
+        t.append(r["slot_s"])
+        text.append(f"slot {k}: {r['callsign']} ({r['category']}), {r['slot_s'] - r['eta_s']:.0f} s after its estimate")
+        level.append("DEBUG")
+        if np.isfinite(r["landed_s"]):
+            t.append(r["landed_s"])
+            text.append(f"landed {k}: {r['callsign']}, {r['landed_s'] - r['slot_s']:+.1f} s from its slot")
+            level.append("INFO")
+    rec.log("arrivals/sequence", rr.TextDocument("\n".join(lines), media_type=rr.MediaType.MARKDOWN), static=True)
+    order = np.argsort(np.asarray(t, dtype=float), kind="stable")
+    rec.send_columns("alerts/arrivals", indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(t, float)[order])],
+                     columns=rr.TextLog.columns(text=np.asarray(text)[order], level=np.asarray(level)[order]))

@@ -132,6 +132,15 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     if plan is not None:
         flights.update(arrival_columns(sim, plan, final))
         summ["arrivals"] = arrivals_summary(sim, plan, final)
+        if recording is not None:
+            from viz_sim.io.rerun_sink import log_arrival_sequence
+
+            k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
+            log_arrival_sequence(recording.rec, sim.scenario, [
+                {"callsign": cs, "category": plan.category[j],
+                 **{c: float(flights[c][k_of[cs]]) for c in ("eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s",
+                                                             "delay_path_s", "delay_hold_s")},
+                 "hold_laps": int(flights["hold_laps"][k_of[cs]])} for j, cs in enumerate(plan.callsign)])
     if out is not None:
         writer.close()
         write_alerts(out / "alerts.csv", alerts)
