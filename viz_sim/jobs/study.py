@@ -127,11 +127,9 @@ def planned(scn, bada):
     """The scenario with its ``arrivals`` block's plan (every replication flies the nominal plan:
     a controller's plan meets the day's errors); the scenario itself without one. Deterministic,
     so every chunk and every Dask worker plans the same."""
-    if scn.arrivals is None:
-        return scn
-    from viz_sim.sim.arrival_manager import manage_arrivals
+    from viz_sim.jobs.common import managed
 
-    return manage_arrivals(scn, bada)[0]
+    return managed(scn, bada, echo=lambda *_a: None)[0]
 
 
 #: the last planned scenario of this process, by its source and mix (see run_chunk)

@@ -19,6 +19,13 @@ def stall_speed_s(co, i, config, mass):
 
 
 @jit(inline="always")  # (small and on every step: inlined into its callers)
+def clean_min_cas_s(co, gv, i, mass):
+    """The least CAS that keeps the clean configuration below H_max_AP: V_min,CR + 10 kt, with
+    V_min = C_v_min V_stall (BADA 3.5-1, 3.5-2); slower takes the approach configuration."""
+    return gv.c_v_min * stall_speed_s(co, i, CR, mass) + TEN_KT
+
+
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     """Configuration code (BADA 3 user manual 3.5, "aerodynamic configuration").
 
@@ -33,7 +40,7 @@ def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     if phase == DESCENT:
         if h_agl < gv.h_max_ld and cas < gv.c_v_min * stall_speed_s(co, i, AP, mass) + TEN_KT:
             return LD
-        if h_agl < gv.h_max_app and cas < gv.c_v_min * stall_speed_s(co, i, CR, mass) + TEN_KT:
+        if h_agl < gv.h_max_app and cas < clean_min_cas_s(co, gv, i, mass):
             return AP
     return CR
 
@@ -50,3 +57,4 @@ def max_altitude_s(co, i, mass, dti):
 
 # array form: f(coef, *arrays), one element per row of coef
 max_altitude = per_aircraft(max_altitude_s, defaults=(0.0,))
+clean_min_cas = per_aircraft(clean_min_cas_s, with_glob=True)

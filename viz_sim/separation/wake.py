@@ -86,6 +86,14 @@ def along_to_go(x, y, z, rwy, thr_xyz, course_xyz) -> np.ndarray:
     return -((x - t[:, 0]) * u[:, 0] + (y - t[:, 1]) * u[:, 1] + (z - t[:, 2]) * u[:, 2])
 
 
+def runway_axes(rwy_lat, rwy_lon, rwy_course_true):
+    """(thr_xyz, course_xyz), each (n_rwy, 3): the thresholds' ground ECEF points and the final
+    courses' unit vectors there, as :func:`along_to_go` takes them."""
+    x, y, z, vx, vy, vz = ground_ecef(np.asarray(rwy_lat, float), np.asarray(rwy_lon, float),
+                                      np.asarray(rwy_course_true, float), np.ones(np.size(rwy_lat)))
+    return np.stack([x, y, z], axis=1).reshape(-1, 3), np.stack([vx, vy, vz], axis=1).reshape(-1, 3)
+
+
 def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz,
                below_m=WAKE_BELOW_M):
     """Wake infringements of one step, all arrays.
@@ -124,10 +132,7 @@ class WakeCheck:
         self.cat = np.ascontiguousarray(cat, np.int64)
         self.scheme = np.asarray(scheme, np.int64)
         self.minimum_m = np.asarray(minimum_m, np.float64)
-        x, y, z, vx, vy, vz = ground_ecef(np.asarray(rwy_lat, float), np.asarray(rwy_lon, float),
-                                          np.asarray(rwy_course_true, float), np.ones(len(self.scheme)))
-        self.thr_xyz = np.stack([x, y, z], axis=1).reshape(-1, 3)
-        self.course_xyz = np.stack([vx, vy, vz], axis=1).reshape(-1, 3)
+        self.thr_xyz, self.course_xyz = runway_axes(rwy_lat, rwy_lon, rwy_course_true)
         self.approach = int(approach_phase)
         self._key = np.zeros(0, np.int64)  # sorted pair keys (min id << 31 | max id) seen so far
         self._lead = np.zeros(0, np.int64)  # their leader's and follower's ids, required minimum (m)

@@ -51,15 +51,15 @@ from viz_sim import units
 from viz_sim.airport.categories import scheme_categories
 from viz_sim.airport.separation import radar_minimum_nm, runway_occupancy_s, runway_wake_table, scheme_minimum_nm
 from viz_sim.errors import VizSimError
-from viz_sim.performance.codes import CR
-from viz_sim.physics.geodesy import enu
+from viz_sim.performance.configuration import clean_min_cas
+from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.scenario.schema import ArrivalsSpec, Command, Flight, Scenario, Waypoint
-from viz_sim.separation.wake import SCHEME_COLUMN
+from viz_sim.separation.wake import SCHEME_COLUMN, along_to_go, runway_axes
 from viz_sim.sim.state import APPROACH, LANDED
 
 WGS84 = Geod(ellps="WGS84")
-#: the clean configuration holds down to V_min,CR + 10 kt (BADA 3.5-1; configuration.py); 2 kt over it
-CLEAN_MARGIN_MS = 12.0 * units.KT
+#: the speed cut stops this far above the clean configuration's least CAS (configuration.clean_min_cas)
+CLEAN_MARGIN_MS = 2.0 * units.KT
 #: the first trial flies this much past the scenario's end (then, if a flight has not landed, TRIAL_EXTRA_S);
 #: the later ones to the last slot and TRIAL_AFTER_SLOT_S
 TRIAL_FIRST_S, TRIAL_EXTRA_S, TRIAL_AFTER_SLOT_S = 1800.0, 3 * 3600.0, 900.0
@@ -134,10 +134,7 @@ class FinalObserver:
     def __init__(self, sim, runway_index: int):
         su = sim.setup
         self.r = runway_index
-        self.lat0, self.lon0 = float(su.rwy_lat[runway_index]), float(su.rwy_lon[runway_index])
-        self.elev = float(su.rwy_elev[runway_index])
-        c = float(su.rwy_course_true[runway_index])
-        self.sc, self.cc = math.sin(c), math.cos(c)
+        self.axes = runway_axes(su.rwy_lat, su.rwy_lon, su.rwy_course_true)
         n = len(su)
         self.landed = np.full(n, np.nan)
         self.t, self.to_go = [], []
@@ -146,9 +143,10 @@ class FinalObserver:
         new = (st.phase == LANDED) & np.isnan(self.landed)
         self.landed[new] = st.t
         on = (st.phase == APPROACH) & (st.rwy == self.r)
-        e, n, _u = enu(st.lat, st.lon, self.elev, self.lat0, self.lon0, self.elev)
+        x, y, z, _vx, _vy, _vz = ground_ecef(st.lat, st.lon, st.track_true, st.gs)
+        to_go = along_to_go(x, y, z, np.full(x.shape, self.r), *self.axes)  # (the wake check's measure)
         self.t.append(st.t)
-        self.to_go.append(np.where(on, -(e * self.sc + n * self.cc), np.nan))
+        self.to_go.append(np.where(on, to_go, np.nan))
 
     def profiles(self):
         """(t (steps,), to_go (steps, flights)) with NaN where a flight is not on this final."""
@@ -243,9 +241,10 @@ def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot
     return max(hi, floor)
 
 
-def sequence(eta, required) -> tuple[np.ndarray, np.ndarray]:
-    """(landing order, slots in that order): first come first served by ETA, ``required(a, b)`` the
-    interval behind a of b (flight indices). Slots in that order: max(ETA, previous slot + T)."""
+def sequence(eta, required) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(landing order, slots, required intervals, both in that order): first come first served by
+    ETA, ``required(a, b)`` the interval behind a of b (flight indices); slot = max(ETA, previous
+    slot + T); the first's interval NaN."""
     eta = np.asarray(eta, dtype=float)
     order = np.argsort(eta, kind="stable")
     slots = np.empty(order.size)
@@ -292,13 +291,13 @@ def _dogleg_side(p, m, threshold) -> float:
     return 1.0 if far[0] >= far[1] else -1.0
 
 
-def _hold_waypoints(p, inbound_deg: float, radius_m: float, leg_m: float, laps: int, line: int) -> list[Waypoint]:
+def _hold_waypoints(p, inbound_deg: float, radius_m: float, side_m: float, laps: int, line: int) -> list[Waypoint]:
     """``laps`` right-hand racetracks at p on the inbound course, as fly-by corners: p + 2R right,
-    then back along the outbound leg, across, and in to p."""
+    then back ``side_m`` along the outbound side, across, and in to p."""
     out = []
     lon1, lat1, _ = WGS84.fwd(p[1], p[0], inbound_deg + 90.0, 2.0 * radius_m)
-    lon2, lat2, _ = WGS84.fwd(lon1, lat1, inbound_deg + 180.0, leg_m)
-    lon3, lat3, _ = WGS84.fwd(p[1], p[0], inbound_deg + 180.0, leg_m)
+    lon2, lat2, _ = WGS84.fwd(lon1, lat1, inbound_deg + 180.0, side_m)
+    lon3, lat3, _ = WGS84.fwd(p[1], p[0], inbound_deg + 180.0, side_m)
     for _ in range(laps):
         for lat, lon in ((lat1, lon1), (lat2, lon2), (lat3, lon3), (p[0], p[1])):
             out.append(Waypoint(float(lat), float(lon), None, None, None, line))
@@ -310,7 +309,7 @@ class _Flyable:
     """What the planning knows of one managed flight from the first trial (SI)."""
 
     flight: Flight
-    route_time_s: float  # spawn to the route's end
+    route_time_s: float  # s: the speed cut's delay is route_time_s (ias / v_cut - 1), calibrated
     ias_ms: float  # its IAS at spawn
     v_min_ms: float  # the least IAS the cut goes to
     tas_ms: float  # at spawn
@@ -515,19 +514,16 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
 
     # what each flight's delay can be absorbed with
     su = sim.setup
-    vstall = su.coef.vstall[:, CR] * np.sqrt(su.mass / su.coef.mass_ref)
-    v_min = sim.config.glob.c_v_min * vstall + CLEAN_MARGIN_MS
+    v_min = clean_min_cas(su.coef, sim.config.glob, su.mass) + CLEAN_MARGIN_MS
     st0 = sim.state
-    # (the route's time: spawn to the approach clearance, i.e. to the first step on the final)
-    on_final_t = np.array([t[np.flatnonzero(np.isfinite(x[:, k]))[0]] if np.isfinite(x[:, k]).any() else eta[k]
-                           for k in range(len(base))])
     thr = (rwy.threshold.lat_deg, rwy.threshold.lon_deg)
     fly = []
     for k, f in enumerate(base):
         p, m = (f.lat_deg, f.lon_deg), (f.route[0].lat_deg, f.route[0].lon_deg)
         bank = float(su.bank_nom[k])
         tas = float(max(st0.tas[k], 50.0))
-        fly.append(_Flyable(f, max(on_final_t[k] - f.spawn_s, 1.0), float(st0.ias[k]), float(v_min[k]), tas,
+        # (route_time_s: set by _calibrate from the flown full speed cut)
+        fly.append(_Flyable(f, 1.0, float(st0.ias[k]), float(v_min[k]), tas,
                             tas * tas / (9.80665 * math.tan(bank)), float(WGS84.inv(m[1], m[0], p[1], p[0])[2]),
                             _dogleg_side(p, m, thr)))
     n = len(base)
