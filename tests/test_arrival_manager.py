@@ -168,3 +168,66 @@ def test_arrivals_block_errors_are_one_line(tmp_path, capsys):
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "arrivals.passes" in err[0]
+
+
+def test_the_delay_for_a_slot_is_read_off_the_flown_ladder():
+    """The planning reads, on a ladder of flown (delay, landing) pairs, the least delay that lands at
+    the slot: linear between the rungs that straddle it (a jump, as a whole lap makes, included),
+    slope 1 beyond the ends, a rung that did not land skipped. Checked by hand."""
+    from viz_sim.sim.arrival_manager import _demand_for
+
+    d = np.array([0.0, 30.0, 60.0, 90.0, 120.0])
+    landed = 1000.0 + np.array([0.0, 28.0, 150.0, np.nan, 210.0])  # (a jump of 122 s between 30 and 60)
+    assert _demand_for(1014.0, d, landed) == pytest.approx(14.0 * 30.0 / 28.0)
+    assert _demand_for(1100.0, d, landed) == pytest.approx(30.0 + 72.0 * 30.0 / 122.0)
+    assert _demand_for(1180.0, d, landed) == pytest.approx(60.0 + 30.0 * 60.0 / 60.0)  # (across the NaN rung)
+    assert _demand_for(1300.0, d, landed) == pytest.approx(120.0 + 90.0)
+    assert _demand_for(990.0, d, landed) == pytest.approx(-10.0)
+
+
+def test_the_split_absorbs_the_whole_delay_in_the_controllers_order():
+    """A delay is split speed first (to its largest), then the dog-leg, then whole laps whose legs
+    stay within 0 .. hold_leg_min minutes; the parts add up to the delay at every delay (no gap
+    where speed and dog-leg together outlast the shortest hold), and each part grows with it."""
+    from viz_sim.scenario.schema import ArrivalsSpec
+    from viz_sim.sim.arrival_manager import _Flyable, _split
+
+    fl = _Flyable(flight=None, route_time_s=1200.0, ias_ms=128.0, v_min_ms=105.0, tas_ms=150.0, radius_m=4000.0,
+                  leg_m=40000.0, side=1.0, path_eff=0.9, hold_entry_s=40.0, hold_lap_s=250.0, hold_v_ms=120.0)
+    spec = ArrivalsSpec(runway="27L", hold_leg_min=1.0)
+    speed_max = 1200.0 * (128.0 / 105.0 - 1.0)
+    prev = None
+    for delay in np.arange(0.0, 4000.0, 0.5):
+        p = _split(float(delay), fl, spec)
+        assert p["speed"] + p["path"] + p["hold"] + p["unabsorbed"] == pytest.approx(delay, abs=1e-6)
+        assert p["unabsorbed"] == 0.0
+        assert 0.0 <= p["hold_leg_m"] <= 60.0 * 120.0 + 1e-6
+        if p["path"] > 0.0 and p["laps"] == 0:
+            assert p["speed"] == pytest.approx(speed_max)
+        if prev is not None and p["laps"] == prev["laps"]:
+            assert p["hold"] >= prev["hold"] - 1e-9
+        prev = p
+    assert prev["laps"] == int(np.ceil((4000.0 - 0.5 - speed_max - prev["path"] - 40.0) / (250.0 + 120.0)))
+
+
+def test_stack_levels_keep_holds_at_one_fix_apart():
+    """Worked by hand: k0's entry level, 12,000 ft, is where k1 enters while k0 holds, so k0 holds
+    at 11,000 ft; k1 keeps its 12,000 ft; k2 at another fix keeps its entry level; k3 enters after
+    k0 has gone (its 120 s margin too) and keeps its 11,000 ft; a flight that does not hold gets
+    none. Then two entering at the stacks' bottom, 7,000 ft, one onto the other: no level is free
+    of conflict for either, and both are counted."""
+    from viz_sim.sim.arrival_manager import hold_levels
+
+    ft = units.FT
+    fix = ["A", "A", "B", "A", "A"]
+    t_in = np.array([0.0, 200.0, 0.0, 1400.0, 300.0])
+    t_out = np.array([1000.0, 1500.0, 1000.0, 2000.0, 300.0])
+    entry = np.array([12000.0, 12000.0, 12000.0, 11000.0, 13000.0]) * ft
+    holding = np.array([True, True, True, True, False])
+    level, conflicts = hold_levels(fix, t_in, t_out, entry, holding)
+    np.testing.assert_allclose(level[:4] / ft, [11000.0, 12000.0, 12000.0, 11000.0])
+    assert np.isnan(level[4]) and conflicts == 0
+    level, conflicts = hold_levels(["C", "C"], np.array([0.0, 100.0]), np.array([900.0, 900.0]),
+                                   np.array([7000.0, 7000.0]) * ft, np.array([True, True]))
+    np.testing.assert_allclose(level / ft, [7000.0, 7000.0])
+    assert conflicts == 2  # (k0: its level is where the other enters; the other: k0's)

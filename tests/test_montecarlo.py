@@ -278,3 +278,43 @@ def test_the_study_draws_its_histogram_with_the_scenarios_minima(stream_mc, tmp_
     assert "within 2,000 ft" in ax.get_xlabel()
     assert "8 NM minimum" in [t.get_text() for t in ax.get_legend().get_texts()]
     assert (tmp_path / "out" / "min_separation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_managed_stream_gives_its_arrival_figures_the_same_in_process_and_on_dask(tmp_path):
+    """arrivals.yaml's first 8 flights under the arrival manager: each replication's landings per
+    hour and delay (runs.parquet) and their means with 95 % intervals (summary.json), planned in
+    each process (the plan is deterministic), bit for bit in-process and on two Dask workers; the
+    streaming threshold crossings equal the full-profile ones of a plain run."""
+    pytest.importorskip("distributed")
+    text = (ROOT / "scenarios" / "arrivals.yaml").read_text()
+    head, flights = text.split("flights:\n", 1)
+    items = flights.split("\n  - callsign: ")
+    path = tmp_path / "managed8.yaml"
+    path.write_text(head + "flights:\n" + "\n  - callsign: ".join(items[:8]) + "\narrivals: {runway: 27L}\n")
+    outs = []
+    for k, kw in enumerate([dict(chunk=4), dict(workers=2, chunk=2)]):
+        out = tmp_path / f"o{k}"
+        job.montecarlo(path, 4, seed=5, out_dir=out, progress=False, echo=lambda *_: None, **kw)
+        outs.append(out)
+    assert (outs[1] / "summary.json").read_bytes() == (outs[0] / "summary.json").read_bytes()
+    assert pq.read_table(outs[1] / "runs.parquet").equals(pq.read_table(outs[0] / "runs.parquet"))
+    runs = pq.read_table(outs[0] / "runs.parquet").to_pandas()
+    assert runs.landings_per_hour.notna().all() and (runs.mean_delay_s > 0).all()
+    assert runs.landings_per_hour.nunique() > 1  # (the perturbations move the landings)
+    arr = json.loads((outs[0] / "summary.json").read_text())["results"][0]["arrivals"]
+    lo, hi = arr["landings_per_hour"]["ci95"]
+    assert lo < arr["landings_per_hour"]["mean"] < hi
+    assert arr["mean_delay_s"]["mean"] == pytest.approx(runs.mean_delay_s.mean())
+
+    from viz_sim.jobs.common import managed
+    from viz_sim.sim.arrival_manager import Crossings, FinalObserver
+    from viz_sim.sim.build import build
+    from viz_sim.sim.loop import run
+
+    scn, bada = load_scenario_with_bada(path, None)
+    scn, _plan = managed(scn, bada, echo=lambda *_: None)
+    sim = build(scn, bada)
+    full, streaming = FinalObserver(sim, 0), Crossings(sim, 0)
+    run(sim, observers=[full, streaming], separation=False)
+    assert np.isfinite(streaming.time).sum() == 8
+    np.testing.assert_array_equal(streaming.time, full.crossings())

@@ -79,6 +79,8 @@ CHUNK_ROWS = 2_000_000
 #: area's half-width long (rounded to whole minutes)
 WIND_ARROW_FRACTION, WIND_ARROW_REF_MS = 0.1, 100.0 * units.KT
 WIND_RGBA = (90, 170, 255, 200)
+#: an arrival manager's planned holds and dog-legs (the paths its delays are flown on)
+HOLD_RGBA, DOGLEG_RGBA = (255, 200, 60, 160), (80, 220, 200, 160)
 DROP_ALPHA = 110  # the drop lines' opacity
 COARSE_PX, COARSE_SPEED_MS = 2.0, 250.0  # (see RerunRecorder.coarse_every)
 
@@ -778,3 +780,51 @@ def log_arrival_sequence(rec, scn, rows: list[dict]) -> None:
     order = np.argsort(np.asarray(t, dtype=float), kind="stable")
     rec.send_columns("alerts/arrivals", indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(t, float)[order])],
                      columns=rr.TextLog.columns(text=np.asarray(text)[order], level=np.asarray(level)[order]))
+
+
+def delay_paths(scn, plan) -> dict[str, list[np.ndarray]]:
+    """The paths an arrival manager's plan flies its delays on: ``"holds"`` (one lap of each hold,
+    from its fix, level at its stack level) and ``"doglegs"`` (from the entry, or the hold's exit
+    point X, by S1 and S2 to the merge point, descending to the cleared altitude); each a list of
+    (k, 3) arrays of lat_deg, lon_deg, alt_m."""
+    from viz_sim.sim.arrival_manager import hold_waypoints
+
+    by_cs = {f.callsign: f for f in scn.flights}
+    out = {"holds": [], "doglegs": []}
+    for j, cs in enumerate(plan.callsign):
+        f = by_cs[cs]
+        laps = int(plan.hold_laps[j])
+        wps = f.route
+        n_hold = hold_waypoints(laps)
+        level = f.cleared_alt_m if laps and f.cleared_alt_m is not None else f.alt_m
+        if laps:
+            out["holds"].append(np.array([(f.lat_deg, f.lon_deg, level)] + [(w.lat_deg, w.lon_deg, level)
+                                                                           for w in wps[:4]]))
+        if plan.offset_m[j] > 1.0 and len(wps) >= n_hold + 3:
+            start = (wps[n_hold - 1].lat_deg, wps[n_hold - 1].lon_deg) if laps else (f.lat_deg, f.lon_deg)
+            s1, s2, m = wps[n_hold:n_hold + 3]
+            low = next((w.alt_m for w in wps[n_hold:] if w.alt_m is not None), f.cleared_alt_m)
+            alts = np.linspace(level, level if low is None else low, 4)
+            out["doglegs"].append(np.array([(*start, alts[0]), (s1.lat_deg, s1.lon_deg, alts[1]),
+                                            (s2.lat_deg, s2.lon_deg, alts[2]), (m.lat_deg, m.lon_deg, alts[3])]))
+    return out
+
+
+def log_delay_paths(rec, scn, plan, vz_scale: float = 1.0, prefix: str = "") -> None:
+    """The plan's holds and dog-legs (:func:`delay_paths`) as static lines in the 3D and plan views
+    (``world/arrivals/...``, in the recorder's frame: east, north from the scenario's origin, height
+    times ``vz_scale``) and on the map (``map/arrivals/...``)."""
+    p = f"{prefix.strip('/')}/" if prefix else ""
+    lat0, lon0 = np.radians(scn.origin.lat_deg), np.radians(scn.origin.lon_deg)
+    for kind, rgba in (("holds", HOLD_RGBA), ("doglegs", DOGLEG_RGBA)):
+        paths = delay_paths(scn, plan)[kind]
+        if not paths:
+            continue
+        strips = []
+        for a in paths:
+            e, n, _ = enu(np.radians(a[:, 0]), np.radians(a[:, 1]), 0.0, lat0, lon0, 0.0)
+            strips.append(np.column_stack([e, n, a[:, 2] * vz_scale]))
+        rec.log(p + f"world/arrivals/{kind}", rr.LineStrips3D(strips, colors=rgba, radii=rr.Radius.ui_points(1.2)),
+                static=True)
+        rec.log(p + f"map/arrivals/{kind}", rr.GeoLineStrings(lat_lon=[a[:, :2] for a in paths], colors=rgba,
+                                                             radii=rr.Radius.ui_points(1.5)), static=True)

@@ -45,6 +45,10 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
              + ("none within the vertical minimum" if res["min_separation_nm"]["min"] is None
                 else f"{res['min_separation_nm']['min']:.3f} NM")
              + f"; fuel {_mean_ci_text(res['fuel_kg'])} kg, CO2 {_mean_ci_text(res['co2_kg'])} kg per run")
+        arr = res.get("arrivals")
+        if arr:
+            echo(f"  arrivals: {_mean_ci_text(arr['landings_per_hour'], 1)} landings per hour, delay mean "
+                 f"{_mean_ci_text(arr['mean_delay_s'])} s, 95th percentile {_mean_ci_text(arr['p95_delay_s'])} s")
     n_runs, wall = runs * len(study.mixes), study.wall_s
     echo(f"{n_runs} replications in {wall:.1f} s ({n_runs / max(wall, 1e-9):.1f} runs/s, "
          f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s)")
@@ -57,11 +61,11 @@ def _rate_text(stat) -> str:
             f"(95 % CI {ci[0] or 0:.4f}-{ci[1] or 0:.4f})")
 
 
-def _mean_ci_text(stat) -> str:
+def _mean_ci_text(stat, digits: int = 0) -> str:
     m, (lo, hi) = stat["mean"], stat["ci95"]
     if m is None:
         return "-"
-    return f"{m:,.0f}" + (f" (95 % CI {lo:,.0f}-{hi:,.0f})" if lo is not None else "")
+    return f"{m:,.{digits}f}" + (f" (95 % CI {lo:,.{digits}f}-{hi:,.{digits}f})" if lo is not None else "")
 
 
 def _write_tables(out, rows, events, summary):

@@ -133,7 +133,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
         flights.update(arrival_columns(sim, plan, final))
         summ["arrivals"] = arrivals_summary(sim, plan, final)
         if recording is not None:
-            from viz_sim.io.rerun_sink import log_arrival_sequence
+            from viz_sim.io.rerun_sink import log_arrival_sequence, log_delay_paths
+
+            log_delay_paths(recording.rec, sim.scenario, plan, vz_scale=record.vz_scale)
 
             k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
             log_arrival_sequence(recording.rec, sim.scenario, [

@@ -43,7 +43,10 @@ from viz_sim.sim.state import CLIMB
 
 #: the columns of one replication's row (runs.parquet, with the mix's name before them)
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
-               "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events", "wake_infringements")
+               "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events", "wake_infringements",
+               "landings_per_hour", "mean_delay_s", "p95_delay_s")
+#: a replication's arrival stream figures (NaN without an arrivals block; viz_sim.sim.landings.stream_metrics)
+ARRIVAL_RUN_COLUMNS = ("landings_per_hour", "mean_delay_s", "p95_delay_s")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -127,9 +130,14 @@ def planned(scn, bada):
     """The scenario with its ``arrivals`` block's plan (every replication flies the nominal plan:
     a controller's plan meets the day's errors); the scenario itself without one. Deterministic,
     so every chunk and every Dask worker plans the same."""
+    return planned_with_plan(scn, bada)[0]
+
+
+def planned_with_plan(scn, bada):
+    """(:func:`planned`'s scenario, the plan or None)."""
     from viz_sim.jobs.common import managed
 
-    return managed(scn, bada, echo=lambda *_a: None)[0]
+    return managed(scn, bada, echo=lambda *_a: None)
 
 
 #: the last planned scenario of this process, by its source and mix (see run_chunk)
@@ -148,11 +156,18 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
         key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
         if key not in _PLANNED:
             _PLANNED.clear()
-            _PLANNED[key] = planned(scn, bada)
-        scn = _PLANNED[key]
+            _PLANNED[key] = planned_with_plan(scn, bada)
+        scn, plan = _PLANNED[key]
+    else:
+        plan = None
     sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
     tally = FlightTally(sim)
-    res = run(sim, observers=[tally])
+    crossings = None
+    if plan is not None:
+        from viz_sim.sim.arrival_manager import Crossings
+
+        crossings = Crossings(sim, list(scn.runways).index(plan.runway))
+    res = run(sim, observers=[tally, *([crossings] if crossings else [])])
     if res.interrupted:
         raise KeyboardInterrupt
     n = sim.n_per_rep
@@ -175,11 +190,24 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
                      "flights_completed": int(done[r]),
                      "flight_hours": float(flown_s[r] / 3600.0),
                      "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r]),
-                     "wake_infringements": int(wake[r])})
+                     "wake_infringements": int(wake[r]),
+                     **_arrival_figures(sim, plan, crossings, r)})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
     events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
               for a in alert_rows(ev, sim)]
     return rows, events, int(res.aircraft_steps)
+
+
+def _arrival_figures(sim, plan, crossings, r: int) -> dict:
+    """Replication r's stream figures (:data:`ARRIVAL_RUN_COLUMNS`; NaN without a plan)."""
+    if plan is None:
+        return {c: math.nan for c in ARRIVAL_RUN_COLUMNS}
+    from viz_sim.sim.landings import stream_metrics
+
+    n = sim.n_per_rep
+    k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
+    idx = r * n + np.array([k_of[cs] for cs in plan.callsign])  # (replication-major aircraft)
+    return stream_metrics(plan.slot_s, plan.eta_s, crossings.time[idx])
 
 
 def chunks(runs: int, chunk: int):
@@ -233,6 +261,11 @@ def summarise(rows, name=None) -> dict:
         m, lo, hi = mean_ci([r[key] for r in rows])
         out[key] = {"mean": m, "ci95": [lo, hi]}
     out["min_mass_events"] = sum(r["min_mass_events"] for r in rows)
+    if any(np.isfinite(r.get("landings_per_hour", math.nan)) for r in rows):  # (an arrivals block)
+        out["arrivals"] = {}
+        for key in ARRIVAL_RUN_COLUMNS:
+            m, lo, hi = mean_ci([r[key] for r in rows])
+            out["arrivals"][key] = {"mean": m, "ci95": [lo, hi]}
     return out
 
 
@@ -368,5 +401,5 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
                  events=all_events, aircraft_steps=steps, wall_s=time.perf_counter() - t0)
 
 
-__all__ = ["RUN_COLUMNS", "Source", "Study", "chunks", "draw", "mean_ci", "perturbed", "poisson_rate_ci",
-           "run_chunk", "run_study", "summarise"]
+__all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "chunks", "draw", "mean_ci", "perturbed",
+           "poisson_rate_ci", "run_chunk", "run_study", "summarise"]

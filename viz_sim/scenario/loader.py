@@ -633,7 +633,7 @@ def _arrivals(c: _Context, node) -> ArrivalsSpec:
         if "offset_max_nm" in m else d.offset_max_nm,
         buffer_s=r.number(m["buffer_s"], f"{p}.buffer_s", "a buffer in seconds", 0.0, 600.0)
         if "buffer_s" in m else d.buffer_s,
-        passes=int(r.number(m["passes"], f"{p}.passes", "a number of correction passes", 0, 10, integer=True))
+        passes=int(r.number(m["passes"], f"{p}.passes", "a number of refining rounds", 0, 10, integer=True))
         if "passes" in m else d.passes,
         line=_line(node))
 

@@ -213,7 +213,7 @@ class ArrivalsSpec:
     hold_leg_min: float = 1.0  # min, the racetrack's straight legs
     offset_max_nm: float = 8.0  # NM, the dog-leg's largest offset off the direct line
     buffer_s: float = 0.0  # s added to every required interval
-    passes: int = 8  # corrections of the plans on their flown landings
+    passes: int = 3  # rounds of flown candidate ladders that refine the plans before the choosing one
     line: int = 0
 
 

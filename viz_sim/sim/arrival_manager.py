@@ -21,18 +21,26 @@ Absorbing the delay ``slot - ETA``, in this order:
    approach as its route ends (the approach's own speed law then takes over);
 2. **path stretching by a dog-leg**: the leg from the entry point P to the merge point M (its
    route's first fix) is flown P -> S1 -> S2 -> M, S1 and S2 a quarter and three quarters of the
-   way along it, both x off the line on the side away from the runway threshold (a controller's
-   vectors off the direct line and back; on a downwind it is the trombone's extension). The path
+   way along it, both x off the line on the side toward the runway threshold (a controller's
+   vectors off the direct line and back, inside the entries: a stream's dog-leg then stays clear of
+   the other entries' holds, which lie outside them). The path
    is 2 sqrt((L/4)^2 + x^2) - L/2 longer (L = |P M|); x is at most ``offset_max_nm``;
 3. **holding** at the entry point, in whole laps of a racetrack (right turns, 2 turn radii apart,
    straight legs of up to ``hold_leg_min`` minutes, shortened so that the laps take exactly what
    speed and the whole dog-leg cannot), level at the entry altitude, cleared down on leaving it.
 
-A delay plan does not land a flight on its slot exactly (turns cut corners, the descent meets the
-slower speed at other heights), so the plan is corrected on the flown result: ``passes`` times, the
-managed flights are flown with their plans and each plan's delay moved by its landing's miss.
-What is recorded per flight: ETA, slot, the delay and its split by method, and the landing time of
-the last pass. The spacing at the threshold is then measured by the run itself.
+Each method's largest delay is flown first, not estimated (one calibration trial: the speed cut,
+the whole dog-leg, and holds of one and two laps with no legs and one with legs, at the cut speed).
+A plan still does not land a flight on its slot exactly (turns cut corners, the descent meets the
+slower speed at other heights, a lap's half turns cannot be shortened), so the slots are met on
+flown results: every flight's plans for a ladder of candidate delays around its estimate are flown
+together in one trial (the flights are independent there: no separation check), and each delay
+is read off its ladder where the flown landing meets the slot (``passes`` refining rounds, the
+ladders narrowing); then choosing rounds take, per flight in landing order, the least flown
+candidate that lands no earlier than its slot, the next slot chained on that flown landing and the
+interval taken on the two chosen plans' own flown profiles where longer. The run flies the chosen
+plans, so its landings are theirs. What is recorded per flight: ETA, slot, the delay and its split
+by method, and the chosen plan's landing. The spacing at the threshold is then measured by the run.
 
 SI inside (m, s, m/s, rad). The planning is per scenario (not per Monte Carlo replication: a
 replication's perturbations fly the nominal plan, as a controller's plan meets the day's errors).
@@ -41,6 +49,7 @@ replication's perturbations fly the nominal plan, as a controller's plan meets t
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -55,6 +64,7 @@ from viz_sim.performance.configuration import clean_min_cas
 from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.scenario.schema import ArrivalsSpec, Command, Flight, Scenario, Waypoint
 from viz_sim.separation.wake import SCHEME_COLUMN, along_to_go, runway_axes
+from viz_sim.sim.build import declination_grid
 from viz_sim.sim.state import APPROACH, LANDED
 
 WGS84 = Geod(ellps="WGS84")
@@ -68,6 +78,8 @@ MIN_DELAY_S = 0.5
 #: a plan aims this late of its slot and is done within LATE_S of that aim (early would infringe; a
 #: landing flown again after a small change moves by a second or two: the step, the turns' geometry)
 LATE_S = 2.5
+#: the hold's calibration flies legs this long (m)
+HOLD_CAL_LEG_M = 6000.0
 #: rounds of repairs of losses of separation before the final, and the time each adds beyond the shortfall (s)
 REPAIRS, REPAIR_STEP_S = 3, 5.0
 
@@ -153,8 +165,7 @@ class FinalObserver:
         return np.asarray(self.t), np.asarray(self.to_go)
 
     def crossings(self) -> np.ndarray:
-        """Per flight the time (s) it crossed the threshold, between the steps: its last distance to
-        go on the final over the speed of its last step there (NaN: it did not land)."""
+        """Per flight the time (s) it crossed the threshold (:func:`crossing_time`; NaN: it did not land)."""
         t, x = self.profiles()
         out = np.full(self.landed.shape, np.nan)
         if t.size < 2:
@@ -165,28 +176,82 @@ class FinalObserver:
                 out[k] = self.landed[k]
                 continue
             a, b = on[-2], on[-1]
-            v = (x[a, k] - x[b, k]) / (t[b] - t[a])
-            out[k] = t[b] + x[b, k] / v if v > 0 else self.landed[k]
+            out[k] = crossing_time(t[a], x[a, k], t[b], x[b, k], self.landed[k])
         return out
 
 
-def _trial(scn: Scenario, bada, flights: list[Flight], runway: str, duration_s: float, calm: bool = False,
-           separation: bool = False):
+def crossing_time(t_a, x_a, t_b, x_b, t_landed):
+    """The threshold crossing between the steps (s): the last distance to go on the final ``x_b``
+    (at ``t_b``) over the speed of the last step there (from ``x_a`` at ``t_a``); the landing
+    step's time ``t_landed`` where that speed is not positive."""
+    v = (np.asarray(x_a) - x_b) / np.maximum(np.asarray(t_b) - t_a, 1e-9)
+    return np.where(v > 0, t_b + np.asarray(x_b) / np.where(v > 0, v, 1.0), t_landed)
+
+
+class Crossings:
+    """A run observer of every aircraft's threshold crossing on one runway (:func:`crossing_time`),
+    streaming: the last two steps on its final, not the whole profile (a Monte Carlo batch)."""
+
+    def __init__(self, sim, runway_index: int):
+        su = sim.setup
+        self.r = runway_index
+        self.axes = runway_axes(su.rwy_lat, su.rwy_lon, su.rwy_course_true)
+        n = len(su)
+        self.t_at = np.full((2, n), np.nan)
+        self.x_at = np.full((2, n), np.nan)
+        self.time = np.full(n, np.nan)
+
+    def __call__(self, st, monitor=None) -> None:
+        new = np.flatnonzero((st.phase == LANDED) & np.isnan(self.time))
+        if new.size:
+            ok = np.isfinite(self.t_at[0, new])
+            self.time[new] = np.where(ok, crossing_time(self.t_at[0, new], self.x_at[0, new], self.t_at[1, new],
+                                                        self.x_at[1, new], st.t), st.t)
+        on = np.flatnonzero((st.phase == APPROACH) & (st.rwy == self.r))
+        if on.size:
+            x, y, z, _vx, _vy, _vz = ground_ecef(st.lat[on], st.lon[on], st.track_true[on], st.gs[on])
+            self.t_at[0, on], self.x_at[0, on] = self.t_at[1, on], self.x_at[1, on]
+            self.t_at[1, on] = st.t
+            self.x_at[1, on] = along_to_go(x, y, z, np.full(on.size, self.r), *self.axes)
+
+
+def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, runway: str, calm: bool = False,
+           separation: bool = False, decl=None, observers=()):
     """Fly ``flights`` alone (no separation check, unless ``separation``: then ``sim.events`` holds
-    its events) for ``duration_s``: the simulation, their threshold crossings and final profiles."""
+    its events) for ``duration_s``: the simulation, their threshold crossings and final profiles.
+    ``decl``: the declination grid to fly on (None: the trial's own); ``observers``: callables of
+    the simulation, each giving one more observer of the run."""
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
 
     trial = dataclasses.replace(scn, flights=tuple(flights), duration_s=duration_s)
     if calm:
         trial = dataclasses.replace(trial, wind=None, weather=None)
-    sim = build(trial, bada)
+    sim = build(trial, bada, decl=decl)
     obs = FinalObserver(sim, list(scn.runways).index(runway))
     # (ended once all have landed: the rest of the scenario's time would change nothing)
-    res = run(sim, observers=[obs], separation=separation, predict=False,
+    res = run(sim, observers=[obs, *(make(sim) for make in observers)], separation=separation, predict=False,
               until=lambda st: bool(np.all(st.phase == LANDED)))
     t, to_go = obs.profiles()
     return sim, obs.crossings(), t, to_go, res.events
+
+
+class HoldExits:
+    """A run observer of the time each aircraft left its hold: passed the first ``hold_wps[k]``
+    waypoints of its route (0: no hold, out from the start). :meth:`bind` a simulation first."""
+
+    def __init__(self, hold_wps):
+        self.hold_wps = np.asarray(hold_wps, dtype=np.int64)
+        self.t_exit = np.where(self.hold_wps > 0, np.inf, -np.inf)
+        self.end = None
+
+    def bind(self, sim) -> HoldExits:
+        self.end = np.asarray(sim.state.wp_next) + self.hold_wps
+        return self
+
+    def __call__(self, st, monitor=None) -> None:
+        out = (st.wp_next >= self.end) & np.isinf(self.t_exit) & (self.t_exit > 0)
+        self.t_exit[out] = st.t
 
 
 # ---------------------------------------------------------------- the interval between two landings
@@ -283,12 +348,13 @@ def _dogleg_waypoints(p, m, side: float, offset_m: float, line: int) -> list[Way
 
 
 def _dogleg_side(p, m, threshold) -> float:
-    """+1 (right of p -> m) or -1: the side whose dog-leg lies further from the threshold."""
+    """+1 (right of p -> m) or -1: the side whose dog-leg lies nearer the threshold (inside the
+    entries: the other entries' holds lie outside them)."""
     far = []
     for side in (1.0, -1.0):
         s1 = _dogleg_waypoints(p, m, side, 1000.0, 0)[0]
         far.append(WGS84.inv(threshold[1], threshold[0], s1.lon_deg, s1.lat_deg)[2])
-    return 1.0 if far[0] >= far[1] else -1.0
+    return 1.0 if far[0] <= far[1] else -1.0
 
 
 def _hold_waypoints(p, inbound_deg: float, radius_m: float, side_m: float, laps: int, line: int) -> list[Waypoint]:
@@ -317,43 +383,56 @@ class _Flyable:
     leg_m: float  # |P M|
     side: float
     path_eff: float = 1.0  # the flown delay of the whole dog-leg over its straight-line estimate
+    # the hold as flown at the cut speed (calibrated; these defaults are the spawn-speed estimate):
+    hold_entry_s: float = 0.0  # the first lap's excess (the turn into the pattern)
+    hold_lap_s: float = 0.0  # a lap with no straight legs (0: 2 pi R at the spawn TAS)
+    hold_v_ms: float = 0.0  # the speed along the legs (0: the spawn TAS)
+    hold_alt_m: float | None = None  # the hold's level (None: the entry altitude); see hold_levels
 
 
 def _split(d: float, fl: _Flyable, spec: ArrivalsSpec) -> dict:
     """The delay d (s) split into speed, dog-leg and hold (the order in the module docstring). The
     laps' straight legs are stretched or shrunk (0 .. ``hold_leg_min``) so that whole laps take
-    what speed and the whole dog-leg cannot: the split is continuous in d."""
+    what speed and the whole dog-leg cannot; where the laps with no legs take more than that (one
+    lap's two half turns are longer than two legs), the dog-leg, then the speed, give back the
+    difference: the split is continuous in d while they can."""
     speed_max = fl.route_time_s * max(fl.ias_ms / fl.v_min_ms - 1.0, 0.0)
     path_max = fl.path_eff * _path_max_s(fl, spec)
     d = max(d, 0.0)
-    none = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+    none = _no_delay()
     if d <= speed_max:
         return {**none, "speed": d}
     if d <= speed_max + path_max or not spec.hold:
         path = min(d - speed_max, path_max)
         return {**none, "speed": speed_max, "path": path, "unabsorbed": d - speed_max - path}
-    excess = d - speed_max - path_max
-    lap_max, lap_min = _lap_s(fl, spec.hold_leg_min * 60.0 * fl.tas_ms), _lap_s(fl, 0.0)
-    laps = int(math.ceil(excess / lap_max))
+    lap0, v = _hold_lap0_s(fl), _hold_v_ms(fl)
+    lap_max = lap0 + 2.0 * spec.hold_leg_min * 60.0
+    excess = d - speed_max - path_max - fl.hold_entry_s
+    laps = max(int(math.ceil(excess / lap_max)), 1)
     lap = excess / laps
     speed, path = speed_max, path_max
-    if lap < lap_min:  # (one lap shorter than a full turn cannot be flown: the rest takes less)
-        lap = lap_min
-        rest = d - lap
-        speed = min(rest, speed_max)
+    if lap < lap0:  # (a lap shorter than a full turn cannot be flown: the speed and dog-leg give back the rest)
+        lap = lap0
+        rest = d - fl.hold_entry_s - laps * lap0
+        speed = min(max(rest, 0.0), speed_max)
         path = min(max(rest - speed, 0.0), path_max)
-    leg = max(0.5 * (lap * fl.tas_ms - 2.0 * math.pi * fl.radius_m), 0.0)
-    return {**none, "speed": speed, "path": path, "laps": laps, "hold": laps * lap, "hold_leg_m": leg}
+    leg = max(0.5 * (lap - lap0) * v, 0.0)
+    return {**none, "speed": speed, "path": path, "laps": laps, "hold": fl.hold_entry_s + laps * lap,
+            "hold_leg_m": leg}
+
+
+def _hold_lap0_s(fl: _Flyable) -> float:
+    """A lap with no straight legs (s): calibrated, else two half turns at the spawn TAS."""
+    return fl.hold_lap_s if fl.hold_lap_s > 0.0 else 2.0 * math.pi * fl.radius_m / max(fl.tas_ms, 1.0)
+
+
+def _hold_v_ms(fl: _Flyable) -> float:
+    return fl.hold_v_ms if fl.hold_v_ms > 0.0 else max(fl.tas_ms, 1.0)
 
 
 def _path_max_s(fl: _Flyable, spec: ArrivalsSpec) -> float:
     """The whole dog-leg's added path over the spawn TAS (s), before calibration."""
     return float(dogleg_extra_m(fl.leg_m, units.nm_to_m(spec.offset_max_nm))) / max(fl.tas_ms, 1.0)
-
-
-def _lap_s(fl: _Flyable, leg_m: float) -> float:
-    """A racetrack lap's time at the spawn TAS: two straight legs of ``leg_m``, two half turns."""
-    return (2.0 * leg_m + 2.0 * math.pi * fl.radius_m) / max(fl.tas_ms, 1.0)
 
 
 def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Flight, float, float]:
@@ -384,82 +463,268 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
                       for w in route)
     legs = [*extra, *route]
     cleared = f.cleared_alt_m
-    if n_hold and n_hold < len(legs) and f.cleared_alt_m is not None:
-        # (a stack: it holds level at its entry altitude, and is cleared down as it leaves the hold)
-        cleared = f.alt_m
-        if legs[n_hold].alt_m is None:
-            legs[n_hold] = dataclasses.replace(legs[n_hold], alt_m=f.cleared_alt_m)
+    if n_hold:
+        # (it leaves the hold level and descends past X, clear of every lap flown behind the fix)
+        legs.insert(n_hold, _exit_point(p, legs[n_hold], f.line))
+    if n_hold and n_hold + 1 < len(legs) and f.cleared_alt_m is not None:
+        # (it holds level, at its stack level or its entry altitude, and is cleared down past X)
+        cleared = f.alt_m if fl.hold_alt_m is None else fl.hold_alt_m
+        if legs[n_hold + 1].alt_m is None:
+            legs[n_hold + 1] = dataclasses.replace(legs[n_hold + 1], alt_m=f.cleared_alt_m)
     return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared), ias, offset
 
 
-def _calibrate(scn, bada, spec, base, fly, eta) -> None:
-    """The speed cut's and the dog-leg's delays as flown, not as estimated: every flight flown once
-    at its minimum clean speed, once on its whole dog-leg; ``route_time_s`` and ``path_eff`` set so
-    that the split's largest parts are those flown (the descent meets the slower speed at other
-    heights, the turns cut the dog-leg's corners)."""
-    none = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+#: a flight leaving its hold stays level this far past the fix (or half way to its next waypoint),
+#: clear of the laps flown behind it, before it descends (m)
+HOLD_EXIT_M = 6.0 * units.NM
+
+
+def _exit_point(p, nxt: Waypoint, line: int) -> Waypoint:
+    """X: the point HOLD_EXIT_M (at most half way) from the hold's fix ``p`` toward ``nxt``."""
+    az, _b, d = WGS84.inv(p[1], p[0], nxt.lon_deg, nxt.lat_deg)
+    lon, lat, _c = WGS84.fwd(p[1], p[0], az, min(HOLD_EXIT_M, 0.5 * d))
+    return Waypoint(float(lat), float(lon), None, None, None, line)
+
+
+def hold_waypoints(laps: int) -> int:
+    """How many route waypoints a plan of ``laps`` puts before its dog-leg and route: the laps' four
+    corners each and the exit point X."""
+    return 4 * laps + (1 if laps else 0)
+
+
+#: the stacks' levels: from this (ft; Heathrow's stacks start at 7,000 ft) up in 1,000 ft steps, never
+#: above the flight's entry altitude (it only descends into its stack); and the time margin (s) kept
+#: around every hold's occupation of its level
+STACK_BOTTOM_FT, STACK_STEP_FT, STACK_MARGIN_S = 7000.0, 1000.0, 120.0
+
+
+def hold_levels(fix, t_in, t_out, entry_m, holding):
+    """Static stack levels (m, NaN where not holding), first come first served by entry time: each
+    holding flight takes the level nearest below (or at) its entry altitude that, over its hold
+    (``t_in .. t_out``, with STACK_MARGIN_S), is no other holder's at the same ``fix``, is no
+    flight's entry altitude at that fix when it enters there, and has no holder at that fix at the
+    levels it descends through when it enters. Where none is, the nearest level free of holders
+    (counted in the second return value: holds that may conflict)."""
+    n = len(fix)
+    level = np.full(n, np.nan)
+    step, bottom = STACK_STEP_FT * units.FT, STACK_BOTTOM_FT * units.FT
+    conflicts = 0
+    for k in np.argsort(np.asarray(t_in), kind="stable"):  # (a greedy scan: each takes what is free)
+        if not holding[k]:
+            continue
+        a, b = t_in[k] - STACK_MARGIN_S, t_out[k] + STACK_MARGIN_S
+        same = [j for j in range(n) if j != k and fix[j] == fix[k]]
+        taken = {round(level[j] / step) for j in same if np.isfinite(level[j]) and t_in[j] - STACK_MARGIN_S < b
+                 and t_out[j] + STACK_MARGIN_S > a}
+        entering = {round(entry_m[j] / step) for j in same if a <= t_in[j] <= b}
+        busy_now = {round(level[j] / step) for j in same if np.isfinite(level[j]) and t_in[j] <= t_in[k] <= t_out[j]}
+        entry = entry_m[k] / step - 1e-6  # (the levels strictly between its entry and its stack level)
+        top = int(math.floor(entry_m[k] / step + 1e-6))
+        options = list(range(top, int(round(bottom / step)) - 1, -1))
+        ok = [q for q in options if q not in taken and q not in entering
+              and not any(q < x < entry for x in busy_now)]
+        if ok:
+            level[k] = ok[0] * step
+            continue
+        free = [q for q in options if q not in taken] or options or [top]
+        level[k] = free[0] * step
+        conflicts += 1
+    return level, conflicts
+
+
+def _calibrate(trial, spec, fly, eta) -> None:
+    """The speed cut's, the dog-leg's and the hold's delays as flown, not as estimated: every flight
+    flown (together, in one trial) at its minimum clean speed; on its whole dog-leg; and at that
+    speed holding one lap with no legs, two such laps, and one lap with legs of HOLD_CAL_LEG_M.
+    ``route_time_s``, ``path_eff`` and the hold's entry, lap and leg speed set from what they took
+    (the descent meets the slower speed at other heights, the turns cut the dog-leg's corners, the
+    hold is flown at the cut speed)."""
+    none = _no_delay()
+    cases = [{**none, "speed": 1e6}, {**none, "path": 0.0}]
+    if spec.hold:
+        cases += [{**none, "speed": 1e6, "laps": 1}, {**none, "speed": 1e6, "laps": 2},
+                  {**none, "speed": 1e6, "laps": 1, "hold_leg_m": HOLD_CAL_LEG_M}]
+    flights = []
+    for fl in fly:
+        for j, c in enumerate(cases):
+            c = {**c, "path": _path_max_s(fl, spec)} if j == 1 else c
+            f = _planned_flight(fl, c, spec)[0]
+            flights.append(dataclasses.replace(f, callsign=f"{f.callsign}#{j}"))
     end = float(np.max(eta)) + 2 * TRIAL_FIRST_S
-    slow = [_planned_flight(fl, {**none, "speed": 1e6}, spec)[0] for fl in fly]
-    got = _trial(scn, bada, slow, spec.runway, end)[1] - eta
+    got = trial(flights, end)[1].reshape(len(fly), len(cases)) - eta[:, None]
     for fl, g in zip(fly, got, strict=True):
         gain = fl.ias_ms / fl.v_min_ms - 1.0
-        if np.isfinite(g) and g > 1.0 and gain > 0:
-            fl.route_time_s = float(g) / gain
+        slow_ok = np.isfinite(g[0]) and g[0] > 1.0 and gain > 0
+        if slow_ok:
+            fl.route_time_s = float(g[0]) / gain
         else:  # (no slower speed to fly)
             fl.v_min_ms = fl.ias_ms
-    wide = [_planned_flight(fl, {**none, "path": _path_max_s(fl, spec)}, spec)[0] for fl in fly]
-    got = _trial(scn, bada, wide, spec.runway, end)[1] - eta
-    for fl, g in zip(fly, got, strict=True):
         est = _path_max_s(fl, spec)
-        fl.path_eff = float(g) / est if np.isfinite(g) and g > 1.0 and est > 1.0 else 1.0
+        fl.path_eff = float(g[1]) / est if np.isfinite(g[1]) and g[1] > 1.0 and est > 1.0 else 1.0
+        if spec.hold and np.all(np.isfinite(g[2:])) and g[3] > g[2] > 0.0 and g[4] > g[2]:
+            speed = float(g[0]) if slow_ok else 0.0
+            fl.hold_lap_s = float(g[3] - g[2])
+            fl.hold_entry_s = float(g[2]) - speed - fl.hold_lap_s
+            fl.hold_v_ms = 2.0 * HOLD_CAL_LEG_M / float(g[4] - g[2])
 
 
-def _fly_plans(scn, bada, spec, base, fly, eta, slot_of, order, req, progress):
-    """Each flight's plan for its slot, corrected on its flown landing (module docstring): (planned
-    flights, splits, IAS cuts, dog-leg offsets, landings of the last pass, slots)."""
-    n = len(base)
-    slot_of = slot_of.copy()
-    demand = slot_of + LATE_S - eta
-    landed = eta.copy()
-    parts = [None] * n
-    planned = list(base)
-    ias_cut = np.full(n, np.nan)
-    offset_m = np.zeros(n)
-    prev = best = None
-    late = slot_of - eta > MIN_DELAY_S
-    for k_pass in range(max(spec.passes, 1)):
-        for k in range(n):
-            if late[k]:
-                parts[k] = _split(demand[k], fly[k], spec)
-                planned[k], ias_cut[k], offset_m[k] = _planned_flight(fly[k], parts[k], spec)
-            else:
-                parts[k] = {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
-                planned[k], ias_cut[k], offset_m[k] = base[k], math.nan, 0.0
+#: the refinement rounds' candidate delays around each flight's current estimate (s): (first, last,
+#: step) of the rounds that interpolate (the first, the middle ones, the last of them), then the
+#: choosing round's (one-sided: a choice is never early, and the chain of slots drifts only later)
+LADDER_COARSE, LADDER_MIDDLE, LADDER_FINE = (-120.0, 360.0, 30.0), (-30.0, 30.0, 4.0), (-8.0, 8.0, 1.0)
+LADDER_CHOOSE = (-2.0, 60.0, 2.0)
+#: the choosing round aims this much behind each slot (s): a landing flown again in the run, among
+#: the other flights, is the candidate's to a fraction of a second
+AIM_LATE_S = 1.0
+#: choosing rounds at most (another while a flight found no candidate late enough)
+CHOOSE_ROUNDS = 3
+
+
+def _no_delay() -> dict:
+    return {"speed": 0.0, "path": 0.0, "laps": 0, "hold": 0.0, "hold_leg_m": 0.0, "unabsorbed": 0.0}
+
+
+def _fly_ladder(trial, spec, fly, demand, duration_s):
+    """Every flight's plans for the candidate delays ``demand`` (n, K) flown together in one trial
+    (independent: no separation check): their landings (n, K), NaN where one did not land, the
+    trial's step times and the final's distance to go (steps, n, K)."""
+    n, k_cand = demand.shape
+    flights = []
+    for k, fl in enumerate(fly):
+        for j in range(k_cand):
+            d = float(demand[k, j])
+            f = _planned_flight(fl, _split(d, fl, spec), spec)[0] if d > MIN_DELAY_S else fl.flight
+            flights.append(dataclasses.replace(f, callsign=f"{f.callsign}#{j}"))
+    _sim, landed, t, x, _e = trial(flights, duration_s)
+    return landed.reshape(n, k_cand), t, x.reshape(t.size, n, k_cand)
+
+
+def _demand_for(target: float, demand: np.ndarray, landed: np.ndarray) -> float:
+    """The delay whose plan lands at ``target``, on the flown ladder (demand, landing) taken piecewise
+    linear: the first crossing of the target (the least delay); beyond the ladder's ends, slope 1."""
+    ok = np.isfinite(landed)
+    d, got = demand[ok], landed[ok]
+    if d.size == 0:
+        return float(demand[0])
+    if target <= got[0]:
+        return float(d[0] + target - got[0])
+    for j in range(d.size - 1):
+        if got[j] < target <= got[j + 1]:
+            return float(d[j] + (target - got[j]) * (d[j + 1] - d[j]) / (got[j + 1] - got[j]))
+    return float(d[-1] + target - got[-1])
+
+
+def _ladder(centre: np.ndarray, window) -> np.ndarray:
+    """Candidate delays (n, K): ``centre`` plus the window's offsets, none below 0."""
+    lo, hi, step = window
+    return np.maximum(centre[:, None] + np.arange(lo, hi + 0.5 * step, step)[None, :], 0.0)
+
+
+def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval=None) -> dict:
+    """The landing slots and each flight's delay plan, on flown ladders of candidate plans:
+
+    in landing order, ``slot_k = max(ETA_k, landing_{k-1} + T_k)`` (``required[k]``: T_k behind the
+    one before, NaN for the first); each round flies every flight's candidates (:func:`_fly_ladder`)
+    and moves its delay to the one whose flown landing is its slot (:func:`_demand_for`, the chain
+    taken on the slots); the last round chooses, per flight in order, the least candidate that lands
+    no earlier than its slot, and chains the next slot on that flown landing. A landing as a function
+    of the planned delay has jumps (a whole lap, a turn that cuts a corner), which is why it is
+    flown, not modelled. ``flown_interval(a, b, t, x_a, x_b, landing_a, landing_b)`` (None: not
+    used): the interval behind a of b on flown profiles; the choosing round takes the longer of it
+    on the two chosen plans and ``required``. Returns slots, delays, landings and the splits, per
+    flight index."""
+    n = len(fly)
+    slot = np.empty(n)
+    centre = np.zeros(n)
+    prev = None
+    for k in order:  # (the nominal chain: each landing on its slot)
+        slot[k] = eta[k] if prev is None else max(eta[k], slot[prev] + required[k])
+        centre[k] = slot[k] - eta[k]
+        prev = k
+    late = centre > MIN_DELAY_S
+    p = spec.passes
+    rounds = [] if p == 0 else [LADDER_COARSE] if p == 1 else [LADDER_COARSE, *[LADDER_MIDDLE] * (p - 2), LADDER_FINE]
+    for r, window in enumerate(rounds):
         if not late.any():
             break
-        _s, landed, _t, _x, _e = _trial(scn, bada, planned, spec.runway, float(np.max(slot_of)) + TRIAL_AFTER_SLOT_S)
-        miss = slot_of + LATE_S - landed
-        worst = float(np.max(np.abs(np.where(np.isnan(miss), 0.0, miss))))
+        demand = _ladder(centre, window)
+        landed, t, x = _fly_ladder(trial, spec, fly, demand, float(np.max(slot)) + window[1] + TRIAL_AFTER_SLOT_S)
+        prev = None
+        worst = 0.0
+        near = np.zeros(n, dtype=int)
+        for k in order:
+            slot[k] = eta[k] if prev is None else max(eta[k], slot[prev] + required[k])
+            near[k] = int(np.argmin(np.where(np.isfinite(landed[k]), np.abs(landed[k] - slot[k]), np.inf)))
+            if prev is not None and flown_interval is not None:  # (as in the choosing round, below)
+                need = flown_interval(prev, k, t, x[:, prev, near[prev]], x[:, k, near[k]], landed[prev, near[prev]],
+                                      landed[k, near[k]])
+                slot[k] = max(slot[k], slot[prev] + need)
+            if slot[k] - eta[k] > MIN_DELAY_S:
+                centre[k] = max(_demand_for(slot[k] + AIM_LATE_S, demand[k], landed[k]), 0.0)
+                worst = max(worst, abs(float(landed[k, near[k]] - slot[k])))
+            else:
+                centre[k] = 0.0
+            prev = k
+        late = centre > MIN_DELAY_S
         if progress is not None:
-            progress(k_pass + 1, worst)
-        if best is None or worst < best[0]:  # (the passes' landings scatter by seconds: the best pass is kept)
-            best = (worst, list(planned), list(parts), ias_cut.copy(), offset_m.copy(), landed.copy())
-        if worst <= LATE_S:
+            progress(r + 1, worst)
+    # the choosing rounds: each plan a flown candidate, the chain on their landings; again, about
+    # the choices moved by their misses, while a flight found no candidate late enough
+    best = None
+    for r in range(CHOOSE_ROUNDS):
+        demand = _ladder(centre, LADDER_CHOOSE)
+        demand[~late] = 0.0
+        landed, t, x = _fly_ladder(trial, spec, fly, demand,
+                                   float(np.max(slot)) + LADDER_CHOOSE[1] + TRIAL_AFTER_SLOT_S)
+        got = _choose(order, eta, required, demand, landed, t, x, flown_interval)
+        early = got["slot"] + AIM_LATE_S - got["landed"]
+        short = float(np.nanmax(np.where(np.isnan(early), np.inf, early)))
+        if progress is not None:
+            progress(len(rounds) + r + 1, float(np.nanmax(np.abs(got["landed"] - got["slot"]))))
+        if best is None or short < best[0]:
+            best = (short, got)
+        if short <= 0.0:
             break
-        # secant steps on each flight's (demand, landing) (a plan's delay is not its demand: turns cut
-        # corners, the slower descent); slope 1 first, and kept within [0.5, 2] where it is noisy
-        got = landed - eta
-        if prev is None:
-            step = miss
-        else:
-            dd, dg = demand - prev[0], got - prev[1]
-            slope = np.where(np.abs(dg) > 1.0, dd / np.where(dg == 0.0, 1.0, dg), 1.0)
-            step = miss * np.clip(slope, 0.5, 2.0)
-        prev = (demand.copy(), got)
-        demand = np.where(np.isnan(landed) | ~late, demand, demand + step)
-    if best is not None:
-        planned, parts, ias_cut, offset_m, landed = best[1:]
-    return planned, parts, ias_cut, offset_m, landed, slot_of
+        centre = np.maximum(got["demand"] + np.maximum(early, 0.0), 0.0)
+        late = late | (got["slot"] - eta > MIN_DELAY_S)
+    got = best[1]
+    parts = [_split(d, fl, spec) if d > MIN_DELAY_S else _no_delay() for d, fl in zip(got["demand"], fly, strict=True)]
+    return {**got, "parts": parts}
+
+
+def _choose(order, eta, required, demand, landed, t, x, flown_interval) -> dict:
+    """The choosing round's chain (:func:`_plan_slots`): per flight in landing order, its slot behind
+    the one before's flown landing and the least candidate that lands no earlier than it."""
+    n = eta.size
+    slot = np.empty(n)
+    chosen = np.zeros(n)
+    got = np.full(n, np.nan)
+    pick = np.zeros(n, dtype=int)
+    used = np.asarray(required, dtype=float).copy()
+
+    def first_not_early(k, at):
+        ok = np.flatnonzero(np.isfinite(landed[k]) & (landed[k] >= at + AIM_LATE_S))
+        if ok.size:
+            return int(ok[np.argmin(landed[k, ok])])
+        return int(np.argmax(np.where(np.isfinite(landed[k]), landed[k], -np.inf)))
+
+    prev = None
+    for k in order:
+        slot[k] = eta[k] if prev is None else max(eta[k], got[prev] + required[k])
+        j = first_not_early(k, slot[k])
+        if prev is not None and flown_interval is not None:
+            # (a delayed plan meets its final at other heights and speeds: the interval on the two
+            # chosen plans' own flown profiles, where it is longer)
+            for _ in range(2):
+                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j])
+                used[k] = max(used[k], need)
+                if got[prev] + need <= slot[k]:
+                    break
+                slot[k] = max(eta[k], got[prev] + need)
+                j = first_not_early(k, slot[k])
+        pick[k], chosen[k], got[k] = j, demand[k, j], landed[k, j]
+        prev = k
+    return {"slot": slot, "landed": got, "demand": chosen, "required": used}
 
 
 # ---------------------------------------------------------------- the manager
@@ -478,17 +743,18 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         raise VizSimError(f"no flight with a route and an approach to {spec.runway} to manage", file=scn.file,
                           line=spec.line, field="arrivals.runway")
     base = [_cleared_at_route_end(scn.flights[i], spec.runway) for i in managed]
-    sim, eta, t, x, _e = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_FIRST_S)
+    # (every trial on the scenario's own declination grid: the run's, and built once, not per trial)
+    trial = functools.partial(_trial, scn, bada, runway=spec.runway, decl=declination_grid(scn))
+    sim, eta, t, x, _e = trial(base, scn.duration_s + TRIAL_FIRST_S)
     if np.isnan(eta).any():
-        sim, eta, t, x, _e = _trial(scn, bada, base, spec.runway, scn.duration_s + TRIAL_EXTRA_S)
+        sim, eta, t, x, _e = trial(base, scn.duration_s + TRIAL_EXTRA_S)
     if np.isnan(eta).any():
         k = int(np.flatnonzero(np.isnan(eta))[0])
         raise VizSimError(f"flight {base[k].callsign} does not land on {spec.runway} within "
                           f"{TRIAL_EXTRA_S / 3600:.0f} h of the scenario's end flying its route alone",
                           file=scn.file, line=base[k].line, field="arrivals.runway")
     if rwy.spacing == "time" and (scn.wind is not None or scn.weather is not None):
-        _sim_c, eta_c, t_p, x_p, _e = _trial(scn, bada, base, spec.runway, float(np.nanmax(eta)) + TRIAL_FIRST_S,
-                                         calm=True)
+        _sim_c, eta_c, t_p, x_p, _e = trial(base, float(np.nanmax(eta)) + TRIAL_FIRST_S, calm=True)
     else:
         eta_c, t_p, x_p = eta, t, x
     # wake categories (the build's, per aircraft) and minima, leader x follower, in the scheme's order
@@ -505,12 +771,15 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
 
     sep_of = {}
 
-    def required(a, b):
+    def flown_interval(a, b, t, xa, xb, ta, tb):
         wake_ab = 0.0 if table is None else float(wake_m[cat_idx[a], cat_idx[b]])
         floor = math.nan if table is None else float(rot[cat_idx[a]])
         sep_of[b] = max(wake_ab, mrs_far)
-        return required_interval_s(t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b], max(wake_ab, mrs_far), floor,
+        return required_interval_s(t, xa, xb, ta, tb, max(wake_ab, mrs_far), floor,
                                    sep_near_m=max(wake_ab, mrs_near)) + spec.buffer_s
+
+    def required(a, b):
+        return flown_interval(a, b, t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b])
 
     # what each flight's delay can be absorbed with
     su = sim.setup
@@ -527,23 +796,52 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                             tas * tas / (9.80665 * math.tan(bank)), float(WGS84.inv(m[1], m[0], p[1], p[0])[2]),
                             _dogleg_side(p, m, thr)))
     n = len(base)
-    _calibrate(scn, bada, spec, base, fly, eta)
+    _calibrate(trial, spec, fly, eta)
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
     cs_of = {f.callsign: k for k, f in enumerate(base)}
-    for repair in range(REPAIRS + 1):
-        order, slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
-        slot_of = np.empty(n)
-        slot_of[order] = slots
-        planned, parts, ias_cut, offset_m, landed, slot_of = _fly_plans(scn, bada, spec, base, fly, eta, slot_of,
-                                                                        order, req, progress)
-        slots = slot_of[order]
+    stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
+    repair = 0
+    while True:
+        order, _slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
+        req_of = np.empty(n)
+        req_of[order] = req
+        # (time-based spacing: the calm-air intervals only; the plans are flown in the wind)
+        got = _plan_slots(trial, spec, fly, eta, order, req_of, progress,
+                          flown_interval=None if rwy.spacing == "time" else
+                          lambda a, b, *prof: flown_interval(a, b, *prof) + extra[b])
+        parts, landed = got["parts"], got["landed"]
+        planned, ias_cut, offset_m = [], np.full(n, np.nan), np.zeros(n)
+        for k in range(n):
+            if got["demand"][k] > MIN_DELAY_S:
+                f, ias_cut[k], offset_m[k] = _planned_flight(fly[k], parts[k], spec)
+            else:
+                f = base[k]
+            planned.append(f)
+        slots, req = got["slot"][order], got["required"][order]
+        if repair == REPAIRS and stacked:
+            break
+        # the plans flown together: the holds' exits (for the stacks), and a loss of separation
+        # between two of them out of their holds and before the final (the final's spacing is the
+        # interval's) moves the later one back by the shortfall's time
+        exits = HoldExits([4 * p["laps"] for p in parts])
+        sim_c, _l, _t, _x, ev = trial(planned, float(slots[-1]) + TRIAL_AFTER_SLOT_S, separation=True,
+                                      observers=[exits.bind])
+        if not stacked:
+            stacked = True
+            holding = np.array([p["laps"] > 0 for p in parts])
+            if holding.any():
+                t_in = np.array([f.spawn_s for f in base])
+                t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
+                fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
+                levels, _conflicts = hold_levels(fix, t_in, t_out, np.array([f.alt_m for f in base]), holding)
+                for k in range(n):
+                    fly[k].hold_alt_m = float(levels[k]) if np.isfinite(levels[k]) else None
+                continue  # (planned again at the stacks' levels)
         if repair == REPAIRS:
             break
-        # the plans flown together: a loss of separation between two of them before the final (the
-        # final's spacing is the interval's) moves the later one back by the shortfall's time
-        sim_c, _l, _t, _x, ev = _trial(scn, bada, planned, spec.runway, float(slots[-1]) + TRIAL_AFTER_SLOT_S,
-                                       separation=True)
         los = ev[ev["kind"] == "los"] if ev.size else ev
+        if los.size:
+            los = los[(los["t_min_s"] >= exits.t_exit[los["a"]]) & (los["t_min_s"] >= exits.t_exit[los["b"]])]
         if los.size == 0:
             break
         pos = np.empty(n, dtype=int)
@@ -555,6 +853,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 continue
             later = a if pos[a] > pos[b] else b
             extra[later] += (h_sep - float(e["min_h_m"])) / max(fly[later].tas_ms, 1.0) + REPAIR_STEP_S
+        repair += 1
     flights = list(scn.flights)
     for k, i in enumerate(managed):
         flights[i] = planned[k]
@@ -572,4 +871,5 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     return out, plan
 
 
-__all__ = ["ArrivalPlan", "FinalObserver", "bound_for", "manage_arrivals", "required_interval_s", "sequence"]
+__all__ = ["ArrivalPlan", "Crossings", "FinalObserver", "bound_for", "crossing_time", "manage_arrivals",
+           "required_interval_s", "sequence"]

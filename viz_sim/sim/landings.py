@@ -95,4 +95,16 @@ def delay_stats(delay_s) -> dict[str, float]:
     return {"mean_s": float(d.mean()), "p95_s": float(np.percentile(d, 95)), "max_s": float(d.max())}
 
 
-__all__ = ["delay_stats", "landing_rate_per_h", "pair_spacing", "saturated_period", "threshold_spacing"]
+def stream_metrics(slot_s, eta_s, landed_s) -> dict[str, float]:
+    """One run's (or replication's) stream figures from its landings in the plan's order (SI):
+    landings per hour over its saturated period (:func:`saturated_period`, on the plan's slots and
+    estimates, this run's landings), and the delay's mean and 95th percentile (landing - estimate)."""
+    landed = np.asarray(landed_s, dtype=float)
+    first, last = saturated_period(slot_s, eta_s, landed)
+    d = delay_stats(landed - np.asarray(eta_s, dtype=float))
+    return {"landings_per_hour": landing_rate_per_h(landed, first, last), "mean_delay_s": d["mean_s"],
+            "p95_delay_s": d["p95_s"]}
+
+
+__all__ = ["delay_stats", "landing_rate_per_h", "pair_spacing", "saturated_period", "stream_metrics",
+           "threshold_spacing"]
