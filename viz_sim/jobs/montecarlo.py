@@ -11,7 +11,7 @@ from viz_sim.io.plots import min_separation_figure, save_png
 from viz_sim.io.rerun_out import RecordTo
 from viz_sim.io.tables import ALERT_COLUMNS, write_json
 from viz_sim.jobs.common import output_dir, run_recorded
-from viz_sim.jobs.study import RUN_COLUMNS, Study, perturbed, planned, run_study
+from viz_sim.jobs.study import ARRIVAL_RUN_COLUMNS, RUN_COLUMNS, Study, perturbed, planned, run_study
 from viz_sim.scenario.mixes import scenario_with_mix
 from viz_sim.sim.build import build
 
@@ -73,7 +73,9 @@ def _write_tables(out, rows, events, summary):
     import pyarrow.parquet as pq
 
     cols = ("mix",) + RUN_COLUMNS
-    t = pa.table({c: [r[c] for r in rows] for c in cols})
+    # (the arrival figures: null, not NaN, without an arrivals block or a saturated period)
+    t = pa.table({c: pa.array([None if not np.isfinite(r[c]) else r[c] for r in rows], pa.float64())
+                  if c in ARRIVAL_RUN_COLUMNS else [r[c] for r in rows] for c in cols})
     with atomic_path(out / "runs.parquet") as tmp:
         pq.write_table(t, tmp)
     events = sorted(events, key=lambda e: (e["mix"], e["replication"], e["start_s"], e["kind"], e["callsign_a"],
