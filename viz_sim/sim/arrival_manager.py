@@ -75,9 +75,6 @@ CLEAN_MARGIN_MS = 2.0 * units.KT
 TRIAL_FIRST_S, TRIAL_EXTRA_S, TRIAL_AFTER_SLOT_S = 1800.0, 3 * 3600.0, 900.0
 #: the least delay that is planned at all (s): below it the flight flies its own trajectory
 MIN_DELAY_S = 0.5
-#: a plan aims this late of its slot and is done within LATE_S of that aim (early would infringe; a
-#: landing flown again after a small change moves by a second or two: the step, the turns' geometry)
-LATE_S = 2.5
 #: the hold's calibration flies legs this long (m)
 HOLD_CAL_LEG_M = 6000.0
 #: rounds of repairs of losses of separation before the final, and the time each adds beyond the shortfall (s)
@@ -250,7 +247,7 @@ class HoldExits:
         return self
 
     def __call__(self, st, monitor=None) -> None:
-        out = (st.wp_next >= self.end) & np.isinf(self.t_exit) & (self.t_exit > 0)
+        out = (st.wp_next >= self.end) & np.isposinf(self.t_exit)  # (still holding until now)
         self.t_exit[out] = st.t
 
 
@@ -350,11 +347,11 @@ def _dogleg_waypoints(p, m, side: float, offset_m: float, line: int) -> list[Way
 def _dogleg_side(p, m, threshold) -> float:
     """+1 (right of p -> m) or -1: the side whose dog-leg lies nearer the threshold (inside the
     entries: the other entries' holds lie outside them)."""
-    far = []
+    dist = []
     for side in (1.0, -1.0):
         s1 = _dogleg_waypoints(p, m, side, 1000.0, 0)[0]
-        far.append(WGS84.inv(threshold[1], threshold[0], s1.lon_deg, s1.lat_deg)[2])
-    return 1.0 if far[0] <= far[1] else -1.0
+        dist.append(WGS84.inv(threshold[1], threshold[0], s1.lon_deg, s1.lat_deg)[2])
+    return 1.0 if dist[0] <= dist[1] else -1.0
 
 
 def _hold_waypoints(p, inbound_deg: float, radius_m: float, side_m: float, laps: int, line: int) -> list[Waypoint]:
