@@ -38,7 +38,8 @@ together in one trial (the flights are independent there: no separation check), 
 is read off its ladder where the flown landing meets the slot (``passes`` refining rounds, the
 ladders narrowing); then choosing rounds take, per flight in landing order, the least flown
 candidate that lands no earlier than its slot, the next slot chained on that flown landing and the
-interval taken on the two chosen plans' own flown profiles where longer. The run flies the chosen
+interval taken on the two chosen plans' own flown profiles (the undelayed estimates' intervals
+only seed the chain: a delayed plan meets the final at other heights and speeds). The run flies the chosen
 plans, so its landings are theirs. What is recorded per flight: ETA, slot, the delay and its split
 by method, and the chosen plan's landing. The spacing at the threshold is then measured by the run.
 
@@ -573,8 +574,11 @@ LADDER_CHOOSE = (-2.0, 60.0, 2.0)
 #: the choosing round aims this much behind each slot (s): a landing flown again in the run, among
 #: the other flights, is the candidate's to a fraction of a second
 AIM_LATE_S = 1.0
-#: choosing rounds at most (another while a flight found no candidate late enough)
+#: choosing rounds at most (another while a flight found no candidate late enough, or landed more
+#: than a rung after its slot)
 CHOOSE_ROUNDS = 3
+#: a choice's slot and its own flown interval settled in at most this many candidate changes
+CHOOSE_INTERVAL_ITERATIONS = 3
 
 
 def _no_delay() -> dict:
@@ -627,8 +631,9 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
     no earlier than its slot, and chains the next slot on that flown landing. A landing as a function
     of the planned delay has jumps (a whole lap, a turn that cuts a corner), which is why it is
     flown, not modelled. ``flown_interval(a, b, t, x_a, x_b, landing_a, landing_b)`` (None: not
-    used): the interval behind a of b on flown profiles; the choosing round takes the longer of it
-    on the two chosen plans and ``required``. Returns slots, delays, landings and the splits, per
+    used: ``required`` throughout): the interval behind a of b on flown profiles, which replaces
+    ``required`` from the first round on (on the candidates nearest the slots, then on the two chosen
+    plans). Returns slots, delays, landings and the splits, per
     flight index."""
     n = len(fly)
     slot = np.empty(n)
@@ -655,7 +660,7 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
             if prev is not None and flown_interval is not None:  # (as in the choosing round, below)
                 need = flown_interval(prev, k, t, x[:, prev, near[prev]], x[:, k, near[k]], landed[prev, near[prev]],
                                       landed[k, near[k]])
-                slot[k] = max(slot[k], slot[prev] + need)
+                slot[k] = max(eta[k], slot[prev] + need)
             if slot[k] - eta[k] > MIN_DELAY_S:
                 centre[k] = max(_demand_for(slot[k] + AIM_LATE_S, demand[k], landed[k]), 0.0)
                 worst = max(worst, abs(float(landed[k, near[k]] - slot[k])))
@@ -676,13 +681,17 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
         got = _choose(order, eta, required, demand, landed, t, x, flown_interval)
         early = got["slot"] + AIM_LATE_S - got["landed"]
         short = float(np.nanmax(np.where(np.isnan(early), np.inf, early)))
+        # (a delayed flight landing more than a rung after its slot: its ladder did not reach down to
+        # it, the slot having moved earlier on the flown intervals; the time is lost to the chain)
+        slow = np.where(got["slot"] - eta > MIN_DELAY_S, np.maximum(-early - LADDER_CHOOSE[2], 0.0), 0.0)
+        lost = float(np.nansum(slow))
         if progress is not None:
             progress(len(rounds) + r + 1, float(np.nanmax(np.abs(got["landed"] - got["slot"]))))
-        if best is None or short < best[0]:
-            best = (short, got)
-        if short <= 0.0:
+        if best is None or (max(short, 0.0), lost) < best[0]:
+            best = ((max(short, 0.0), lost), got)
+        if short <= 0.0 and lost == 0.0:
             break
-        centre = np.maximum(got["demand"] + np.maximum(early, 0.0), 0.0)
+        centre = np.maximum(got["demand"] + np.maximum(early, 0.0) - slow, 0.0)
         late = late | (got["slot"] - eta > MIN_DELAY_S)
     got = best[1]
     parts = [_split(d, fl, spec) if d > MIN_DELAY_S else _no_delay() for d, fl in zip(got["demand"], fly, strict=True)]
@@ -710,15 +719,19 @@ def _choose(order, eta, required, demand, landed, t, x, flown_interval) -> dict:
         slot[k] = eta[k] if prev is None else max(eta[k], got[prev] + required[k])
         j = first_not_early(k, slot[k])
         if prev is not None and flown_interval is not None:
-            # (a delayed plan meets its final at other heights and speeds: the interval on the two
-            # chosen plans' own flown profiles, where it is longer)
-            for _ in range(2):
+            # (a delayed plan meets its final at other heights and speeds than its undelayed estimate:
+            # the interval is the two chosen plans' own, on their flown profiles, shorter or longer)
+            for it in range(CHOOSE_INTERVAL_ITERATIONS):
                 need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j])
-                used[k] = max(used[k], need)
-                if got[prev] + need <= slot[k]:
+                used[k] = need
+                if got[prev] + need <= slot[k] and (it > 0 or got[prev] + need >= slot[k] - AIM_LATE_S):
                     break
                 slot[k] = max(eta[k], got[prev] + need)
                 j = first_not_early(k, slot[k])
+            else:  # (the last candidate's own interval, where the iterations still moved it)
+                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j])
+                used[k] = need
+                slot[k] = max(slot[k], eta[k], got[prev] + need)
         pick[k], chosen[k], got[k] = j, demand[k, j], landed[k, j]
         prev = k
     return {"slot": slot, "landed": got, "demand": chosen, "required": used}
