@@ -30,7 +30,7 @@ import openap
 from openap import prop
 from scipy.optimize import least_squares
 
-from viz_sim.io.wrap import stat, wrap_type
+from viz_sim.io.wrap import SPEED_VARIABLES, stat, wrap_type
 from viz_sim.performance.bada3 import parse_gpf
 from viz_sim.performance.codes import CLIMB, DESCENT
 from viz_sim.performance.coefficients import CR, Coefficients, GlobalValues, gather
@@ -80,7 +80,8 @@ MIN_MASS_FACTOR = 1.00  # m_min = 1.00 OEW (an aircraft cannot be lighter than O
 PAYLOAD_FACTOR = 0.85  # m_payload = 0.85 (MLW - OEW)  (~ MZFW - OEW)
 VMO_SANITY_KT = 400.0  # OpenAP VMO above this is treated as a data error ...
 VMO_FALLBACK_KT = 360.0  # ... and replaced by this value (B788/B789 list 515 kt)
-CLMAX = {"CR": 1.45, "IC": 1.85, "TO": 2.10, "AP": 2.40, "LD": 2.80}
+CLMAX = {"CR": 1.45, "IC": 1.85, "TO": 2.10, "AP": 2.40, "LD": 2.80}  # AP and LD: ratios only (below)
+WRAP_FINAL_CAS = SPEED_VARIABLES["final_approach"]  # WRAP's final approach mean airspeed, as a CAS
 FLAP_DEG = {"CR": 0.0, "IC": 5.0, "TO": 10.0, "AP": 20.0, "LD": 35.0}
 DCD0 = {"CR": 0.0, "IC": 0.004, "TO": 0.010, "AP": 0.018, "LD": 0.055}
 CONFIG_NAME = {"CR": "Clean", "IC": "Flap05", "TO": "Flap10", "AP": "Flap20", "LD": "Flap35"}
@@ -449,9 +450,10 @@ def wrap_mean(wrap, var: str) -> float:
 
 
 def derive_masses(ac: dict, wrap, fuel) -> dict:
-    """Reference (a typical WRAP flight's take-off mass, see LOAD_FACTOR), min and max mass and max
-    payload (kg). The trip fuel is OpenAP's cruise fuel flow (``fuel.enroute``) integrated backwards
-    from the landing mass over WRAP's mean stage length at WRAP's mean cruise altitude and Mach."""
+    """Reference (a typical WRAP flight's take-off mass, see LOAD_FACTOR), min and max mass, max
+    payload and ``landing``, the same flight's landing mass (m_ref less the trip fuel; kg). The trip
+    fuel is OpenAP's cruise fuel flow (``fuel.enroute``) integrated backwards from the landing mass
+    over WRAP's mean stage length at WRAP's mean cruise altitude and Mach."""
     oew, mtow, mlw = float(ac["oew"]), float(ac["mtow"]), float(ac["mlw"])
     payload = PAYLOAD_FACTOR * (mlw - oew)
     stage_km = sum(wrap_mean(wrap, v) for v in ("cl_d_range", "cr_d_range", "de_d_range"))
@@ -461,12 +463,16 @@ def derive_masses(ac: dict, wrap, fuel) -> dict:
     m = m_land + float(fuel.enroute(mass=m_land, tas=tas_kt, alt=h_ft)) * RESERVE_MIN * 60.0
     n = int(math.ceil(stage_km / STAGE_STEP_KM))
     dt_s = stage_km / n * 1000.0 / (tas_kt * KT)
+    m_end = m
     for _ in range(n):
         m += float(fuel.enroute(mass=m, tas=tas_kt, alt=h_ft)) * dt_s
+    trip_kg = m - m_end
     m_fuel_cap = m_land + float(ac.get("mfc") or np.inf)
     m_top = mtow - REF_MARGIN * (mtow - oew)  # (BADA's G_w needs m_ref < m_max)
-    return {"ref": min(m, m_top, m_fuel_cap), "min": MIN_MASS_FACTOR * oew, "max": mtow, "payload": payload,
-            "stage_km": stage_km, "fuel_kg": m - m_land, "unclipped": m}
+    m_ref = min(m, m_top, m_fuel_cap)
+    landing = min(m - trip_kg, m_ref)  # (the trip's end: m_land + its reserve)
+    return {"ref": m_ref, "min": MIN_MASS_FACTOR * oew, "max": mtow, "payload": payload,
+            "stage_km": stage_km, "fuel_kg": m - m_land, "unclipped": m, "landing": landing}
 
 
 def derive_speeds(wrap, vmo: float, mmo: float, notes: list) -> dict:
@@ -635,16 +641,38 @@ def derive_envelope(af: Airframe, ct, w):
     return (h_mtow, gw, gt), notes
 
 
-def derive_configs(ac: dict, polar: dict, m_ref: float) -> dict:
+def landing_stall_kt(v_final_kt: float, m_ref: float, m_landing: float) -> float:
+    """V_stall,LD (KCAS, at m_ref) that makes BADA's final approach fly ``v_final_kt`` at ``m_landing``.
+
+    Below 1,000 ft a jet's descent speed is C_v_min V_stall,LD + V_des,1 (BADA 3 user manual 4.3, with
+    V_min = C_v_min V_stall, 3.5-1; the GPF's C_v_min = 1.3, V_des,1 = 5 kt), and V_stall scales with
+    sqrt(m / m_ref) (3.5-2). So V_stall,LD(m_ref) = (v_final - V_des,1) / C_v_min sqrt(m_ref / m_landing).
+    """
+    gv = global_values()
+    return (v_final_kt - gv.v_ddes_ms[0] / KT) / gv.c_v_min * math.sqrt(m_ref / m_landing)
+
+
+def derive_configs(ac: dict, polar: dict, masses: dict, v_final_kt: float) -> dict:
     """Five BADA configurations: stall speed from CLmax, CD0 += stated increments,
-    CD2 from OpenAP's flap span-efficiency rule (Obert) at the stated flap angles."""
+    CD2 from OpenAP's flap span-efficiency rule (Obert) at the stated flap angles.
+
+    CR, IC, TO: V_stall = sqrt(2 m_ref g / (rho0 S CLmax)). LD: from WRAP's mean final-approach speed
+    ``v_final_kt`` at the typical flight's landing mass (:func:`landing_stall_kt`: a fixed CLmax at
+    m_ref, the take-off mass, made the approach 5-11 % slower than real flights). AP keeps the stated
+    CLmax ratio to LD, V_stall,AP = V_stall,LD sqrt(CLmax_LD / CLmax_AP), so BADA's change to the
+    landing configuration (below V_min,AP + 10 kt, user manual 3.5) comes at the same relative speed."""
     S, span = float(ac["wing"]["area"]), float(ac["wing"]["span"])
     cd0, k = float(polar["clean"]["cd0"]), float(polar["clean"]["k"])
     ar = span**2 / S
     de_per_deg = 0.0046 if ac["engine"]["mount"] == "rear" else 0.0026
+    m_ref = masses["ref"]
+    vs_ld = landing_stall_kt(v_final_kt, m_ref, masses["landing"])
     out = {}
     for ph in ("CR", "IC", "TO", "AP", "LD"):
-        vs = math.sqrt(2.0 * m_ref * atm.G0 / (atm.RHO0_ISA * S * CLMAX[ph])) / KT
+        if ph in ("AP", "LD"):
+            vs = vs_ld * math.sqrt(CLMAX["LD"] / CLMAX[ph])
+        else:
+            vs = math.sqrt(2.0 * m_ref * atm.G0 / (atm.RHO0_ISA * S * CLMAX[ph])) / KT
         cd2 = 1.0 / (1.0 / k + math.pi * ar * de_per_deg * FLAP_DEG[ph])
         out[ph] = (CONFIG_NAME[ph], vs, cd0 + DCD0[ph], cd2)
     return out
@@ -671,7 +699,7 @@ def build_model(icao: str) -> Model:
     if masses["unclipped"] > masses["ref"] + 1.0:
         notes.append(f"typical mass {masses['unclipped'] / 1e3:.1f} t clipped to {masses['ref'] / 1e3:.1f} t")
     S = float(ac["wing"]["area"])
-    configs = derive_configs(ac, drag.polar, masses["ref"])
+    configs = derive_configs(ac, drag.polar, masses, wrap_mean(wrap, WRAP_FINAL_CAS) / KT)
     speeds = derive_speeds(wrap, vmo, mmo, notes)
     af = Airframe(icao, int(ac["engine"]["number"]), masses, vmo, mmo, max_alt, S, configs,
                   float(drag.polar["gears"]), speeds)
@@ -756,7 +784,8 @@ def provenance(m: Model | None, width: int) -> list[str]:
         f"CC  m_ref=typical WRAP flight: OEW+{LOAD_FACTOR}payload+trip fuel",
         f"CC  m_min={MIN_MASS_FACTOR}OEW",
         f"CC  max payload={PAYLOAD_FACTOR}(MLW-OEW)",
-        f"CC  CLmax CR/IC/TO/AP/LD={'/'.join(f'{v:.2f}' for v in CLMAX.values())}",
+        f"CC  CLmax CR/IC/TO={'/'.join(f'{CLMAX[p]:.2f}' for p in ('CR', 'IC', 'TO'))}",
+        f"CC  Vstall LD: WRAP {WRAP_FINAL_CAS} at landing mass; AP=LD*{math.sqrt(CLMAX['LD'] / CLMAX['AP']):.2f}",
         "CC  clean polar: OpenAP; thrust/fuel: least-squares fits to OpenAP",
         "CC  Thrust/FuelFlow along WRAP speed schedules (ISA)",
     ]
@@ -1238,13 +1267,14 @@ def print_model_table(models: list[Model]) -> None:
 
 def print_own_ratios(models: list[Model]) -> None:
     """Our configuration ratios, for comparison with the DUMMY cross-check."""
-    print("\nOurs: CD0_x/CD0_CR, gear/CD0_CR, CD2_LD/CD2_CR (Vstall ratios are fixed by CLmax: "
-          + " ".join(f"{p}={math.sqrt(CLMAX['CR'] / CLMAX[p]):.3f}" for p in CLMAX) + ")")
+    print("\nOurs: CD0_x/CD0_CR, gear/CD0_CR, CD2_LD/CD2_CR, Vstall_x/Vstall_CR (IC, TO fixed by CLmax: "
+          + " ".join(f"{p}={math.sqrt(CLMAX['CR'] / CLMAX[p]):.3f}" for p in ("IC", "TO")) + "; AP, LD from WRAP)")
     for m in models:
         c = m.configs
         cd0 = c["CR"][2]
         print(f"  {m.icao}: " + " ".join(f"{p}={c[p][2] / cd0:.2f}" for p in CLMAX)
-              + f" gear={m.cd0_gear / cd0:.2f} CD2_LD/CR={c['LD'][3] / c['CR'][3]:.2f}")
+              + f" gear={m.cd0_gear / cd0:.2f} CD2_LD/CR={c['LD'][3] / c['CR'][3]:.2f} Vs "
+              + " ".join(f"{p}={c[p][1] / c['CR'][1]:.3f}" for p in ("AP", "LD")))
 
 
 def main() -> None:
