@@ -184,7 +184,14 @@ def profile_cmd(type_code, phase, ias_kt, schedule, dt_isa, mass_kg, tas_model, 
 @BADA_DIR
 def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
     """Each type's climb and descent against WRAP's ADS-B statistics (needs viz-sim[fleet])."""
-    from viz_sim.jobs.fleet_report import fleet_report, range_table, rows_of, summaries_of, write_figure
+    from viz_sim.jobs.fleet_report import (
+        fleet_report,
+        range_table,
+        rows_of,
+        speed_rows_of,
+        summaries_of,
+        write_figure,
+    )
     from viz_sim.performance.bada3 import load_bada_dir
 
     codes = [c.strip() for c in types.split(",") if c.strip()] if types else None
@@ -196,7 +203,7 @@ def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
         write_figure(reports, f"viz-sim ({bada.source}) against WRAP ADS-B statistics, ISA, APF schedule", png_path)
     if as_json:
         click.echo(json.dumps(dict(segments=rows_of(reports), types=summaries_of(reports),
-                                   ranges=range_table(reports)), indent=1))
+                                   ranges=range_table(reports), speeds=speed_rows_of(reports)), indent=1))
         return
     click.echo(f"{'type':<6}{'WRAP':<6}{'segment':<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
                f"  in {'m_min':>7}{'m_max':>7} all")
@@ -206,6 +213,15 @@ def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
         click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r['viz_fpm'])}"
                    f"{_num(r['wrap_mean_fpm'])}{_num(r['wrap_lo_fpm'])}{_num(r['wrap_hi_fpm'])}{diff:>7}  {inside} "
                    f"{_num(r['viz_min_mass_fpm'])}{_num(r['viz_max_mass_fpm'])}   {all_masses}")
+    click.echo("")
+    click.echo(f"{'type':<6}{'WRAP':<6}{'segment CAS kt':<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
+               f"  in {'m_min':>7}{'m_max':>7} all")
+    for r in speed_rows_of(reports):
+        diff = "-" if r["diff_pct"] is None else f"{r['diff_pct']:+.1f}"
+        inside, all_masses = ("y" if r[k] else "N" for k in ("inside", "inside_all_masses"))
+        click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r['viz_cas_kt'])}"
+                   f"{_num(r['wrap_mean_kt'])}{_num(r['wrap_lo_kt'])}{_num(r['wrap_hi_kt'])}{diff:>7}  {inside} "
+                   f"{_num(r['viz_min_mass_kt'])}{_num(r['viz_max_mass_kt'])}   {all_masses}")
     click.echo("")
     click.echo(f"{'type':<6}{'m_ref kg':>9}{'Xcl ft':>8}{'WRAP':>7}{'Xdes ft':>8}{'WRAP':>7}{'reached':>8}"
                f"{'cr_init':>8}{'cr_max97':>9}{'5-25k s':>8}{'WRAP':>6}{'25-5k s':>8}{'WRAP':>6}")

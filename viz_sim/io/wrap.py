@@ -27,6 +27,7 @@ ALTITUDE_VARIABLES = {
 SPEED_VARIABLES = {
     "climb_cas": "cl_v_cas_const", "climb_mach": "cl_v_mach_const", "cruise_cas": "cr_v_cas_mean",
     "cruise_mach": "cr_v_mach_mean", "descent_mach": "de_v_mach_const", "descent_cas": "de_v_cas_const",
+    "final_approach": "fa_va_avg",  # the final approach's mean airspeed (below 1,000 ft, ~ its CAS)
 }
 INSTALL_HINT = "pip install 'viz-sim[fleet]'"
 

@@ -4,7 +4,8 @@ WRAP's ADS-B statistics, segment by segment (:mod:`viz_sim.performance.segments`
 Climbs go from 0 ft to the ceiling, descents from WRAP's mean cruise altitude (or the ceiling, if
 lower) to 0 ft, on the APF speed schedule in ISA (:func:`viz_sim.performance.profile.fly_profiles`),
 at the reference, minimum and maximum mass. Segment edges are WRAP's mean altitudes; a segment's
-rate is the altitude it spans over the time taken, as WRAP measures it.
+rate is the altitude it spans over the time taken, as WRAP measures it. The final approach's speed
+is the descent's time-mean CAS below 1,000 ft against WRAP's ``fa_va_avg`` (:data:`SPEED_SEGMENTS`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from viz_sim.performance.profile import Profile, fly_profiles
 from viz_sim.performance.segments import (
     CLIMB_SEGMENTS,
     DESCENT_SEGMENTS,
+    band_means,
     band_rates,
     crossing_times,
     piecewise_time,
@@ -31,6 +33,8 @@ from viz_sim.performance.segments import (
 
 MASS_CASES = ("ref", "min", "max")
 TIME_BAND_FT = (5000.0, 25000.0)  # the climb and descent time reported
+#: segments whose mean CAS is held against WRAP's mean airspeed there: segment -> WrapType.speeds key
+SPEED_SEGMENTS = {"descent_final": "final_approach"}
 
 
 @dataclass
@@ -41,6 +45,7 @@ class TypeReport:
     wrap: WrapType
     masses_kg: dict[str, float]
     rows: list[dict]
+    speed_rows: list[dict]
     summary: dict
     climbs: dict[str, Profile] = field(repr=False)
     descents: dict[str, Profile] = field(repr=False)
@@ -109,8 +114,10 @@ def fleet_report(bada: BadaDirectory, types=None) -> list[TypeReport]:
                 inside=inside(viz["ref"]), viz_min_mass_fpm=_fpm(viz["min"]), viz_max_mass_fpm=_fpm(viz["max"]),
                 inside_all_masses=all(inside(v) for v in viz.values()), reached=_round(float(reach[k]), 3),
             ))
+        speed_rows = _speed_rows(code, w, {c: descents[c][j] for c in MASS_CASES}, e_de)
         reports.append(TypeReport(
             code=code, wrap=w, masses_kg={c: float(mass[c][j]) for c in MASS_CASES}, rows=rows,
+            speed_rows=speed_rows,
             summary=_summary(code, w, climbs["ref"][j], descents["ref"][j], e_cl, e_de,
                              float(tab[j].h_x_cl), float(tab[j].h_x_des), float(h_max[j]),
                              {c: float(mass[c][j]) for c in MASS_CASES}),
@@ -118,6 +125,30 @@ def fleet_report(bada: BadaDirectory, types=None) -> list[TypeReport]:
             climb_edges=e_cl, descent_edges=e_de,
         ))
     return reports
+
+
+def _speed_rows(code, w: WrapType, descents: dict[str, Profile], e_de) -> list[dict]:
+    """The mean CAS of each of :data:`SPEED_SEGMENTS` (the descent's time-mean, ISA, APF schedule, at
+    each mass) against WRAP's mean airspeed there and its 95 % range (kt)."""
+    k_of = {seg: k for k, seg in enumerate(DESCENT_SEGMENTS)}
+    means = {c: band_means(p.t, p.h, p.cas, e_de) for c, p in descents.items()}
+    rows = []
+    for seg, var in SPEED_SEGMENTS.items():
+        st = w.speeds[var]
+        lo, hi = sorted((st.lo, st.hi))
+        viz = {c: float(means[c][k_of[seg]]) for c in MASS_CASES}
+
+        def inside(x, lo=lo, hi=hi):
+            return bool(np.isfinite(x) and lo <= x <= hi)
+
+        rows.append(dict(
+            type=code, wrap_type=w.source, segment=seg,
+            viz_cas_kt=_kt(viz["ref"]), wrap_mean_kt=_kt(st.mean), wrap_lo_kt=_kt(lo), wrap_hi_kt=_kt(hi),
+            diff_pct=_round(100.0 * (viz["ref"] / st.mean - 1.0)) if np.isfinite(viz["ref"]) else None,
+            inside=inside(viz["ref"]), viz_min_mass_kt=_kt(viz["min"]), viz_max_mass_kt=_kt(viz["max"]),
+            inside_all_masses=all(inside(v) for v in viz.values()),
+        ))
+    return rows
 
 
 def _summary(code, w: WrapType, climb: Profile, descent: Profile, e_cl, e_de, h_x_cl, h_x_des, h_max, masses):
@@ -153,6 +184,10 @@ def _fpm(x):
     return _round(float(units.ms_to_fpm(x)), 0)
 
 
+def _kt(x):
+    return _round(float(units.ms_to_kt(x)), 1)
+
+
 def _ft(x):
     return _round(float(units.m_to_ft(x)), 0)
 
@@ -160,6 +195,11 @@ def _ft(x):
 def rows_of(reports: list[TypeReport]) -> list[dict]:
     """Every segment row, type by type."""
     return [r for rep in reports for r in rep.rows]
+
+
+def speed_rows_of(reports: list[TypeReport]) -> list[dict]:
+    """Every segment-speed row (:data:`SPEED_SEGMENTS`), type by type."""
+    return [r for rep in reports for r in rep.speed_rows]
 
 
 def summaries_of(reports: list[TypeReport]) -> list[dict]:
@@ -203,5 +243,5 @@ def write_figure(reports: list[TypeReport], title: str, target) -> None:
     fleet_figure(panels, title, target)
 
 
-__all__ = ["write_figure", "MASS_CASES", "TypeReport", "fleet_report", "range_table", "rows_of",
-           "select_types", "summaries_of"]
+__all__ = ["write_figure", "MASS_CASES", "SPEED_SEGMENTS", "TypeReport", "fleet_report", "range_table", "rows_of",
+           "select_types", "speed_rows_of", "summaries_of"]

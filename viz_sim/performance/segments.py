@@ -78,6 +78,24 @@ def band_rates(t, h, edges):
     return rates
 
 
+def band_means(t, h, x, edges):
+    """Time-mean of ``x`` (e.g. the CAS) in each band between consecutive ``edges``: the integral of x
+    over the time the profile spends in the band, over that time (trapezoids between the samples,
+    each interval given to the band its midpoint altitude is in); NaN for a band never entered. WRAP's
+    segment speeds (e.g. ``fa_va_avg``, the final approach's mean airspeed) are such time-means."""
+    t, h, x = (np.asarray(a, float) for a in (t, h, x))
+    edges = np.asarray(edges, float)
+    dt = np.diff(t)
+    hm, xm = 0.5 * (h[1:] + h[:-1]), 0.5 * (x[1:] + x[:-1])
+    out = np.full(edges.size - 1, np.nan)
+    for k in range(edges.size - 1):
+        a, b = sorted((edges[k], edges[k + 1]))
+        sel = (hm >= a) & (hm <= b)
+        if dt[sel].sum() > 0.0:
+            out[k] = float((xm[sel] * dt[sel]).sum() / dt[sel].sum())
+    return out
+
+
 def reached_fraction(h, edges):
     """Fraction of each band's altitude span the profile covers (1 = the whole band)."""
     h = np.asarray(h, float)
