@@ -30,6 +30,7 @@ import openap
 from openap import prop
 from scipy.optimize import least_squares
 
+from viz_sim.errors import VizSimError
 from viz_sim.io.wrap import SPEED_VARIABLES, stat, wrap_type
 from viz_sim.performance.bada3 import parse_gpf
 from viz_sim.performance.codes import CLIMB, DESCENT
@@ -120,6 +121,9 @@ DESCENT_MIN_LIGHT_FPM = 100.0  # ... and one at m_min as well (a BADA descent th
 HP_DES_SCAN_PCT = 5.0  # descent: scan Hp_des below the crossover when a segment is off by more
 HP_DES_STEP_FT = 1000.0
 GRID_FT = 20.0  # altitude step of the calibration's quadrature t = int dh / Vv
+DESCENT_PRIOR = 0.01  # weight of the pull toward the start ratios: a ratio no WRAP segment constrains
+# (the approach configuration when the schedule skips it) stays there instead of drifting to one the
+# flown profile's deceleration cannot descend with; 0.01 per unit ratio ~ 0.01 % rate error per 0.01
 OUTER_ITERATIONS = 6  # quadrature fit, corrected by the flown profile's rates (speed changes), repeated
 
 
@@ -342,6 +346,8 @@ def calibrate_descent(af: Airframe, ct, env, w, edges_m, x0):
             best = ([x[0], x[1], float(hp_des), x[2], x[3]], err)
         if np.max(np.abs(best[1])) < HP_DES_SCAN_PCT / 100.0:
             break
+    if not np.all(np.isfinite(best[1])):
+        raise VizSimError(f"{af.icao}: no descent thrust ratios found that descend all the way", field="descent")
     return best
 
 
@@ -351,17 +357,22 @@ def _fit_descent_at(af: Airframe, ct, env, edges_m, target, hp_des: float, x0):
         return (x[0], x[1], hp_des, x[2], x[3])
 
     corr, x = np.ones(target.size), np.clip(x0, *CTDES_BOUNDS)
+    x_start = x.copy()
     for _ in range(OUTER_ITERATIONS):
         def resid(x, corr=corr):
             h, vv = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m)
             _, vv_light = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m, af.masses["min"])
             slow = (max(0.0, float(vv.max()) / FPM + DESCENT_MIN_FPM)
                     + max(0.0, float(vv_light.max()) / FPM + DESCENT_MIN_LIGHT_FPM)) / 100.0
-            return np.concatenate([corr * quadrature_rates(h, vv, edges_m, -1.0) / target - 1.0, [slow]])
+            prior = DESCENT_PRIOR * (np.asarray(x) - x_start)
+            return np.concatenate([corr * quadrature_rates(h, vv, edges_m, -1.0) / target - 1.0, [slow], prior])
 
         x = least_squares(resid, x, bounds=CTDES_BOUNDS, xtol=1e-8).x
         h, vv = profile_vv(af, ct, env, ct_des(x), DESCENT, edges_m)
-        flown = flown_rates(af, ct, env, ct_des(x), "descent", edges_m)
+        try:
+            flown = flown_rates(af, ct, env, ct_des(x), "descent", edges_m)
+        except VizSimError:  # (the flown profile stops descending: this Hp_des is no candidate)
+            return x, np.full(target.size, np.inf)
         corr = flown / quadrature_rates(h, vv, edges_m, -1.0)
         corr = np.where(np.isfinite(corr) & (corr > 0.0), corr, 1.0)
         if np.max(np.abs(flown / target - 1.0 - resid(x)[:target.size])) < 1e-3:
