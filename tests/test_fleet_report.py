@@ -29,12 +29,15 @@ FLEET = bada3.load_bada_dir(bada3._packaged_bada_dir())
 #: - climb_initial / climb_pre_cas: 12.5 %. BADA 3 has no take-off rating and its jet max climb thrust
 #:   does not depend on speed, so the initial climb (take-off thrust in reality) and the next segment
 #:   share one thrust curve; the fit balances them (the worst: B763 +11.8 %, A388 -10.1 %).
-#: - descent_final: 35 % for types flying at m_ref / m_min >= HEAVY_MASS_RATIO. A descent thrust ratio
-#:   does not scale with mass while drag does, and the ratio must still let the aircraft descend at
-#:   m_min (OEW): with m_ref up to 2.1 x OEW (long-haul types at their typical take-off mass) the
-#:   final approach at m_ref comes out steeper (the worst: B772 +33 %). The simulator flies final
-#:   approaches on the kinematic glide path, not on this BADA segment.
-TOLERANCE_PCT = {"climb_initial": 12.5, "climb_pre_cas": 12.5}
+#: - descent_final: 15 %, and 50 % for types flying at m_ref / m_min >= HEAVY_MASS_RATIO. A descent
+#:   thrust ratio does not scale with mass while drag does, and the ratio must still let the aircraft
+#:   descend at m_min (OEW): with m_ref up to 2.1 x OEW (long-haul types at their typical take-off
+#:   mass) the final approach at m_ref comes out steeper. Since the landing configuration flies WRAP's
+#:   final-approach speed (issue 21: V_stall,LD from fa_va_avg at the landing mass, 5-14 % faster than
+#:   the fixed CLmax_LD flew), BADA's descent there is steeper still (the worst: B772 +33 -> +49 %,
+#:   A388 +7.7 -> +13.3 %, B748 +8.1 -> +13.8 %). The simulator flies final approaches on the
+#:   kinematic glide path, not on this BADA segment.
+TOLERANCE_PCT = {"climb_initial": 12.5, "climb_pre_cas": 12.5, "descent_final": 15.0}
 HEAVY_MASS_RATIO = 1.7
 
 
@@ -50,7 +53,7 @@ def test_every_type_has_wrap_data_and_is_reported(reports):
 def tolerance_pct(rep, segment):
     heavy = rep.masses_kg["ref"] / rep.masses_kg["min"] >= HEAVY_MASS_RATIO
     if segment == "descent_final" and heavy:
-        return 35.0
+        return 50.0
     return TOLERANCE_PCT.get(segment, 10.0)
 
 
@@ -61,10 +64,11 @@ def test_calibration_holds_in_every_segment(reports):
     # inside WRAP's 95 % range at m_ref: all but the heaviest types' final approach (see above)
     outside = [(rep, r["segment"]) for rep in reports for r in rep.rows if not r["inside"]]
     assert all(seg == "descent_final" and tolerance_pct(rep, seg) > 10.0 for rep, seg in outside), outside
-    assert len(outside) <= 2, outside
-    # 27 of 35 types: every segment within 10 %
+    assert len(outside) <= 4, outside  # (B744, B772, B773, B77W; 2 before the final flew WRAP's speed)
+    # 25 of 35 types: every segment within 10 % (27 before the final flew WRAP's speed: B748 and B789
+    # are now +13.8 and +10.5 % in descent_final)
     within = [rep.code for rep in reports if all(abs(r["diff_pct"]) <= 10.0 for r in rep.rows)]
-    assert len(within) >= 27, within
+    assert len(within) >= 25, within
 
 
 def test_climbs_reach_wrap_cruise_altitudes(reports):
@@ -120,7 +124,10 @@ def test_report_equals_an_independent_integration(reports, code):
     down = _ode_rates(model, glob, "descent", rep.descent_edges, rep.descent_edges[0])
     ours = np.array([r["viz_fpm"] for r in rep.rows])
     ref = np.concatenate([up, down]) / FPM
-    np.testing.assert_allclose(ours, ref, rtol=0.01)  # (measured: 0.16 % A320, 0.38 % B77W)
+    # (measured: 0.16 % A320; B77W 0.38 %, and 1.6 % in the final band since the landing configuration
+    # flies WRAP's faster final speed: the band is crossed in fewer 1 s steps, with the change to LD and
+    # the deceleration to the final speed inside it)
+    np.testing.assert_allclose(ours, ref, rtol=0.02)
 
 
 def test_segment_rates_of_a_piecewise_linear_climb():

@@ -99,16 +99,18 @@ def aircraft_cmd(bada_dir, as_json) -> None:
               help="Arrival runway occupancy times per category (default: the assumed ones of rules.yaml).")
 @click.option("--mrs-nm", "mrs_nm", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Minimum radar separation, NM (default 3; 2.5 where the runway allows it within 10 NM).")
+@click.option("--mass-fraction", "mass_fraction", type=click.FloatRange(0.0, 1.0), default=0.4, show_default=True,
+              help="The landing mass of the types' threshold speeds, as a fraction of [m_min, m_max].")
 @BADA_DIR
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, bada_dir, as_json) -> None:
+def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, mass_fraction, bada_dir, as_json) -> None:
     """The error-free arrival capacity of one runway: the expected time between landings over the
     leader-follower pairs of the mix (closing and opening cases on the common path, runway occupancy
     as a floor), landings per hour and the matrix of pair times."""
     from viz_sim.jobs.capacity import capacity, report_lines
 
     result = capacity(mix, wake=wake, common_path_nm=common_path_nm, speeds_kt=speeds_kt, rot_s=rot_s,
-                      mrs_nm=mrs_nm, bada_dir=bada_dir)
+                      mrs_nm=mrs_nm, bada_dir=bada_dir, mass_fraction=mass_fraction)
     if as_json:
         click.echo(json.dumps(result, indent=1))
         return

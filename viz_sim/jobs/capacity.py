@@ -7,9 +7,11 @@ The mix is given by type (``A320:0.6,B738:0.4``: each type's category from
 by category only). A category's final approach speed, unless given, is the mix-weighted mean of its
 types' threshold speeds; a category given directly takes the mean over the BADA directory's types of
 that category. A type's threshold speed is the BADA 4.3 descent schedule at the threshold
-(C_v_min V_stall,LD at the reference mass plus the first landing increment, 1.3 V_stall + 5 kt for
-a jet with the standard GPF; ``performance/schedule.py:descent_cas_s``), the speed the simulator
-flies over the runway, as TAS in ISA at sea level, no wind (ground speed = CAS).
+(C_v_min V_stall,LD sqrt(m / m_ref) plus the first landing increment, 1.3 V_stall + 5 kt for a jet
+with the standard GPF; ``performance/schedule.py:descent_cas_s``) at a landing mass m, the fraction
+``mass_fraction`` of the way from the type's least to its greatest mass (DEFAULT_MASS_FRACTION: the
+example arrival streams' 0.40-0.44; the reference mass of the open fleet is a take-off mass), the
+speed the simulator flies over the runway, as TAS in ISA at sea level, no wind (ground speed = CAS).
 """
 
 from __future__ import annotations
@@ -23,10 +25,13 @@ from viz_sim.airport.capacity import arrival_capacity
 from viz_sim.airport.categories import categorise
 from viz_sim.airport.separation import WakeTable, pair_matrix_m, radar_minimum_nm, runway_occupancy_s, wake_table
 from viz_sim.errors import UnknownAircraftError, VizSimError
+from viz_sim.scenario.fleet import mass_of_fraction
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
 WAKE_CHOICES = ("recat_eu", "icao")
 DEFAULT_COMMON_PATH_NM = 7.0
+#: the landing mass's fraction of [m_min, m_max] for the threshold speeds (module docstring)
+DEFAULT_MASS_FRACTION = 0.4
 
 
 def parse_pairs(text: str | None, sep: str, field: str, what: str, example: str) -> dict[str, float]:
@@ -66,16 +71,17 @@ def parse_mix(text: str) -> dict[str, float]:
     return mix
 
 
-def threshold_speeds_ms(models, bada) -> np.ndarray:
+def threshold_speeds_ms(models, bada, mass_fraction: float = DEFAULT_MASS_FRACTION) -> np.ndarray:
     """Each model's threshold speed (m/s): the BADA descent schedule at 0 ft above the threshold,
-    reference mass (see the module docstring)."""
+    at the landing mass ``mass_fraction`` of [m_min, m_max] (see the module docstring)."""
     from viz_sim.performance.codes import DESCENT
     from viz_sim.performance.coefficients import GlobalValues, gather
     from viz_sim.performance.schedule import scheduled_speed
 
     glob = GlobalValues.from_gpf(bada.gpf)
     coef = gather(list(models), glob)
-    speed, mach = scheduled_speed(coef, glob, DESCENT, 0.0, coef.mass_ref)
+    mass = mass_of_fraction(np.asarray(coef.mass_min), np.asarray(coef.mass_max), mass_fraction)
+    speed, mach = scheduled_speed(coef, glob, DESCENT, 0.0, mass)
     if np.any(mach):  # (never at 0 ft: the crossover is far above)
         raise VizSimError("a threshold speed came out as a Mach number", field="type")
     return np.asarray(speed, dtype=float)
@@ -99,10 +105,12 @@ def _category(bada, code: str, table: WakeTable):
 
 def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = DEFAULT_COMMON_PATH_NM,
              speeds_kt: str | None = None, rot_s: str | None = None, mrs_nm: float | None = None,
-             bada_dir=None) -> dict:
+             bada_dir=None, mass_fraction: float = DEFAULT_MASS_FRACTION) -> dict:
     """The arrival capacity of one runway for ``mix_text`` (``--mix``); returns the report as plain
     data (what ``--json`` prints): categories, mix, speeds, ROT, separations, pair times, E[T],
     landings per hour."""
+    if not (0.0 <= mass_fraction <= 1.0):
+        raise VizSimError(f"expected a mass fraction in 0 .. 1, got {mass_fraction}", field="--mass-fraction")
     table = wake_table(wake)
     mix = parse_mix(mix_text)
     speeds_given = parse_pairs(speeds_kt, "=", "--speeds-kt", "CAT=KT,...", "e.g. D=140,B=150")
@@ -136,7 +144,7 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
         type_rows.append(dict(type=key, model=model.code, category=cat, category_source=source, fraction=f))
         type_cats.append((i, model))
     if type_rows:
-        v = threshold_speeds_ms([m for _, m in type_cats], bada)
+        v = threshold_speeds_ms([m for _, m in type_cats], bada, mass_fraction)
         for row, (i, _), vi in zip(type_rows, type_cats, v, strict=True):
             row["threshold_speed_kt"] = float(units.ms_to_kt(vi))
             speed_sum[i] += row["fraction"] * vi
@@ -157,7 +165,7 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
                 raise VizSimError(f"no final approach speed for category {c}: give --speeds-kt {c}=KT",
                                   field="--speeds-kt")
             if fleet_means is None:
-                fleet_means = _fleet_means(bada or _fleet(bada_dir), table)
+                fleet_means = _fleet_means(bada or _fleet(bada_dir), table, mass_fraction)
             if c not in fleet_means:
                 raise VizSimError(f"no type of category {c} in the BADA directory: give --speeds-kt {c}=KT",
                                   field="--speeds-kt")
@@ -170,6 +178,7 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     result = arrival_capacity(sep_m, speeds, p, float(units.nm_to_m(common_path_nm)), rot)
     return dict(
         wake=table.name, wake_file=table.file, common_path_nm=float(common_path_nm), mrs_nm=mrs,
+        mass_fraction=float(mass_fraction),
         categories=cats, mix={c: float(x) for c, x in zip(cats, p, strict=True)}, types=type_rows,
         speeds_kt={c: float(units.ms_to_kt(v)) for c, v in zip(cats, speeds, strict=True)},
         speed_source=speed_source,
@@ -182,13 +191,13 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     )
 
 
-def _fleet_means(bada, table: WakeTable) -> dict[str, tuple[float, int]]:
+def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, int]]:
     """Per category of ``table``: the mean threshold speed (m/s) of the directory's models in it."""
     models, cats = [], []
     for stem, m in sorted(bada.models.items()):
         models.append(m)
         cats.append(_category(bada, stem, table)[1])
-    v = threshold_speeds_ms(models, bada)
+    v = threshold_speeds_ms(models, bada, mass_fraction)
     out = {}
     for c in set(cats):
         sel = [x for x, k in zip(v, cats, strict=True) if k == c]
