@@ -25,7 +25,9 @@ Absorbing the delay ``slot - ETA``, in this order:
    vectors off the direct line and back, inside the entries: a stream's dog-leg then stays clear of
    the other entries' holds, which lie outside them). The path
    is 2 sqrt((L/4)^2 + x^2) - L/2 longer (L = |P M|); x is at most ``offset_max_nm``;
-3. **holding** at the entry point, in whole laps of a racetrack (right turns, 2 turn radii apart,
+3. **holding** at the entry point, in whole laps of a racetrack (turning away from the dog-leg's
+   side, so that the dog-leg passes clear of the laps: left turns where the dog-leg is on the
+   right; 2 turn radii apart,
    straight legs of up to ``hold_leg_min`` minutes, shortened so that the laps take exactly what
    speed and the whole dog-leg cannot), level at the entry altitude, cleared down on leaving it.
 
@@ -339,8 +341,8 @@ def _dogleg_waypoints(p, m, side: float, offset_m: float, line: int) -> list[Way
     out = []
     for frac in (0.25, 0.75):
         az, _b, d = WGS84.inv(p[1], p[0], m[1], m[0])
-        lon, lat, az_on = WGS84.fwd(p[1], p[0], az, frac * d)
-        lon, lat, _c = WGS84.fwd(lon, lat, az_on + side * 90.0, offset_m)
+        lon, lat, az_back = WGS84.fwd(p[1], p[0], az, frac * d)  # (pyproj gives the back azimuth)
+        lon, lat, _c = WGS84.fwd(lon, lat, az_back + 180.0 + side * 90.0, offset_m)
         out.append(Waypoint(float(lat), float(lon), None, None, None, line))
     return out
 
@@ -355,11 +357,13 @@ def _dogleg_side(p, m, threshold) -> float:
     return 1.0 if dist[0] <= dist[1] else -1.0
 
 
-def _hold_waypoints(p, inbound_deg: float, radius_m: float, side_m: float, laps: int, line: int) -> list[Waypoint]:
-    """``laps`` right-hand racetracks at p on the inbound course, as fly-by corners: p + 2R right,
-    then back ``side_m`` along the outbound side, across, and in to p."""
+def _hold_waypoints(p, inbound_deg: float, radius_m: float, side_m: float, laps: int, line: int,
+                    turn: float = 1.0) -> list[Waypoint]:
+    """``laps`` racetracks at p on the inbound course, as fly-by corners: p + 2R to the side of
+    ``turn`` (+1 right: a right-hand hold, -1 left), then back ``side_m`` along the outbound side,
+    across, and in to p."""
     out = []
-    lon1, lat1, _ = WGS84.fwd(p[1], p[0], inbound_deg + 90.0, 2.0 * radius_m)
+    lon1, lat1, _ = WGS84.fwd(p[1], p[0], inbound_deg + turn * 90.0, 2.0 * radius_m)
     lon2, lat2, _ = WGS84.fwd(lon1, lat1, inbound_deg + 180.0, side_m)
     lon3, lat3, _ = WGS84.fwd(p[1], p[0], inbound_deg + 180.0, side_m)
     for _ in range(laps):
@@ -442,8 +446,10 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
     if part["laps"]:
         inbound = WGS84.inv(p[1], p[0], m[1], m[0])[0]
         # (the corners' fly-by turns take 2 R of each long side: the sides are the leg and 2 R)
+        # (on the side away from the dog-leg: the dog-leg's legs pass clear of the laps, and the
+        # flight leaving the hold onto its dog-leg does not cut through the holders behind it)
         extra += _hold_waypoints(p, inbound, fl.radius_m, part["hold_leg_m"] + 2.0 * fl.radius_m, part["laps"],
-                                 f.line)
+                                 f.line, turn=-fl.side)
     offset = dogleg_offset_m(fl.leg_m, part["path"] / fl.path_eff * fl.tas_ms) if part["path"] > 0.0 else 0.0
     if offset > 1.0:
         q = extra[-1] if extra else None
