@@ -238,11 +238,13 @@ def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, run
 
 class HoldExits:
     """A run observer of the time each aircraft left its hold: passed the first ``hold_wps[k]``
-    waypoints of its route (0: no hold, out from the start). :meth:`bind` a simulation first."""
+    waypoints of its route (0: no hold, out from the start); and of the time it was first on its
+    approach (``t_final``, +inf: not yet). :meth:`bind` a simulation first."""
 
     def __init__(self, hold_wps):
         self.hold_wps = np.asarray(hold_wps, dtype=np.int64)
         self.t_exit = np.where(self.hold_wps > 0, np.inf, -np.inf)
+        self.t_final = np.full(self.hold_wps.size, np.inf)
         self.end = None
 
     def bind(self, sim) -> HoldExits:
@@ -252,6 +254,8 @@ class HoldExits:
     def __call__(self, st, monitor=None) -> None:
         out = (st.wp_next >= self.end) & np.isposinf(self.t_exit)  # (still holding until now)
         self.t_exit[out] = st.t
+        on = (st.phase == APPROACH) & np.isposinf(self.t_final)
+        self.t_final[on] = st.t
 
 
 # ---------------------------------------------------------------- the interval between two landings
@@ -576,13 +580,13 @@ def _calibrate(trial, spec, fly, eta) -> None:
 #: step) of the rounds that interpolate (the first, the middle ones, the last of them), then the
 #: choosing round's (one-sided: a choice is never early, and the chain of slots drifts only later)
 LADDER_COARSE, LADDER_MIDDLE, LADDER_FINE = (-120.0, 360.0, 30.0), (-30.0, 30.0, 4.0), (-8.0, 8.0, 1.0)
-LADDER_CHOOSE = (-2.0, 60.0, 2.0)
+LADDER_CHOOSE = (-2.0, 60.0, 1.0)
 #: the choosing round aims this much behind each slot (s): a landing flown again in the run, among
 #: the other flights, is the candidate's to a fraction of a second
-AIM_LATE_S = 1.0
+AIM_LATE_S = 0.5
 #: choosing rounds at most (another while a flight found no candidate late enough, or landed more
 #: than a rung after its slot)
-CHOOSE_ROUNDS = 3
+CHOOSE_ROUNDS = 5
 #: a choice's slot and its own flown interval settled in at most this many candidate changes
 CHOOSE_INTERVAL_ITERATIONS = 3
 
@@ -858,6 +862,12 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         los = ev[ev["kind"] == "los"] if ev.size else ev
         if los.size:
             los = los[(los["t_min_s"] >= exits.t_exit[los["a"]]) & (los["t_min_s"] >= exits.t_exit[los["b"]])]
+        if los.size and rwy.spacing == "time":
+            # (two flights both on the final are as close as the time-based interval puts them: the
+            # calm-air time of the distance minimum, by definition; moving the later back would
+            # give back what time-based spacing gains in a headwind)
+            both = (los["t_min_s"] >= exits.t_final[los["a"]]) & (los["t_min_s"] >= exits.t_final[los["b"]])
+            los = los[~both]
         if los.size == 0:
             break
         pos = np.empty(n, dtype=int)
