@@ -485,10 +485,13 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
               "the ratio and the memory.")
 @click.option("--pairs", type=click.IntRange(min=1), default=3, show_default=True,
               help="With --weather: plain/weather runs per N.")
+@click.option("--profile", "profile", is_flag=True, help="Instead: per N, the share of the wall time in each "
+              "stage of the step, the separation search and monitor, the per-step Python work and (with "
+              "--record) the recording.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, weather, pairs, as_json) -> None:
+def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, weather, pairs, profile, as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
-    from viz_sim.jobs.bench import bench, bench_montecarlo
+    from viz_sim.jobs.bench import bench, bench_montecarlo, bench_profile
 
     if mc:
         row = bench_montecarlo(runs, workers=workers, echo=click.echo, as_json=as_json)
@@ -502,6 +505,11 @@ def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, weather, pairs
         raise VizSimError(f"expected comma-separated integers, got {ns!r}", field="--n") from exc
     if not sizes or min(sizes) < 1:
         raise VizSimError(f"expected positive fleet sizes, got {ns!r}", field="--n")
+    if profile:
+        rows = bench_profile(sizes, sim_s, echo=click.echo, as_json=as_json, record_every=record_every if record else 0)
+        if as_json:
+            click.echo(json.dumps(rows))
+        return
     rows = bench(sizes, sim_s, echo=click.echo, as_json=as_json,
                  record_every=record_every if record else 0, weather_pairs=pairs if weather else 0)
     if as_json:

@@ -221,8 +221,92 @@ def _fly(sim, sim_s, record_every) -> dict:
             "disc_centre_lat_deg": round(lat_c, 2), "disc_radius_deg": round(radius, 2)}
 
 
-def _measure(n, sim_s, record_every=0, weather=False) -> dict:
-    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), str(record_every), str(int(weather))]
+def profile_one(n: int, sim_s: float, record_every: int = 0) -> dict:
+    """Build and fly one synthetic fleet as :func:`bench_one` does, with the run loop's parts timed
+    and the step's stages counted (:func:`viz_sim.sim.loop.run`'s ``timings``): the shares of the
+    wall time (:func:`profile_rows`)."""
+    from viz_sim.sim.step import STAGES
+
+    bada = load_bada_dir()
+    sim = synthetic_simulation(n, sim_s, bada)
+    run(replace(sim, scenario=replace(sim.scenario, duration_s=5.0)))  # (compiling, outside the timing)
+    timings: dict = {}
+    t0 = time.perf_counter()
+    if record_every:
+        from viz_sim.io.rerun_out import RecordTo
+        from viz_sim.jobs.common import run_recorded
+
+        with tempfile.TemporaryDirectory() as tmp:
+            res, recording = run_recorded(sim, RecordTo(save=Path(tmp) / "bench.rrd", every=record_every),
+                                          echo=lambda *_: None, timings=timings)
+            recording.close()
+    else:
+        res = run(sim, timings=timings)
+    wall = time.perf_counter() - t0
+    stepper = timings.pop("stepper")
+    stage_cycles = stepper.cycles.sum(axis=0)
+    return {"n": n, "sim_s": sim_s, "record_every": record_every, "wall_s": round(wall, 3),
+            "aircraft_steps": res.aircraft_steps,
+            "ns_per_aircraft_step": round(wall * 1e9 / max(res.aircraft_steps, 1), 1),
+            "loop_s": {k: round(v, 4) for k, v in timings.items()}, "kernel_s": round(stepper.kernel_s, 4),
+            "stage_cycles": {k: int(c) for k, c in zip(STAGES, stage_cycles, strict=True)}}
+
+
+#: ``bench --profile``'s rows: (name, what it holds)
+PROFILE_ROWS = (
+    ("step: air", "pressure, weather, declination, air data"),
+    ("step: guidance", "route, approach geometry, commanded heading"),
+    ("step: speed", "schedule and target CAS"),
+    ("step: vertical", "BADA Vv/av, kinematic, flip-flop"),
+    ("step: fuel", "BADA 3.9 fuel flow, mass"),
+    ("step: position", "roll, turn, position, touchdown, new state"),
+    ("step: not flying", "unspawned and landed aircraft"),
+    ("step: Python", "the step's wrapper: state records in and out"),
+    ("separation", "search and monitor (losses, predictions, wake)"),
+    ("commands", "scheduled commands, min-mass events"),
+    ("observers", "recording and writers"),
+    ("loop", "counting, progress, the rest of the loop"),
+)
+
+
+def profile_rows(m: dict) -> list[tuple[str, float, float]]:
+    """(name, seconds, share of the wall) per PROFILE_ROWS from a :func:`profile_one` result: the
+    kernel's wall split by its stages' cycle counts (summed over both threads' aircraft), the rest
+    timed in the run loop; the last row, what no part holds (the wall less the parts)."""
+    cyc = np.array(list(m["stage_cycles"].values()), dtype=float)
+    kernel = m["kernel_s"]
+    stage_s = kernel * cyc / cyc.sum() if cyc.sum() > 0 else np.zeros_like(cyc)
+    lp = m["loop_s"]
+    secs = [*stage_s, lp["step"] - kernel, lp["monitor"], lp["commands"], lp["observers"], lp["loop"]]
+    rows = [(name, float(x), float(x) / m["wall_s"]) for (name, _), x in zip(PROFILE_ROWS, secs, strict=True)]
+    rest = m["wall_s"] - sum(secs)
+    return [*rows, ("unaccounted", rest, rest / m["wall_s"])]
+
+
+def bench_profile(ns, sim_s, echo=print, as_json=False, record_every=0) -> list[dict]:
+    """``bench --profile``: each N in a fresh process (:func:`profile_one`); per N a table of the wall
+    time's shares (:func:`profile_rows`), or JSON."""
+    for n in ns:
+        fleet_disc(n)
+    out = []
+    for n in ns:
+        m = _measure(n, sim_s, record_every, profile=True)
+        m["shares"] = {name: round(share, 4) for name, _s, share in profile_rows(m)}
+        out.append(m)
+        if as_json:
+            continue
+        echo(f"N = {n:,}, {sim_s:g} s at 1 s{f', recording every {record_every}' if record_every else ''}: "
+             f"wall {m['wall_s']:.2f} s, {m['ns_per_aircraft_step']:.0f} ns per aircraft-step")
+        echo(f"  {'part':<18} {'s':>8} {'share':>7}  what")
+        what = dict(PROFILE_ROWS)
+        for name, secs, share in profile_rows(m):
+            echo(f"  {name:<18} {secs:>8.3f} {100 * share:>6.1f}%  {what.get(name, '')}")
+    return out
+
+
+def _measure(n, sim_s, record_every=0, weather=False, profile=False) -> dict:
+    cmd = [sys.executable, "-m", "viz_sim.jobs.bench", str(n), str(sim_s), str(record_every), str(int(weather)),
+           str(int(profile))]
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise RuntimeError(f"bench N={n} failed: {out.stderr.strip().splitlines()[-1:]}")
@@ -327,6 +411,10 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) 
     return row
 
 
-if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S [RECORD_EVERY [WEATHER]]
-    print(json.dumps(bench_one(int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]) if len(sys.argv) > 3 else 0,
-                               bool(int(sys.argv[4])) if len(sys.argv) > 4 else False)))
+if __name__ == "__main__":  # one measurement per process: viz_sim.jobs.bench N SIM_S [RECORD_EVERY [WEATHER [PROFILE]]]
+    _n, _sim_s = int(sys.argv[1]), float(sys.argv[2])
+    _every = int(sys.argv[3]) if len(sys.argv) > 3 else 0
+    if len(sys.argv) > 5 and int(sys.argv[5]):
+        print(json.dumps(profile_one(_n, _sim_s, _every)))
+    else:
+        print(json.dumps(bench_one(_n, _sim_s, _every, bool(int(sys.argv[4])) if len(sys.argv) > 4 else False)))

@@ -39,11 +39,12 @@ def output_dir(out_dir) -> Path:
 
 
 def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo=print,
-                 recording_name: str | None = None):
+                 recording_name: str | None = None, timings: dict | None = None):
     """Fly ``sim`` with ``observers`` and, when ``record`` is given, its Rerun recording (a
     :class:`~viz_sim.io.rerun_sink.RerunRecorder`, one more observer, to a
     :class:`~viz_sim.io.rerun_out.Recording`): ``(result, recording)``. Every step and alert is
-    sent; the caller closes the recording (or aborts it). On an exception the recording is aborted."""
+    sent; the caller closes the recording (or aborts it). On an exception the recording is aborted.
+    ``timings``: as :func:`viz_sim.sim.loop.run`'s."""
     recording = recorder = None
     try:
         if record is not None:
@@ -51,7 +52,8 @@ def run_recorded(sim, record: RecordTo | None, observers=(), progress=None, echo
 
             recording = Recording(sim, record, echo=echo, recording_name=recording_name)
             recorder = RerunRecorder(sim, recording.rec, **record.recorder_options())
-        result = loop.run(sim, observers=[*observers, *([recorder] if recorder else [])], progress=progress)
+        result = loop.run(sim, observers=[*observers, *([recorder] if recorder else [])], progress=progress,
+                          timings=timings)
         if recorder is not None:
             recorder.finish(result.events)
             recording.reframe(recorder.frame)

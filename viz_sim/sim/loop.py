@@ -52,11 +52,16 @@ def n_steps(sim: Simulation) -> int:
     return int(round(sim.scenario.duration_s / sim.config.dt))
 
 
-def stepper_for(sim: Simulation):
-    """The step of this simulation (:class:`viz_sim.sim.step.Stepper`)."""
+def stepper_for(sim: Simulation, profile: bool = False):
+    """The step of this simulation (:class:`viz_sim.sim.step.Stepper`; ``profile``: counting its
+    stages' cycles)."""
     from viz_sim.sim.step import Stepper
 
-    return Stepper(sim.setup, sim.config)
+    return Stepper(sim.setup, sim.config, profile)
+
+
+#: the run loop's parts that ``timings`` (see :func:`run`) holds, wall seconds summed over the steps
+LOOP_PARTS = ("monitor", "observers", "step", "commands", "loop")
 
 
 def min_mass_events(before, after, mass_min) -> np.ndarray:
@@ -140,9 +145,14 @@ class _DeferredInterrupt:
             self._old = None
 
 
-def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, until=None) -> RunResult:
+def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, until=None,
+        timings: dict | None = None) -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None;
     ``until(state)``: True ends the run there, after the observers saw that state (None: never).
+    ``timings`` (a dict, or None): filled with the wall seconds of each of LOOP_PARTS (the separation
+    monitor with its search, the observers, the step with its Python wrapper, the commands, the rest
+    of the loop: counting, progress), and ``stepper``: the step, counting its stages' cycles
+    (:class:`viz_sim.sim.step.Stepper`: ``cycles``, ``kernel_s``).
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
     hold whole steps: the result holds what was simulated, marked ``interrupted`` so the caller can
@@ -152,7 +162,9 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
                                 sim.n_reps, predict, wake=wake_check(sim)) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
-    advance = stepper_for(sim)
+    advance = stepper_for(sim, profile=timings is not None)
+    clock = time.perf_counter
+    spent = dict.fromkeys(LOOP_PARTS, 0.0)
     total = n_steps(sim)
     t0 = time.perf_counter()
     ac_steps = 0
@@ -168,27 +180,41 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
             if stop.requested:
                 interrupted = True
                 break
+            c0 = clock()
             inputs = monitor_input(getattr(advance, "ground_ecef", None), state)
             if monitor is not None:
                 monitor.observe(state, inputs)
+            c1 = clock()
             for obs in observers:
                 obs(state, monitor)
+            c2 = clock()
             if k == total or (until is not None and until(state)):
                 break
             ac_steps += int(np.count_nonzero(inputs[GACTIVE] if inputs else state.active))
+            c3 = clock()
             before, state = state, advance(state)
+            c4 = clock()
             if getattr(advance, "min_mass_hits", 0):
                 mass_events.append(min_mass_events(before, state, mass_min))
             state = commands.apply(state, table, state.t - dt, state.t)
+            c5 = clock()
             if k == 0:
                 first_s, first_ac = time.perf_counter() - t0, ac_steps
             if progress is not None:
                 progress.update(1)
+            if timings is not None:  # (a first run's first step holds the compiling: warm up before)
+                spent["monitor"] += c1 - c0
+                spent["observers"] += c2 - c1
+                spent["step"] += c4 - c3
+                spent["commands"] += c5 - c4
+                spent["loop"] += (c3 - c2) + (clock() - c5)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         stop.restore()
     wall = time.perf_counter() - t0
+    if timings is not None:
+        timings.update(spent, stepper=advance)
     events = merged_events(monitor.finish() if monitor is not None else np.zeros(0, EVENT_DTYPE), *mass_events)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
                      monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,

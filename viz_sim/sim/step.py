@@ -34,6 +34,7 @@ counting that every array taken out of a tuple costs, which made the step three 
 from __future__ import annotations
 
 import math
+import time
 from typing import NamedTuple
 
 import numpy as np
@@ -74,6 +75,7 @@ from viz_sim.physics.weather import (
     no_weather,
     weather_s,
 )
+from viz_sim.sim.cycles import cycles
 from viz_sim.sim.guidance import (
     altitude_target_s,
     approach_geometry_s,
@@ -117,12 +119,31 @@ class StepSettings(NamedTuple):
     wind_e: float
     fuel: bool  # the mass falls by the fuel burnt (False: the paper's constant mass)
     weather: bool  # wind and dT_ISA from the weather grid (the uniform wind is then unused)
+    profile: bool  # count each stage's cycles per aircraft (``viz-sim bench --profile``)
 
 
-def step_settings(cfg) -> StepSettings:
+def step_settings(cfg, profile: bool = False) -> StepSettings:
     """The scalar settings of a :class:`~viz_sim.sim.state.StepConfig`, as the kernels take them."""
     return StepSettings(float(cfg.dt), cfg.tas_model == "paper", bool(cfg.bada_vertical), float(cfg.wind_n),
-                        float(cfg.wind_e), bool(cfg.fuel), cfg.weather is not None)
+                        float(cfg.wind_e), bool(cfg.fuel), cfg.weather is not None, bool(profile))
+
+
+#: the step's stages as ``bench --profile`` counts them (columns of the per-aircraft cycle counts):
+#: the air (pressure, weather, declination, air data), lateral guidance, the target speed, the
+#: vertical model (BADA and kinematic, the flip-flop), fuel, the position (roll, turn, position,
+#: touchdown, the new state and the monitor's input), and the aircraft not flying (unspawned, landed)
+STAGES = ("air", "guidance", "speed", "vertical", "fuel", "position", "not_flying")
+S_AIR, S_GUIDANCE, S_SPEED, S_VERTICAL, S_FUEL, S_POSITION, S_IDLE = range(len(STAGES))
+
+
+@jit(inline="always")
+def _lap(on, prof, i, stage, c0):
+    """With ``on``: the cycles since ``c0`` added to aircraft i's ``stage``; the counter now."""
+    if not on:
+        return c0
+    c1 = cycles()
+    prof[i, stage] += c1 - c0
+    return c1
 
 
 def weather_table(cfg) -> WeatherTable:
@@ -226,11 +247,13 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 
 
 @jit(parallel=True)
-def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground):
+def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
     the monitor's input to ``ground``; returns ``(left, at_min_mass, outside_weather)``: how many
     aircraft left the declination grid, how many reached BADA's minimum mass in this step, and how
     many flew outside the weather grid (``wx``, read when ``cfg.weather``) on its edge values.
+    ``prof``: (N, len(STAGES)) int64, each stage's cycles added per aircraft when ``cfg.profile``
+    (else unread: any shape).
 
     (The body is a function called once per chunk of aircraft, so its arguments are passed once a
     chunk, not once an aircraft.)"""
@@ -241,7 +264,7 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nod
     outside = 0
     for c in prange(n_chunks):
         b, m, o = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab,
-                             dec, wx, cfg, cache, nodes, ground)
+                             dec, wx, cfg, cache, nodes, ground, prof)
         bad += b
         hits += m
         outside += o
@@ -249,7 +272,7 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nod
 
 
 @jit
-def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground):
+def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof):
     """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
     gv = gva[0]
@@ -259,8 +282,10 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     hits = 0
     outside = 0
     for i in range(lo, hi):
+        c = cycles() if cfg.profile else 0
         air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
-        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground)
+        c = _lap(cfg.profile, prof, i, S_AIR, c)
+        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c)
         bad += r & 1
         hits += (r >> 1) & 1
         outside += r >> 2
@@ -297,10 +322,12 @@ def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
 
 
 @jit(inline="always")
-def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground):
+def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c):
     """One aircraft's step (see :func:`step_kernel`); ``air``: its :func:`air_s`. Returns 1 if it
     left the declination grid, plus 2 if it reached the minimum mass, plus 4 if it was outside the
-    weather grid."""
+    weather grid. ``prof``, ``c``: the stages' cycle counts and the counter at the call (with
+    ``cfg.profile``; :func:`_lap`)."""
+    on = cfg.profile
     n_wp = route.size
     n_rwy = rwy_tab.size
     dt = cfg.dt
@@ -317,6 +344,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
             so[i].fuel_flow = 0.0
         _write_ground(ground, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
         _write_monitored(ground, so, i)
+        _lap(on, prof, i, S_IDLE, c)
         return 0
     dti, mass = ac[i].dt_isa, si[i].mass
     lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
@@ -343,6 +371,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
         tas0, dtas0, d2tas0, dtas_dcas = cas_hold_s(ias, h, dti, cfg.paper, p_h)
         cache[i].ias, cache[i].dti, cache[i].tas = ias, dti, tas0
         cache[i].dtas, cache[i].d2tas, cache[i].dtas_dcas = dtas0, d2tas0, dtas_dcas
+    c = _lap(on, prof, i, S_AIR, c)
     gs0 = max(si[i].gs, 1.0)
     config = si[i].config
     bank_nom = ac[i].bank_nom_low if (config == TO or config == LD) else ac[i].bank_nom
@@ -378,6 +407,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
             alt_cmd = route[kw].alt
         if not math.isnan(route[kw].ias):
             spd_cmd, spd_mach = route[kw].ias, False
+    c = _lap(on, prof, i, S_GUIDANCE, c)
     # ---- speed: target CAS (the schedule's is kept while h and its phase are unchanged)
     h_ground = elev if phase == APPROACH else 0.0
     ph_s = min(phase, DESCENT)  # (an approach flies the descent's performance and schedule)
@@ -393,6 +423,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     acc = ac[i].acc_long
     dcas = target - ias
     mach_held = mach_target and abs(dcas) <= acc * dt
+    c = _lap(on, prof, i, S_SPEED, c)
     # ---- vertical: BADA (Eq. 2-10) at the held CAS or Mach, or kinematic (Eq. 11), flip-flop
     ceiling = max_altitude_s(co, i, mass, dti)
     h_tgt = altitude_target_s(phase, alt_cmd, ceiling)
@@ -407,6 +438,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
                                                        bank, h_ground, mass, dti, -1)
     if in_bada:
         v_vv, v_av, v_f = b_vv, b_av, b_f
+    c = _lap(on, prof, i, S_VERTICAL, c)
     # ---- fuel (BADA 3.9) at the thrust of the phase, and the mass it leaves
     ff = fuel_flow_s(co, i, ph_v, f_config, h, v_tas, thrust)
     mass_new = mass
@@ -416,6 +448,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
         if mass_new <= co[i].mass_min:  # BADA's minimum mass: kept there, and said so once
             hit = 2 if mass > co[i].mass_min else 0
             mass_new = co[i].mass_min
+    c = _lap(on, prof, i, S_FUEL, c)
     vv_set = si[i].vv_cmd_set
     split = in_bada and cfg.bada_vertical and not vv_set and not mach_held
     a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
@@ -431,6 +464,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     phase_new = CRUISE if reached else phase
     if reached:
         vv_set = False
+    c = _lap(on, prof, i, S_VERTICAL, c)
     # ---- roll, turn, position
     bank_cmd, bank_new, hdg_new, hdg_mid = lateral_step_s(hdg, bank, hdg_cmd, tas0, bank_nom, ac[i].roll_rate,
                                                           dt)
@@ -502,6 +536,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
         cache[i].lat, cache[i].sin_lat, cache[i].cos_lat = lat_new, s_new, c_new
         cache[i].lon, cache[i].sin_lon, cache[i].cos_lon = lon_new, sl, cl
     _write_monitored(ground, so, i)
+    _lap(on, prof, i, S_POSITION, c)
     return bad + hit
 
 
@@ -509,7 +544,7 @@ class Stepper:
     """The step for one built fleet: the kernel's tables gathered once; call it with a state to get
     the next (``ground_ecef``: the new state and the monitor's ECEF input of its position)."""
 
-    def __init__(self, setup, cfg):
+    def __init__(self, setup, cfg, profile: bool = False):
         self.cfg = cfg
         self.ac = aircraft_table(setup, cfg.dt_isa)
         self.co = setup.coef.table()
@@ -518,7 +553,10 @@ class Stepper:
         self.rwy = runway_table(setup)
         self.dec = cfg.declination.table()
         self.wx = weather_table(cfg)
-        self.settings = step_settings(cfg)
+        self.settings = step_settings(cfg, profile)
+        #: with ``profile``: each stage's cycles summed per aircraft (STAGES), and the kernel's wall (s)
+        self.cycles = np.zeros((len(setup) if profile else 1, len(STAGES)), np.int64)
+        self.kernel_s = 0.0
         self.cache = empty_cache(len(setup))
         # the weather nodes around each aircraft (a row each with a weather file)
         self.nodes = np.zeros((len(setup) if cfg.weather is not None else 1, N_NODES))
@@ -529,9 +567,12 @@ class Stepper:
     def __call__(self, state: FleetState) -> FleetState:
         out = records(STATE_DTYPE, len(state.lat), zero=False)
         ground = np.empty((len(GROUND_ROWS), len(state.lat)))
+        t0 = time.perf_counter() if self.settings.profile else 0.0
         bad, self.min_mass_hits, outside = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv,
                                                        self.route, self.rwy, self.dec, self.wx, self.settings,
-                                                       self.cache, self.nodes, ground)
+                                                       self.cache, self.nodes, ground, self.cycles)
+        if self.settings.profile:
+            self.kernel_s += time.perf_counter() - t0
         self.weather_outside += outside
         if bad:  # (the grid covers what a flight can reach, to 89 deg of latitude: one line, not a traceback)
             raise VizSimError(f"{bad} aircraft left the declination grid at t = {state.t:.0f} s (it covers the "
