@@ -45,17 +45,20 @@ def test_every_stage_of_a_landing_stream_is_counted(runs):
     assert all(c > 0 for c in per_stage.values()), per_stage
     assert set(LOOP_PARTS) <= set(timings)
     assert timings["monitor"] > 0 and timings["step"] >= stepper.kernel_s > 0
+    assert timings["monitor"] >= sum(timings["separation"].values()) > 0
     assert sum(timings[k] for k in LOOP_PARTS) <= profiled.wall_s
 
 
 def test_the_table_splits_the_kernel_by_cycles():
     m = {"wall_s": 10.0, "kernel_s": 4.0, "stage_cycles": dict(zip(STAGES, [1, 1, 2, 0, 0, 0, 0], strict=True)),
-         "loop_s": {"monitor": 3.0, "observers": 0.5, "step": 4.5, "commands": 0.25, "loop": 0.25}}
+         "loop_s": {"monitor": 3.0, "observers": 0.5, "step": 4.5, "commands": 0.25, "loop": 0.25},
+         "separation_s": {"losses": 1.0, "events": 0.5, "wake": 0.25, "predicted": 1.0}}
     rows = {name: (s, share) for name, s, share in profile_rows(m)}
     assert [r[0] for r in PROFILE_ROWS] + ["unaccounted"] == list(rows)
     assert rows["step: air"] == pytest.approx((1.0, 0.1))
     assert rows["step: speed"] == pytest.approx((2.0, 0.2))
     assert rows["step: Python"] == pytest.approx((0.5, 0.05))
-    assert rows["separation"] == pytest.approx((3.0, 0.3))
+    assert rows["sep: losses"] == pytest.approx((1.0, 0.1))
+    assert rows["sep: other"] == pytest.approx((0.25, 0.025))
     assert rows["unaccounted"] == pytest.approx((1.5, 0.15))
     assert sum(s for s, _ in rows.values()) == pytest.approx(10.0)

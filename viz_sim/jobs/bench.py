@@ -244,11 +244,13 @@ def profile_one(n: int, sim_s: float, record_every: int = 0) -> dict:
         res = run(sim, timings=timings)
     wall = time.perf_counter() - t0
     stepper = timings.pop("stepper")
+    monitor_parts = timings.pop("separation")
     stage_cycles = stepper.cycles.sum(axis=0)
     return {"n": n, "sim_s": sim_s, "record_every": record_every, "wall_s": round(wall, 3),
             "aircraft_steps": res.aircraft_steps,
             "ns_per_aircraft_step": round(wall * 1e9 / max(res.aircraft_steps, 1), 1),
             "loop_s": {k: round(v, 4) for k, v in timings.items()}, "kernel_s": round(stepper.kernel_s, 4),
+            "separation_s": {k: round(v, 4) for k, v in monitor_parts.items()},
             "stage_cycles": {k: int(c) for k, c in zip(STAGES, stage_cycles, strict=True)}}
 
 
@@ -262,7 +264,11 @@ PROFILE_ROWS = (
     ("step: position", "roll, turn, position, touchdown, new state"),
     ("step: not flying", "unspawned and landed aircraft"),
     ("step: Python", "the step's wrapper: state records in and out"),
-    ("separation", "search and monitor (losses, predictions, wake)"),
+    ("sep: losses", "candidate pairs kept by skin, the closest approaches"),
+    ("sep: events", "the losses' start/end tracking"),
+    ("sep: wake", "wake infringements on final"),
+    ("sep: predicted", "the conflict probe (every probe_s) and its tracking"),
+    ("sep: other", "the monitor's input, the rest of observe"),
     ("commands", "scheduled commands, min-mass events"),
     ("observers", "recording and writers"),
     ("loop", "counting, progress, the rest of the loop"),
@@ -271,13 +277,17 @@ PROFILE_ROWS = (
 
 def profile_rows(m: dict) -> list[tuple[str, float, float]]:
     """(name, seconds, share of the wall) per PROFILE_ROWS from a :func:`profile_one` result: the
-    kernel's wall split by its stages' cycle counts (summed over both threads' aircraft), the rest
-    timed in the run loop; the last row, what no part holds (the wall less the parts)."""
+    kernel's wall split by its stages' cycle counts (summed over both threads' aircraft), the
+    separation monitor's parts timed in it, the rest timed in the run loop; the last row, what no
+    part holds (the wall less the parts)."""
     cyc = np.array(list(m["stage_cycles"].values()), dtype=float)
     kernel = m["kernel_s"]
     stage_s = kernel * cyc / cyc.sum() if cyc.sum() > 0 else np.zeros_like(cyc)
     lp = m["loop_s"]
-    secs = [*stage_s, lp["step"] - kernel, lp["monitor"], lp["commands"], lp["observers"], lp["loop"]]
+    sp = m.get("separation_s", {})
+    parts = [sp.get(k, 0.0) for k in ("losses", "events", "wake", "predicted")]
+    secs = [*stage_s, lp["step"] - kernel, *parts, lp["monitor"] - sum(parts), lp["commands"], lp["observers"],
+            lp["loop"]]
     rows = [(name, float(x), float(x) / m["wall_s"]) for (name, _), x in zip(PROFILE_ROWS, secs, strict=True)]
     rest = m["wall_s"] - sum(secs)
     return [*rows, ("unaccounted", rest, rest / m["wall_s"])]

@@ -3,6 +3,8 @@ turned into events, plus the closest approach per replication. Consumes states; 
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from numba import njit
 
@@ -74,6 +76,10 @@ class SeparationMonitor:
         self.wake = wake if wake is not None and wake.enabled else None
         #: the (leader, follower) pairs in wake infringement at the last state observed
         self.now_wake = (sep._EMPTY_I, sep._EMPTY_I)
+        #: a dict, or None: the wall seconds of each part of :meth:`observe` summed (``bench --profile``):
+        #: ``losses`` (the candidate pairs and the closest approaches), ``events`` (the losses' tracking),
+        #: ``wake``, ``predicted`` (the probe and its tracking)
+        self.timings = None
 
     def observe(self, state, ground=None) -> None:
         """Check one state. ``ground``: its (x, y, z, vx, vy, vz, h, vv, active), contiguous, if the
@@ -84,15 +90,20 @@ class SeparationMonitor:
             h, vv, active = state.h, state.vv, state.active
         else:
             x, y, z, vx, vy, vz, h, vv, active = ground
+        clock = time.perf_counter
+        c0 = clock()
         # every pair within PROXIMITY_FACTOR x the horizontal minimum and the vertical minimum
         i, j, d2, dv = self.near.near(x, y, z, h, self.rep, active)
         i, j, dh, dv = _closest(self.rep, i, j, d2, dv, self._h2, self.min_h, self.min_v)
+        c1 = clock()
         self.now_los = (i, j)
         self.tracker.update(state.t, i, j, dh, dv, "los", ids=self.ids)
+        c2 = clock()
         if self.wake is not None:
             wl, wf, wdh, wdv, _req = self.wake.pairs(state, x, y, z, h, active, self.rep, self.ids)
             self.now_wake = (wl, wf)
             self.tracker.update(state.t, wl, wf, wdh, wdv, "wake", ids=self.ids)
+        c3 = clock()
         if self.predict and state.t + 1e-9 >= self.next_probe:
             self.next_probe = state.t + self.probe_s
             pi, pj, t_cpa, pdh, pdv = sep.predicted(x, y, z, vx, vy, vz, h, vv, self.rep, active,
@@ -100,6 +111,10 @@ class SeparationMonitor:
             self.now_predicted = (pi, pj)
             self.now_predicted_t_cpa = state.t + t_cpa
             self.tracker.update(state.t, pi, pj, pdh, pdv, "predicted", ids=self.ids)
+        c4 = clock()
+        if self.timings is not None:
+            for key, secs in (("losses", c1 - c0), ("events", c2 - c1), ("wake", c3 - c2), ("predicted", c4 - c3)):
+                self.timings[key] = self.timings.get(key, 0.0) + secs
         self.t_last = state.t
 
     def emitted_since(self, mark=0):

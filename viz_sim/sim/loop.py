@@ -151,8 +151,9 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     ``until(state)``: True ends the run there, after the observers saw that state (None: never).
     ``timings`` (a dict, or None): filled with the wall seconds of each of LOOP_PARTS (the separation
     monitor with its search, the observers, the step with its Python wrapper, the commands, the rest
-    of the loop: counting, progress), and ``stepper``: the step, counting its stages' cycles
-    (:class:`viz_sim.sim.step.Stepper`: ``cycles``, ``kernel_s``).
+    of the loop: counting, progress), ``stepper``: the step, counting its stages' cycles
+    (:class:`viz_sim.sim.step.Stepper`: ``cycles``, ``kernel_s``), and ``separation``: the monitor's
+    parts (:attr:`SeparationMonitor.timings`).
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
     hold whole steps: the result holds what was simulated, marked ``interrupted`` so the caller can
@@ -163,6 +164,8 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
                                 sim.n_reps, predict, wake=wake_check(sim)) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
     advance = stepper_for(sim, profile=timings is not None)
+    if monitor is not None and timings is not None:
+        monitor.timings = {}
     clock = time.perf_counter
     spent = dict.fromkeys(LOOP_PARTS, 0.0)
     total = n_steps(sim)
@@ -214,7 +217,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
         stop.restore()
     wall = time.perf_counter() - t0
     if timings is not None:
-        timings.update(spent, stepper=advance)
+        timings.update(spent, stepper=advance, separation=monitor.timings if monitor is not None else {})
     events = merged_events(monitor.finish() if monitor is not None else np.zeros(0, EVENT_DTYPE), *mass_events)
     return RunResult(state, events, monitor.min_h if monitor else np.full(sim.n_reps, np.inf),
                      monitor.min_v if monitor else np.full(sim.n_reps, np.inf), k, ac_steps, wall,
