@@ -207,24 +207,9 @@ def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
         click.echo(json.dumps(dict(segments=rows_of(reports), types=summaries_of(reports),
                                    ranges=range_table(reports), speeds=speed_rows_of(reports)), indent=1))
         return
-    click.echo(f"{'type':<6}{'WRAP':<6}{'segment':<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
-               f"  in {'m_min':>7}{'m_max':>7} all")
-    for r in rows_of(reports):
-        diff = "-" if r["diff_pct"] is None else f"{r['diff_pct']:+.1f}"
-        inside, all_masses = ("y" if r[k] else "N" for k in ("inside", "inside_all_masses"))
-        click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r['viz_fpm'])}"
-                   f"{_num(r['wrap_mean_fpm'])}{_num(r['wrap_lo_fpm'])}{_num(r['wrap_hi_fpm'])}{diff:>7}  {inside} "
-                   f"{_num(r['viz_min_mass_fpm'])}{_num(r['viz_max_mass_fpm'])}   {all_masses}")
-    click.echo("")
-    click.echo(f"{'type':<6}{'WRAP':<6}{'segment CAS kt':<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
-               f"  in {'m_min':>7}{'m_max':>7} all")
-    for r in speed_rows_of(reports):
-        diff = "-" if r["diff_pct"] is None else f"{r['diff_pct']:+.1f}"
-        inside, all_masses = ("y" if r[k] else "N" for k in ("inside", "inside_all_masses"))
-        click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r['viz_cas_kt'])}"
-                   f"{_num(r['wrap_mean_kt'])}{_num(r['wrap_lo_kt'])}{_num(r['wrap_hi_kt'])}{diff:>7}  {inside} "
-                   f"{_num(r['viz_min_mass_kt'])}{_num(r['viz_max_mass_kt'])}   {all_masses}")
-    click.echo("")
+    for rows, title, unit in ((rows_of(reports), "segment", "fpm"), (speed_rows_of(reports), "segment CAS kt", "kt")):
+        _echo_wrap_rows(rows, title, unit)
+        click.echo("")
     click.echo(f"{'type':<6}{'m_ref kg':>9}{'Xcl ft':>8}{'WRAP':>7}{'Xdes ft':>8}{'WRAP':>7}{'reached':>8}"
                f"{'cr_init':>8}{'cr_max97':>9}{'5-25k s':>8}{'WRAP':>6}{'25-5k s':>8}{'WRAP':>6}")
     for s in summaries_of(reports):
@@ -239,6 +224,22 @@ def fleet_report_cmd(types, as_json, png_path, bada_dir) -> None:
     for r in range_table(reports):
         rng = ("-" if r["diff_min_pct"] is None else f"{r['diff_min_pct']:+.1f}..{r['diff_max_pct']:+.1f}")
         click.echo(f"{r['segment']:<19}{r['types']:>6}{rng:>18}{r['outside']:>9}{r['outside_any_mass']:>9}")
+
+
+def _echo_wrap_rows(rows, title: str, unit: str) -> None:
+    """fleet-report's table of rows against WRAP: the model's value, WRAP's mean and 95 % range, the
+    difference, inside, and at m_min and m_max (``viz_<unit>``, ``wrap_mean_<unit>``, ...)."""
+    click.echo(f"{'type':<6}{'WRAP':<6}{title:<19}{'viz':>7}{'WRAP':>7}{'lo':>7}{'hi':>7}{'diff%':>7}"
+               f"  in {'m_min':>7}{'m_max':>7} all")
+    v = {k: f"{k}_{unit}" for k in ("viz", "wrap_mean", "wrap_lo", "wrap_hi", "viz_min_mass", "viz_max_mass")}
+    if unit == "kt":
+        v["viz"] = "viz_cas_kt"
+    for r in rows:
+        diff = "-" if r["diff_pct"] is None else f"{r['diff_pct']:+.1f}"
+        inside, all_masses = ("y" if r[k] else "N" for k in ("inside", "inside_all_masses"))
+        click.echo(f"{r['type']:<6}{r['wrap_type']:<6}{r['segment']:<19}{_num(r[v['viz']])}"
+                   f"{_num(r[v['wrap_mean']])}{_num(r[v['wrap_lo']])}{_num(r[v['wrap_hi']])}{diff:>7}  {inside} "
+                   f"{_num(r[v['viz_min_mass']])}{_num(r[v['viz_max_mass']])}   {all_masses}")
 
 
 def _num(x, width: int = 7) -> str:
