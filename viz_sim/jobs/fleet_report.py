@@ -100,20 +100,10 @@ def fleet_report(bada: BadaDirectory, types=None) -> list[TypeReport]:
                                 reached_fraction(descents["ref"][j].h, e_de)])
         rows = []
         for k, seg in enumerate(CLIMB_SEGMENTS + DESCENT_SEGMENTS):
-            st = w.rates[seg]
-            lo, hi = sorted((st.lo, st.hi))
             viz = {case: float(rates[case][k]) for case in MASS_CASES}
-
-            def inside(x, lo=lo, hi=hi):
-                return bool(np.isfinite(x) and lo <= x <= hi)
-
-            rows.append(dict(
-                type=code, wrap_type=w.source, segment=seg,
-                viz_fpm=_fpm(viz["ref"]), wrap_mean_fpm=_fpm(st.mean), wrap_lo_fpm=_fpm(lo), wrap_hi_fpm=_fpm(hi),
-                diff_pct=_round(100.0 * (viz["ref"] / st.mean - 1.0)) if np.isfinite(viz["ref"]) else None,
-                inside=inside(viz["ref"]), viz_min_mass_fpm=_fpm(viz["min"]), viz_max_mass_fpm=_fpm(viz["max"]),
-                inside_all_masses=all(inside(v) for v in viz.values()), reached=_round(float(reach[k]), 3),
-            ))
+            rows.append(dict(type=code, wrap_type=w.source, segment=seg,
+                             **_against_wrap(viz, w.rates[seg], _fpm, "fpm", "viz_fpm"),
+                             reached=_round(float(reach[k]), 3)))
         speed_rows = _speed_rows(code, w, {c: descents[c][j] for c in MASS_CASES}, e_de)
         reports.append(TypeReport(
             code=code, wrap=w, masses_kg={c: float(mass[c][j]) for c in MASS_CASES}, rows=rows,
@@ -134,21 +124,26 @@ def _speed_rows(code, w: WrapType, descents: dict[str, Profile], e_de) -> list[d
     means = {c: band_means(p.t, p.h, p.cas, e_de) for c, p in descents.items()}
     rows = []
     for seg, var in SPEED_SEGMENTS.items():
-        st = w.speeds[var]
-        lo, hi = sorted((st.lo, st.hi))
         viz = {c: float(means[c][k_of[seg]]) for c in MASS_CASES}
-
-        def inside(x, lo=lo, hi=hi):
-            return bool(np.isfinite(x) and lo <= x <= hi)
-
-        rows.append(dict(
-            type=code, wrap_type=w.source, segment=seg,
-            viz_cas_kt=_kt(viz["ref"]), wrap_mean_kt=_kt(st.mean), wrap_lo_kt=_kt(lo), wrap_hi_kt=_kt(hi),
-            diff_pct=_round(100.0 * (viz["ref"] / st.mean - 1.0)) if np.isfinite(viz["ref"]) else None,
-            inside=inside(viz["ref"]), viz_min_mass_kt=_kt(viz["min"]), viz_max_mass_kt=_kt(viz["max"]),
-            inside_all_masses=all(inside(v) for v in viz.values()),
-        ))
+        rows.append(dict(type=code, wrap_type=w.source, segment=seg,
+                         **_against_wrap(viz, w.speeds[var], _kt, "kt", "viz_cas_kt")))
     return rows
+
+
+def _against_wrap(viz: dict, st, fmt, unit: str, value_key: str) -> dict:
+    """One row's cells against a WRAP statistic ``st``: the model's value at m_ref (``value_key``),
+    WRAP's mean and 95 % range, the difference (%), inside that range at m_ref and at every mass
+    (``viz``: per MASS_CASES, SI), the values at m_min and m_max; ``fmt`` rounds to ``unit``."""
+    lo, hi = sorted((st.lo, st.hi))
+
+    def inside(x):
+        return bool(np.isfinite(x) and lo <= x <= hi)
+
+    return {value_key: fmt(viz["ref"]), f"wrap_mean_{unit}": fmt(st.mean), f"wrap_lo_{unit}": fmt(lo),
+            f"wrap_hi_{unit}": fmt(hi),
+            "diff_pct": _round(100.0 * (viz["ref"] / st.mean - 1.0)) if np.isfinite(viz["ref"]) else None,
+            "inside": inside(viz["ref"]), f"viz_min_mass_{unit}": fmt(viz["min"]),
+            f"viz_max_mass_{unit}": fmt(viz["max"]), "inside_all_masses": all(inside(v) for v in viz.values())}
 
 
 def _summary(code, w: WrapType, climb: Profile, descent: Profile, e_cl, e_de, h_x_cl, h_x_des, h_max, masses):
