@@ -41,3 +41,16 @@ def test_import_points_numba_at_the_source_folder(tmp_path):
 def test_a_users_numba_cache_dir_is_left_alone(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "mine")}
     assert _cache_dir_seen(env) == [str(tmp_path / "mine")] * 2
+
+
+def test_an_array_wrappers_loop_compiles_once_not_once_a_process(tmp_path):
+    # (the generated elementwise loops were compiled in every process: ~0.3 s each on every run)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["VIZ_SIM_CACHE_DIR"] = str(tmp_path)
+    code = ("import numpy as np; from viz_sim.physics import atmosphere as atm, jit; "
+            "p = atm.pressure(np.array([0.0, 11000.0])); loop = jit._LOOPS[(atm.pressure_s, 1, 1)]; "
+            "print(loop.stats.cache_hits.get(loop.signatures[0], 0), round(p[0]))")
+    runs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+            .stdout.split() for _ in range(2)]
+    assert runs == [["0", "101325"], ["1", "101325"]]
+    assert len(list((tmp_path / "numba" / numba_cache.source_key() / "loops").glob("loop_*.py"))) == 1

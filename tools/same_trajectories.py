@@ -55,6 +55,9 @@ def main() -> int:
     differ = 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        for sub in folder.iterdir():  # (the scenarios' relative paths: weather files, tracks)
+            if sub.is_dir():
+                (tmp / sub.name).symlink_to(sub.resolve())
         for scn in sorted(folder.glob("*.yaml")):
             text = scn.read_text()
             (tmp / "old.yaml").write_text(text)

@@ -10,6 +10,12 @@ debugger): :func:`jit` then returns the function itself and :func:`elementwise` 
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
+import os
+import sys
+from pathlib import Path
+
 import numpy as np
 from numba import config, njit
 
@@ -35,12 +41,41 @@ def jit(fn=None, *, inline: str = "never", parallel: bool = False):
 _LOOPS: dict = {}
 
 
-def _loop(fn, n_in: int, n_out: int):
-    """A compiled loop ``loop(a0..a{n-1}, o0..o{m-1})`` calling ``fn`` elementwise on 1-D arrays.
+def _compiled_loop(fn, src: str):
+    """The function ``loop`` of the generated source ``src`` (which calls ``fn``), compiled.
 
-    Built from source once per (function, arity): numba cannot cache such generated functions on
-    disk, so each array wrapper compiles on its first call in a process (the step never uses them).
+    numba caches on disk only functions of a source file, so the source is written as a module
+    beside numba's cache (in its folder, which is keyed by the package's source: never stale) that
+    imports ``fn`` by name; then a loop compiles once, not once a process. Functions that are not
+    module-level (or with ``NUMBA_DISABLE_JIT``) get the loop built in memory, compiled per process.
     """
+    scope = {"fn": fn}
+    py = getattr(fn, "py_func", fn)
+    folder = config.CACHE_DIR
+    named = folder and "<locals>" not in py.__qualname__ and getattr(sys.modules.get(py.__module__), py.__name__,
+                                                                     None) is fn
+    if config.DISABLE_JIT or not named:
+        exec(src, scope)  # noqa: S102 - generated from the arity only
+        return scope["loop"] if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(scope["loop"])
+    text = (f"from numba import njit\nfrom {py.__module__} import {py.__name__} as fn\n\n\n"
+            f"@njit(cache=True, error_model='numpy', fastmath=set({sorted(FAST)!r}))\n{src}")
+    name = "loop_" + hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = Path(folder) / "loops" / f"{name}.py"
+    if not path.exists() or path.read_text() != text:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")  # (atomic: processes may write it at once)
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(f"viz_sim_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # (numba's cache finds a function's globals through its module)
+    spec.loader.exec_module(module)
+    return module.loop
+
+
+def _loop(fn, n_in: int, n_out: int):
+    """A compiled loop ``loop(a0..a{n-1}, o0..o{m-1})`` calling ``fn`` elementwise on 1-D arrays,
+    built from source once per (function, arity) (:func:`_compiled_loop`: cached on disk)."""
     key = (fn, n_in, n_out)
     if key not in _LOOPS:
         args = ", ".join(f"a{k}" for k in range(n_in))
@@ -48,11 +83,7 @@ def _loop(fn, n_in: int, n_out: int):
         call = f"fn({', '.join(f'a{k}[i]' for k in range(n_in))})"
         body = (f"        r = {call}\n" + "".join(f"        o{k}[i] = r[{k}]\n" for k in range(n_out))
                 if n_out > 1 else f"        o0[i] = {call}\n")
-        src = f"def loop({args}, {outs}):\n    for i in range(a0.size):\n{body}"
-        scope = {"fn": fn}
-        exec(src, scope)  # noqa: S102 - generated from the arity only
-        loop = scope["loop"]
-        _LOOPS[key] = loop if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(loop)
+        _LOOPS[key] = _compiled_loop(fn, f"def loop({args}, {outs}):\n    for i in range(a0.size):\n{body}")
     return _LOOPS[key]
 
 
@@ -95,11 +126,7 @@ def _row_loop(fn, n_in: int, n_out: int, with_glob: bool):
         call = f"fn({head}, {', '.join(f'a{k}[i]' for k in range(n_in))})"
         body = (f"        r = {call}\n" + "".join(f"        o{k}[i] = r[{k}]\n" for k in range(n_out))
                 if n_out > 1 else f"        o0[i] = {call}\n")
-        src = (f"def loop(co, gv, {args}, {outs}):\n    for i in range(o0.size):\n{body}")
-        scope = {"fn": fn}
-        exec(src, scope)  # noqa: S102 - generated from the arity only
-        loop = scope["loop"]
-        _LOOPS[key] = loop if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(loop)
+        _LOOPS[key] = _compiled_loop(fn, f"def loop(co, gv, {args}, {outs}):\n    for i in range(o0.size):\n{body}")
     return _LOOPS[key]
 
 

@@ -104,7 +104,8 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     ``minimum_m`` ((n_rwy, K, K) leader x follower wake minima, m, 0: none), ``thr_xyz`` and
     ``course_xyz`` ((n_rwy, 3): the threshold's ground ECEF point and the final course's unit
     vector there). Returns (leader, follower, d_h, d_v, required) of the infringing pairs."""
-    rwy = np.asarray(rwy, np.int64)
+    # (contiguous copies: one compiled specialisation of _pairs_sorted, whatever the layout given)
+    rwy = np.ascontiguousarray(rwy, np.int64)
     ok = np.asarray(on_final, bool) & (rwy >= 0)
     if ok.any():
         ok &= np.asarray(scheme)[np.maximum(rwy, 0)] >= 0
@@ -118,9 +119,9 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     order = idx[np.lexsort((to_go[idx], rwy[idx], rep[idx]))]
     minimum_m = np.ascontiguousarray(minimum_m, np.float64)
     reach = minimum_m.reshape(len(minimum_m), -1).max(axis=1) if minimum_m.size else np.zeros(len(minimum_m))
-    return _pairs_sorted(order, rep, rwy, to_go, np.asarray(h, np.float64), np.asarray(x, np.float64),
-                         np.asarray(y, np.float64), np.asarray(z, np.float64), np.asarray(cat, np.int64),
-                         np.asarray(scheme, np.int64), minimum_m, reach, float(below_m))
+    c = np.ascontiguousarray
+    return _pairs_sorted(order, c(rep, np.int64), rwy, to_go, c(h, np.float64), c(x, np.float64), c(y, np.float64),
+                         c(z, np.float64), c(cat, np.int64), c(scheme, np.int64), minimum_m, reach, float(below_m))
 
 
 class WakeCheck:

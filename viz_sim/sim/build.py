@@ -22,6 +22,7 @@ from viz_sim.scenario.schema import Scenario
 from viz_sim.scenario.weather import MARGIN_DEG as WEATHER_MARGIN_DEG
 from viz_sim.scenario.weather import WeatherNeed, read_weather
 from viz_sim.sim import commands as cmd
+from viz_sim.sim import warm
 from viz_sim.sim.guidance import APPROACH_DIRECT, APPROACH_GLIDE_PATH
 from viz_sim.sim.state import (
     APPROACH,
@@ -143,6 +144,7 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
           weather: WeatherGrid | None = None) -> Simulation:
     """Instantiate the scenario's flights for ``n_reps`` identical replications. ``weather``: the
     scenario's weather file as read already (else it is read here, if the scenario has one)."""
+    warm.start()  # (on a first run, the separation kernels compile in a second process meanwhile)
     glob = GlobalValues.from_gpf(bada.gpf)
     decl = declination_grid(scn) if decl is None else decl
     flights = scn.flights

@@ -16,7 +16,7 @@ import numpy as np
 from viz_sim.separation.monitor import SeparationMonitor
 from viz_sim.separation.search import EVENT_DTYPE
 from viz_sim.separation.wake import SCHEME_COLUMN, WakeCheck
-from viz_sim.sim import commands
+from viz_sim.sim import commands, warm
 from viz_sim.sim.build import Simulation
 from viz_sim.sim.state import APPROACH
 from viz_sim.sim.step import GACTIVE
@@ -177,6 +177,9 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     stop = _DeferredInterrupt()
     mass_min = np.asarray(sim.setup.coef.mass_min)
     mass_events = []
+    if monitor is not None:  # (a first run: the step compiles here while the separation compiles aside)
+        advance.compile(state)
+        warm.wait()
     try:
         state = commands.apply(state, table, -np.inf, 0.0)
         for k in range(total + 1):

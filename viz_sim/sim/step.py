@@ -136,7 +136,7 @@ STAGES = ("air", "guidance", "speed", "vertical", "fuel", "position", "not_flyin
 S_AIR, S_GUIDANCE, S_SPEED, S_VERTICAL, S_FUEL, S_POSITION, S_IDLE = range(len(STAGES))
 
 
-@jit(inline="always")
+@jit(inline="always")  # (a few instructions, called with constants)
 def _lap(on, prof, i, stage, c0):
     """With ``on``: the cycles since ``c0`` added to aircraft i's ``stage``; the counter now."""
     if not on:
@@ -178,25 +178,25 @@ def empty_cache(n: int) -> np.ndarray:
     return out
 
 
-@jit(inline="always")
+@jit
 def _write_monitored(g, so, i):
     g[GH, i], g[GVV, i] = so[i].h, so[i].vv
     g[GACTIVE, i] = 1.0 if (so[i].spawned and so[i].phase != LANDED) else 0.0
 
 
-@jit(inline="always")
+@jit
 def _write(g, i, sp, cp, sl, cl, v_n, v_e):
     x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@jit(inline="always")
+@jit
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@jit(inline="always")
+@jit
 def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, av_mag, vv_app, dt,
                          bada_vertical):
     """The paper's flip-flop of the vertical source, Eq. 11-12 and the level-off:
@@ -292,7 +292,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     return bad, hits, outside
 
 
-@jit(inline="always")
+@jit
 def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
     """Aircraft i's air at the start of its step: ``(pressure, wind east, wind north, the weather's
     deviation from ISA, outside the weather)`` (zeros without weather). The pressure and the
@@ -321,7 +321,7 @@ def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
     return p_h, u, v, dev, out_h or out_t or cache[i].wx_out != 0.0
 
 
-@jit(inline="always")
+@jit
 def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c):
     """One aircraft's step (see :func:`step_kernel`); ``air``: its :func:`air_s`. Returns 1 if it
     left the declination grid, plus 2 if it reached the minimum mass, plus 4 if it was outside the
@@ -564,13 +564,26 @@ class Stepper:
         self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
         self.weather_outside = 0  # aircraft-steps flown outside the weather grid (on its edge values), so far
 
-    def __call__(self, state: FleetState) -> FleetState:
+    def _args(self, state: FleetState):
         out = records(STATE_DTYPE, len(state.lat), zero=False)
         ground = np.empty((len(GROUND_ROWS), len(state.lat)))
+        return (state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec, self.wx,
+                self.settings, self.cache, self.nodes, ground, self.cycles)
+
+    def compile(self, state: FleetState) -> None:
+        """Compile (or load from numba's cache) the step for this fleet's argument types, flying nothing:
+        the run loop does it before its first separation check, while the separation kernels compile
+        in a second process (:mod:`viz_sim.separation.warm`)."""
+        if hasattr(step_kernel, "compile"):  # (not under NUMBA_DISABLE_JIT)
+            from numba import typeof
+
+            step_kernel.compile(tuple(typeof(a) for a in self._args(state)))
+
+    def __call__(self, state: FleetState) -> FleetState:
+        args = self._args(state)
+        out, ground = args[2], args[13]
         t0 = time.perf_counter() if self.settings.profile else 0.0
-        bad, self.min_mass_hits, outside = step_kernel(state.t, state.records(), out, self.ac, self.co, self.gv,
-                                                       self.route, self.rwy, self.dec, self.wx, self.settings,
-                                                       self.cache, self.nodes, ground, self.cycles)
+        bad, self.min_mass_hits, outside = step_kernel(*args)
         if self.settings.profile:
             self.kernel_s += time.perf_counter() - t0
         self.weather_outside += outside

@@ -1,0 +1,114 @@
+"""The separation kernels compiled ahead, in a second process, while this one compiles the step.
+
+On a first run (numba's cache empty for this source: after an install or an edit) compiling is
+most of the wall time, and numba compiles on one core under one lock. The step and the separation
+search are independent sets of kernels, so :func:`start` (called as a simulation is built) launches
+``python -m viz_sim.sim.warm``: that process flies the separation monitor over a small synthetic
+encounter (losses, their ends, predicted conflicts, wake pairs on final: every kernel a run calls,
+with the argument types a run passes) and so writes those kernels to the shared disk cache, while
+this process compiles the step. :func:`wait` (called by the run loop before its first separation
+check) waits for it, and the monitor then loads what it wrote instead of compiling it again.
+
+Nothing here changes a result: it only decides which process compiles a kernel first. With the
+cache warm, or numba's caching or compiling off, :func:`start` does nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+#: the last kernel the synthetic encounter compiles: once it is in the cache, the rest are too
+SENTINEL = "search._predicted_kernel-"
+#: the longest the run loop waits for the other process (s); then it compiles what is missing itself
+WAIT_S = 180.0
+
+_started: list = []  # (this process's one warming process, if any)
+
+
+def cached(folder: str | None = None) -> bool:
+    """Whether numba's cache folder already holds the separation kernels (their sentinel's index)."""
+    from numba import config
+
+    folder = folder or config.CACHE_DIR
+    return bool(folder) and any(Path(folder).rglob(f"{SENTINEL}*.nbi"))
+
+
+def start() -> subprocess.Popen | None:
+    """Launch the warming process once per process, if numba compiles and caches and the cache lacks
+    the separation kernels; returns it (or None)."""
+    from numba import config
+
+    if _started:
+        return _started[0]
+    proc = None
+    if not config.DISABLE_JIT and config.CACHE_DIR and not cached(config.CACHE_DIR) \
+            and not os.environ.get("VIZ_SIM_NO_WARM"):
+        env = {**os.environ, "NUMBA_CACHE_DIR": config.CACHE_DIR, "VIZ_SIM_NO_WARM": "1"}
+        try:
+            proc = subprocess.Popen([sys.executable, "-m", "viz_sim.sim.warm"], env=env,
+                                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL)
+        except OSError:  # (no second process: this one compiles everything, as without warming)
+            proc = None
+    _started.append(proc)
+    return proc
+
+
+def wait(timeout_s: float = WAIT_S) -> None:
+    """Wait for this process's warming process, if one runs (at most ``timeout_s``)."""
+    proc = _started[0] if _started else None
+    if proc is not None and proc.poll() is None:
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            pass
+
+
+def encounter(monitor, state, steps: int = 40, dt_s: float = 1.0) -> None:
+    """Fly ``monitor`` over a synthetic encounter: two head-on pairs at one level on final
+    (``state``: its phase and runway), closing at 500 m/s from 12 km apart (a predicted conflict, a
+    loss of separation and its end, wake pairs), and one aircraft not flying. The inputs come in
+    both of the forms the run loop hands over: rows of the step's output array, and the altitudes,
+    Vv and flying flags of the state itself (after a command replaced it)."""
+    n = len(state.lat)
+    g = np.zeros((9, n))
+    g[0] = 6_371_000.0
+    g[1, :4] = [-6_000.0, 6_000.0, 50_000.0 - 6_000.0, 50_000.0 + 6_000.0]
+    g[4, :4] = [250.0, -250.0, 250.0, -250.0]
+    g[6], g[8, :4] = 10_000.0, 1.0
+    for k in range(steps):
+        rows = g.copy()
+        rows[1] += rows[4] * k * dt_s
+        st = dataclasses.replace(state, t=k * dt_s)
+        own = (*rows[:6], state.h, state.vv, state.active) if k % 2 else (*rows[:8], rows[8] != 0.0)
+        monitor.observe(st, own)
+    monitor.finish()
+
+
+def main() -> int:
+    from viz_sim import units
+    from viz_sim.scenario.schema import Separation
+    from viz_sim.separation.monitor import SeparationMonitor
+    from viz_sim.separation.wake import WakeCheck
+    from viz_sim.sim.state import APPROACH, STATE_DTYPE, FleetState, records
+
+    n = 5
+    rec = records(STATE_DTYPE, n)
+    rec.h, rec.phase, rec.rwy, rec.spawned[:4] = 10_000.0, APPROACH, 0, True
+    state = FleetState.from_records(0.0, rec)
+    minimum = np.full((1, 6, 6), units.nm_to_m(4.0))
+    wake = WakeCheck(np.zeros((n, 2), np.int64), np.zeros(1, np.int64), minimum, np.zeros(1), np.zeros(1),
+                     np.full(1, 0.5 * np.pi), APPROACH)
+    sep = Separation(units.nm_to_m(5.0), 1000.0 * units.FT, 300.0)
+    encounter(SeparationMonitor(sep, np.zeros(n, np.int64), np.arange(n), 1, wake=wake), state)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
