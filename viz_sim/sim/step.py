@@ -153,9 +153,11 @@ def weather_table(cfg) -> WeatherTable:
 
 #: per aircraft, kept between steps: the pressure (and the weather's levels) of an unchanged h, the
 #: air data of an unchanged (h, CAS, dT_ISA), the scheduled speed of an unchanged (h, schedule
-#: phase), and the sines and cosines of the position (the next step's come from these by angle
-#: addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding). NaN keys (never equal) force
-#: the computation.
+#: phase), the sines and cosines of the position (the next step's come from these by angle
+#: addition: a step moves ~1e-5 rad, each adds ~1e-16 of rounding), and the monitor's ECEF input of
+#: an aircraft not flying (not yet spawned, or landed: its position and velocity are frozen, and in
+#: an arrival stream most aircraft are, most of the time). NaN keys (never equal) force the
+#: computation.
 CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
     "h", "p",  # the pressure at h
     "wx_k", "wx_w", "wx_out",  # the weather's levels around h: the lower one's index, the weight, 1.0 if outside
@@ -164,7 +166,9 @@ CACHE_DTYPE = np.dtype([(k, np.float64) for k in (
     "tas", "dtas", "d2tas", "dtas_dcas",
     "sched_h", "sched_phase",  # keys of the scheduled speed below
     "sched_held", "sched_cas",  # 1.0 if the schedule holds a Mach; the CAS it holds
-    "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon")], align=True)
+    "lat", "sin_lat", "cos_lat", "lon", "sin_lon", "cos_lon",
+    "idle_lat", "idle_lon", "idle_track", "idle_gs",  # keys of the ground ECEF below, of an aircraft not flying
+    "idle_x", "idle_y", "idle_z", "idle_vx", "idle_vy", "idle_vz")], align=True)
 #: the separation monitor's input, one row of a (9, n) array per quantity, so that each is a
 #: contiguous column the searches take as it is (no copy per step): ground position and ground
 #: velocity in ECEF (m, m/s), and of the new state its pressure altitude, Vv and 1.0 where flying
@@ -194,6 +198,20 @@ def _write(g, i, sp, cp, sl, cl, v_n, v_e):
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
+
+
+@jit
+def _write_idle(g, cache, i, lat, lon, track, gs):
+    """:func:`_write_ground` of an aircraft not flying, from ``cache`` while its frozen
+    (lat, lon, track, gs) are those it was computed of (the same values: computed once)."""
+    if not (lat == cache[i].idle_lat and lon == cache[i].idle_lon and track == cache[i].idle_track
+            and gs == cache[i].idle_gs):
+        x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
+        cache[i].idle_lat, cache[i].idle_lon, cache[i].idle_track, cache[i].idle_gs = lat, lon, track, gs
+        cache[i].idle_x, cache[i].idle_y, cache[i].idle_z = x, y, z
+        cache[i].idle_vx, cache[i].idle_vy, cache[i].idle_vz = vx, vy, vz
+    g[GX, i], g[GY, i], g[GZ, i] = cache[i].idle_x, cache[i].idle_y, cache[i].idle_z
+    g[GVX, i], g[GVY, i], g[GVZ, i] = cache[i].idle_vx, cache[i].idle_vy, cache[i].idle_vz
 
 
 @jit
@@ -342,7 +360,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
         if phase == LANDED:
             so[i].fuel_flow = 0.0
-        _write_ground(ground, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
+        _write_idle(ground, cache, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
         _write_monitored(ground, so, i)
         _lap(on, prof, i, S_IDLE, c)
         return 0
