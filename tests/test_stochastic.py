@@ -424,3 +424,20 @@ def test_dist_validates_when_built_directly(args):
         Dist(*args)
     with pytest.raises(ValueError, match="zero probability"):
         dataclasses.replace(PRESETS["paper_climb_vv"], lo=7000.0)
+
+
+def test_bounds_that_plainly_hold_probability_hold_some_by_scipy_too():
+    # (the shortcut that spares the scipy import when loading a scenario must never pass bounds the
+    # full check, scipy's cdf, would refuse)
+    from viz_sim.scenario import stochastic as st
+
+    cases = []
+    for sd in (1e-3, 1.0, 1e6):
+        for lo_z, hi_z in ((-2, 2), (0, 1e-6), (-1e-6, 0), (0, 40), (-40, 0), (1e-6, 2), (-3, -1e-9), (0, 5e-7)):
+            cases.append(("normal", {"mean": 7.0, "sd": sd}, 7.0 + lo_z * sd, 7.0 + hi_z * sd))
+    for lo, hi in ((0, 1), (0.999999, 5), (0.9999995, 2), (-3, 1e-6), (-3, 5e-7), (0.5, 0.5 + 1e-6), (-5, 5)):
+        cases.append(("uniform", {"low": 0.0, "high": 1.0}, lo, hi))
+    clear = [c for c in cases if st._clearly_held(*c)]
+    assert 10 < len(clear) < len(cases)  # (both answers occur)
+    for family, p, a, b in clear:
+        assert st._mass(st._scipy(family, p), a, b) > 0, (family, p, a, b)

@@ -97,6 +97,21 @@ def _mass(frozen, lo: float, hi: float) -> float:
     return float(max(frozen.cdf(hi) - frozen.cdf(lo), frozen.sf(lo) - frozen.sf(hi)))
 
 
+#: bounds this wide (relative to the spread) around the centre hold a probability scipy computes > 0
+_CLEAR_WIDTH = 1e-6
+
+
+def _clearly_held(family: str, p: Mapping[str, float], a: float, b: float) -> bool:
+    """Whether [a, b] plainly holds some probability: a normal's bounds around its mean, a uniform's
+    overlapping its range, each over at least a millionth of its spread (there the mass is at
+    least ~4e-7: the full check gives the same answer)."""
+    if family == "normal":
+        return a <= p["mean"] <= b and b - a >= _CLEAR_WIDTH * p["sd"]
+    if family == "uniform":
+        return min(b, p["high"]) - max(a, p["low"]) >= _CLEAR_WIDTH * (p["high"] - p["low"])
+    return False
+
+
 def problem(family: str, p: Mapping[str, float], lo: float | None, hi: float | None, unit: str = "") -> str | None:
     """What is wrong with a (family, params, bounds), or None. Keys and types are already right
     (the reader checked them): ``sd`` > 0, ``low`` < ``high``, ``min`` < ``max``, bounds that hold
@@ -117,6 +132,8 @@ def problem(family: str, p: Mapping[str, float], lo: float | None, hi: float | N
     b = math.inf if hi is None else hi
     if family == "constant":
         mass = 1.0 if a <= p["value"] <= b else 0.0
+    elif _clearly_held(family, p, a, b):
+        mass = 1.0  # (some of it, surely: scipy, a second's import, need not say how much)
     else:
         mass = _mass(_scipy(family, p), a, b)
     if not mass > 0:
