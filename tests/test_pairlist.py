@@ -73,6 +73,7 @@ def test_pair_list_equals_fresh_search_every_step():
         fleet.step()
     assert total > 1000  # the configuration exercises the search
     assert 1 < lst.builds < n_steps / 3  # the list is reused, and rebuilt when it must be
+    assert lst.adds > 0  # (and aircraft that appeared were taken in without a rebuild)
 
 
 def test_bad_reaches_rejected():

@@ -4,9 +4,12 @@ A fresh pair search (:func:`viz_sim.separation.search.pairs_within`) hashes ever
 neighbour cells; between two steps the aircraft move a few hundred metres, so the same candidates
 serve many steps. A list built with reach ``R + skin`` holds every pair that is closer than ``R``
 *now*, as long as no aircraft has moved more than ``skin / 2`` since the build (triangle inequality:
-``d_now >= d_build - |move_i| - |move_j|``, for the ECEF chord as for the altitude difference) and no
-aircraft has become active since. It is rebuilt as soon as either fails, so the pairs found are
-exactly those of a fresh search at every step (the neighbour list of molecular dynamics; Verlet 1967).
+``d_now >= d_build - |move_i| - |move_j|``, for the ECEF chord as for the altitude difference). It is
+rebuilt as soon as that fails, so the pairs found are exactly those of a fresh search at every step
+(the neighbour list of molecular dynamics; Verlet 1967). An aircraft that becomes active (a spawn:
+in an arrival stream or a Monte Carlo batch, one somewhere nearly every step) joins the build with
+its position now as its reference and its pairs with every aircraft within the list's reach of their
+references, which keeps the same guarantee without a rebuild.
 
 The monitor keeps one for the losses of separation and the closest-approach tracking (reach three
 horizontal minima and one vertical minimum). The predicted-conflict probe does not use one: its reach
@@ -27,19 +30,78 @@ from viz_sim.separation.search import _EMPTY_F, _EMPTY_I, TOL_M
 _EPS_M = 1e-3
 #: pairs per parallel chunk of a list evaluation
 _CHUNK = 4096
+#: aircraft that appeared since the build are added to the list (each checked against every
+#: aircraft) while that is at most this many checks; more, and the list is rebuilt
+APPEAR_CHECKS = 2_000_000
 
 
 @njit(cache=True)
-def _stale(x, y, z, alt, xb, yb, zb, altb, active, active_b, lim_h2, lim_v):
-    """True if an aircraft became active, or moved more than the limits, since the build."""
+def _appeared(x, y, z, alt, xb, yb, zb, altb, active, active_b, lim_h2, lim_v):
+    """The aircraft that became active since the build, or None (-1 in a one-element array) if
+    one of the others moved more than the limits (the list must then be rebuilt)."""
+    n = 0
     for k in range(x.shape[0]):
         if active[k]:
             if not active_b[k]:
-                return True
+                n += 1
+                continue
             dx, dy, dz = x[k] - xb[k], y[k] - yb[k], z[k] - zb[k]
             if dx * dx + dy * dy + dz * dz > lim_h2 or abs(alt[k] - altb[k]) > lim_v:
-                return True
-    return False
+                return np.full(1, -1, np.int64)
+    out = np.empty(n, np.int64)
+    m = 0
+    for k in range(x.shape[0]):
+        if active[k] and not active_b[k]:
+            out[m] = k
+            m += 1
+    return out
+
+
+@njit(cache=True)
+def _add_appeared(new, x, y, z, alt, rep, xb, yb, zb, altb, active_b, reach_h2, reach_v):
+    """Take the aircraft ``new`` into the list's build (their reference positions: now) and return
+    their candidate pairs (i, j): each with every aircraft of its replication in the build within
+    the list's reaches of the references, so that the list holds what a build now would need
+    (the triangle inequality then holds from each aircraft's own reference, as for the others)."""
+    for k in new:
+        xb[k], yb[k], zb[k], altb[k], active_b[k] = x[k], y[k], z[k], alt[k], True
+    cap = 16
+    oi = np.empty(cap, np.int64)
+    oj = np.empty(cap, np.int64)
+    m = 0
+    for q in range(new.shape[0]):
+        k = new[q]
+        for j in range(x.shape[0]):
+            if j == k or not active_b[j] or rep[j] != rep[k]:
+                continue
+            if j < k and _is_in(new, q, j):  # (a pair of two new ones: taken once, from the later)
+                continue
+            if abs(altb[j] - altb[k]) > reach_v:
+                continue
+            dx, dy, dz = xb[j] - xb[k], yb[j] - yb[k], zb[j] - zb[k]
+            if dx * dx + dy * dy + dz * dz > reach_h2:
+                continue
+            if m == cap:
+                cap *= 2
+                oi2, oj2 = np.empty(cap, np.int64), np.empty(cap, np.int64)
+                oi2[:m], oj2[:m] = oi[:m], oj[:m]
+                oi, oj = oi2, oj2
+            oi[m], oj[m] = k, j
+            m += 1
+    return oi[:m], oj[:m]
+
+
+@njit(cache=True)
+def _is_in(new, q, j):
+    """Whether j is one of new[:q] (sorted)."""
+    lo, hi = 0, q
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if new[mid] < j:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo < q and new[lo] == j
 
 
 @njit(cache=True, parallel=True)
@@ -99,6 +161,7 @@ class PairList:
         self.reach_h, self.reach_v = float(reach_h_m), float(reach_v_m)
         self.skin_h, self.skin_v = float(skin_h_m), float(skin_v_m)
         self.builds = 0
+        self.adds = 0  # (aircraft that appeared, added to the list without a rebuild)
         self._list = None
         self._cache = {}
 
@@ -113,8 +176,15 @@ class PairList:
         lst = self._list
         if lst is not None and x.shape == lst[2].shape:
             lim_h2, lim_v = self._limits()
-            if not _stale(x, y, z, alt, *lst[2:6], active, lst[6], lim_h2, lim_v):
+            new = _appeared(x, y, z, alt, *lst[2:6], active, lst[6], lim_h2, lim_v)
+            if new.size == 0:
                 return lst[0], lst[1]
+            if new[0] >= 0 and new.size * x.size <= APPEAR_CHECKS:  # (spawns: added, not rebuilt)
+                ai, aj = _add_appeared(new, x, y, z, alt, np.ascontiguousarray(rep, np.int64), *lst[2:7],
+                                       (self.reach_h + self.skin_h) ** 2, self.reach_v + self.skin_v)
+                self._list = (np.concatenate((lst[0], ai)), np.concatenate((lst[1], aj)), *lst[2:])
+                self.adds += 1
+                return self._list[0], self._list[1]
         ci, cj, _d2, _dv = sep.pairs_within(x, y, z, alt, rep, active, self.reach_h + self.skin_h,
                                             self.reach_v + self.skin_v, cache=self._cache)
         self._list = (np.ascontiguousarray(ci), np.ascontiguousarray(cj), x.copy(), y.copy(), z.copy(),

@@ -73,9 +73,9 @@ def wait(timeout_s: float = WAIT_S) -> None:
 def encounter(monitor, state, steps: int = 40, dt_s: float = 1.0) -> None:
     """Fly ``monitor`` over a synthetic encounter: two head-on pairs at one level on final
     (``state``: its phase and runway), closing at 500 m/s from 12 km apart (a predicted conflict, a
-    loss of separation and its end, wake pairs), and one aircraft not flying. The inputs come in
-    both of the forms the run loop hands over: rows of the step's output array, and the altitudes,
-    Vv and flying flags of the state itself (after a command replaced it)."""
+    loss of separation and its end, wake pairs), and one aircraft that spawns half-way. The inputs
+    come in both of the forms the run loop hands over: rows of the step's output array, and the
+    altitudes, Vv and flying flags of the state itself (after a command replaced it)."""
     n = len(state.lat)
     g = np.zeros((9, n))
     g[0] = 6_371_000.0
@@ -85,6 +85,7 @@ def encounter(monitor, state, steps: int = 40, dt_s: float = 1.0) -> None:
     for k in range(steps):
         rows = g.copy()
         rows[1] += rows[4] * k * dt_s
+        rows[8, 4] = 1.0 if k >= steps // 2 else 0.0  # (a spawn: the pair list takes it in)
         st = dataclasses.replace(state, t=k * dt_s)
         own = (*rows[:6], state.h, state.vv, state.active) if k % 2 else (*rows[:8], rows[8] != 0.0)
         monitor.observe(st, own)
