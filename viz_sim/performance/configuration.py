@@ -12,20 +12,20 @@ from viz_sim.physics.jit import jit, per_aircraft
 TEN_KT = 10.0 * units.KT
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def stall_speed_s(co, i, config, mass):
     """Stall CAS at the actual mass: V_stall,ref sqrt(m / m_ref) (BADA 3.5-2)."""
     return co[i].vstall[config] * math.sqrt(mass / co[i].mass_ref)
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def clean_min_cas_s(co, gv, i, mass):
     """The least CAS that keeps the clean configuration below H_max_AP: V_min,CR + 10 kt, with
     V_min = C_v_min V_stall (BADA 3.5-1, 3.5-2); slower takes the approach configuration."""
     return gv.c_v_min * stall_speed_s(co, i, CR, mass) + TEN_KT
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     """Configuration code (BADA 3 user manual 3.5, "aerodynamic configuration").
 
@@ -45,7 +45,7 @@ def configuration_s(co, gv, i, phase, h_agl, cas, mass):
     return CR
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def max_altitude_s(co, i, mass, dti):
     """Maximum altitude (BADA 3.5-4): min(h_MO, h_max + G_t (dT - Ctc4) + G_w (m_max - m))."""
     if co[i].hmax <= 0.0:

@@ -8,7 +8,7 @@ from viz_sim.physics.atmosphere import G0
 from viz_sim.physics.jit import jit, per_aircraft
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def drag_s(co, i, config, mass, rho, tas, drho_dh, dtas_dh, bank):
     """Drag D = C_D rho V^2 S / 2 (paper Eq. 5) and dD/dh along the path, N and N/m.
 

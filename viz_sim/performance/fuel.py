@@ -19,7 +19,7 @@ def co2_kg(fuel_kg):
     return CO2_PER_KG_FUEL * fuel_kg
 
 
-@jit
+@jit(inline="always")
 def nominal_flow_s(co, i, tas, thrust):
     """Nominal fuel flow (BADA 3.9-1..3.9-3), kg/s: jets ``eta T`` with the thrust-specific
     consumption ``eta = Cf1 (1 + V_kt/Cf2)`` kg/(min kN); turboprops ``eta = Cf1 (1 - V_kt/Cf2)
@@ -35,7 +35,7 @@ def nominal_flow_s(co, i, tas, thrust):
     return eta * (max(thrust, 0.0) / 1000.0) * KG_MIN
 
 
-@jit
+@jit(inline="always")
 def minimum_flow_s(co, i, h):
     """Minimum (idle descent) fuel flow (BADA 3.9-4, 3.9-5), kg/s: ``Cf3 (1 - Hp/Cf4)`` for jets and
     turboprops (never below 0), ``Cf3`` for pistons."""
@@ -44,7 +44,7 @@ def minimum_flow_s(co, i, h):
     return max(co[i].cf3 * (1.0 - h / co[i].cf4), 0.0) * KG_MIN
 
 
-@jit
+@jit(inline="always")
 def fuel_flow_s(co, i, phase, config, h, tas, thrust):
     """Fuel flow of the phase (BADA 3.9-6..3.9-8), kg/s, at the thrust the aircraft flies.
 

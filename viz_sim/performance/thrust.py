@@ -12,13 +12,13 @@ from viz_sim.performance.codes import AP, DESCENT, JET, LD, TURBOPROP
 from viz_sim.physics.jit import jit, per_aircraft
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def temperature_factor_s(co, i, dti):
     """BADA 3.7-4/3.7-5: ``1 - Ctc5 (dT_ISA - Ctc4)``, the correction limited to [0, 0.4]."""
     return 1.0 - min(max(max(co[i].ctc5, 0.0) * (dti - co[i].ctc4), 0.0), 0.4)
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def max_climb_s(co, i, h, tas, dtas, dti):
     """Maximum climb thrust and d/dh, N and N/m (paper Eq. 4 for jets; BADA 3.7-1..3.7-3).
 
@@ -41,7 +41,7 @@ def max_climb_s(co, i, h, tas, dtas, dti):
     return thr * k, dthr * k
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def descent_ratio_s(co, i, h, config):
     """Descent (idle) thrust as a fraction of max climb thrust (BADA 3.7-9..3.7-12).
 
@@ -57,7 +57,7 @@ def descent_ratio_s(co, i, h, config):
     return co[i].ctdes_low
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def phase_thrust_s(co, i, phase, h, tas, dtas, dti, config):
     """Thrust of the climb or descent phase and d/dh: max climb thrust, times the descent ratio in
     descent (cruise thrust equals drag: see :func:`viz_sim.performance.vertical.vertical_s`)."""
@@ -66,7 +66,7 @@ def phase_thrust_s(co, i, phase, h, tas, dtas, dti, config):
     return ratio * tmax, ratio * dtmax
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def reduced_climb_power_s(co, i, h, mass, h_ceiling):
     """BADA 3.8-3: ``1 - C_red (m_max - m)/(m_max - m_min)`` below 0.8 of the maximum altitude."""
     if h < 0.8 * h_ceiling:

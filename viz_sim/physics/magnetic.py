@@ -305,7 +305,7 @@ class DeclinationTable(NamedTuple):
     y: np.ndarray
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def _bilinear_s(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
     lo = (w00 * tab[k, ii, jj] + w01 * tab[k, ii, jj + 1] + w10 * tab[k, ii + 1, jj]
           + w11 * tab[k, ii + 1, jj + 1])
@@ -314,7 +314,7 @@ def _bilinear_s(tab, k, k1, ii, jj, w00, w01, w10, w11, wk):
     return lo + wk * (hi - lo)
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def declination_s(lat, lon, h, dec):
     """Declination (rad east of true north) at geodetic lat/lon (rad) and height h (m): X and Y
     bilinear in latitude/longitude and linear in altitude (clamped outside the layers), then atan2.

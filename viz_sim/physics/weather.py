@@ -98,7 +98,7 @@ def no_weather() -> WeatherTable:
                         np.zeros(2 * 2 * 2 * 3))
 
 
-@jit
+@jit(inline="always")
 def bracket_s(x, xs):
     """``(k, w, outside)``: x lies between xs[k] and xs[k + 1] at weight w (clamped to [0, 1]
     outside, where ``outside`` is True); xs ascending."""
@@ -119,7 +119,7 @@ def bracket_s(x, xs):
     return lo, (x - xs[lo]) / (xs[lo + 1] - xs[lo]), False
 
 
-@jit
+@jit(inline="always")
 def _cell_s(f, n):
     """A fractional grid index, clamped: ``(index of the cell's first node, weight, outside)``."""
     if f <= 0.0:
@@ -130,7 +130,7 @@ def _cell_s(f, n):
     return i, f - i, False
 
 
-@jit
+@jit(inline="always")
 def level_s(lnp_axis, g, lnp):
     """``(k, w, outside)``: the levels k, k + 1 around ln p (the step keeps it while the
     altitude is unchanged), outside the levels but for the hold below the lowest."""
@@ -143,7 +143,7 @@ def level_s(lnp_axis, g, lnp):
 N_NODES = 48
 
 
-@jit
+@jit(inline="always")
 def cell_s(g, lat, lon):
     """``(ii, wi, jj, wj, outside)``: the lat/lon cell around geodetic lat/lon (rad) and the weights
     in it; the nearest edge held outside the grid (``outside`` True). Longitudes are taken modulo
@@ -161,7 +161,7 @@ def cell_s(g, lat, lon):
     return ii, wi, jj, wj, out_i or out_j
 
 
-@jit
+@jit(inline="always")
 def gather_s(g, d, it, k, ii, jj, nodes):
     """Copy the 16 nodes around (time it, level k, cell ii, jj) out of the flat grid ``d`` into
     ``nodes`` (:data:`N_NODES` values)."""
@@ -177,7 +177,7 @@ def gather_s(g, d, it, k, ii, jj, nodes):
                 n += 6
 
 
-@jit
+@jit(inline="always")
 def blend_s(nodes, wt, wk, wi, wj):
     """``(u, v, dt_isa)``: the 16 ``nodes`` of :func:`gather_s` weighted linearly in time (wt), in
     ln p (wk), in latitude (wi) and longitude (wj): each node by the product of its four weights."""
@@ -197,7 +197,7 @@ def blend_s(nodes, wt, wk, wi, wj):
     return u, v, d
 
 
-@jit
+@jit(inline="always")
 def weather_s(g, d, lat, lon, it, wt, k, wk, nodes):
     """``(u, v, dt_isa, outside)`` at geodetic lat/lon (rad), between the times it, it + 1 at weight
     wt (:func:`bracket_s` of the time: the same for every aircraft of a step) and the levels k, k + 1

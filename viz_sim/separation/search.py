@@ -212,7 +212,7 @@ def _forward_offsets(nz, nyz):
     return np.array([[b - 1, b + 1] for b in base], dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _adv(ks, p, bound):
     """The first position >= p whose (sorted) key is >= bound."""
     n = ks.shape[0]
@@ -221,7 +221,7 @@ def _adv(ks, p, bound):
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _next_runs(ks, k, offs, runs):
     """Candidate ranges of the cell with key ``k``, by a linear merge (no binary search).
 
@@ -332,7 +332,7 @@ def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span):
     return ra, rb, rd2, rdv
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _conflict(dpx, dpy, dpz, dvx, dvy, dvz, dz, dvv, h2, v, T, exclude_los):
     """Predicted-conflict test of one pair: returns (hit, t_cpa, d_h^2, d_v) (see :func:`predicted`)."""
     inf = np.inf

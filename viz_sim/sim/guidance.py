@@ -157,7 +157,7 @@ def along_track_wind_s(wind_n, wind_e, track):
 along_track_wind = elementwise(along_track_wind_s)
 
 
-@jit
+@jit(inline="always")  # (small and on every step: inlined into its callers)
 def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev, mass, dti):
     """Target CAS (m/s) and whether it is the schedule's Mach: a command, else the BADA/APF
     schedule for the phase (``sched_cas``: its CAS, of a Mach where ``held``), never above V_MO.

@@ -182,25 +182,25 @@ def empty_cache(n: int) -> np.ndarray:
     return out
 
 
-@jit
+@jit(inline="always")
 def _write_monitored(g, so, i):
     g[GH, i], g[GVV, i] = so[i].h, so[i].vv
     g[GACTIVE, i] = 1.0 if (so[i].spawned and so[i].phase != LANDED) else 0.0
 
 
-@jit
+@jit(inline="always")
 def _write(g, i, sp, cp, sl, cl, v_n, v_e):
     x, y, z, vx, vy, vz = ground_ecef_sc_s(sp, cp, sl, cl, v_n, v_e)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@jit
+@jit(inline="always")
 def _write_ground(g, i, lat, lon, track, gs):
     x, y, z, vx, vy, vz = ground_ecef_s(lat, lon, track, gs)
     g[GX, i], g[GY, i], g[GZ, i], g[GVX, i], g[GVY, i], g[GVZ, i] = x, y, z, vx, vy, vz
 
 
-@jit
+@jit(inline="always")
 def _write_idle(g, cache, i, lat, lon, track, gs):
     """:func:`_write_ground` of an aircraft not flying, from ``cache`` while its frozen
     (lat, lon, track, gs) are those it was computed of (the same values: computed once)."""
@@ -214,7 +214,7 @@ def _write_idle(g, cache, i, lat, lon, track, gs):
     g[GVX, i], g[GVY, i], g[GVZ, i] = cache[i].idle_vx, cache[i].idle_vy, cache[i].idle_vz
 
 
-@jit
+@jit(inline="always")
 def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, av_mag, vv_app, dt,
                          bada_vertical):
     """The paper's flip-flop of the vertical source, Eq. 11-12 and the level-off:
@@ -310,7 +310,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     return bad, hits, outside
 
 
-@jit
+@jit(inline="always")
 def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
     """Aircraft i's air at the start of its step: ``(pressure, wind east, wind north, the weather's
     deviation from ISA, outside the weather)`` (zeros without weather). The pressure and the
