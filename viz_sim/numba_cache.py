@@ -4,7 +4,7 @@ numba's on-disk cache checks only the file that defines a function, not the file
 it calls or inlines: edit the drag polar in ``performance/drag.py`` and the cached step (which
 compiled ``drag_s`` into itself) would go on flying the old one. So every compiled function of one
 version of the source shares one cache folder, named by a hash of all of the package's ``.py``
-files: any edit starts a fresh folder (one recompile, about 20 s here), and no stale code is ever
+files: any edit starts a fresh folder (one recompile, about 30 s here), and no stale code is ever
 loaded. ``$NUMBA_CACHE_DIR``, when the user sets it, is left alone.
 """
 
