@@ -49,12 +49,12 @@ def _compiled_loop(fn, src: str):
     imports ``fn`` by name; then a loop compiles once, not once a process. Functions that are not
     module-level (or with ``NUMBA_DISABLE_JIT``) get the loop built in memory, compiled per process.
     """
-    scope = {"fn": fn}
     py = getattr(fn, "py_func", fn)
     folder = config.CACHE_DIR
     named = folder and "<locals>" not in py.__qualname__ and getattr(sys.modules.get(py.__module__), py.__name__,
                                                                      None) is fn
     if config.DISABLE_JIT or not named:
+        scope = {"fn": fn}
         exec(src, scope)  # noqa: S102 - generated from the arity only
         return scope["loop"] if config.DISABLE_JIT else njit(error_model="numpy", fastmath=set(FAST))(scope["loop"])
     text = (f"from numba import njit\nfrom {py.__module__} import {py.__name__} as fn\n\n\n"

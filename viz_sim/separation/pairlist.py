@@ -37,8 +37,8 @@ APPEAR_CHECKS = 2_000_000
 
 @njit(cache=True)
 def _appeared(x, y, z, alt, xb, yb, zb, altb, active, active_b, lim_h2, lim_v):
-    """The aircraft that became active since the build, or None (-1 in a one-element array) if
-    one of the others moved more than the limits (the list must then be rebuilt)."""
+    """The aircraft that became active since the build (sorted), or ``[-1]`` if one of the others
+    moved more than the limits (the list must then be rebuilt)."""
     n = 0
     for k in range(x.shape[0]):
         if active[k]:

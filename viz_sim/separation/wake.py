@@ -115,12 +115,12 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
         return empty_i, empty_i, empty_f, empty_f, empty_f
     to_go = np.zeros(len(rwy))
     to_go[idx] = along_to_go(x[idx], y[idx], z[idx], rwy[idx], thr_xyz, course_xyz)
-    rep = np.asarray(rep, np.int64)
+    rep = np.ascontiguousarray(rep, np.int64)
     order = idx[np.lexsort((to_go[idx], rwy[idx], rep[idx]))]
     minimum_m = np.ascontiguousarray(minimum_m, np.float64)
     reach = minimum_m.reshape(len(minimum_m), -1).max(axis=1) if minimum_m.size else np.zeros(len(minimum_m))
     c = np.ascontiguousarray
-    return _pairs_sorted(order, c(rep, np.int64), rwy, to_go, c(h, np.float64), c(x, np.float64), c(y, np.float64),
+    return _pairs_sorted(order, rep, rwy, to_go, c(h, np.float64), c(x, np.float64), c(y, np.float64),
                          c(z, np.float64), c(cat, np.int64), c(scheme, np.int64), minimum_m, reach, float(below_m))
 
 

@@ -176,6 +176,12 @@ GROUND_ROWS = ("x", "y", "z", "vx", "vy", "vz", "h", "vv", "active")
 GX, GY, GZ, GVX, GVY, GVZ, GH, GVV, GACTIVE = range(len(GROUND_ROWS))
 
 
+def monitor_columns(ground: np.ndarray) -> tuple:
+    """The separation monitor's input from the step's (9, n) ``ground`` array: its rows, the last
+    (1.0 where flying) as booleans."""
+    return (*ground[:GACTIVE], ground[GACTIVE] != 0.0)
+
+
 def empty_cache(n: int) -> np.ndarray:
     out = records(CACHE_DTYPE, n)
     out.view(np.float64)[:] = np.nan
@@ -582,26 +588,30 @@ class Stepper:
         self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
         self.weather_outside = 0  # aircraft-steps flown outside the weather grid (on its edge values), so far
 
-    def _args(self, state: FleetState):
-        out = records(STATE_DTYPE, len(state.lat), zero=False)
-        ground = np.empty((len(GROUND_ROWS), len(state.lat)))
+    def _args(self, state: FleetState, out: np.ndarray, ground: np.ndarray) -> tuple:
+        """:func:`step_kernel`'s arguments for ``state``, writing the new state to ``out`` and the
+        monitor's input to ``ground``."""
         return (state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec, self.wx,
                 self.settings, self.cache, self.nodes, ground, self.cycles)
+
+    @staticmethod
+    def _outputs(n: int) -> tuple[np.ndarray, np.ndarray]:
+        return records(STATE_DTYPE, n, zero=False), np.empty((len(GROUND_ROWS), n))
 
     def compile(self, state: FleetState) -> None:
         """Compile (or load from numba's cache) the step for this fleet's argument types, flying nothing:
         the run loop does it before its first separation check, while the separation kernels compile
-        in a second process (:mod:`viz_sim.separation.warm`)."""
+        in a second process (:mod:`viz_sim.sim.warm`)."""
         if hasattr(step_kernel, "compile"):  # (not under NUMBA_DISABLE_JIT)
             from numba import typeof
 
-            step_kernel.compile(tuple(typeof(a) for a in self._args(state)))
+            args = self._args(state, *self._outputs(len(state.lat)))
+            step_kernel.compile(tuple(typeof(a) for a in args))
 
     def __call__(self, state: FleetState) -> FleetState:
-        args = self._args(state)
-        out, ground = args[2], args[13]
+        out, ground = self._outputs(len(state.lat))
         t0 = time.perf_counter() if self.settings.profile else 0.0
-        bad, self.min_mass_hits, outside = step_kernel(*args)
+        bad, self.min_mass_hits, outside = step_kernel(*self._args(state, out, ground))
         if self.settings.profile:
             self.kernel_s += time.perf_counter() - t0
         self.weather_outside += outside
@@ -610,7 +620,7 @@ class Stepper:
                               "scenario's points plus the distance a flight can cover in its duration, to 89 deg "
                               "of latitude)")
         new = FleetState.from_records(state.t + self.cfg.dt, out)
-        self.ground_ecef = (new, (*ground[:GACTIVE], ground[GACTIVE] != 0.0))
+        self.ground_ecef = (new, monitor_columns(ground))
         return new
 
 

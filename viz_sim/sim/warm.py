@@ -23,8 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-#: the last kernel the synthetic encounter compiles: once it is in the cache, the rest are too
-SENTINEL = "search._predicted_kernel-"
+from viz_sim.sim.step import GACTIVE, GH, GROUND_ROWS, GVY, GX, GY, monitor_columns
+
+#: written into numba's cache folder once the encounter has flown there: every kernel it calls is cached
+DONE = "warm.done"
 #: the longest the run loop waits for the other process (s); then it compiles what is missing itself
 WAIT_S = 180.0
 
@@ -32,11 +34,11 @@ _started: list = []  # (this process's one warming process, if any)
 
 
 def cached(folder: str | None = None) -> bool:
-    """Whether numba's cache folder already holds the separation kernels (their sentinel's index)."""
+    """Whether the encounter has already flown in numba's cache folder (so it holds the separation kernels)."""
     from numba import config
 
     folder = folder or config.CACHE_DIR
-    return bool(folder) and any(Path(folder).rglob(f"{SENTINEL}*.nbi"))
+    return bool(folder) and (Path(folder) / DONE).exists()
 
 
 def start() -> subprocess.Popen | None:
@@ -70,31 +72,32 @@ def wait(timeout_s: float = WAIT_S) -> None:
             pass
 
 
-def encounter(monitor, state, steps: int = 40, dt_s: float = 1.0) -> None:
+def encounter(monitor, state, steps: int = 60, dt_s: float = 1.0) -> None:
     """Fly ``monitor`` over a synthetic encounter: two head-on pairs at one level on final
     (``state``: its phase and runway), closing at 500 m/s from 12 km apart (a predicted conflict, a
-    loss of separation and its end, wake pairs), and one aircraft that spawns half-way. The inputs
-    come in both of the forms the run loop hands over: rows of the step's output array, and the
-    altitudes, Vv and flying flags of the state itself (after a command replaced it)."""
+    loss of separation from 6 s to 42 s, wake pairs), and one aircraft that spawns
+    half-way. The inputs come in both of the forms the run loop hands over: the step's output rows
+    (:func:`~viz_sim.sim.step.monitor_columns`), and the altitudes, Vv and flying flags of the state
+    itself (after a command replaced it)."""
     n = len(state.lat)
-    g = np.zeros((9, n))
-    g[0] = 6_371_000.0
-    g[1, :4] = [-6_000.0, 6_000.0, 50_000.0 - 6_000.0, 50_000.0 + 6_000.0]
-    g[4, :4] = [250.0, -250.0, 250.0, -250.0]
-    g[6], g[8, :4] = 10_000.0, 1.0
+    g = np.zeros((len(GROUND_ROWS), n))
+    g[GX] = 6_371_000.0
+    g[GY, :4] = [-6_000.0, 6_000.0, 50_000.0 - 6_000.0, 50_000.0 + 6_000.0]
+    g[GVY, :4] = [250.0, -250.0, 250.0, -250.0]
+    g[GH], g[GACTIVE, :4] = 10_000.0, 1.0
     for k in range(steps):
         rows = g.copy()
-        rows[1] += rows[4] * k * dt_s
-        rows[8, 4] = 1.0 if k >= steps // 2 else 0.0  # (a spawn: the pair list takes it in)
-        st = dataclasses.replace(state, t=k * dt_s)
-        own = (*rows[:6], state.h, state.vv, state.active) if k % 2 else (*rows[:8], rows[8] != 0.0)
-        monitor.observe(st, own)
+        rows[GY] += rows[GVY] * k * dt_s
+        rows[GACTIVE, 4] = 1.0 if k >= steps // 2 else 0.0  # (a spawn: the pair list takes it in)
+        cols = monitor_columns(rows)
+        own = (*cols[:GH], state.h, state.vv, state.active) if k % 2 else cols
+        monitor.observe(dataclasses.replace(state, t=k * dt_s), own)
     monitor.finish()
 
 
 def main() -> int:
     from viz_sim import units
-    from viz_sim.scenario.schema import Separation
+    from viz_sim.scenario.schema import DEFAULTS, Separation
     from viz_sim.separation.monitor import SeparationMonitor
     from viz_sim.separation.wake import WakeCheck
     from viz_sim.sim.state import APPROACH, STATE_DTYPE, FleetState, records
@@ -106,8 +109,12 @@ def main() -> int:
     minimum = np.full((1, 6, 6), units.nm_to_m(4.0))
     wake = WakeCheck(np.zeros((n, 2), np.int64), np.zeros(1, np.int64), minimum, np.zeros(1), np.zeros(1),
                      np.full(1, 0.5 * np.pi), APPROACH)
-    sep = Separation(units.nm_to_m(5.0), 1000.0 * units.FT, 300.0)
+    sep = Separation(DEFAULTS["horizontal_nm"] * units.NM, DEFAULTS["vertical_ft"] * units.FT, DEFAULTS["lookahead_s"])
     encounter(SeparationMonitor(sep, np.zeros(n, np.int64), np.arange(n), 1, wake=wake), state)
+    from numba import config
+
+    if config.CACHE_DIR:
+        (Path(config.CACHE_DIR) / DONE).write_text("the separation kernels are cached here\n")
     return 0
 
 
