@@ -218,7 +218,9 @@ def test_labels_on_final_do_not_pile_up(arrivals):
 
 
 def test_protected_zones_exist_exactly_while_the_alerts_last(arrivals):
-    from viz_sim.separation.monitor import PROBE_S
+    from viz_sim.scenario.schema import DEFAULTS
+
+    PROBE_S = DEFAULTS["probe_s"]
 
     rrd = arrivals / "a.rrd"
     los = _alerts(arrivals, "los")

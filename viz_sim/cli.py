@@ -259,11 +259,14 @@ def schema_cmd() -> None:
 @BADA_DIR
 def validate_cmd(scenario_file, bada_dir) -> None:
     """Check a scenario file (and its aircraft types) without running it."""
+    from viz_sim.scenario.envelope import envelope_warnings
     from viz_sim.scenario.loader import load_scenario_with_bada
     from viz_sim.sim.build import load_weather
 
     scn, bada = load_scenario_with_bada(scenario_file, bada_dir)
     wx = load_weather([scn], bada)  # (read: its coverage of the scenario checked)
+    for line in envelope_warnings(scn, bada):
+        click.echo(line)
     types = sorted({f.type for f in scn.flights})
     n_stochastic = len(scn.stochastic)
     click.echo(f"{scenario_file}: ok: '{scn.name}', {len(scn.flights)} flights "
@@ -374,6 +377,33 @@ def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, toler
     tracks_to_scenario(tracks, out_path, types=types, runways=runways, t_from=t_from, t_to=t_to,
                        tolerance_m=tolerance_m, bada_dir=bada_dir, progress=progress, echo=click.echo,
                        weather=weather)
+
+
+@cli.command("from-bluesky")
+@click.argument("scn_file", metavar="FILE.scn", type=click.Path(dir_okay=False))
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True, help="The scenario YAML to write.")
+@click.option("--navdata", type=click.Path(file_okay=False), default=None, metavar="DIR",
+              help="BlueSky's navigation data (airports.dat, nav.dat, fix.dat) for the names the file uses; "
+                   "default: an installed bluesky-navdata package. Not shipped with viz-sim (GPL).")
+@click.option("--type", "types", multiple=True, metavar="KEY=TYPE",
+              help="A flight's ICAO type (repeat): KEY=TYPE for the callsign KEY, else the file's type when the "
+                   "BADA directory knows it (or a synonym), else PREFIX*=TYPE, else *=TYPE.")
+@click.option("--start", default=None, metavar="UTC",
+              help="The scenario's start (the magnetic model's date); default: the file's DATE, else "
+                   "2025-01-01T00:00:00Z.")
+@click.option("--duration-s", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="How long to fly; default: 1,800 s after the last timed command.")
+@click.option("--drop-unknown-names", is_flag=True,
+              help="Drop (and count) an ADDWPT, DEST or DIRECT to a name the navigation data lacks, instead of "
+                   "stopping.")
+@BADA_DIR
+def from_bluesky_cmd(scn_file, out_path, navdata, types, start, duration_s, drop_unknown_names, bada_dir) -> None:
+    """Turn a BlueSky scenario (.scn) into a viz-sim scenario: its flights, routes, timed commands
+    and separation settings, each entry commented with the line it came from."""
+    from viz_sim.jobs.bluesky import from_bluesky
+
+    from_bluesky(scn_file, out_path, navdata=navdata, types=types, start=start, duration_s=duration_s,
+                 bada_dir=bada_dir, echo=click.echo, drop_unknown_names=drop_unknown_names)
 
 
 @cli.command("replay")

@@ -19,6 +19,7 @@ from viz_sim.jobs.common import (
     run_recorded,
 )
 from viz_sim.performance.fuel import CO2_PER_KG_FUEL
+from viz_sim.scenario.envelope import envelope_warnings
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.sim.build import build
 from viz_sim.sim.flights import FlightTally
@@ -106,6 +107,8 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     (``--weather``, in place of the scenario's)."""
     t0 = time.perf_counter()
     scn, bada = load_scenario_with_bada(path, bada_dir)
+    for line in envelope_warnings(scn, bada):
+        echo(line)
     scn, plan = managed(with_weather(scn, weather), bada, echo)
     sim = build(scn, bada)
     build_s = time.perf_counter() - t0

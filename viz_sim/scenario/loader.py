@@ -82,15 +82,16 @@ KEYS: dict[str, tuple[str, ...]] = {
     "atmosphere": ("dt_isa_k",),
     "wind": ("direction_deg", "speed_kt"),
     "weather": ("file", "engine"),
-    "separation": ("horizontal_nm", "vertical_ft", "lookahead_s"),
+    "separation": ("horizontal_nm", "vertical_ft", "lookahead_s", "probe_s"),
     "runway": ("threshold", "elevation_ft", "course_mag_deg", "glide_deg", "approach_mode", "wake", "spacing",
                "mrs_nm", "reduced_mrs", "wake_table"),
-    "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt", "mass_kg",
+    "flight": ("callsign", "type", "phase", "position", "heading_mag_deg", "heading_true_deg", "ias_kt", "mass_kg",
                "mass_fraction", "spawn_s", "route", "cleared_alt_ft", "commands", "bank_nom_deg",
                "roll_rate_deg_s", "av_cmd_fpm_s", "leave_s", "approach_at_route_end"),
     "position": ("lat_deg", "lon_deg", "fix", "alt_ft"),
     "waypoint": ("fix", "lat_deg", "lon_deg", "alt_ft", "ias_kt"),
-    "command": ("t_s", "heading_mag_deg", "ias_kt", "alt_ft", "vv_fpm", "direct_to", "approach"),
+    "command": ("t_s", "heading_mag_deg", "heading_true_deg", "ias_kt", "mach", "alt_ft", "vv_fpm", "direct_to",
+                "approach"),
     "fleet": ("count", "mix", "spawn_window_s", "region", "entry_fixes", "alt_ft", "phase", "ias_kt",
               "heading", "route", "mass_fraction", "callsign_prefix", "seed"),
     "arrivals": ("runway", "hold", "hold_leg_min", "offset_max_nm", "buffer_s", "passes"),
@@ -101,7 +102,9 @@ KEYS: dict[str, tuple[str, ...]] = {
     "distribution": ("dist", "preset", *dict.fromkeys(k for names in FAMILIES.values() for k in names),
                      *BOUND_KEYS),
 }
-_ACTIONS = ("heading_mag_deg", "ias_kt", "alt_ft", "vv_fpm", "direct_to", "approach")
+_ACTIONS = ("heading_mag_deg", "heading_true_deg", "ias_kt", "mach", "alt_ft", "vv_fpm", "direct_to", "approach")
+#: a Mach command's range (BlueSky's: a speed between 0.1 and 1 is a Mach number)
+MACH_RANGE = (0.1, 0.99)
 
 
 def _line(node) -> int:
@@ -431,8 +434,8 @@ def _command(c: _Context, node, path: str) -> Command:
     if len(actions) != 1:
         where = m[actions[1]] if len(actions) > 1 else node
         got = ", ".join(actions) if actions else "none"
-        raise r.err("expected exactly one action (heading_mag_deg, ias_kt, alt_ft [with vv_fpm], vv_fpm, "
-                    f"direct_to or approach), got {got}", where, path)
+        raise r.err("expected exactly one action (heading_mag_deg, heading_true_deg, ias_kt, mach, alt_ft [with "
+                    f"vv_fpm], vv_fpm, direct_to or approach), got {got}", where, path)
     a = actions[0]
     vv = None
     if "vv_fpm" in m:
@@ -440,8 +443,12 @@ def _command(c: _Context, node, path: str) -> Command:
     p = f"{path}.{a}"
     if a == "heading_mag_deg":
         return Command(t, "heading", heading_mag_rad=_heading(r, m[a], p), line=_line(node))
+    if a == "heading_true_deg":
+        return Command(t, "heading_true", heading_true_rad=_heading(r, m[a], p), line=_line(node))
     if a == "ias_kt":
         return Command(t, "ias", ias_ms=_ias(r, m[a], p), line=_line(node))
+    if a == "mach":
+        return Command(t, "mach", mach=r.number(m[a], p, "a Mach number", *MACH_RANGE), line=_line(node))
     if a == "alt_ft":
         return Command(t, "alt", alt_m=_alt(r, m[a], p), vv_ms=vv, line=_line(node))
     if a == "vv_fpm":
@@ -453,8 +460,11 @@ def _command(c: _Context, node, path: str) -> Command:
 
 def _flight(c: _Context, node, path: str) -> Flight:
     r = c.r
-    m = r.mapping(node, path, KEYS["flight"],
-                  ("callsign", "type", "phase", "position", "heading_mag_deg", "ias_kt"), "a flight mapping")
+    m = r.mapping(node, path, KEYS["flight"], ("callsign", "type", "phase", "position", "ias_kt"), "a flight mapping")
+    given = [k for k in ("heading_mag_deg", "heading_true_deg") if k in m]
+    if len(given) != 1:
+        raise r.err("expected exactly one of heading_mag_deg and heading_true_deg, got "
+                    + (", ".join(given) or "none"), m[given[1]] if given else node, path)
     callsign = r.string(m["callsign"], f"{path}.callsign", "a callsign", allow_int=False)
     if any(ch.isspace() for ch in callsign):
         raise r.err(f"expected a callsign without spaces, got {callsign!r}", m["callsign"], f"{path}.callsign")
@@ -476,7 +486,8 @@ def _flight(c: _Context, node, path: str) -> Flight:
                 raise r.err(f"missing required key {k!r} (or give fix)", m["position"], f"{pp}.{k}")
         lat, lon = _lat(r, pos["lat_deg"], f"{pp}.lat_deg"), _lon(r, pos["lon_deg"], f"{pp}.lon_deg")
     alt = _alt(r, pos["alt_ft"], f"{pp}.alt_ft")
-    heading = _heading(r, m["heading_mag_deg"], f"{path}.heading_mag_deg")
+    heading = _heading(r, m[given[0]], f"{path}.{given[0]}")
+    heading_mag, heading_true = (heading, None) if given[0] == "heading_mag_deg" else (None, heading)
     ias = None
     schedule = isinstance(m["ias_kt"], yaml.ScalarNode) and m["ias_kt"].value == "schedule"
     if not schedule:
@@ -521,8 +532,8 @@ def _flight(c: _Context, node, path: str) -> Flight:
         ias = float(schedule_ias(c.bada, [model], [phase], [alt], [mass_kg], 0.0)[0])
     return Flight(
         callsign=callsign, type=code, bada_code=None if model is None else model.code, phase=phase,
-        lat_deg=lat, lon_deg=lon, position_fix=fix, alt_m=alt, heading_mag_rad=heading,
-        heading_true_rad=None, ias_ms=ias, mass_kg=mass_kg, mass_fraction=mass_fraction, spawn_s=spawn,
+        lat_deg=lat, lon_deg=lon, position_fix=fix, alt_m=alt, heading_mag_rad=heading_mag,
+        heading_true_rad=heading_true, ias_ms=ias, mass_kg=mass_kg, mass_fraction=mass_fraction, spawn_s=spawn,
         route=route, cleared_alt_m=cleared, commands=commands, bank_nom_rad=bank,
         roll_rate_rad_s=roll * units.DEG, av_cmd_ms2=av * units.FPM_S, generated=False, line=_line(node),
         ias_schedule=schedule, leave_s=leave, approach_at_route_end=app_end,
@@ -755,15 +766,16 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
                         "wind")
         weather = WeatherSpec(path, engine)
     sep = {"horizontal_nm": DEFAULTS["horizontal_nm"], "vertical_ft": DEFAULTS["vertical_ft"],
-           "lookahead_s": DEFAULTS["lookahead_s"]}
+           "lookahead_s": DEFAULTS["lookahead_s"], "probe_s": DEFAULTS["probe_s"]}
     if "separation" in top:
         s = r.mapping(top["separation"], "separation", KEYS["separation"])
         lim = {"horizontal_nm": ("a distance in NM", 100.0), "vertical_ft": ("a number of feet", 10000.0),
-               "lookahead_s": ("a time in seconds", 3600.0)}
+               "lookahead_s": ("a time in seconds", 3600.0), "probe_s": ("a time in seconds", 600.0)}
         for k, node in s.items():
             what, hi = lim[k]
             sep[k] = r.number(node, f"separation.{k}", what, 0.0, hi, lo_open=k != "lookahead_s")
-    separation = Separation(sep["horizontal_nm"] * units.NM, sep["vertical_ft"] * units.FT, sep["lookahead_s"])
+    separation = Separation(sep["horizontal_nm"] * units.NM, sep["vertical_ft"] * units.FT, sep["lookahead_s"],
+                            sep["probe_s"])
     vmodel = r.choice(top["vertical_model"], "vertical_model", VERTICAL_MODELS) \
         if "vertical_model" in top else DEFAULTS["vertical_model"]
     tmodel = r.choice(top["tas_model"], "tas_model", TAS_MODELS) if "tas_model" in top else DEFAULTS["tas_model"]

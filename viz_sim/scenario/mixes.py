@@ -19,6 +19,7 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
+from viz_sim.scenario.envelope import OVER, written_altitudes, written_speeds
 from viz_sim.scenario.fleet import draw_types, expand_fleet, mass_of_fraction, schedule_ias
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
@@ -144,16 +145,11 @@ def _check_envelope(scn, f, i, model, mix) -> None:
                            field=f"flights[{i}].{field}")
 
     vmo_kt, hmo_ft = model.vmo_ms / units.KT, model.hmo_m / units.FT
-    speeds = [("ias_kt", f.ias_ms)] + [(f"route[{j}].ias_kt", w.ias_ms) for j, w in enumerate(f.route)] + \
-        [(f"commands[{j}].ias_kt", c.ias_ms) for j, c in enumerate(f.commands)]
-    for field, v in speeds:
-        if v is not None and v > model.vmo_ms * (1 + 1e-9):
+    for field, v in written_speeds(f):
+        if v > model.vmo_ms * OVER:
             raise bad(field, f"an IAS of {v / units.KT:.0f} kt", f"VMO is {vmo_kt:.0f} kt")
-    alts = [("position.alt_ft", f.alt_m), ("cleared_alt_ft", f.cleared_alt_m)] + \
-        [(f"route[{j}].alt_ft", w.alt_m) for j, w in enumerate(f.route)] + \
-        [(f"commands[{j}].alt_ft", c.alt_m) for j, c in enumerate(f.commands)]
-    for field, v in alts:
-        if v is not None and v > model.hmo_m * (1 + 1e-9):
+    for field, v in written_altitudes(f):
+        if v > model.hmo_m * OVER:
             raise bad(field, f"an altitude of {v / units.FT:.0f} ft", f"maximum operating altitude is "
                       f"{hmo_ft:.0f} ft")
 

@@ -38,7 +38,7 @@ SPACINGS = ("distance", "time")
 WEATHER_ENGINES = ("auto", "netcdf", "grib")
 #: Defaults of the optional fields (YAML units; SCHEMA.md documents each).
 DEFAULTS = {
-    "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0,
+    "dt_s": 1.0, "dt_isa_k": 0.0, "horizontal_nm": 5.0, "vertical_ft": 1000.0, "lookahead_s": 120.0, "probe_s": 4.0,
     "vertical_model": "bada", "tas_model": "bada", "fuel": True, "seed": 0, "glide_deg": 3.0,
     "approach_mode": "glide_path", "wake": "recat_eu", "spacing": "distance", "reduced_mrs": False,
     "spawn_s": 0.0,
@@ -74,6 +74,8 @@ class Separation:
     horizontal_m: float
     vertical_m: float
     lookahead_s: float
+    #: the conflict probe runs every probe_s of simulated time (a ground probe on each radar update)
+    probe_s: float = DEFAULTS["probe_s"]
 
 
 @dataclass(frozen=True)
@@ -120,14 +122,17 @@ class Waypoint:
 class Command:
     """A time-tagged ATC command. Exactly the fields of its ``kind`` are set, the rest are None:
 
-    heading -> heading_mag_rad; ias -> ias_ms; alt -> alt_m (and vv_ms if given together);
-    vv -> vv_ms; direct_to -> fix; approach -> runway.
+    heading -> heading_mag_rad; heading_true -> heading_true_rad (made magnetic when it is
+    applied, with the declination at the aircraft then); ias -> ias_ms; mach -> mach; alt -> alt_m
+    (and vv_ms if given together); vv -> vv_ms; direct_to -> fix; approach -> runway.
     """
 
     t_s: float
     kind: str
     heading_mag_rad: float | None = None
+    heading_true_rad: float | None = None
     ias_ms: float | None = None
+    mach: float | None = None
     alt_m: float | None = None
     vv_ms: float | None = None
     fix: str | None = None

@@ -12,9 +12,6 @@ from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.separation import search as sep
 from viz_sim.separation.pairlist import PairList
 
-#: Predicted conflicts run every PROBE_S seconds of simulated time, like a ground conflict probe on
-#: each radar update; losses of separation and the closest approach every step.
-PROBE_S = 4.0
 #: Pairs are searched within this multiple of the horizontal minimum, to track the closest approach
 #: per replication even when it never gets below the minimum.
 PROXIMITY_FACTOR = 3.0
@@ -48,7 +45,7 @@ def _closest(rep, i, j, d2, dv, h2, min_h, min_v):
 class SeparationMonitor:
     """Observe each state; read :attr:`events` (a numpy record array) after :meth:`finish`."""
 
-    def __init__(self, separation, rep, ac_id, n_reps, predict=True, probe_s=PROBE_S, wake=None):
+    def __init__(self, separation, rep, ac_id, n_reps, predict=True, probe_s=None, wake=None):
         """``wake``: a :class:`viz_sim.separation.wake.WakeCheck` (wake infringements on final, events
         of kind ``wake``), or None."""
         self.h_sep = separation.horizontal_m
@@ -61,7 +58,9 @@ class SeparationMonitor:
         self.min_h = np.full(n_reps, np.inf)  # closest horizontal approach within the vertical min.
         self.min_v = np.full(n_reps, np.inf)  # closest vertical approach within the horizontal min.
         self.t_last = 0.0
-        self.probe_s = float(probe_s)
+        # (predicted conflicts every probe_s of simulated time, like a ground conflict probe on each radar
+        # update; losses of separation and the closest approach every step)
+        self.probe_s = float(separation.probe_s if probe_s is None else probe_s)
         self.next_probe = -np.inf
         # kept candidate lists (exact: rebuilt whenever an aircraft moved half a skin or appeared)
         self.near = PairList(PROXIMITY_FACTOR * self.h_sep, self.v_sep, SKIN_H * self.h_sep, SKIN_V * self.v_sep)

@@ -189,8 +189,12 @@ def build(scn: Scenario, bada: BadaDirectory, n_reps: int = 1, decl: Declination
         for c in f.commands:
             if c.kind == "heading":
                 entries = [(cmd.HEADING, c.heading_mag_rad, 0.0)]
+            elif c.kind == "heading_true":
+                entries = [(cmd.HEADING_TRUE, c.heading_true_rad, 0.0)]
             elif c.kind == "ias":
                 entries = [(cmd.IAS, c.ias_ms, 0.0)]
+            elif c.kind == "mach":
+                entries = [(cmd.MACH, c.mach, 0.0)]
             elif c.kind == "alt":
                 entries = [(cmd.ALTITUDE, c.alt_m, 0.0)]
                 if c.vv_ms is not None:

@@ -1,8 +1,10 @@
 """Time-tagged pilot/controller commands as one sorted table, applied vectorised when due.
 
 Kinds: a magnetic heading (rad), an IAS (m/s), a cleared altitude (m), a Vv (m/s, kinematic source
-until the cleared altitude is reached), a direct-to (a waypoint index of the aircraft's own block)
-and an approach (a runway index). Several commands due in one step are applied in table order.
+until the cleared altitude is reached), a direct-to (a waypoint index of the aircraft's own block),
+an approach (a runway index), a true heading (rad: made magnetic with the declination the aircraft
+flew its last step with, ``hdg_true - hdg_mag``, as a pilot reads the variation where they are) and
+a Mach number. Several commands due in one step are applied in table order.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import numpy as np
 
 from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetState
 
-HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD = range(6)
+HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD, HEADING_TRUE, MACH = range(8)
 
 
 @dataclass(frozen=True)
@@ -56,8 +58,13 @@ def apply(state: FleetState, table: CommandTable, t0: float, t1: float) -> Fleet
             continue
         if kind == HEADING:
             ch["hdg_cmd"][a], ch["lat_mode"][a] = val, HDG
+        elif kind == HEADING_TRUE:
+            decl = state.hdg_true[a] - state.hdg_mag[a]
+            ch["hdg_cmd"][a], ch["lat_mode"][a] = np.mod(val - decl, 2 * np.pi), HDG
         elif kind == IAS:
             ch["spd_cmd"][a], ch["spd_cmd_mach"][a] = val, False
+        elif kind == MACH:
+            ch["spd_cmd"][a], ch["spd_cmd_mach"][a] = val, True
         elif kind == ALTITUDE:
             ch["alt_cmd"][a] = val
             if ch["phase"][a] in (CLIMB, CRUISE, DESCENT):
