@@ -325,3 +325,17 @@ def test_hundred_mutated_files_never_traceback(tmp_path):
             assert not (tmp_path / f"m{k}.yaml").exists()
             outcomes["error"] += 1
     assert outcomes["ok"] > 10 and outcomes["error"] > 10, outcomes
+
+
+def test_a_route_given_later_is_joined_then_and_a_callsign_created_again_is_another_flight(tmp_path, bada):
+    text = ("00:00:00.00>CRE LT1 A320 52 4 090 FL100 250\n00:01:00.00>ADDWPT LT1 52.2 4.5\n"
+            "00:01:00.00>ADDWPT LT1 52.3 4.8\n00:02:00.00>DEL LT1\n00:03:00.00>CRE LT1 B738 53 4 180 FL120 260\n")
+    out, report = convert(read_scn(_write(tmp_path / "l.scn", text)), bada, echo=lambda _m: None)
+    scn = load_scenario_text(out, "l.yaml", bada)
+    first, again = scn.flights
+    assert (first.callsign, first.leave_s, again.callsign, again.spawn_s, again.type) == ("LT1", 120, "LT1_2", 180,
+                                                                                        "B738")
+    # (BlueSky: heading held until the first waypoint is given, then LNAV flies to it)
+    kinds = [(c.t_s, c.kind, c.fix) for c in first.commands]
+    assert kinds == [(0, "heading_true", None), (0, "ias", None), (60, "direct_to", "LT1_WP1")]
+    assert [(w.lat_deg, w.lon_deg) for w in first.route] == [(52.2, 4.5), (52.3, 4.8)]

@@ -90,6 +90,7 @@ while bs.sim.simt < a.max_s:
                  "cas_kt": [round(float(bs.traf.cas[bs.traf.id2idx(c)] / kts), 2) for c in pair],
                  "tas_kt": [round(float(bs.traf.tas[bs.traf.id2idx(c)] / kts), 2) for c in pair],
                  "alt_ft": [round(float(bs.traf.alt[bs.traf.id2idx(c)] / 0.3048), 1) for c in pair],
+                 "vs_fpm": [round(float(bs.traf.vs[bs.traf.id2idx(c)] / 0.3048 * 60.0), 1) for c in pair],
                  "dt_s": float(bs.sim.simdt)}
         break
 res = {"file": Path(a.scn).name, "cap_kt": a.cap_kt, "first_conflict": first}

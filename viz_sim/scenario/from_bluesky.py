@@ -38,7 +38,6 @@ file, line and field.
 from __future__ import annotations
 
 import datetime as dt
-import math
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -50,6 +49,17 @@ from viz_sim.errors import VizSimError
 from viz_sim.physics.airspeed import mach_to_cas
 from viz_sim.scenario.from_tracks import parse_types, type_choice
 from viz_sim.scenario.scn_file import ScnLine, ScnRead, split_args
+from viz_sim.scenario.scn_units import (
+    RANGES,
+    err,
+    in_range,
+    is_lat,
+    read_alt_ft,
+    read_angle,
+    read_heading,
+    read_number,
+    read_speed,
+)
 
 DEFAULT_START = "2025-01-01T00:00:00Z"
 #: the scenario runs this long after the last timed command (BlueSky runs until stopped)
@@ -122,111 +132,6 @@ class _TypeKey(NamedTuple):
     typecode: str
 
 
-def _err(src: ScnLine, cmd: str, what: str) -> VizSimError:
-    return VizSimError(what, file=src.file, line=src.line, field=cmd)
-
-
-# ---- BlueSky's units, read as its argparser reads them (tools/misc.py)
-
-def read_alt_ft(txt: str, src: ScnLine, cmd: str) -> float:
-    """``FL250`` -> 25000; else a number of feet."""
-    t = txt.upper()
-    try:
-        return 100.0 * int(t[2:]) if t[:2] == "FL" and len(t) >= 4 else float(t)
-    except ValueError:
-        raise _err(src, cmd, f"expected an altitude (FLnnn or ft), got {txt!r}") from None
-
-
-def read_speed(txt: str, src: ScnLine, cmd: str) -> tuple[str, float]:
-    """``("mach", M)`` for 0.1 < x < 1 or a text with an ``M`` (``M.8``, ``M80``), else ``("cas", kt)``."""
-    t = txt.upper()
-    try:
-        v = float(t.replace("M0.", ".").replace("M", ".").replace("..", "."))
-    except ValueError:
-        raise _err(src, cmd, f"expected a speed (kt CAS, or a Mach number), got {txt!r}") from None
-    if not math.isfinite(v) or v < 0:
-        raise _err(src, cmd, f"expected a speed (kt CAS, or a Mach number), got {txt!r}")
-    return ("mach", v) if (0.1 < v < 1.0 or "M" in t) else ("cas", v)
-
-
-def read_heading(txt: str, src: ScnLine, cmd: str) -> tuple[float, bool]:
-    """``(degrees, magnetic)``: a number, true unless written with ``M`` (``090M``, ``M090``); ``T`` allowed."""
-    t = txt.upper()
-    mag = "M" in t
-    try:
-        v = float(t.replace("T", "").replace("M", ""))
-    except ValueError:
-        raise _err(src, cmd, f"expected a heading in degrees (true, or magnetic with M), got {txt!r}") from None
-    if not math.isfinite(v):
-        raise _err(src, cmd, f"expected a heading in degrees, got {txt!r}")
-    return v % 360.0, mag
-
-
-#: viz-sim's ranges (the scenario schema's), checked here so that an out-of-range value is an error
-#: naming the .scn line rather than the YAML written from it
-RANGES = {"alt_ft": (-1000.0, 60000.0, "an altitude"), "ias_kt": (40.0, 600.0, "an airborne CAS in kt"),
-          "mach": (0.1, 0.99, "a Mach number"), "vv_fpm": (-10000.0, 10000.0, "a vertical speed in ft/min")}
-
-
-def in_range(key: str, v: float, src: ScnLine, cmd: str) -> float:
-    lo, hi, what = RANGES[key]
-    if not lo <= v <= hi:
-        raise _err(src, cmd, f"expected {what} of {lo:g} .. {hi:g} (viz-sim's range), got {v:g}")
-    return v
-
-
-def read_number(txt: str, src: ScnLine, cmd: str, what: str) -> float:
-    try:
-        v = float(txt)
-    except ValueError:
-        raise _err(src, cmd, f"expected {what}, got {txt!r}") from None
-    if not math.isfinite(v):
-        raise _err(src, cmd, f"expected {what}, got {txt!r}")
-    return v
-
-
-def read_angle(txt: str, src: ScnLine, cmd: str, lat: bool) -> float:
-    """A latitude or longitude: decimal, or ``N52'14'13.5`` degree'minute'second with N/S/E/W."""
-    what = "a latitude" if lat else "a longitude"
-    try:
-        v = float(txt)
-    except ValueError:
-        v = _dms(txt.upper(), lat)
-    if v is None or not math.isfinite(v) or abs(v) > (90.0 if lat else 360.0):
-        raise _err(src, cmd, f"expected {what} (degrees, or N52'14'13.5 style), got {txt!r}")
-    return ((v + 180.0) % 360.0) - 180.0 if not lat and abs(v) > 180.0 else v
-
-
-def _dms(t: str, lat: bool) -> float | None:
-    """``N52'14'13.5``, ``W002'30'``, ``S12``: degrees, minutes, seconds; None if not that."""
-    neg = ("S" in t) if lat else ("W" in t)
-    body = t.replace("N", "").replace("S", "").replace("E", "").replace("W", "")
-    neg = neg or body.startswith("-")
-    body = body.lstrip("+-").replace('"', "'").replace("\u00b0", "'")
-    try:
-        parts = [float(p) for p in body.split("'") if p != ""]
-    except ValueError:
-        return None
-    if not parts or len(parts) > 3:
-        return None
-    return sum(p / 60.0 ** k for k, p in enumerate(parts)) * (-1.0 if neg else 1.0)
-
-
-def is_lat(txt: str) -> bool:
-    """Whether a word is a latitude (so a position takes two words), as BlueSky's ``islat``: a
-    number once signs, quotes, points and one leading N or S are taken out (``N52'14'13.5``,
-    ``52'12'51``, ``-12.5``)."""
-    t = txt.upper().strip().strip("-").strip("+").strip(",").replace('"', "").replace("'", "").replace(".", "")
-    t = t.replace("\u00b0", "")
-    if len(t) > 1 and t[0] in ("N", "S"):
-        t = t[1:]
-    try:
-        float(t)
-    except ValueError:
-        return False
-    return True
-
-
 class Converter:
     """Builds the scenario from the commands in execution order (:meth:`feed`), then its text
     (:meth:`text`). ``bada``: the BADA directory (types); ``navdata``: a
@@ -285,7 +190,7 @@ class Converter:
 
     def _need(self, args, n, src, cmd, usage):
         if len(args) < n or any(a == "" for a in args[:n]):
-            raise _err(src, cmd, f"expected {usage}, got {' '.join(args) or 'nothing'}")
+            raise err(src, cmd, f"expected {usage}, got {' '.join(args) or 'nothing'}")
 
     def _ac(self, acid: str, src: ScnLine, cmd: str) -> _Ac | None:
         """The aircraft a command is for (None: one skipped for its type, the command counted)."""
@@ -293,7 +198,7 @@ class Converter:
         ac = self.acs.get(key)
         if ac is None:
             why = "deleted before this line" if key in self.gone else "not created before this line"
-            raise _err(src, cmd, f"no aircraft {acid!r} ({why})")
+            raise err(src, cmd, f"no aircraft {acid!r} ({why})")
         if ac.type is None:
             self.for_skipped += 1
             return None
@@ -303,11 +208,11 @@ class Converter:
         """``(lat, lon, name or None, next k)``: a lat/lon pair, or a name (DEFWPT, then the navigation
         data: an airport, else the navaid or fix nearest ``ref``)."""
         if k >= len(args) or args[k] == "":
-            raise _err(src, cmd, "expected a position (lat lon, or a name)")
+            raise err(src, cmd, "expected a position (lat lon, or a name)")
         w = args[k]
         if is_lat(w):
             if k + 1 >= len(args):
-                raise _err(src, cmd, f"expected a longitude after the latitude {w!r}")
+                raise err(src, cmd, f"expected a longitude after the latitude {w!r}")
             return read_angle(w, src, cmd, True), read_angle(args[k + 1], src, cmd, False), None, k + 2
         name = w.upper()
         if "/" in name:  # (an airport's runway, EHAM/RW18L: the airport's reference point)
@@ -320,13 +225,13 @@ class Converter:
             la, lo = self.defwpt[name]
             return la, lo, name, k + 1
         if self.nav is None:
-            raise _err(src, cmd, f"{w!r} is a name: give --navdata DIR (BlueSky's navigation data: airports.dat, "
+            raise err(src, cmd, f"{w!r} is a name: give --navdata DIR (BlueSky's navigation data: airports.dat, "
                                  f"nav.dat, fix.dat; or install bluesky-navdata), or write it as lat lon")
         pos = self.nav.lookup(name, ref)
         if pos is None:
             if self.drop_unknown and cmd in ("ADDWPT", "DEST", "DIRECT"):
                 raise _Unknown(name)
-            raise _err(src, cmd, f"no airport, navaid or fix {w!r} in the navigation data ({self.nav.folder})"
+            raise err(src, cmd, f"no airport, navaid or fix {w!r} in the navigation data ({self.nav.folder})"
                        + ("" if cmd not in ("ADDWPT", "DEST") else "; --drop-unknown-names drops such points"))
         if k + 1 < len(args) and args[k + 1].upper().startswith("RW") and name in self.nav.airports:
             self.notes["a runway named after its airport: the airport's reference point"] += 1
@@ -348,7 +253,14 @@ class Converter:
         if ours is None and code in BLUESKY_TYPES:
             ours, _source, note = type_choice(_TypeKey(None, acid, BLUESKY_TYPES[code]), self.rules, self.bada)
             note = f"BlueSky's {code} as {BLUESKY_TYPES[code]}" if ours else note
-        ac = _Ac(acid, ours, src, lat, lon, hdg, mag, alt, 0.0, note=note, target_ft=alt)
+        name = acid
+        if acid in self.gone:  # (created again after a DEL: another flight, under a name of its own)
+            n = 2
+            while any(a.callsign == f"{acid}_{n}" for a in self.order):
+                n += 1
+            name = f"{acid}_{n}"
+            self.notes["CRE of a callsign deleted before: another flight, named CALLSIGN_2, ..."] += 1
+        ac = _Ac(name, ours, src, lat, lon, hdg, mag, alt, 0.0, note=note, target_ft=alt)
         self.acs[acid] = ac
         self.gone.pop(acid, None)
         if ours is None:
@@ -501,7 +413,7 @@ class Converter:
         name = a[1].upper()
         names = [w.fix for w in ac.route] + ([ac.dest.fix] if ac.dest else [])
         if name not in names:
-            raise _err(src, cmd, f"{a[1]!r} is not a waypoint of {ac.callsign}'s route")
+            raise err(src, cmd, f"{a[1]!r} is not a waypoint of {ac.callsign}'s route")
         self._cmd(ac, {"direct_to": name}, src)
         ac.hdg_set = False
 
@@ -513,7 +425,7 @@ class Converter:
             return True
         if t in ("OFF", "FALSE", "NO", "0", "N"):
             return False
-        raise _err(src, cmd, f"expected ON or OFF, got {a[1]!r}")
+        raise err(src, cmd, f"expected ON or OFF, got {a[1]!r}")
 
     def _c_lnav(self, a, src, cmd):
         self._need(a, 1, src, cmd, "LNAV acid,[ON/OFF]")
@@ -554,7 +466,7 @@ class Converter:
             return
         v = read_number(a[0], src, cmd, what)
         if not lo < v <= hi:
-            raise _err(src, cmd, f"expected {what} in ({lo:g}, {hi:g}], got {a[0]!r}")
+            raise err(src, cmd, f"expected {what} in ({lo:g}, {hi:g}], got {a[0]!r}")
         self.separation[key] = v
         self.settings[cmd] = (v, src)
 
@@ -570,7 +482,7 @@ class Converter:
             try:
                 a = [str(sum(float(p) * 60.0 ** k for k, p in enumerate(reversed(parts))))] + a[1:]
             except ValueError:
-                raise _err(src, cmd, f"expected a look-ahead time, got {a[0]!r}") from None
+                raise err(src, cmd, f"expected a look-ahead time, got {a[0]!r}") from None
         self._sep(a, src, cmd, "lookahead_s", "a look-ahead time in s", -1e-9, 3600.0)
 
     def _c_wind(self, a, src, cmd):
@@ -598,10 +510,10 @@ class Converter:
                 return
             d, s = vals.pop()
         else:
-            raise _err(src, cmd, "expected a wind direction and speed (or alt,dir,spd triples), got "
+            raise err(src, cmd, "expected a wind direction and speed (or alt,dir,spd triples), got "
                        f"{' '.join(data)!r}")
         if not (0.0 <= s <= 300.0):
-            raise _err(src, cmd, f"expected a wind speed of 0 .. 300 kt, got {s:g}")
+            raise err(src, cmd, f"expected a wind speed of 0 .. 300 kt, got {s:g}")
         if src.t_s > 0.0:
             self.notes["WIND after the start: not mapped (viz-sim's wind holds from the start)"] += 1
             return
@@ -618,7 +530,7 @@ class Converter:
             return
         v = read_number(a[0], src, cmd, "a time step in s")
         if not 0.0 < v <= 60.0:
-            raise _err(src, cmd, f"expected a time step in (0, 60] s, got {a[0]!r}")
+            raise err(src, cmd, f"expected a time step in (0, 60] s, got {a[0]!r}")
         self.settings["DT"] = (v, src)
 
     def _c_date(self, a, src, cmd):
@@ -630,7 +542,7 @@ class Converter:
             hh, mm, ss = ([float(x) for x in a[3].split(":")] + [0.0, 0.0, 0.0])[:3] if len(a) > 3 else (0, 0, 0)
             when = dt.datetime(y, m, d, int(hh), int(mm), int(ss), tzinfo=dt.UTC)
         except (ValueError, TypeError):
-            raise _err(src, cmd, f"expected DATE day,month,year,[HH:MM:SS], got {' '.join(a)!r}") from None
+            raise err(src, cmd, f"expected DATE day,month,year,[HH:MM:SS], got {' '.join(a)!r}") from None
         self.start = when.isoformat().replace("+00:00", "Z")
 
     def _c_scen(self, a, src, cmd):
@@ -704,6 +616,9 @@ class Converter:
             out.append(f"    leave_s: {_num(ac.leave_s)}")
         if cleared is not None and phase != "cruise":
             out.append(f"    cleared_alt_ft: {_num(cleared)}")
+        if route and ac.route_t is not None and ac.route_t > ac.src.t_s and route[0].fix is None:
+            # (a route given after the creation is joined by a direct-to its first point, which needs a name)
+            route[0].fix = self._fix(f"{ac.callsign}_WP1", route[0].lat, route[0].lon, route[0].src)
         if route:
             out.append("    route:")
             for w in route:
@@ -721,13 +636,8 @@ class Converter:
         if route and ac.route_t is not None and ac.route_t > ac.src.t_s:  # (heading until the route is given)
             cmds.insert(0, ({"t_s": ac.src.t_s, "heading_mag_deg" if ac.hdg_mag else "heading_true_deg": ac.hdg},
                             ac.src))
-            first = route[0].fix
-            if first is None:
-                self.notes["a route given after CRE to a lat/lon point: flown from the creation"] += 1
-                cmds.pop(0)
-            else:
-                cmds.append(({"t_s": ac.route_t, "direct_to": first}, route[0].src))
-                cmds.sort(key=lambda c: c[0]["t_s"])
+            cmds.append(({"t_s": ac.route_t, "direct_to": route[0].fix}, route[0].src))
+            cmds.sort(key=lambda c: c[0]["t_s"])
         if cmds:
             out.append("    commands:")
             out += [f"      - {_flow(e)}  {_cite(src)}" for e, src in cmds]
