@@ -192,6 +192,11 @@ class Converter:
         if len(args) < n or any(a == "" for a in args[:n]):
             raise err(src, cmd, f"expected {usage}, got {' '.join(args) or 'nothing'}")
 
+    def _target(self, a, n, src, cmd, usage) -> _Ac | None:
+        """The aircraft of a command that needs ``n`` arguments (``usage`` if it has fewer)."""
+        self._need(a, n, src, cmd, usage)
+        return self._ac(a[0], src, cmd)
+
     def _ac(self, acid: str, src: ScnLine, cmd: str) -> _Ac | None:
         """The aircraft a command is for (None: one skipped for its type, the command counted)."""
         key = acid.upper()
@@ -289,8 +294,7 @@ class Converter:
         return (ac.route[-1].lat, ac.route[-1].lon) if ac.route else (ac.lat, ac.lon)
 
     def _c_addwpt(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "ADDWPT acid,wpt,[alt,spd,afterwp,beforewp]")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "ADDWPT acid,wpt,[alt,spd,afterwp,beforewp]")
         if ac is None:
             return
         mode = a[1].upper()
@@ -331,8 +335,7 @@ class Converter:
         return key
 
     def _c_dest(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "DEST acid,latlon/airport")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "DEST acid,latlon/airport")
         if ac is None:
             return
         lat, lon, name, _ = self._position(a, 1, src, cmd, self._route_ref(ac))
@@ -365,8 +368,7 @@ class Converter:
         ac.commands.append(({"t_s": src.t_s, **entry}, src))
 
     def _c_alt(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "ALT acid,alt,[vspd]")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "ALT acid,alt,[vspd]")
         if ac is None:
             return
         alt = in_range("alt_ft", read_alt_ft(a[1], src, cmd), src, cmd)
@@ -380,8 +382,7 @@ class Converter:
         ac.vnav = False  # (BlueSky: ALT switches VNAV off)
 
     def _c_spd(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "SPD acid,cas/mach")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "SPD acid,cas/mach")
         if ac is None:
             return
         kind, v = read_speed(a[1], src, cmd)
@@ -389,8 +390,7 @@ class Converter:
         self._cmd(ac, {key: in_range(key, v, src, cmd)}, src)
 
     def _c_hdg(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "HDG acid,hdg")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "HDG acid,hdg")
         if ac is None:
             return
         h, mag = read_heading(a[1], src, cmd)
@@ -398,16 +398,14 @@ class Converter:
         ac.hdg_set = True
 
     def _c_vs(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "VS acid,vspd")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "VS acid,vspd")
         if ac is None:
             return
         self._cmd(ac, {"vv_fpm": in_range("vv_fpm", read_number(a[1], src, cmd, "a vertical speed in ft/min"), src,
                                           cmd)}, src)
 
     def _c_direct(self, a, src, cmd):
-        self._need(a, 2, src, cmd, "DIRECT acid,wpname")
-        ac = self._ac(a[0], src, cmd)
+        ac = self._target(a, 2, src, cmd, "DIRECT acid,wpname")
         if ac is None:
             return
         name = a[1].upper()
@@ -427,19 +425,20 @@ class Converter:
             return False
         raise err(src, cmd, f"expected ON or OFF, got {a[1]!r}")
 
+    def _switch(self, a, src, cmd) -> tuple[_Ac | None, bool | None]:
+        """The aircraft and the ON/OFF of LNAV or VNAV (None for either: nothing to do)."""
+        ac = self._target(a, 1, src, cmd, f"{cmd} acid,[ON/OFF]")
+        return ac, self._flag(a, src, cmd)
+
     def _c_lnav(self, a, src, cmd):
-        self._need(a, 1, src, cmd, "LNAV acid,[ON/OFF]")
-        ac = self._ac(a[0], src, cmd)
-        flag = self._flag(a, src, cmd)
+        ac, flag = self._switch(a, src, cmd)
         if ac is None or flag is None:
             return
         if not flag or ac.hdg_set:
             self.notes["LNAV " + ("OFF" if not flag else "ON after a HDG") + ": not mapped"] += 1
 
     def _c_vnav(self, a, src, cmd):
-        self._need(a, 1, src, cmd, "VNAV acid,[ON/OFF]")
-        ac = self._ac(a[0], src, cmd)
-        flag = self._flag(a, src, cmd)
+        ac, flag = self._switch(a, src, cmd)
         if ac is None or flag is None:
             return
         if flag:
