@@ -339,3 +339,25 @@ def test_a_route_given_later_is_joined_then_and_a_callsign_created_again_is_anot
     kinds = [(c.t_s, c.kind, c.fix) for c in first.commands]
     assert kinds == [(0, "heading_true", None), (0, "ias", None), (60, "direct_to", "LT1_WP1")]
     assert [(w.lat_deg, w.lon_deg) for w in first.route] == [(52.2, 4.5), (52.3, 4.8)]
+
+
+def test_the_example_converts_and_its_pcall_expands(tmp_path, bada):
+    example = Path(__file__).resolve().parents[1] / "scenarios" / "bluesky" / "crossing.scn"
+    assert main(["from-bluesky", str(example), "--out", str(tmp_path / "x.yaml")]) == 0
+    scn = load_scenario_text((tmp_path / "x.yaml").read_text(), str(tmp_path / "x.yaml"), bada)
+    klm = next(f for f in scn.flights if f.callsign == "KLM101")
+    assert [(c.t_s, c.kind) for c in klm.commands] == [(0, "ias"), (120, "alt"), (180, "heading_true")]
+    assert klm.commands[1].alt_m == pytest.approx(24000 * FT) and klm.commands[1].vv_ms == pytest.approx(1500 * FPM)
+
+
+def test_keep_going_skips_and_counts_what_would_stop_the_conversion(tmp_path, capsys):
+    scn = _write(tmp_path / "k.scn", "00:00:00.00>CRE KL1 A320 52 4 90 FL100 250\n00:00:10.00>DEST NOSUCH 52 5\n"
+                                     "00:00:20.00>ALT KL1 FLxyz\n00:00:30.00>ALT KL1 FL120\n")
+    assert main(["from-bluesky", str(scn), "--out", str(tmp_path / "k.yaml")]) == 2
+    capsys.readouterr()
+    assert main(["from-bluesky", str(scn), "--out", str(tmp_path / "k.yaml"), "--keep-going"]) == 0
+    out = capsys.readouterr().out
+    assert "k.scn:2: DEST: no aircraft 'NOSUCH'" in out and "k.scn:3: ALT: expected an altitude" in out
+    assert "2 commands refused and skipped (--keep-going)" in out
+    f = load_scenario_text((tmp_path / "k.yaml").read_text(), "k.yaml").flights[0]
+    assert [(c.t_s, c.kind) for c in f.commands] == [(0, "ias"), (30, "alt")]

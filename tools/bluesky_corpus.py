@@ -40,7 +40,7 @@ def main() -> int:
     p.add_argument("--no-fly", action="store_true")
     p.add_argument("--max-flights", type=int, default=2000, help="do not fly files with more flights")
     p.add_argument("--json", default=None)
-    p.add_argument("--drop-unknown-names", action="store_true")
+    p.add_argument("--keep-going", action="store_true")
     a = p.parse_args()
     bada = load_bada_dir(default_bada_dir())
     nav = navdata_for(a.navdata)
@@ -59,7 +59,7 @@ def main() -> int:
         try:
             read = read_scn(f)
             text, rep = convert(read, bada, navdata=nav, echo=lambda _m: None,
-                                drop_unknown_names=a.drop_unknown_names)
+                                keep_going=a.keep_going)
             rec["stage"] = "converted"
             stage["convert"] += 1
             ignored.update(rep["ignored"])

@@ -393,17 +393,17 @@ def tracks_to_scenario_cmd(tracks, out_path, types, t_from, t_to, runways, toler
                    "2025-01-01T00:00:00Z.")
 @click.option("--duration-s", type=click.FloatRange(min=0, min_open=True), default=None,
               help="How long to fly; default: 1,800 s after the last timed command.")
-@click.option("--drop-unknown-names", is_flag=True,
-              help="Drop (and count) an ADDWPT, DEST or DIRECT to a name the navigation data lacks, instead of "
-                   "stopping.")
+@click.option("--keep-going", is_flag=True,
+              help="Skip (warn and count) each command that would stop the conversion (an aircraft not created, "
+                   "an argument that cannot be read, a name the navigation data lacks), as BlueSky reads on.")
 @BADA_DIR
-def from_bluesky_cmd(scn_file, out_path, navdata, types, start, duration_s, drop_unknown_names, bada_dir) -> None:
+def from_bluesky_cmd(scn_file, out_path, navdata, types, start, duration_s, keep_going, bada_dir) -> None:
     """Turn a BlueSky scenario (.scn) into a viz-sim scenario: its flights, routes, timed commands
     and separation settings, each entry commented with the line it came from."""
     from viz_sim.jobs.bluesky import from_bluesky
 
     from_bluesky(scn_file, out_path, navdata=navdata, types=types, start=start, duration_s=duration_s,
-                 bada_dir=bada_dir, echo=click.echo, drop_unknown_names=drop_unknown_names)
+                 bada_dir=bada_dir, echo=click.echo, keep_going=keep_going)
 
 
 @cli.command("replay")

@@ -21,7 +21,7 @@ def navdata_for(folder):
 
 
 def from_bluesky(scn_path, out_path, *, navdata=None, types=(), start=None, duration_s=None, bada_dir=None,
-                 echo=print, quiet=False, drop_unknown_names=False) -> dict:
+                 echo=print, quiet=False, keep_going=False) -> dict:
     """Write the viz-sim scenario of a BlueSky scenario file to ``out_path`` (whole, and only if it
     loads); returns the report (flights, skipped, ignored commands, notes). ``navdata``: a folder of
     BlueSky's navigation data (names of airports, navaids and fixes)."""
@@ -36,7 +36,7 @@ def from_bluesky(scn_path, out_path, *, navdata=None, types=(), start=None, dura
     nav = navdata_for(navdata)
     text, report = convert(read, bada, navdata=nav, types=types, start=start, duration_s=duration_s,
                            echo=(lambda _m: None) if quiet else echo, source_name=Path(scn_path).name,
-                           drop_unknown_names=drop_unknown_names)
+                           keep_going=keep_going)
     scn = load_scenario_text(text, str(out_path), bada)  # (a scenario that does not load is never written)
     for line in envelope_warnings(scn, bada):
         if not quiet:
@@ -50,7 +50,8 @@ def from_bluesky(scn_path, out_path, *, navdata=None, types=(), start=None, dura
         echo(f"{out_path}: {report['flights']} flights from {scn_path} ({report['lines']} commands in "
              f"{report['files']} file{'s' if report['files'] > 1 else ''}); {skipped} flights skipped; "
              f"ignored: {ign or 'none'}"
-             + (f"; {report['skipped_lines']} lines without a time prefix skipped" if report["skipped_lines"] else ""))
+             + (f"; {report['skipped_lines']} lines without a time prefix skipped" if report["skipped_lines"] else "")
+             + (f"; {report['refused']} commands refused and skipped (--keep-going)" if report["refused"] else ""))
         for k, v in sorted(report["notes"].items()):
             echo(f"note: {k} (x{v})")
     return report

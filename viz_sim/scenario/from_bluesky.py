@@ -120,10 +120,6 @@ class _Ac:
     notes: list[str] = field(default_factory=list)
 
 
-class _Unknown(Exception):
-    """A point name the navigation data lacks, under ``--drop-unknown-names``: the command is dropped."""
-
-
 class _TypeKey(NamedTuple):
     """What :func:`~viz_sim.scenario.from_tracks.type_choice` reads of a flight."""
 
@@ -137,9 +133,9 @@ class Converter:
     (:meth:`text`). ``bada``: the BADA directory (types); ``navdata``: a
     :class:`~viz_sim.scenario.navdata.NavData` or None; ``types``: ``--type`` rules."""
 
-    def __init__(self, bada, navdata=None, types=(), echo=print, drop_unknown_names=False):
+    def __init__(self, bada, navdata=None, types=(), echo=print, keep_going=False):
         self.bada, self.nav, self.echo = bada, navdata, echo
-        self.drop_unknown = drop_unknown_names
+        self.keep_going = keep_going
         self.rules = parse_types(types, bada)
         self.acs: dict[str, _Ac] = {}
         self.gone: dict[str, _Ac] = {}
@@ -160,7 +156,7 @@ class Converter:
         self.skipped_types: Counter = Counter()
         self.for_skipped = 0
         self.echoes: list[tuple[float, str]] = []
-        self.dropped_names: Counter = Counter()
+        self.refused: list[VizSimError] = []
 
     # ---- the commands
     def feed(self, read: ScnRead) -> None:
@@ -184,9 +180,13 @@ class Converter:
                 continue
             try:
                 getattr(self, f"_c_{cmd.lower()}")(words[1:], ln, cmd)
-            except _Unknown as unk:
-                self.notes[f"{cmd} to a name the navigation data lacks: dropped (--drop-unknown-names)"] += 1
-                self.dropped_names[str(unk)] += 1
+            except VizSimError as exc:
+                if not self.keep_going or exc.file is None:
+                    raise
+                # (--keep-going: the command refused and the file read on, as BlueSky does)
+                if len(self.refused) < 20:
+                    self.echo(f"warning: {exc}: command skipped")
+                self.refused.append(exc)
 
     def _need(self, args, n, src, cmd, usage):
         if len(args) < n or any(a == "" for a in args[:n]):
@@ -234,10 +234,7 @@ class Converter:
                                  f"nav.dat, fix.dat; or install bluesky-navdata), or write it as lat lon")
         pos = self.nav.lookup(name, ref)
         if pos is None:
-            if self.drop_unknown and cmd in ("ADDWPT", "DEST", "DIRECT"):
-                raise _Unknown(name)
-            raise err(src, cmd, f"no airport, navaid or fix {w!r} in the navigation data ({self.nav.folder})"
-                       + ("" if cmd not in ("ADDWPT", "DEST") else "; --drop-unknown-names drops such points"))
+            raise err(src, cmd, f"no airport, navaid or fix {w!r} in the navigation data ({self.nav.folder})")
         if k + 1 < len(args) and args[k + 1].upper().startswith("RW") and name in self.nav.airports:
             self.notes["a runway named after its airport: the airport's reference point"] += 1
             k += 1
@@ -666,12 +663,12 @@ def _cite(src: ScnLine) -> str:
 
 
 def convert(read: ScnRead, bada, *, navdata=None, types=(), start=None, duration_s=None, echo=print,
-            source_name=None, drop_unknown_names=False) -> tuple[str, dict]:
+            source_name=None, keep_going=False) -> tuple[str, dict]:
     """``(scenario text, report)`` of a read ``.scn`` file; the report counts flights, skipped
-    ones (unknown types), ignored commands and noted approximations. ``drop_unknown_names``: an
-    ADDWPT, DEST or DIRECT to a name the navigation data lacks is dropped (and counted) instead of
-    being an error."""
-    conv = Converter(bada, navdata, types, echo, drop_unknown_names)
+    ones (unknown types), ignored commands and noted approximations. ``keep_going``: a command that
+    would be an error (an aircraft not created, an argument that cannot be read, a name the
+    navigation data lacks) is skipped and counted instead, as BlueSky refuses it and reads on."""
+    conv = Converter(bada, navdata, types, echo, keep_going)
     conv.feed(read)
     name = source_name or read.files[0].rsplit("/", 1)[-1]
     try:
@@ -684,6 +681,6 @@ def convert(read: ScnRead, bada, *, navdata=None, types=(), start=None, duration
               "files": len(read.files), "skipped_lines": len(read.skipped),
               "skipped_types": dict(conv.skipped_types), "commands_for_skipped": conv.for_skipped,
               "ignored": dict(conv.ignored), "notes": dict(conv.notes), "t_last_s": conv.t_last,
-              "dropped_names": dict(conv.dropped_names),
+              "refused": len(conv.refused),
               "last_spawn_s": max((ac.src.t_s for ac in conv.order if ac.type is not None), default=0.0)}
     return text, report
