@@ -231,3 +231,18 @@ def test_stack_levels_keep_holds_at_one_fix_apart():
                                    np.array([7000.0, 7000.0]) * ft, np.array([True, True]))
     np.testing.assert_allclose(level / ft, [7000.0, 7000.0])
     assert conflicts == 2  # (k0: its level is where the other enters; the other: k0's)
+
+
+def test_compare_recordings_draw_the_plan_as_run_does(tmp_path):
+    """Each mix's recording in compare holds its plan's sequence panel, as a run's does."""
+    import rerun.chunk as rc
+
+    path = tmp_path / "two.yaml"
+    path.write_text(_two_flights() + "arrivals: {runway: 27L}\n")
+    assert main(["compare", str(path), "--mix", "a=A320:1", "--mix", "b=B738:1", "--save", str(tmp_path / "c.rrd"),
+                 "--no-progress"]) == 0
+    reader = rc.RrdReader(tmp_path / "c.rrd")
+    stores = reader.recordings()
+    assert len(stores) == 2
+    for store in stores:
+        assert any(ch.entity_path.endswith("arrivals/sequence") for ch in reader.stream(store=store)), store

@@ -35,9 +35,10 @@ def _on_final(dist_nm, thr=THR, course=COURSE_DEG):
     return math.radians(lat), math.radians(lon)
 
 
-def _check(dists_nm, alts_ft, cats, scheme="icao", rwy=None, runways=1):
+def _check(dists_nm, alts_ft, cats, scheme="icao", rwy=None, runways=1, ratio=None):
     """wake_pairs of aircraft at these distances (NM), altitudes (ft) and categories ((recat, icao)
-    per aircraft), runway 0 (or ``rwy``) of ``runways`` runways all using ``scheme``."""
+    per aircraft), runway 0 (or ``rwy``) of ``runways`` runways all using ``scheme``; ``ratio``: each
+    aircraft's GS / TAS on a runway spaced by time."""
     n = len(dists_nm)
     lat, lon = np.array([_on_final(d) for d in dists_nm]).T
     x, y, z, *_ = ground_ecef(lat, lon, np.zeros(n), np.zeros(n))
@@ -51,7 +52,7 @@ def _check(dists_nm, alts_ft, cats, scheme="icao", rwy=None, runways=1):
         sch[:] = SCHEME_COLUMN[scheme]
     return wake_pairs(np.zeros(n, int), np.zeros(n, int) if rwy is None else np.asarray(rwy), np.ones(n, bool),
                       x, y, z, np.asarray(alts_ft, float) * units.FT, np.asarray(cats), sch, minimum,
-                      np.column_stack([tx, ty, tz]), np.column_stack([ux, uy, uz]))
+                      np.column_stack([tx, ty, tz]), np.column_stack([ux, uy, uz]), ratio=ratio)
 
 
 def _glide_ft(d_nm):  # 3 deg glide path above a 78 ft threshold
@@ -68,6 +69,20 @@ def test_icao_heavy_leading_medium_at_4nm_infringes_5nm():
     assert req[0] == pytest.approx(5.0 * units.NM)  # Doc 4444 8.7.3.4: HEAVY -> MEDIUM 5 NM
     assert dh[0] / units.NM == pytest.approx(4.0, abs=1e-3)  # the chord of two points on one geodesic
     assert dv[0] / units.FT == pytest.approx(_glide_ft(6.0) - _glide_ft(2.0))
+
+
+def test_time_based_spacing_checks_the_calm_air_time_of_the_minimum():
+    # HEAVY -> MEDIUM 5 NM; on a runway spaced by time the follower needs the 5 NM's calm-air time
+    # (5 NM / TAS) behind the leader at its ground speed: 5 NM x GS / TAS of distance
+    alts = [_glide_ft(2.0), _glide_ft(6.0)]
+    head = np.array([1.0, 110.0 / 145.0])  # (a 35 kt headwind on a 145 kt final: 3.79 NM)
+    lead, *_, req = _check([2.0, 6.0], alts, [HEAVY, MEDIUM], ratio=head)  # 4.0 NM behind
+    assert lead.size == 0
+    lead, *_, req = _check([2.0, 5.7], [_glide_ft(2.0), _glide_ft(5.7)], [HEAVY, MEDIUM], ratio=head)
+    assert lead.size == 1 and req[0] == pytest.approx(5.0 * units.NM * 110.0 / 145.0)  # 3.7 NM < 3.79
+    tail = np.array([1.0, 160.0 / 145.0])  # (a tailwind: 5.52 NM needed)
+    assert _check([2.0, 7.3], [_glide_ft(2.0), _glide_ft(7.3)], [HEAVY, MEDIUM], ratio=tail)[0].size == 1
+    assert _check([2.0, 7.3], [_glide_ft(2.0), _glide_ft(7.3)], [HEAVY, MEDIUM])[0].size == 0  # (distance: 5.3)
 
 
 def test_order_in_the_arrays_does_not_matter():
@@ -185,12 +200,14 @@ start: 2026-06-01T08:00:00Z
 duration_s: 20
 origin: {lat_deg: 51.47, lon_deg: -0.45}
 separation: {horizontal_nm: 3, vertical_ft: 1000, lookahead_s: 60}
+WIND
 runways:
   27L:
     threshold: {lat_deg: 51.4648, lon_deg: -0.4341}
     elevation_ft: 78
     course_mag_deg: 268.65
     wake: WAKE
+    spacing: SPACING
 flights:
   - {callsign: HVY, type: B744, phase: approach, position: {lat_deg: LAT, lon_deg: LON1, alt_ft: ALT1},
      heading_mag_deg: 268.65, ias_kt: 160, commands: [{t_s: 0, approach: 27L}]}
@@ -199,16 +216,18 @@ flights:
 """
 
 
-def _fly(tmp_path, wake, gap_nm=4.0):
+def _fly(tmp_path, wake, gap_nm=4.0, spacing="distance", headwind_kt=None):
     from viz_sim.jobs.run import run_scenario
 
     lat1, lon1 = _on_final(4.0)
     lat2, lon2 = _on_final(4.0 + gap_nm)
     text = (E2E.replace("WAKE", wake).replace("LAT", f"{math.degrees(lat1):.6f}")
             .replace("LON1", f"{math.degrees(lon1):.6f}").replace("LON2", f"{math.degrees(lon2):.6f}")
-            .replace("ALT1", f"{_glide_ft(4.0):.0f}").replace("ALT2", f"{_glide_ft(4.0 + gap_nm):.0f}"))
+            .replace("ALT1", f"{_glide_ft(4.0):.0f}").replace("ALT2", f"{_glide_ft(4.0 + gap_nm):.0f}")
+            .replace("SPACING", spacing)
+            .replace("WIND", "" if headwind_kt is None else f"wind: {{direction_deg: 270, speed_kt: {headwind_kt}}}"))
     (tmp_path / "s.yaml").write_text(text)
-    out = tmp_path / wake
+    out = tmp_path / f"{wake}-{spacing}-{headwind_kt}-{gap_nm}"
     assert run_scenario(tmp_path / "s.yaml", out_dir=out, progress=False, echo=lambda *_: None,
                         picture=False) == 0
     with open(out / "alerts.csv", newline="") as fh:
@@ -227,3 +246,13 @@ def test_flown_heavy_leading_medium_4nm_icao_and_none(tmp_path):
     # RECAT-EU (the default): B744 B (upper heavy) -> A320 D (upper medium) 4 NM; 3.5 NM apart infringes
     rows = _fly(tmp_path, "recat_eu", gap_nm=3.5)
     assert len(rows) == 1 and float(rows[0]["required_nm"]) == 4.0
+
+
+def test_flown_time_based_spacing_in_a_headwind_allows_the_shorter_distance(tmp_path):
+    # 4.3 NM behind a heavy (ICAO 5 NM): an infringement by distance, and by time in calm air; with
+    # 35 kt on the nose (GS / TAS about 0.79 on a 165 kt final: 3.9 NM of calm-air time) it is clear
+    assert len(_fly(tmp_path, "icao", gap_nm=4.3, headwind_kt=35)) == 1
+    assert len(_fly(tmp_path, "icao", gap_nm=4.3, spacing="time")) == 1
+    assert _fly(tmp_path, "icao", gap_nm=4.3, spacing="time", headwind_kt=35) == []
+    rows = _fly(tmp_path, "icao", gap_nm=3.5, spacing="time", headwind_kt=35)  # (3.5 < 3.9: still one)
+    assert len(rows) == 1 and 3.7 < float(rows[0]["required_nm"]) < 4.1

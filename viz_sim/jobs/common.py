@@ -80,7 +80,9 @@ def managed(scn, bada, echo=print):
     echo(f"arrival manager: {len(plan.callsign)} arrivals to {plan.runway} sequenced in "
          f"{time.perf_counter() - t0:.1f} s; delay mean {float(np.mean(plan.delay_s)):.0f} s, "
          f"max {float(np.max(plan.delay_s)):.0f} s; planned landings {float(np.nanmin(miss)):+.1f} .. "
-         f"{float(np.nanmax(miss)):+.1f} s of their slots{unmanaged}")
+         f"{float(np.nanmax(miss)):+.1f} s of their slots{unmanaged}"
+         + (f"; {plan.stack_conflicts} holds at a level another may share (no free level in the stack)"
+            if plan.stack_conflicts else ""))
     return out, plan
 
 
@@ -116,6 +118,9 @@ def arrivals_summary(sim, plan, obs) -> dict:
         return None if not np.isfinite(x) else round(float(x), 1)
 
     below = int(np.sum(spacing[1:] < plan.required_m[1:] - 1.0))
+    # (by time: the intervals between landings shorter than the planned required intervals, which on
+    # a runway spaced by time are the distance minima's calm-air times)
+    short = int(np.sum(interval[1:] < plan.required_s[1:] - 1.0))
     return {
         "runway": plan.runway, "managed": len(plan.callsign), "not_managed": list(plan.unmanaged),
         "landed": int(np.isfinite(landed).sum()),
@@ -126,6 +131,8 @@ def arrivals_summary(sim, plan, obs) -> dict:
         "delay": {k: sec(v) for k, v in delay.items()},
         "planned_delay": {k: sec(v) for k, v in landings.delay_stats(plan.delay_s).items()},
         "spacing_below_minimum_at_threshold": below,
+        "interval_below_required_at_threshold": short,
+        "hold_stack_conflicts": plan.stack_conflicts,
         "spacing_at_threshold": {
             key: {"n": v["n"], "mean_nm": nm(v["mean_m"]), "min_nm": nm(v["min_m"]),
                   "required_nm": nm(v.get("required_m", np.nan)), "mean_interval_s": sec(v["mean_interval_s"]),
@@ -151,5 +158,20 @@ def arrival_columns(sim, plan, obs) -> dict:
     return cols
 
 
+def record_arrivals(rec, sim, plan, cols, vz_scale: float = 1.0) -> None:
+    """The plan in a Rerun recording: its holds and dog-legs as paths, and the sequence (slots and
+    landings on the timeline, the queue's text panel) from flights.csv's arrival columns ``cols``
+    (:func:`arrival_columns`)."""
+    from viz_sim.io.rerun_sink import log_arrival_sequence, log_delay_paths
+
+    log_delay_paths(rec, sim.scenario, plan, vz_scale=vz_scale)
+    k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
+    log_arrival_sequence(rec, sim.scenario, [
+        {"callsign": cs, "category": plan.category[j],
+         **{c: float(cols[c][k_of[cs]]) for c in ("eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s",
+                                                  "delay_path_s", "delay_hold_s")},
+         "hold_laps": int(cols["hold_laps"][k_of[cs]])} for j, cs in enumerate(plan.callsign)])
+
+
 __all__ = ["arrival_columns", "arrivals_summary", "final_observer", "managed", "output_dir", "progress_bar",
-           "run_recorded"]
+           "record_arrivals", "run_recorded"]

@@ -31,7 +31,16 @@ from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.io.plots import compare_figure
 from viz_sim.io.rerun_out import RecordTo
-from viz_sim.jobs.common import arrivals_summary, final_observer, managed, output_dir, progress_bar, run_recorded
+from viz_sim.jobs.common import (
+    arrival_columns,
+    arrivals_summary,
+    final_observer,
+    managed,
+    output_dir,
+    progress_bar,
+    record_arrivals,
+    run_recorded,
+)
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
@@ -275,10 +284,11 @@ def _parts_dir(save: Path) -> Path:
 
 
 def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=None, echo=print, view=None,
-            extra=()):
+            extra=(), plan=None, final=None):
     """Fly one mix with a :class:`FlightLog` (and a Rerun recording to ``record_to``, an .rrd
     path, looking as ``view`` says: RecordTo's fields): ``(result, log)``. An interrupted run's
-    recording is removed."""
+    recording is removed. ``plan``, ``final``: the arrival manager's plan and its final's observer,
+    drawn in the recording as ``run`` draws them."""
     log = FlightLog(sim)
     bar = progress_bar(n_steps(sim), progress, label)
     try:
@@ -291,6 +301,9 @@ def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=N
         if result.interrupted:  # a mix flown in part is left out of the comparison
             recording.abort()
         else:
+            if plan is not None and final is not None:
+                record_arrivals(recording.rec, sim, plan, arrival_columns(sim, plan, final),
+                                vz_scale=record.vz_scale)
             recording.close()
     return result, log
 
@@ -323,7 +336,7 @@ def compare(path, mixes, *, save=None, out_dir=None, bada_dir=None, progress=Tru
             part = parts_dir / f"mix{k:03d}.rrd" if parts_dir is not None else None
             result, log = fly_mix(sim, label=f"{Path(path).name} [{name}]", progress=progress, record_to=part,
                                   view=view, recording_name=f"{scn.name} — {name}", echo=echo,
-                                  extra=[final] if final else ())
+                                  extra=[final] if final else (), plan=plan, final=final)
             if result.interrupted:
                 interrupted = True
                 break

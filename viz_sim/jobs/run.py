@@ -16,6 +16,7 @@ from viz_sim.jobs.common import (
     managed,
     output_dir,
     progress_bar,
+    record_arrivals,
     run_recorded,
 )
 from viz_sim.performance.fuel import CO2_PER_KG_FUEL
@@ -136,16 +137,7 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
         flights.update(arrival_columns(sim, plan, final))
         summ["arrivals"] = arrivals_summary(sim, plan, final)
         if recording is not None:
-            from viz_sim.io.rerun_sink import log_arrival_sequence, log_delay_paths
-
-            log_delay_paths(recording.rec, sim.scenario, plan, vz_scale=record.vz_scale)
-
-            k_of = {cs: k for k, cs in enumerate(sim.callsigns)}
-            log_arrival_sequence(recording.rec, sim.scenario, [
-                {"callsign": cs, "category": plan.category[j],
-                 **{c: float(flights[c][k_of[cs]]) for c in ("eta_s", "slot_s", "landed_s", "delay_s", "delay_speed_s",
-                                                             "delay_path_s", "delay_hold_s")},
-                 "hold_laps": int(flights["hold_laps"][k_of[cs]])} for j, cs in enumerate(plan.callsign)])
+            record_arrivals(recording.rec, sim, plan, flights, vz_scale=record.vz_scale)
     if out is not None:
         writer.close()
         write_alerts(out / "alerts.csv", alerts)

@@ -5,7 +5,11 @@ The geometry (ICAO Doc 4444 5.8 / 8.7.3.4, "directly behind ... at the same alti
 300 m (1,000 ft) below"): both aircraft in the approach phase on the same runway (same
 replication), the follower farther from the threshold along the final course than the leader, not
 1,000 ft or more below it (anywhere above it counts: on a glide path the follower is above), and
-their horizontal distance below the runway's wake minimum for the pair. A cell without a wake
+their horizontal distance below the runway's wake minimum for the pair. On a runway spaced by time
+(``spacing: time``, time-based separation) the minimum is a time: the follower infringes when its
+time behind the leader at its ground speed, d / GS, is less than the time the distance minimum takes
+in calm air at its airspeed, S / TAS; so the distance checked is S GS / TAS (shorter in a headwind,
+longer in a tailwind), the same definition the arrival manager spaces such a runway by. A cell without a wake
 minimum (0) never infringes; the minimum radar separation is not a wake minimum and is not checked
 here (losses of separation are the monitor's).
 
@@ -30,9 +34,10 @@ SCHEME_COLUMN = {"recat_eu": 0, "icao": 1}
 
 
 @njit(cache=True)
-def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m):
+def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m, ratio):
     """The infringing (leader, follower) pairs among ``order`` (aircraft indices sorted by
-    replication, runway and distance to go): (leader, follower, d_h, d_v, required), m."""
+    replication, runway and distance to go): (leader, follower, d_h, d_v, required), m; each
+    follower's minimum scaled by its ``ratio`` (GS / TAS on a runway spaced by time, else 1)."""
     n = order.shape[0]
     cap = 16
     lead = np.empty(cap, np.int64)
@@ -48,14 +53,14 @@ def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, re
         kl = kf - 1
         while kl >= 0:
             ld = order[kl]
-            if rep[ld] != rep[f] or rwy[ld] != r or to_go[f] - to_go[ld] > reach_m[r]:
+            if rep[ld] != rep[f] or rwy[ld] != r or to_go[f] - to_go[ld] > reach_m[r] * ratio[f]:
                 break
             kl -= 1
             if not to_go[f] > to_go[ld]:  # (side by side: neither is in trail)
                 continue
             if h[ld] - h[f] >= below_m:
                 continue
-            need = minimum_m[r, cat[ld, s], cat[f, s]]
+            need = minimum_m[r, cat[ld, s], cat[f, s]] * ratio[f]
             if need <= 0.0:
                 continue
             d = np.sqrt((x[f] - x[ld]) ** 2 + (y[f] - y[ld]) ** 2 + (z[f] - z[ld]) ** 2)
@@ -95,7 +100,7 @@ def runway_axes(rwy_lat, rwy_lon, rwy_course_true):
 
 
 def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz,
-               below_m=WAKE_BELOW_M):
+               below_m=WAKE_BELOW_M, ratio=None):
     """Wake infringements of one step, all arrays.
 
     ``rep``, ``rwy`` (runway index, -1 none), ``on_final`` (bool: flying, in the approach phase),
@@ -103,7 +108,8 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     and ICAO) per aircraft; per runway: ``scheme`` (the column of ``cat``, -1: no wake check),
     ``minimum_m`` ((n_rwy, K, K) leader x follower wake minima, m, 0: none), ``thr_xyz`` and
     ``course_xyz`` ((n_rwy, 3): the threshold's ground ECEF point and the final course's unit
-    vector there). Returns (leader, follower, d_h, d_v, required) of the infringing pairs."""
+    vector there); ``ratio``: per aircraft, the factor of its minima (GS / TAS on a runway spaced
+    by time; None: 1). Returns (leader, follower, d_h, d_v, required) of the infringing pairs."""
     # (contiguous copies: one compiled specialisation of _pairs_sorted, whatever the layout given)
     rwy = np.ascontiguousarray(rwy, np.int64)
     ok = np.asarray(on_final, bool) & (rwy >= 0)
@@ -120,8 +126,10 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     minimum_m = np.ascontiguousarray(minimum_m, np.float64)
     reach = minimum_m.reshape(len(minimum_m), -1).max(axis=1) if minimum_m.size else np.zeros(len(minimum_m))
     c = np.ascontiguousarray
+    ratio = np.ones(len(rwy)) if ratio is None else c(ratio, np.float64)
     return _pairs_sorted(order, rep, rwy, to_go, c(h, np.float64), c(x, np.float64), c(y, np.float64),
-                         c(z, np.float64), c(cat, np.int64), c(scheme, np.int64), minimum_m, reach, float(below_m))
+                         c(z, np.float64), c(cat, np.int64), c(scheme, np.int64), minimum_m, reach, float(below_m),
+                         ratio)
 
 
 class WakeCheck:
@@ -129,8 +137,13 @@ class WakeCheck:
     :func:`wake_pairs`), called by the separation monitor each step; it remembers each pair's
     leader, follower and required minimum so its events can name them (:meth:`label`)."""
 
-    def __init__(self, cat, scheme, minimum_m, rwy_lat, rwy_lon, rwy_course_true, approach_phase: int):
+    def __init__(self, cat, scheme, minimum_m, rwy_lat, rwy_lon, rwy_course_true, approach_phase: int,
+                 time_based=None):
+        """``time_based``: per runway, whether it is spaced by time (its minima as times, see the
+        module's docstring); None: none is."""
         self.cat = np.ascontiguousarray(cat, np.int64)
+        self.time_based = np.zeros(len(np.atleast_1d(scheme)), bool) if time_based is None else \
+            np.asarray(time_based, bool)
         self.scheme = np.asarray(scheme, np.int64)
         self.minimum_m = np.asarray(minimum_m, np.float64)
         self.thr_xyz, self.course_xyz = runway_axes(rwy_lat, rwy_lon, rwy_course_true)
@@ -147,8 +160,14 @@ class WakeCheck:
     def pairs(self, state, x, y, z, h, active, rep, ids):
         """The infringing pairs of ``state`` as indices (leader, follower, d_h, d_v, required)."""
         on_final = np.asarray(active, bool) & (state.phase == self.approach)
+        ratio = None
+        if self.time_based.any():
+            rwy = np.asarray(state.rwy)
+            tb = on_final & (rwy >= 0) & self.time_based[np.maximum(rwy, 0)] & (np.asarray(state.tas) > 0.0)
+            ratio = np.ones(len(rwy))
+            ratio[tb] = np.asarray(state.gs)[tb] / np.asarray(state.tas)[tb]
         out = wake_pairs(rep, state.rwy, on_final, x, y, z, h, self.cat, self.scheme, self.minimum_m,
-                         self.thr_xyz, self.course_xyz)
+                         self.thr_xyz, self.course_xyz, ratio=ratio)
         lead, foll = out[0], out[1]
         if lead.size:
             self._remember(ids[lead], ids[foll], out[4])

@@ -104,6 +104,7 @@ class ArrivalPlan:
     offset_m: np.ndarray  # the dog-leg's offset (0: none)
     landed_s: np.ndarray  # the landing of the last planning pass (NaN: did not land)
     unmanaged: tuple[str, ...]  # bound for the runway but not managed (no route), in file order
+    stack_conflicts: int = 0  # holds given a level that another holder or an entry may share (hold_levels)
 
     def rows(self) -> dict[str, dict]:
         """callsign -> what ``flights.csv`` carries of the plan (SI)."""
@@ -820,6 +821,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
     cs_of = {f.callsign: k for k, f in enumerate(base)}
     stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
+    stack_conflicts = 0
     repair = 0
     while True:
         order, _slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
@@ -853,7 +855,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 t_in = np.array([f.spawn_s for f in base])
                 t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
                 fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
-                levels, _conflicts = hold_levels(fix, t_in, t_out, np.array([f.alt_m for f in base]), holding)
+                levels, stack_conflicts = hold_levels(fix, t_in, t_out, np.array([f.alt_m for f in base]),
+                                                      holding)
                 for k in range(n):
                     fly[k].hold_alt_m = float(levels[k]) if np.isfinite(levels[k]) else None
                 continue  # (planned again at the stacks' levels)
@@ -893,7 +896,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         hold_s=np.array([parts[k]["hold"] for k in pick]),
         hold_laps=np.array([parts[k]["laps"] for k in pick], dtype=int), ias_ms=ias_cut[pick],
         offset_m=offset_m[pick], landed_s=np.asarray(landed)[pick],
-        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged))
+        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged), stack_conflicts=stack_conflicts)
     return out, plan
 
 

@@ -102,7 +102,8 @@ def wake_check(sim: Simulation) -> WakeCheck | None:
         scheme[r] = SCHEME_COLUMN[rw.wake]
     cat = np.tile(np.asarray(sim.wake_cat, np.int64), (sim.n_reps, 1))
     su = sim.setup
-    return WakeCheck(cat, scheme, minimum, su.rwy_lat, su.rwy_lon, su.rwy_course_true, APPROACH)
+    return WakeCheck(cat, scheme, minimum, su.rwy_lat, su.rwy_lon, su.rwy_course_true, APPROACH,
+                     time_based=[rw.spacing == "time" for rw in runways])
 
 
 def _same(a, b, names) -> bool:
