@@ -258,7 +258,7 @@ class Converter:
         name = acid
         if acid in self.gone:  # (created again after a DEL: another flight, under a name of its own)
             n = 2
-            while any(a.callsign == f"{acid}_{n}" for a in self.order):
+            while any(x.callsign == f"{acid}_{n}" for x in self.order):
                 n += 1
             name = f"{acid}_{n}"
             self.notes["CRE of a callsign deleted before: another flight, named CALLSIGN_2, ..."] += 1
@@ -270,14 +270,18 @@ class Converter:
             self.echo(f"warning: {src.file}:{src.line}: {acid}: aircraft type {code!r} unknown to the BADA "
                       f"directory ({note}; give --type {acid}=TYPE or --type '*=TYPE'): skipped")
             return
-        if kind == "mach":
-            ac.mach = in_range("mach", spd, src, cmd)
-            ac.ias_kt = float(mach_to_cas(spd, alt * units.FT)) / units.KT
-        else:
-            ac.ias_kt = spd
-        if ac.ias_kt > RANGES["ias_kt"][1]:
-            in_range("ias_kt", ac.ias_kt, src, cmd)
-        if ac.ias_kt < 40.0:
+        try:
+            if kind == "mach":
+                ac.mach = in_range("mach", spd, src, cmd)
+                ac.ias_kt = float(mach_to_cas(spd, alt * units.FT)) / units.KT
+            else:
+                ac.ias_kt = spd
+            if ac.ias_kt > RANGES["ias_kt"][1]:
+                in_range("ias_kt", ac.ias_kt, src, cmd)
+        except VizSimError:
+            ac.type = None  # (refused: its later commands are those of a flight not flown)
+            raise
+        if ac.ias_kt < RANGES["ias_kt"][0]:
             self.echo(f"warning: {src.file}:{src.line}: {acid}: created at {ac.ias_kt:.0f} kt (on the ground: "
                       f"viz-sim flies airborne flights from 40 kt): skipped")
             ac.type = None
