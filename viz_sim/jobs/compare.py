@@ -31,16 +31,7 @@ from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_path, atomic_text
 from viz_sim.io.plots import compare_figure
 from viz_sim.io.rerun_out import RecordTo
-from viz_sim.jobs.common import (
-    arrival_columns,
-    arrivals_summary,
-    final_observer,
-    managed,
-    output_dir,
-    progress_bar,
-    record_arrivals,
-    run_recorded,
-)
+from viz_sim.jobs.common import arrivals_summary, final_observer, managed, output_dir, progress_bar, run_recorded
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
@@ -302,6 +293,8 @@ def fly_mix(sim, *, label: str, progress: bool, record_to=None, recording_name=N
             recording.abort()
         else:
             if plan is not None and final is not None:
+                from viz_sim.jobs.common import arrival_columns, record_arrivals
+
                 record_arrivals(recording.rec, sim, plan, arrival_columns(sim, plan, final),
                                 vz_scale=record.vz_scale)
             recording.close()
