@@ -153,7 +153,8 @@ def test_created_flights_and_commands_equal_the_scn_values(tmp_path, bada):
         (pytest.approx(3 * 1852), pytest.approx(500 * FT), 120, 1)
     assert scn.dt_s == 0.5 and scn.wind.direction_true_rad == pytest.approx(math.radians(270))
     assert scn.wind.speed_ms == pytest.approx(20 * KT)
-    assert report["ignored"] == {"PAN": 1, "TRAIL": 1} and report["flights"] == 3
+    assert report["ignored"] == {"TRAIL": 1} and report["flights"] == 3
+    assert (scn.origin.lat_deg, scn.origin.lon_deg) == (52, 4)  # (PAN 52 4)
     assert "# u.scn:2: 00:00:05.00>CRE KL2 B738" in text  # (each entry names its line)
 
 

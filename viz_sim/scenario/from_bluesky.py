@@ -28,9 +28,10 @@ latitudes and longitudes with N/S/E/W):
                            5 NM, 1,000 ft, 300 s, probed every 1 s; detection off: no look-ahead)
 ``WIND lat,lon,[alt],dir,spd``  ``wind`` (one uniform wind; a field that varies is noted)
 ``DT``, ``DATE``, ``SCEN`` ``dt_s``, ``start``, ``name``
+``PAN lat,lon``            ``origin`` (the 3D views' centre; else the first flight's position)
 =========================  ===================================================================
 
-Every other command is counted in the summary (``ignored: TRAIL x4, PAN x1``). A command for an
+Every other command is counted in the summary (``ignored: TRAIL x4, ZOOM x1``). A command for an
 aircraft that does not exist, or an argument that cannot be read, is a VizSimError naming the
 file, line and field.
 """
@@ -71,7 +72,7 @@ SYNONYMS = {"CREATE": "CRE", "DELETE": "DEL", "DCT": "DIRECT", "DIRECTTO": "DIRE
             "HEADING": "HDG", "TURN": "HDG", "SPEED": "SPD", "CDMETHOD": "ASAS", "PZR": "ZONER", "RPZ": "ZONER",
             "PZRADIUS": "ZONER", "PZDH": "ZONEDH", "DHPZ": "ZONEDH", "PZHEIGHT": "ZONEDH"}
 MAPPED = ("CRE", "ADDWPT", "DEST", "ORIG", "DEL", "ALT", "SPD", "HDG", "VS", "DIRECT", "LNAV", "VNAV", "DEFWPT",
-          "ASAS", "ZONER", "ZONEDH", "DTLOOK", "WIND", "DT", "DATE", "SCEN")
+          "ASAS", "ZONER", "ZONEDH", "DTLOOK", "WIND", "DT", "DATE", "SCEN", "PAN")
 WPT_MODES = ("FLYBY", "FLYOVER", "FLYTURN", "TAKEOFF", "TURNRAD", "TURNSPD", "TURNBANK", "TURNHDGR")
 #: BlueSky's own names for aircraft (its legacy performance files' and older scenarios') that are not
 #: ICAO type designators, as the designator of the same aircraft (then resolved through the BADA
@@ -151,6 +152,7 @@ class Converter:
         self.start = DEFAULT_START
         self.name: str | None = None
         self.origin: tuple[float, float] | None = None
+        self.pan: tuple[float, float] | None = None
         self.t_last = 0.0
         self.lines = 0
         self.skipped_types: Counter = Counter()
@@ -545,6 +547,18 @@ class Converter:
             raise err(src, cmd, f"expected DATE day,month,year,[HH:MM:SS], got {' '.join(a)!r}") from None
         self.start = when.isoformat().replace("+00:00", "Z")
 
+    def _c_pan(self, a, src, cmd):
+        """The view's centre: the scenario's origin when it is the first PAN to a position (a view
+        command: one it cannot read is counted as ignored, never an error)."""
+        if self.pan is not None or not a or not a[0]:
+            return
+        try:
+            lat, lon, _, _ = self._position(a, 0, src, cmd, None)
+        except VizSimError:
+            self.ignored["PAN (not a position)"] += 1
+            return
+        self.pan = (lat, lon)
+
     def _c_scen(self, a, src, cmd):
         if a and a[0]:
             self.name = " ".join(a)
@@ -562,7 +576,7 @@ class Converter:
         if end <= max(first):
             raise VizSimError(f"expected a duration beyond the last creation ({max(first):g} s), got {end:g}",
                               field="--duration-s")
-        lat0, lon0 = self.origin or (flights[0].lat, flights[0].lon)
+        lat0, lon0 = self.pan or self.origin or (flights[0].lat, flights[0].lon)
         body = ["flights:"]
         for ac in flights:
             body += self._flight(ac)
