@@ -7,7 +7,7 @@ from pathlib import Path
 
 from viz_sim.errors import VizSimError
 from viz_sim.io.atomic import atomic_text
-from viz_sim.scenario.from_bluesky import convert
+from viz_sim.scenario.from_bluesky import convert, counts_text
 from viz_sim.scenario.navdata import installed_navdata, load_navdata
 from viz_sim.scenario.scn_file import read_scn
 
@@ -27,24 +27,27 @@ def from_bluesky(scn_path, out_path, *, navdata=None, types=(), start=None, dura
     BlueSky's navigation data (names of airports, navaids and fixes)."""
     from viz_sim.performance.bada3 import default_bada_dir, load_bada_dir
     from viz_sim.scenario.envelope import envelope_warnings
-    from viz_sim.scenario.loader import load_scenario_text
+    from viz_sim.scenario.loader import START_EXPECTED, load_scenario_text, utc_time
 
     bada = load_bada_dir(bada_dir if bada_dir is not None else default_bada_dir())
     if start is not None:
-        _check_start(start)
+        try:
+            start = utc_time(start).isoformat().replace("+00:00", "Z")
+        except ValueError as exc:
+            raise VizSimError(f"expected {START_EXPECTED} ({exc}), got {start!r}", field="--start") from None
     read = read_scn(scn_path)
     nav = navdata_for(navdata)
     text, report = convert(read, bada, navdata=nav, types=types, start=start, duration_s=duration_s,
                            echo=(lambda _m: None) if quiet else echo, source_name=Path(scn_path).name,
                            keep_going=keep_going)
     scn = load_scenario_text(text, str(out_path), bada)  # (a scenario that does not load is never written)
-    for line in envelope_warnings(scn, bada):
-        if not quiet:
-            echo(line)
-    report["envelope_warnings"] = len(envelope_warnings(scn, bada))
+    warnings = envelope_warnings(scn, bada)
+    for line in warnings if not quiet else ():
+        echo(line)
+    report["envelope_warnings"] = len(warnings)
     with atomic_text(out_path) as fh:
         fh.write(text)
-    ign = ", ".join(f"{k} x{v}" for k, v in sorted(report["ignored"].items(), key=lambda kv: (-kv[1], kv[0])))
+    ign = counts_text(report["ignored"])
     skipped = sum(report["skipped_types"].values())
     if not quiet:
         echo(f"{out_path}: {report['flights']} flights from {scn_path} ({report['lines']} commands in "
@@ -55,18 +58,6 @@ def from_bluesky(scn_path, out_path, *, navdata=None, types=(), start=None, dura
         for k, v in sorted(report["notes"].items()):
             echo(f"note: {k} (x{v})")
     return report
-
-
-def _check_start(text: str) -> None:
-    import datetime as dt
-
-    try:
-        when = dt.datetime.fromisoformat(text.replace("Z", "+00:00"))
-    except ValueError:
-        when = None
-    if when is None or when.tzinfo is None:
-        raise VizSimError(f"expected a UTC time with a zone, e.g. 2025-01-01T00:00:00Z, got {text!r}",
-                          field="--start")
 
 
 __all__ = ["from_bluesky", "navdata_for"]

@@ -41,6 +41,7 @@ from __future__ import annotations
 import datetime as dt
 from collections import Counter
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import NamedTuple
 
 import yaml
@@ -48,7 +49,7 @@ import yaml
 from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.physics.airspeed import mach_to_cas
-from viz_sim.scenario.from_tracks import parse_types, type_choice
+from viz_sim.scenario.from_tracks import parse_types, type_choice, yaml_number
 from viz_sim.scenario.scn_file import ScnLine, ScnRead, split_args
 from viz_sim.scenario.scn_units import (
     RANGES,
@@ -60,6 +61,7 @@ from viz_sim.scenario.scn_units import (
     read_heading,
     read_number,
     read_speed,
+    read_time_s,
 )
 
 DEFAULT_START = "2025-01-01T00:00:00Z"
@@ -77,7 +79,8 @@ WPT_MODES = ("FLYBY", "FLYOVER", "FLYTURN", "TAKEOFF", "TURNRAD", "TURNSPD", "TU
 #: BlueSky's own names for aircraft (its legacy performance files' and older scenarios') that are not
 #: ICAO type designators, as the designator of the same aircraft (then resolved through the BADA
 #: directory's synonyms like any other code); names whose aircraft is ambiguous (B73S, BA46, AT42)
-#: are left out, for ``--type``
+#: are left out, for ``--type``. This is our reading of the names (EA = Airbus, FK = Fokker, ...):
+#: neither BlueSky's repository nor its packages hold a table of them to check it against
 BLUESKY_TYPES = {"EA31": "A310", "EA32": "A320", "EA33": "A333", "EA34": "A343", "B747": "B744", "B74F": "B744",
                  "B757": "B752", "B767": "B763", "B777": "B772", "B73V": "B737", "MD80": "MD82", "FK10": "F100",
                  "FK50": "F50", "FK70": "F70", "FK28": "F28"}
@@ -145,7 +148,7 @@ class Converter:
         self.defwpt: dict[str, tuple[float, float]] = {}
         self.ignored: Counter = Counter()
         self.notes: Counter = Counter()
-        self.settings: dict[str, tuple[object, ScnLine]] = {}
+        self.dt: tuple[float, ScnLine] | None = None  # (the file's DT, and its line)
         self.separation = dict(BLUESKY_SEPARATION)
         self.asas_on: bool | None = None
         self.wind: tuple[float, float, ScnLine] | None = None
@@ -458,34 +461,23 @@ class Converter:
         if not a or a[0] == "":
             return
         self.asas_on = a[0].upper() not in ("OFF", "FALSE", "0", "NO")
-        self.settings["ASAS"] = (a[0].upper(), src)
 
-    def _sep(self, a, src, cmd, key, what, lo, hi):
+    def _sep(self, a, src, cmd, key, what, read=read_number):
         if not a or a[0] == "":
             return
         if len(a) > 1:
             self.notes[f"{cmd} for some aircraft only: not mapped"] += 1
             return
-        v = read_number(a[0], src, cmd, what)
-        if not lo < v <= hi:
-            raise err(src, cmd, f"expected {what} in ({lo:g}, {hi:g}], got {a[0]!r}")
-        self.separation[key] = v
-        self.settings[cmd] = (v, src)
+        self.separation[key] = in_range(key, read(a[0], src, cmd, what), src, cmd, what)
 
     def _c_zoner(self, a, src, cmd):
-        self._sep(a, src, cmd, "horizontal_nm", "a radius in NM", 0.0, 100.0)
+        self._sep(a, src, cmd, "horizontal_nm", "a radius in NM")
 
     def _c_zonedh(self, a, src, cmd):
-        self._sep(a, src, cmd, "vertical_ft", "a half-height in ft", 0.0, 10000.0)
+        self._sep(a, src, cmd, "vertical_ft", "a half-height in ft")
 
     def _c_dtlook(self, a, src, cmd):
-        if a and a[0] and ":" in a[0]:  # (a time, MM:SS or HH:MM:SS)
-            parts = a[0].split(":")
-            try:
-                a = [str(sum(float(p) * 60.0 ** k for k, p in enumerate(reversed(parts))))] + a[1:]
-            except ValueError:
-                raise err(src, cmd, f"expected a look-ahead time, got {a[0]!r}") from None
-        self._sep(a, src, cmd, "lookahead_s", "a look-ahead time in s", -1e-9, 3600.0)
+        self._sep(a, src, cmd, "lookahead_s", "a look-ahead time", read=read_time_s)
 
     def _c_wind(self, a, src, cmd):
         self._need(a, 2, src, cmd, "WIND lat,lon,[alt],dir,spd")
@@ -514,8 +506,7 @@ class Converter:
         else:
             raise err(src, cmd, "expected a wind direction and speed (or alt,dir,spd triples), got "
                        f"{' '.join(data)!r}")
-        if not (0.0 <= s <= 300.0):
-            raise err(src, cmd, f"expected a wind speed of 0 .. 300 kt, got {s:g}")
+        in_range("wind_kt", s, src, cmd)
         if src.t_s > 0.0:
             self.notes["WIND after the start: not mapped (viz-sim's wind holds from the start)"] += 1
             return
@@ -530,10 +521,7 @@ class Converter:
         if len(a) > 1:
             self.notes["DT of one timer: not mapped"] += 1
             return
-        v = read_number(a[0], src, cmd, "a time step in s")
-        if not 0.0 < v <= 60.0:
-            raise err(src, cmd, f"expected a time step in (0, 60] s, got {a[0]!r}")
-        self.settings["DT"] = (v, src)
+        self.dt = (in_range("dt_s", read_number(a[0], src, cmd, "a time step in s"), src, cmd), src)
 
     def _c_date(self, a, src, cmd):
         if len(a) < 3:
@@ -568,7 +556,7 @@ class Converter:
         """The scenario YAML (commented), for a file named ``source_name``."""
         flights = [ac for ac in self.order if ac.type is not None]
         if not flights:
-            why = f"; skipped: {_counts(self.skipped_types)} (give --type for a type)" if self.skipped_types else ""
+            why = f"; skipped: {counts_text(self.skipped_types)} (give --type for a type)" if self.skipped_types else ""
             raise VizSimError(f"no flight to convert (no CRE of a known type and airborne speed){why}", field="CRE")
         when = start or self.start
         end = self.t_last + TAIL_S if duration_s is None else float(duration_s)
@@ -580,18 +568,17 @@ class Converter:
         body = ["flights:"]
         for ac in flights:
             body += self._flight(ac)
-        ign = ", ".join(f"{k} x{v}" for k, v in sorted(self.ignored.items(), key=lambda kv: (-kv[1], kv[0])))
+        ign = counts_text(self.ignored)
         sep = self.separation if self.asas_on is not False else {**self.separation, "lookahead_s": 0.0}
         head = [f"# Made by viz-sim from-bluesky from {source_name}: {len(flights)} flights, "
-                f"{sum(self.skipped_types.values())} skipped ({_counts(self.skipped_types) or 'none'}).",
+                f"{sum(self.skipped_types.values())} skipped ({counts_text(self.skipped_types) or 'none'}).",
                 f"# Ignored (no viz-sim equivalent): {ign or 'none'}."]
         head += [f"# Noted: {k} (x{v})" for k, v in sorted(self.notes.items())]
         head += [f"# ECHO at {_num(t)} s: {txt}" for t, txt in self.echoes]
         head += [f"name: {_scalar(self.name or 'BlueSky ' + source_name)}", f"start: {when}",
                  f"duration_s: {_num(end)}"]
-        if "DT" in self.settings:
-            v, src = self.settings["DT"]
-            head.append(f"dt_s: {_num(v)}  {_cite(src)}")
+        if self.dt is not None:
+            head.append(f"dt_s: {_num(self.dt[0])}  {_cite(self.dt[1])}")
         else:
             head.append("dt_s: 1  # (BlueSky's default is 0.05 s; no DT in the file)")
         head.append(f"origin: {{lat_deg: {_num(lat0)}, lon_deg: {_num(lon0)}}}")
@@ -613,9 +600,8 @@ class Converter:
         keep = ac.vnav  # (BlueSky flies a route's constraints with VNAV only)
         if route and not keep and any(w.alt_ft is not None or w.ias_kt is not None for w in route):
             self.notes["route constraints without VNAV ON: dropped (BlueSky ignores them)"] += 1
-        alts = [w.alt_ft for w in route if w.alt_ft is not None] if keep else []
         phase, cleared = "cruise", None
-        if alts and ac.route_t is not None and ac.route_t <= ac.src.t_s and route[0].alt_ft is not None:
+        if keep and ac.route_t is not None and ac.route_t <= ac.src.t_s and route[0].alt_ft is not None:
             cleared = route[0].alt_ft  # (the first leg's constraint: the later ones as each leg starts)
         if cleared is not None and abs(cleared - ac.alt_ft) > 1.0:
             phase = "climb" if cleared > ac.alt_ft else "descent"
@@ -658,13 +644,13 @@ class Converter:
         return out
 
 
-def _counts(c: Counter) -> str:
-    return ", ".join(f"{k} x{v}" for k, v in sorted(c.items()))
+def counts_text(c) -> str:
+    """``TRAIL x4, PAN x1``: a count per name, the largest first (ties by name)."""
+    return ", ".join(f"{k} x{v}" for k, v in sorted(c.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
 def _num(v) -> str:
-    v = float(v)
-    return str(int(v)) if v == int(v) and abs(v) < 1e15 else repr(round(v, 9))
+    return yaml_number(v, 9)
 
 
 def _scalar(v) -> str:
@@ -676,8 +662,7 @@ def _flow(d: dict) -> str:
 
 
 def _cite(src: ScnLine) -> str:
-    text = src.source.replace("\n", " ")
-    return f"# {src.file.rsplit('/', 1)[-1]}:{src.line}: {text}"
+    return f"# {Path(src.file).name}:{src.line}: {src.source}"
 
 
 def convert(read: ScnRead, bada, *, navdata=None, types=(), start=None, duration_s=None, echo=print,
@@ -688,7 +673,7 @@ def convert(read: ScnRead, bada, *, navdata=None, types=(), start=None, duration
     navigation data lacks) is skipped and counted instead, as BlueSky refuses it and reads on."""
     conv = Converter(bada, navdata, types, echo, keep_going)
     conv.feed(read)
-    name = source_name or read.files[0].rsplit("/", 1)[-1]
+    name = source_name or Path(read.files[0]).name
     try:
         text = conv.text(name, start=start, duration_s=duration_s)
     except VizSimError as exc:  # (what the whole file lacks: named by the file)

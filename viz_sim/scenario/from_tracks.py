@@ -152,7 +152,8 @@ def parse_time(text) -> float | None:
     return (t if t.tzinfo else t.replace(tzinfo=dt.UTC)).timestamp()
 
 
-def _num(v, nd=6) -> str:
+def yaml_number(v, nd=6) -> str:
+    """A number as a scenario's YAML writes it: at most ``nd`` decimals, no trailing zeros."""
     return f"{float(v):.{nd}f}".rstrip("0").rstrip(".")
 
 
@@ -212,7 +213,8 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m, air=(0.0, 0.0, 0.0)
              + ("" if air == (0.0, 0.0, 0.0) else
                 f" less the wind, TAS {tas / units.KT:.0f} kt, dT_ISA {air[2]:+.1f} K"),
              f"  - callsign: {trk.flight_id}", f"    type: {code}", f"    phase: {phase}",
-             f"    position: {{lat_deg: {_num(lat[0])}, lon_deg: {_num(lon[0])}, alt_ft: {alt[0] / units.FT:.0f}}}",
+             f"    position: {{lat_deg: {yaml_number(lat[0])}, lon_deg: {yaml_number(lon[0])}, "
+             f"alt_ft: {alt[0] / units.FT:.0f}}}",
              f"    heading_mag_deg: {hdg_mag:.2f}", f"    ias_kt: {ias_kt:.1f}", f"    spawn_s: {spawn:.1f}",
              f"    leave_s: {float(t[-1] - t0):.1f}"]  # (its twin leaves where the real flight was last seen)
     cmds = []
@@ -230,7 +232,7 @@ def flight_entry(trk, code, model, t0, runways, tolerance_m, air=(0.0, 0.0, 0.0)
         lines.append(f"    bank_nom_deg: {min(max(bank, 5.0), 45.0):.1f}")
     if wps:
         lines.append("    route:")
-        lines += [f"      - {{lat_deg: {_num(la)}, lon_deg: {_num(lo)}}}" for _t, la, lo in wps]
+        lines += [f"      - {{lat_deg: {yaml_number(la)}, lon_deg: {yaml_number(lo)}}}" for _t, la, lo in wps]
     if cmds:
         lines.append("    commands:")
         lines += cmds

@@ -71,6 +71,9 @@ DT_ISA_K = (-50.0, 50.0)
 WIND_KT = (0.0, 300.0)
 MRS_NM = (0.0, 10.0)  # a runway's minimum radar separation, NM (above 0)
 DT_S_MAX = 60.0
+#: the separation block's keys: what each is, and its largest value (all above 0, the look-ahead from 0)
+SEPARATION_LIMITS = {"horizontal_nm": ("a distance in NM", 100.0), "vertical_ft": ("a number of feet", 10000.0),
+                     "lookahead_s": ("a time in seconds", 3600.0), "probe_s": ("a time in seconds", 600.0)}
 FLEET_COUNT_MAX = 100000
 
 #: Every mapping the loader reads and its keys (the SCHEMA.md test checks each one is documented).
@@ -320,19 +323,28 @@ def _ias(r, node, path) -> float:
 COMPOSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def _start(r: _Reader, node) -> datetime:
-    msg = "expected a UTC ISO 8601 time with a zone, like 2024-06-01T12:00:00Z"
-    v = r.value(node, "start") if isinstance(node, yaml.ScalarNode) else None
+START_EXPECTED = "a UTC ISO 8601 time with a zone, like 2024-06-01T12:00:00Z"
+
+
+def utc_time(v) -> datetime:
+    """A scenario's ``start`` (an ISO 8601 text or a datetime) in UTC; ValueError saying what is
+    wrong (not such a time, or no time zone)."""
     if isinstance(v, str):
-        try:
-            v = datetime.fromisoformat(v.strip().replace("Z", "+00:00"))
-        except ValueError:
-            raise r.err(f"{msg}, got {_got(node)}", node, "start") from None
+        v = datetime.fromisoformat(v.strip().replace("Z", "+00:00"))
     if not isinstance(v, datetime):
-        raise r.err(f"{msg}, got {_got(node)}", node, "start")
+        raise ValueError("not a time")
     if v.tzinfo is None:
-        raise r.err(f"{msg} (no time zone given), got {_got(node)}", node, "start")
+        raise ValueError("no time zone given")
     return v.astimezone(UTC)
+
+
+def _start(r: _Reader, node) -> datetime:
+    v = r.value(node, "start") if isinstance(node, yaml.ScalarNode) else None
+    try:
+        return utc_time(v)
+    except ValueError as exc:
+        why = " (no time zone given)" if "time zone" in str(exc) else ""
+        raise r.err(f"expected {START_EXPECTED}{why}, got {_got(node)}", node, "start") from None
 
 
 def _runway_spacing(r: _Reader, rw: dict, p: str, base: Path) -> dict:
@@ -769,10 +781,8 @@ def load_scenario_text(text: str, filename: str = "<scenario>", bada=None, *, ba
            "lookahead_s": DEFAULTS["lookahead_s"], "probe_s": DEFAULTS["probe_s"]}
     if "separation" in top:
         s = r.mapping(top["separation"], "separation", KEYS["separation"])
-        lim = {"horizontal_nm": ("a distance in NM", 100.0), "vertical_ft": ("a number of feet", 10000.0),
-               "lookahead_s": ("a time in seconds", 3600.0), "probe_s": ("a time in seconds", 600.0)}
         for k, node in s.items():
-            what, hi = lim[k]
+            what, hi = SEPARATION_LIMITS[k]
             sep[k] = r.number(node, f"separation.{k}", what, 0.0, hi, lo_open=k != "lookahead_s")
     separation = Separation(sep["horizontal_nm"] * units.NM, sep["vertical_ft"] * units.FT, sep["lookahead_s"],
                             sep["probe_s"])

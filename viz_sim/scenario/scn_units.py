@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from viz_sim.errors import VizSimError
-from viz_sim.scenario.loader import ALT_FT, IAS_KT, MACH_RANGE, VV_FPM
+from viz_sim.scenario.loader import ALT_FT, DT_S_MAX, IAS_KT, MACH_RANGE, SEPARATION_LIMITS, VV_FPM, WIND_KT
 from viz_sim.scenario.scn_file import ScnLine
 
 
@@ -52,16 +52,35 @@ def read_heading(txt: str, src: ScnLine, cmd: str) -> tuple[float, bool]:
     return v % 360.0, mag
 
 
-#: viz-sim's ranges (the scenario loader's) and what each quantity is called in an error
-RANGES = {"alt_ft": (*ALT_FT, "an altitude"), "ias_kt": (*IAS_KT, "an airborne CAS in kt"),
-          "mach": (*MACH_RANGE, "a Mach number"), "vv_fpm": (*VV_FPM, "a vertical speed in ft/min")}
+#: viz-sim's ranges (the scenario loader's), what each quantity is called in an error, and whether
+#: the lower bound itself is out
+RANGES = {"alt_ft": (*ALT_FT, "an altitude", False), "ias_kt": (*IAS_KT, "an airborne CAS in kt", False),
+          "mach": (*MACH_RANGE, "a Mach number", False), "vv_fpm": (*VV_FPM, "a vertical speed in ft/min", False),
+          "wind_kt": (*WIND_KT, "a wind speed in kt", False), "dt_s": (0.0, DT_S_MAX, "a time step in s", True),
+          **{k: (0.0, hi, what, k != "lookahead_s") for k, (what, hi) in SEPARATION_LIMITS.items()}}
 
 
-def in_range(key: str, v: float, src: ScnLine, cmd: str) -> float:
-    lo, hi, what = RANGES[key]
-    if not lo <= v <= hi:
-        raise err(src, cmd, f"expected {what} of {lo:g} .. {hi:g} (viz-sim's range), got {v:g}")
+def in_range(key: str, v: float, src: ScnLine, cmd: str, what: str | None = None) -> float:
+    """``v`` if it is in viz-sim's range for ``key`` (:data:`RANGES`), else the command's error."""
+    lo, hi, name, lo_open = RANGES[key]
+    if not (lo < v if lo_open else lo <= v) or not v <= hi:
+        raise err(src, cmd, f"expected {what or name} of {'more than ' if lo_open else ''}{lo:g} .. {hi:g} "
+                            f"(viz-sim's range), got {v:g}")
     return v
+
+
+def read_time_s(txt: str, src: ScnLine, cmd: str, what: str) -> float:
+    """A time as BlueSky's ``txt2tim`` reads one: ``SS.hh``, ``MM:SS.hh`` or ``HH:MM:SS.hh``."""
+    parts = txt.strip().split(":")
+    if len(parts) > 3:
+        raise err(src, cmd, f"expected {what} (SS, MM:SS or HH:MM:SS), got {txt!r}")
+    try:
+        t = float(parts[-1]) + sum(60.0 ** k * int(p) for k, p in enumerate(reversed(parts[:-1]), start=1) if p)
+    except ValueError:
+        raise err(src, cmd, f"expected {what} (SS, MM:SS or HH:MM:SS), got {txt!r}") from None
+    if not math.isfinite(t):
+        raise err(src, cmd, f"expected {what}, got {txt!r}")
+    return t
 
 
 def read_number(txt: str, src: ScnLine, cmd: str, what: str) -> float:
