@@ -110,7 +110,7 @@ UNITS = """\
 00:00:00.00>CRE KL3 B744 S12'30' W045'30' 270M 31000 M80
 00:00:00.00>ZONER 3
 00:00:00.00>ZONEDH 500
-00:00:00.00>DTLOOK 120
+00:00:00.00>DTLOOK 2:00
 00:00:00.00>DT 0.5
 00:00:00.00>WIND 52 4 ,270,20
 00:00:00.00>PAN 52 4
@@ -362,3 +362,13 @@ def test_keep_going_skips_and_counts_what_would_stop_the_conversion(tmp_path, ca
     assert "2 commands refused and skipped (--keep-going)" in out
     f = load_scenario_text((tmp_path / "k.yaml").read_text(), "k.yaml").flights[0]
     assert [(c.t_s, c.kind) for c in f.commands] == [(0, "ias"), (30, "alt")]
+
+
+def test_start_is_read_as_a_scenarios_start(tmp_path, capsys):
+    example = Path(__file__).resolve().parents[1] / "scenarios" / "bluesky" / "crossing.scn"
+    assert main(["from-bluesky", str(example), "--out", str(tmp_path / "s.yaml"), "--start", "2024-06-01T12:00"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--start" in err and "no time zone" in err
+    assert main(["from-bluesky", str(example), "--out", str(tmp_path / "s.yaml"), "--start",
+                 "2024-06-01T14:00:00+02:00"]) == 0
+    assert "start: 2024-06-01T12:00:00Z" in (tmp_path / "s.yaml").read_text()

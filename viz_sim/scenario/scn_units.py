@@ -72,15 +72,11 @@ def in_range(key: str, v: float, src: ScnLine, cmd: str, what: str | None = None
 def read_time_s(txt: str, src: ScnLine, cmd: str, what: str) -> float:
     """A time as BlueSky's ``txt2tim`` reads one: ``SS.hh``, ``MM:SS.hh`` or ``HH:MM:SS.hh``."""
     parts = txt.strip().split(":")
-    if len(parts) > 3:
-        raise err(src, cmd, f"expected {what} (SS, MM:SS or HH:MM:SS), got {txt!r}")
-    try:
-        t = float(parts[-1]) + sum(60.0 ** k * int(p) for k, p in enumerate(reversed(parts[:-1]), start=1) if p)
-    except ValueError:
-        raise err(src, cmd, f"expected {what} (SS, MM:SS or HH:MM:SS), got {txt!r}") from None
-    if not math.isfinite(t):
+    what = f"{what} (SS, MM:SS or HH:MM:SS)"
+    if len(parts) > 3 or not all(p.isdigit() for p in parts[:-1] if p):
         raise err(src, cmd, f"expected {what}, got {txt!r}")
-    return t
+    return read_number(parts[-1], src, cmd, what) + sum(60.0 ** k * int(p)
+                                                         for k, p in enumerate(reversed(parts[:-1]), start=1) if p)
 
 
 def read_number(txt: str, src: ScnLine, cmd: str, what: str) -> float:
