@@ -49,11 +49,9 @@ if a.cap_kt is not None:
         body = line.split(">", 1)
         if len(body) == 2 and re.match(r"\s*(CRE|SPD)\b", body[1], re.I):
             words = re.split(r"[\s,]+", body[1].strip())
-            k = len(words) - 1 if words[0].upper() == "CRE" else 2
+            k = 7 if words[0].upper() == "CRE" else 2  # (CRE acid,type,lat,lon,hdg,alt,SPD; SPD acid,SPD)
             try:
-                if words[0].upper() == "CRE" and len(words) >= 8 and float(words[7]) > a.cap_kt:
-                    words[7] = f"{a.cap_kt:g}"
-                elif words[0].upper() == "SPD" and float(words[k]) > a.cap_kt:
+                if float(words[k]) > a.cap_kt:
                     words[k] = f"{a.cap_kt:g}"
             except (ValueError, IndexError):
                 pass
