@@ -112,6 +112,47 @@ def test_saturated_period_and_rate():
     assert landings.saturated_period(eta, eta, eta) == (0, -1)
 
 
+def test_final_time_is_the_distance_over_a_constant_speed():
+    """Flights flying their finals at constant speeds, sampled every 1 s with crossings between the
+    steps: the time over the last 3 NM is 3 NM / v (closed form), to the interpolation's 1e-6 s;
+    NaN for a flight that joined inside 3 NM or never landed."""
+    t = np.arange(0.0, 400.0, 1.0)
+    v = np.array([70.0, 75.5, 80.25, 70.0])
+    crossed = np.array([300.3, 250.7, 390.9, np.nan])
+    to_go = np.where(t[:, None] <= crossed[None, :], v[None, :] * (crossed[None, :] - t[:, None]), np.nan)
+    to_go[t < 330.0, 2] = np.nan  # (joined its final 4.9 km out: inside 3 NM)
+    got = landings.final_time_s(t, to_go, crossed, 3 * units.NM)
+    assert got[:2] == pytest.approx(3 * units.NM / v[:2], abs=1e-6)
+    assert np.isnan(got[2]) and np.isnan(got[3])
+
+
+def test_capacity_as_flown_is_the_closed_form_of_the_runs_mix():
+    """A period of D, B, D, D, B (B 150 kt, D 130 kt on a 10 NM common path, RECAT-EU: D behind B
+    4 NM, B behind D and D behind D 3 NM, B behind B 3 NM): the shares 0.4/0.6, the speeds S over
+    the times given, and E[T] = sum p_i p_j T_ij with T from the closing and opening cases written
+    out here; over the sequence, the mean of its four pairs' T."""
+    nm, kt = units.NM, units.KT
+    names = ["A", "B", "C", "D", "E", "F"]
+    sep = np.full((6, 6), 3 * nm)
+    sep[1, 3] = 4 * nm
+    rot = np.zeros(6)
+    cats = ["D", "D", "B", "D", "D", "B", "D"]  # (landings 1..5 are the period)
+    v = {"B": 150 * kt, "D": 130 * kt}
+    final = np.array([3 * nm / v[c] for c in cats])
+    got = landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, 10 * nm, 1, 5)
+    assert got["categories"] == ["B", "D"]
+    assert list(got["mix"]) == pytest.approx([0.4, 0.6])
+    assert list(got["speeds_ms"]) == pytest.approx([v["B"], v["D"]])
+    g = 10 * nm
+    t_bb, t_db, t_dd = 3 * nm / v["B"], 3 * nm / v["B"], 3 * nm / v["D"]
+    t_bd = (g + 4 * nm) / v["D"] - g / v["B"]  # (opening: the faster B leads)
+    e = 0.16 * t_bb + 0.24 * t_bd + 0.24 * t_db + 0.36 * t_dd
+    assert got["landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-9)
+    # (the period's pairs: D-B, B-D, D-D, D-B)
+    assert got["sequence_landings_per_hour"] == pytest.approx(3600.0 / np.mean([t_db, t_bd, t_dd, t_db]))
+    assert landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 3, 3) is None
+
+
 @pytest.fixture(scope="module")
 def managed_runs(tmp_path_factory):
     """arrivals.yaml as it is, and flown with the arrival manager (its text and an arrivals block)."""

@@ -117,6 +117,7 @@ def arrivals_summary(sim, plan, obs) -> dict:
     def sec(x):
         return None if not np.isfinite(x) else round(float(x), 1)
 
+    capacity = _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last)
     below = int(np.sum(spacing[1:] < plan.required_m[1:] - 1.0))
     # (by time: the intervals between landings shorter than the planned required intervals, which on
     # a runway spaced by time are the distance minima's calm-air times)
@@ -137,7 +138,41 @@ def arrivals_summary(sim, plan, obs) -> dict:
             key: {"n": v["n"], "mean_nm": nm(v["mean_m"]), "min_nm": nm(v["min_m"]),
                   "required_nm": nm(v.get("required_m", np.nan)), "mean_interval_s": sec(v["mean_interval_s"]),
                   "min_interval_s": sec(v["min_interval_s"])} for key, v in pairs.items()},
+        "capacity": capacity,
     }
+
+
+def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict | None:
+    """``summary.json``'s ``arrivals.capacity``: the analytic capacity of the run's saturated period
+    (:func:`viz_sim.sim.landings.capacity_as_flown`), its common path the median distance at which the
+    managed flights joined the final; aviation units."""
+    from viz_sim import units
+    from viz_sim.airport.separation import pair_matrix_m, radar_minimum_nm, runway_occupancy_s, runway_wake_table
+    from viz_sim.sim import landings
+
+    rwy = sim.scenario.runways[plan.runway]
+    mrs_nm = units.m_to_nm(rwy.mrs_m) if rwy.mrs_m is not None else radar_minimum_nm()
+    table = runway_wake_table(rwy.wake, rwy.wake_table)
+    if table is None:
+        names, sep, rot = ["-"], np.array([[units.nm_to_m(mrs_nm)]]), np.array([np.nan])
+    else:
+        names, sep, rot = list(table.categories), pair_matrix_m(table, mrs_nm), runway_occupancy_s(table)
+    joined = [x[np.isfinite(x)] for x in to_go[:, order].T]
+    entry = [float(x[0]) for x in joined if x.size]
+    if not entry:
+        return None
+    sep_ref = float(units.nm_to_m(mrs_nm))
+    got = landings.capacity_as_flown(list(plan.category), names, sep, rot,
+                                     landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
+                                     float(np.median(entry)), first, last)
+    if got is None:
+        return None
+    return {"landings_per_hour": round(got["landings_per_hour"], 2),
+            "sequence_landings_per_hour": round(got["sequence_landings_per_hour"], 2),
+            "common_path_nm": round(float(units.m_to_nm(np.median(entry))), 2), "mrs_nm": float(mrs_nm),
+            "mix": {c: round(float(p), 4) for c, p in zip(got["categories"], got["mix"], strict=True)},
+            "speeds_kt": {c: round(float(units.ms_to_kt(v)), 2)
+                          for c, v in zip(got["categories"], got["speeds_ms"], strict=True)}}
 
 
 def arrival_columns(sim, plan, obs) -> dict:

@@ -86,6 +86,60 @@ def pair_spacing(categories, spacing_m, interval_s, required_m=None) -> dict[str
     return res
 
 
+def final_time_s(t, to_go, crossed, distance_m: float) -> np.ndarray:
+    """Per flight the time (s) it took over its last ``distance_m`` to the threshold: its crossing
+    ``crossed`` less the time its distance to go was ``distance_m`` (interpolated between the steps
+    on its final); NaN where it did not land or was not on the final that far out.
+
+    ``t``, ``to_go``: the observer's step times and (steps, flights) distances (NaN off the final)."""
+    out = np.full(np.shape(crossed), np.nan)
+    for k in np.flatnonzero(np.isfinite(crossed)):  # (once per landing, after the run)
+        on = np.flatnonzero(np.isfinite(to_go[:, k]) & (t <= crossed[k]))
+        x, tk = to_go[on, k], t[on]
+        out_there = np.flatnonzero(x >= distance_m)
+        if out_there.size == 0 or out_there[-1] + 1 >= x.size:
+            continue
+        j = out_there[-1]
+        w = (x[j] - distance_m) / (x[j] - x[j + 1])
+        out[k] = crossed[k] - (tk[j] + w * (tk[j + 1] - tk[j]))
+    return out
+
+
+def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m: float, common_path_m: float,
+                      first: int, last: int) -> dict | None:
+    """The analytic capacity (:mod:`viz_sim.airport.capacity`, Eq. 1-5) of the run's own saturated
+    period: its landings ``first .. last`` (landing order) give the mix (each category's share) and
+    each category's final approach speed, ``sep_ref_m`` over the mean time its flights took over their
+    last ``sep_ref_m`` (``final_s``: :func:`final_time_s`, in landing order): the speed that sets the
+    closing case at the radar minimum, as flown. ``names``: the table's categories, ``separation_m``
+    and ``rot_s`` its matrix and occupancy times; ``categories``: per landing its name. Also the same
+    pair times over the sequence as flown (the mean T of its consecutive pairs, not sum p_i p_j T_ij:
+    a sequence of 60 is not a random one). None without a saturated period or a speed."""
+    from viz_sim.airport.capacity import arrival_capacity
+
+    if last <= first:
+        return None
+    cats = list(categories[first:last + 1])
+    idx = np.array([names.index(c) for c in cats])
+    times = np.asarray(final_s, dtype=float)[first:last + 1]
+    present = sorted(set(idx.tolist()))
+    speeds = []
+    for c in present:
+        tc = times[(idx == c) & np.isfinite(times)]
+        if tc.size == 0:
+            return None
+        speeds.append(sep_ref_m / float(tc.mean()))
+    share = np.array([np.count_nonzero(idx == c) for c in present], dtype=float) / idx.size
+    sep = np.asarray(separation_m, dtype=float)[np.ix_(present, present)]
+    rot = np.asarray(rot_s, dtype=float)[present]
+    cap = arrival_capacity(sep, speeds, share, common_path_m, rot)
+    where = {c: j for j, c in enumerate(present)}
+    pair = [cap.pair_times_s[where[a], where[b]] for a, b in zip(idx[:-1], idx[1:], strict=True)]
+    return {"categories": [names[c] for c in present], "mix": share, "speeds_ms": np.asarray(speeds),
+            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
+            "sequence_landings_per_hour": 3600.0 / float(np.mean(pair))}
+
+
 def delay_stats(delay_s) -> dict[str, float]:
     """Mean and 95th percentile of the delays (s), over all the managed flights."""
     d = np.asarray(delay_s, dtype=float)
@@ -106,5 +160,5 @@ def stream_metrics(slot_s, eta_s, landed_s) -> dict[str, float]:
             "p95_delay_s": d["p95_s"]}
 
 
-__all__ = ["delay_stats", "landing_rate_per_h", "pair_spacing", "saturated_period", "stream_metrics",
-           "threshold_spacing"]
+__all__ = ["capacity_as_flown", "delay_stats", "final_time_s", "landing_rate_per_h", "pair_spacing",
+           "saturated_period", "stream_metrics", "threshold_spacing"]
