@@ -82,6 +82,8 @@ MIN_DELAY_S = 0.5
 HOLD_CAL_LEG_M = 6000.0
 #: rounds of repairs of losses of separation before the final, and the time each adds beyond the shortfall (s)
 REPAIRS, REPAIR_STEP_S = 3, 5.0
+#: a repaired pair still losing separation is moved again only if the repair took it this much further apart (m)
+REPAIR_GAIN_M = 50.0
 
 
 @dataclass(frozen=True)
@@ -823,6 +825,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
     stack_conflicts = 0
     repair = 0
+    best = None
+    tried, hopeless = {}, set()  # pairs moved apart by a repair (the later one and the time), given up on
     while True:
         order, _slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
         req_of = np.empty(n)
@@ -840,8 +844,6 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 f = base[k]
             planned.append(f)
         slots, req = got["slot"][order], got["required"][order]
-        if repair == REPAIRS and stacked:
-            break
         # the plans flown together: the holds' exits (for the stacks), and a loss of separation
         # between two of them out of their holds and before the final (the final's spacing is the
         # interval's) moves the later one back by the shortfall's time
@@ -860,9 +862,15 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 for k in range(n):
                     fly[k].hold_alt_m = float(levels[k]) if np.isfinite(levels[k]) else None
                 continue  # (planned again at the stacks' levels)
+        los = ev[ev["kind"] == "los"] if ev.size else ev
+        # (the round flown with the fewest losses is kept, the earliest of equals: a repair that does
+        # not separate a pair, such as a dog-leg's last leg passing the traffic on the final, only
+        # costs the time it moved the later one back)
+        if best is None or los.size < best[0]:
+            best = (los.size, dict(order=order, parts=parts, landed=landed, planned=planned,
+                                   ias_cut=ias_cut, offset_m=offset_m, slots=slots, req=req))
         if repair == REPAIRS:
             break
-        los = ev[ev["kind"] == "los"] if ev.size else ev
         if los.size:
             los = los[(los["t_min_s"] >= exits.t_exit[los["a"]]) & (los["t_min_s"] >= exits.t_exit[los["b"]])]
         if los.size and rwy.spacing == "time":
@@ -876,13 +884,34 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         pos = np.empty(n, dtype=int)
         pos[order] = np.arange(n)
         h_sep = scn.separation.horizontal_m
+        changed = False
         for e in los:
             a, b = cs_of.get(sim_c.callsigns[int(e["a"])]), cs_of.get(sim_c.callsigns[int(e["b"])])
             if a is None or b is None:
                 continue
             later = a if pos[a] > pos[b] else b
-            extra[later] += (h_sep - float(e["min_h_m"])) / max(fly[later].tas_ms, 1.0) + REPAIR_STEP_S
+            pair = (min(a, b), max(a, b))
+            if pair in hopeless:
+                continue
+            min_h = float(e["min_h_m"])
+            if pair in tried and min_h <= tried[pair][2] + REPAIR_GAIN_M:
+                # (moved back and no further apart: a geometry that delay does not separate, such as
+                # a dog-leg's last leg passing the traffic on the final; the time is given back)
+                who, added, _h = tried.pop(pair)
+                extra[who] -= added
+                hopeless.add(pair)
+                changed = True
+                continue
+            add = (h_sep - min_h) / max(fly[later].tas_ms, 1.0) + REPAIR_STEP_S
+            extra[later] += add
+            tried[pair] = (later, add + (tried[pair][1] if pair in tried else 0.0), min_h)
+            changed = True
+        if not changed:
+            break
         repair += 1
+    kept = best[1]
+    order, parts, landed, planned = kept["order"], kept["parts"], kept["landed"], kept["planned"]
+    ias_cut, offset_m, slots, req = kept["ias_cut"], kept["offset_m"], kept["slots"], kept["req"]
     flights = list(scn.flights)
     for k, i in enumerate(managed):
         flights[i] = planned[k]
