@@ -86,15 +86,15 @@ def test_sequence_is_first_come_first_served_with_the_interval():
 
 @pytest.mark.parametrize("leg_nm, offset_nm", [(20.0, 2.0), (13.0, 6.0), (30.0, 0.5)])
 def test_dogleg_adds_the_path_the_formula_says(leg_nm, offset_nm):
-    """P -> S1 -> S2 -> M measured on WGS-84 geodesics (pyproj) against 2 sqrt((L/4)^2 + x^2) - L/2,
+    """P -> S1 -> S2 -> R -> M measured on WGS-84 geodesics (pyproj) against 2 sqrt((L/4)^2 + x^2) - L/2,
     and the offset's inverse."""
     p, m = (51.7517, 0.22463), (51.46533, 0.10059)
     az, _b, _d = WGS84.inv(p[1], p[0], m[1], m[0])
     lon, lat, _c = WGS84.fwd(p[1], p[0], az, leg_nm * units.NM)
     m = (lat, lon)
     x = offset_nm * units.NM
-    s1, s2 = _dogleg_waypoints(p, m, 1.0, x, 0)
-    pts = [p, (s1.lat_deg, s1.lon_deg), (s2.lat_deg, s2.lon_deg), m]
+    corners = _dogleg_waypoints(p, m, 1.0, x, 0)
+    pts = [p, *((w.lat_deg, w.lon_deg) for w in corners), m]
     flown = sum(WGS84.inv(a[1], a[0], b[1], b[0])[2] for a, b in zip(pts[:-1], pts[1:], strict=True))
     extra = flown - leg_nm * units.NM
     assert extra == pytest.approx(float(dogleg_extra_m(leg_nm * units.NM, x)), rel=0.01, abs=5.0)
@@ -151,6 +151,18 @@ def test_capacity_as_flown_is_the_closed_form_of_the_runs_mix():
     # (the period's pairs: D-B, B-D, D-D, D-B)
     assert got["sequence_landings_per_hour"] == pytest.approx(3600.0 / np.mean([t_db, t_bd, t_dd, t_db]))
     assert landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 3, 3) is None
+    # the same flights' finals flown at those constant speeds from 20 NM out (steps of 1 s): on
+    # their time-to-go profiles the pair times are the same closing and opening cases (to the
+    # profile grid's interpolation)
+    t = np.arange(0.0, 3000.0, 1.0)
+    crossed = 400.3 + 300.0 * np.arange(len(cats))
+    speed = np.array([v[c] for c in cats])
+    to_go = speed[None, :] * (crossed[None, :] - t[:, None])
+    to_go = np.where((to_go >= 0.0) & (to_go <= 20 * nm), to_go, np.nan)
+    got = landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 1, 5, profiles=(t, to_go, crossed))
+    assert got["profile_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-4)
+    assert got["profile_sequence_landings_per_hour"] == pytest.approx(
+        3600.0 / np.mean([t_db, t_bd, t_dd, t_db]), rel=1e-4)
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from viz_sim import units
-from viz_sim.airport.capacity import arrival_capacity, expected_interarrival_s, pair_times_s
+from viz_sim.airport.capacity import arrival_capacity, expected_interarrival_s, pair_times_on_profiles_s, pair_times_s
 from viz_sim.cli import main
 
 NM, KT = units.NM, units.KT
@@ -75,6 +75,34 @@ def run(capsys, *args):
     code = main(list(args))
     out = capsys.readouterr()
     return code, out.out, out.err
+
+
+def test_profiles_of_constant_speeds_are_the_classic_cases():
+    """Time-to-go profiles x / v on a grid: Trani's worked matrix (Eq. 1-3) to 0.01 s."""
+    gamma = 7 * NM
+    grid = np.linspace(0.0, gamma + 6 * NM, 131)
+    prof = grid[None, :] / (TRANI_SPEED_KT * KT)[:, None]
+    t = pair_times_on_profiles_s(TRANI_SEP_NM * NM, prof, grid, gamma, TRANI_ROT_S)
+    np.testing.assert_allclose(t, TRANI_T_S, atol=0.01)
+
+
+def test_profiles_a_leader_that_slows_late_opens_only_where_it_is_faster():
+    """A leader at 200 kt that slows to 150 kt over its last 4 NM (constant in each part), the
+    follower at 150 kt throughout, 3 NM apart, 12 NM common path: the gap opens only over the 8 NM
+    where the leader is faster, closed form 3/150 h + 8 (1/150 - 1/200) h = 72 + 48 = 120 s, where a
+    constant 200 kt leader over all 12 NM (Eq. 2) gives (12 + 3)/150 - 12/200 h = 144 s."""
+    v_f, v_fast = 150 * KT, 200 * KT
+    grid = np.linspace(0.0, 16 * NM, 321)
+    lead = np.where(grid <= 4 * NM, grid / v_f, 4 * NM / v_f + (grid - 4 * NM) / v_fast)
+    prof = np.stack([lead, grid / v_f])
+    sep = np.full((2, 2), 3 * NM)
+    t = pair_times_on_profiles_s(sep, prof, grid, 12 * NM)
+    assert t[0, 1] == pytest.approx(3 * NM / v_f + 8 * NM * (1 / v_f - 1 / v_fast), abs=1e-6)
+    assert t[0, 1] == pytest.approx(120.0, abs=1e-6)
+    # the leader slower (follower = the late-slowing one): it closes, the minimum at the threshold
+    assert t[1, 0] == pytest.approx(3 * NM / v_f, abs=1e-6)
+    const = pair_times_s(sep, [v_fast, v_f], 12 * NM)
+    assert const[0, 1] == pytest.approx(144.0, abs=0.01)
 
 
 def test_capacity_command_on_the_worked_example(tmp_path, capsys):

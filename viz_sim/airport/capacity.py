@@ -51,6 +51,42 @@ def pair_times_s(separation_m, speed_ms, common_path_m: float, rot_s=None) -> np
     return t
 
 
+def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: float, rot_s=None) -> np.ndarray:
+    """T_ij (s) with each category's time-to-go profile in place of a constant speed: the leader at
+    distance x on the common path, the follower s_ij behind it, the interval between their crossings is
+    t_j(x + s_ij) - t_i(x); the minimum holding everywhere on the path,
+
+        T_ij = max over 0 <= x <= gamma of  t_j(x + s_ij) - t_i(x),  at least ROT_i (Eq. 3).
+
+    With constant speeds (t_c(x) = x / v_c) the maximum is at x = 0 where v_i <= v_j (Eq. 1) and at
+    x = gamma where v_i > v_j (Eq. 2): this is the classic model where the speeds vary along the path.
+    ``time_to_go_s``: (n, g) each category's mean time from ``grid_m`` (g, increasing from 0) to the
+    threshold; the profiles are linear between the grid's points, which must reach gamma + max s_ij.
+    """
+    s = np.asarray(separation_m, dtype=float)
+    tt = np.asarray(time_to_go_s, dtype=float)
+    grid = np.asarray(grid_m, dtype=float)
+    n = tt.shape[0]
+    if s.shape != (n, n) or tt.shape != (n, grid.size):
+        raise ValueError(f"separation {s.shape}, profiles {tt.shape} on a grid of {grid.size}")
+    if not common_path_m > 0:
+        raise VizSimError("the common approach path must be longer than 0", field="--common-path-nm")
+    if grid[-1] < common_path_m + s.max() - 1e-6:
+        raise ValueError(f"the profiles end at {grid[-1]:.0f} m, short of {common_path_m + s.max():.0f} m")
+    # (the difference is linear between the breakpoints of both profiles: its maximum is at one of them)
+    x = np.union1d(np.r_[0.0, common_path_m, grid[grid <= common_path_m]],
+                   np.concatenate([np.clip(grid - v, 0.0, common_path_m) for v in np.unique(s)]))
+    t = np.empty((n, n))
+    for i in range(n):  # (n categories: a handful)
+        lead = np.interp(x, grid, tt[i])
+        for j in range(n):
+            t[i, j] = float(np.max(np.interp(x + s[i, j], grid, tt[j]) - lead))
+    if rot_s is not None:
+        rot = np.asarray(rot_s, dtype=float)
+        t = np.maximum(t, np.where(np.isnan(rot), 0.0, rot)[:, None])
+    return t
+
+
 def expected_interarrival_s(pair_times, mix) -> float:
     """E[T] = sum_ij p_i p_j T_ij (Eq. 4), ``mix`` the category fractions (summing to 1)."""
     p = np.asarray(mix, dtype=float)

@@ -785,9 +785,9 @@ def log_arrival_sequence(rec, scn, rows: list[dict]) -> None:
 def delay_paths(scn, plan) -> dict[str, list[np.ndarray]]:
     """The paths an arrival manager's plan flies its delays on: ``"holds"`` (one lap of each hold,
     from its fix, level at its stack level) and ``"doglegs"`` (from the entry, or the hold's exit
-    point X, by S1 and S2 to the merge point, descending to the cleared altitude); each a list of
+    point X, by its corners S1, S2, R to the merge point, descending to the cleared altitude); each a list of
     (k, 3) arrays of lat_deg, lon_deg, alt_m."""
-    from viz_sim.sim.arrival_manager import hold_waypoints
+    from viz_sim.sim.arrival_manager import DOGLEG_CORNERS, hold_waypoints
 
     by_cs = {f.callsign: f for f in scn.flights}
     out = {"holds": [], "doglegs": []}
@@ -800,13 +800,13 @@ def delay_paths(scn, plan) -> dict[str, list[np.ndarray]]:
         if laps:
             out["holds"].append(np.array([(f.lat_deg, f.lon_deg, level)] + [(w.lat_deg, w.lon_deg, level)
                                                                            for w in wps[:4]]))
-        if plan.offset_m[j] > 1.0 and len(wps) >= n_hold + 3:
+        k = len(DOGLEG_CORNERS) + 1  # (its corners and M)
+        if plan.offset_m[j] > 1.0 and len(wps) >= n_hold + k:
             start = (wps[n_hold - 1].lat_deg, wps[n_hold - 1].lon_deg) if laps else (f.lat_deg, f.lon_deg)
-            s1, s2, m = wps[n_hold:n_hold + 3]
             low = next((w.alt_m for w in wps[n_hold:] if w.alt_m is not None), f.cleared_alt_m)
-            alts = np.linspace(level, level if low is None else low, 4)
-            out["doglegs"].append(np.array([(*start, alts[0]), (s1.lat_deg, s1.lon_deg, alts[1]),
-                                            (s2.lat_deg, s2.lon_deg, alts[2]), (m.lat_deg, m.lon_deg, alts[3])]))
+            alts = np.linspace(level, level if low is None else low, k + 1)
+            pts = [start] + [(w.lat_deg, w.lon_deg) for w in wps[n_hold:n_hold + k]]
+            out["doglegs"].append(np.array([(*q, a) for q, a in zip(pts, alts, strict=True)]))
     return out
 
 

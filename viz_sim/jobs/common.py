@@ -164,11 +164,14 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
     sep_ref = float(units.nm_to_m(mrs_nm))
     got = landings.capacity_as_flown(list(plan.category), names, sep, rot,
                                      landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
-                                     float(np.median(entry)), first, last)
+                                     float(np.median(entry)), first, last,
+                                     profiles=(t, to_go[:, order], crossed[order]))
     if got is None:
         return None
     return {"landings_per_hour": round(got["landings_per_hour"], 2),
             "sequence_landings_per_hour": round(got["sequence_landings_per_hour"], 2),
+            "profiles_landings_per_hour": round(got["profile_landings_per_hour"], 2),
+            "profiles_sequence_landings_per_hour": round(got["profile_sequence_landings_per_hour"], 2),
             "common_path_nm": round(float(units.m_to_nm(np.median(entry))), 2), "mrs_nm": float(mrs_nm),
             "mix": {c: round(float(p), 4) for c, p in zip(got["categories"], got["mix"], strict=True)},
             "speeds_kt": {c: round(float(units.ms_to_kt(v)), 2)

@@ -20,11 +20,13 @@ Absorbing the delay ``slot - ETA``, in this order:
    (V_min,CR + 10 kt, BADA 3.5-1: slower would take approach flaps), the flight cleared for the
    approach as its route ends (the approach's own speed law then takes over);
 2. **path stretching by a dog-leg**: the leg from the entry point P to the merge point M (its
-   route's first fix) is flown P -> S1 -> S2 -> M, S1 and S2 a quarter and three quarters of the
-   way along it, both x off the line on the side toward the runway threshold (a controller's
-   vectors off the direct line and back, inside the entries: a stream's dog-leg then stays clear of
-   the other entries' holds, which lie outside them). The path
-   is 2 sqrt((L/4)^2 + x^2) - L/2 longer (L = |P M|); x is at most ``offset_max_nm``;
+   route's first fix) is flown P -> S1 -> S2 -> R -> M, S1 and S2 a quarter and half of the way
+   along it, both x off the line on the side toward the runway threshold (a controller's vectors
+   off the direct line and back, inside the entries: a stream's dog-leg then stays clear of the
+   other entries' holds, which lie outside them), R back on the line three quarters of the way
+   along, so that the flight meets M on its own inbound course (not from beyond M, on the
+   runway's side of it, where the final's traffic flies). The path is 2 sqrt((L/4)^2 + x^2) - L/2
+   longer (L = |P M|); x is at most ``offset_max_nm``;
 3. **holding** at the entry point, in whole laps of a racetrack (turning away from the dog-leg's
    side, so that the dog-leg passes clear of the laps: left turns where the dog-leg is on the
    right; 2 turn radii apart,
@@ -343,13 +345,19 @@ def dogleg_offset_m(leg_m: float, extra_m: float) -> float:
     return math.sqrt(max(half * half - (0.25 * leg_m) ** 2, 0.0))
 
 
+#: the dog-leg's corners: (fraction of |P M| along the line, offset in units of x); the last one is
+#: back on the line, so the flight meets M on its own inbound course
+DOGLEG_CORNERS = ((0.25, 1.0), (0.5, 1.0), (0.75, 0.0))
+
+
 def _dogleg_waypoints(p, m, side: float, offset_m: float, line: int) -> list[Waypoint]:
-    """S1, S2 of the dog-leg from p to m ((lat_deg, lon_deg) each), ``side`` +1 right of p -> m."""
+    """S1, S2, R of the dog-leg from p to m ((lat_deg, lon_deg) each), ``side`` +1 right of p -> m."""
     out = []
-    for frac in (0.25, 0.75):
-        az, _b, d = WGS84.inv(p[1], p[0], m[1], m[0])
+    az, _b, d = WGS84.inv(p[1], p[0], m[1], m[0])
+    for frac, off in DOGLEG_CORNERS:
         lon, lat, az_back = WGS84.fwd(p[1], p[0], az, frac * d)  # (pyproj gives the back azimuth)
-        lon, lat, _c = WGS84.fwd(lon, lat, az_back + 180.0 + side * 90.0, offset_m)
+        if off:
+            lon, lat, _c = WGS84.fwd(lon, lat, az_back + 180.0 + side * 90.0, off * offset_m)
         out.append(Waypoint(float(lat), float(lon), None, None, None, line))
     return out
 

@@ -158,18 +158,18 @@ along_track_wind = elementwise(along_track_wind_s)
 
 
 @jit(inline="always")  # (small and on every step: inlined into its callers)
-def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev, mass, dti):
+def speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app, mass, dti):
     """Target CAS (m/s) and whether it is the schedule's Mach: a command, else the BADA/APF
     schedule for the phase (``sched_cas``: its CAS, of a Mach where ``held``), never above V_MO.
 
-    Approach flies BADA's descent schedule by height above the threshold (its low-altitude
-    increments over 1.3 V_stall,LD), so the aircraft slows down as it nears the runway.
+    Approach flies BADA's descent schedule by height above the threshold, ``h_app`` (its
+    low-altitude increments over 1.3 V_stall,LD), so the aircraft slows down as it nears the runway.
     """
     cmd = not math.isnan(spd_cmd)
     if cmd:
         target = mach_to_cas_s(spd_cmd, h, dti) if spd_mach else spd_cmd
     elif phase == APPROACH:
-        target = min(ias, descent_cas_s(co, gv, i, h - elev, mass))
+        target = min(ias, descent_cas_s(co, gv, i, h_app, mass))
     else:
         target = sched_cas
     return min(target, co[i].vmo), held and not cmd

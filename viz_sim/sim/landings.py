@@ -105,8 +105,39 @@ def final_time_s(t, to_go, crossed, distance_m: float) -> np.ndarray:
     return out
 
 
+#: the time-to-go profiles' grid step (m) and the share of a category's flights that must reach a
+#: grid point for it to be part of the category's profile (beyond, its last speed: see below)
+PROFILE_STEP_M = 100.0
+PROFILE_COVER = 0.8
+
+
+def category_profiles(t, to_go, crossed, cats, present, reach_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each category's mean time-to-go profile (s) on a grid from 0 to ``reach_m``: per flight
+    :func:`final_time_s` at each distance; per category the mean over the flights that were on the
+    final as far out as PROFILE_COVER of them were; beyond that distance (the flights were not yet on
+    the final, where the observer does not follow them) the profile goes on at its last kilometre's
+    speed. ``cats``: per flight (columns of ``to_go``) its category index; ``present``: the indices
+    wanted, in order. Returns (grid, profiles (len(present), grid))."""
+    grid = np.arange(0.0, reach_m + PROFILE_STEP_M, PROFILE_STEP_M)
+    per = np.stack([final_time_s(t, to_go, crossed, d) for d in grid], axis=1)  # (flights, grid)
+    per[:, 0] = 0.0
+    out = np.empty((len(present), grid.size))
+    for r, c in enumerate(present):
+        rows = per[(np.asarray(cats) == c) & np.isfinite(crossed)]
+        far = np.array([grid[np.flatnonzero(np.isfinite(p))[-1]] for p in rows])
+        cover = float(np.quantile(far, 1.0 - PROFILE_COVER))
+        keep = rows[far >= cover]
+        n = int(np.searchsorted(grid, cover, side="right"))
+        mean = keep[:, :n].mean(axis=0)
+        back = max(n - 1 - int(1000.0 / PROFILE_STEP_M), 0)
+        pace = (mean[n - 1] - mean[back]) / max(grid[n - 1] - grid[back], 1.0)  # (s per m)
+        out[r, :n] = mean
+        out[r, n:] = mean[n - 1] + (grid[n:] - grid[n - 1]) * pace
+    return grid, out
+
+
 def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m: float, common_path_m: float,
-                      first: int, last: int) -> dict | None:
+                      first: int, last: int, profiles=None) -> dict | None:
     """The analytic capacity (:mod:`viz_sim.airport.capacity`, Eq. 1-5) of the run's own saturated
     period: its landings ``first .. last`` (landing order) give the mix (each category's share) and
     each category's final approach speed, ``sep_ref_m`` over the mean time its flights took over their
@@ -114,7 +145,11 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     closing case at the radar minimum, as flown. ``names``: the table's categories, ``separation_m``
     and ``rot_s`` its matrix and occupancy times; ``categories``: per landing its name. Also the same
     pair times over the sequence as flown (the mean T of its consecutive pairs, not sum p_i p_j T_ij:
-    a sequence of 60 is not a random one). None without a saturated period or a speed."""
+    a sequence of 60 is not a random one). ``profiles``: (t, to_go, crossed), the observer's, in
+    landing order: then also the pair times on each category's time-to-go profile as flown
+    (:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`, :func:`category_profiles`), the
+    speeds as they vary along the final, not one per category. None without a saturated period or a
+    speed."""
     from viz_sim.airport.capacity import arrival_capacity
 
     if last <= first:
@@ -135,9 +170,21 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     cap = arrival_capacity(sep, speeds, share, common_path_m, rot)
     where = {c: j for j, c in enumerate(present)}
     pair = [cap.pair_times_s[where[a], where[b]] for a, b in zip(idx[:-1], idx[1:], strict=True)]
-    return {"categories": [names[c] for c in present], "mix": share, "speeds_ms": np.asarray(speeds),
-            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
-            "sequence_landings_per_hour": 3600.0 / float(np.mean(pair))}
+    out = {"categories": [names[c] for c in present], "mix": share, "speeds_ms": np.asarray(speeds),
+           "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
+           "sequence_landings_per_hour": 3600.0 / float(np.mean(pair))}
+    if profiles is not None:
+        from viz_sim.airport.capacity import expected_interarrival_s, pair_times_on_profiles_s
+
+        t, to_go, crossed = profiles
+        sl = slice(first, last + 1)
+        grid, prof = category_profiles(t, to_go[:, sl], np.asarray(crossed)[sl], idx, present,
+                                       common_path_m + float(sep.max()))
+        tp = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
+        pair_p = [tp[where[a], where[b]] for a, b in zip(idx[:-1], idx[1:], strict=True)]
+        out.update(profile_pair_times_s=tp, profile_landings_per_hour=3600.0 / expected_interarrival_s(tp, share),
+                   profile_sequence_landings_per_hour=3600.0 / float(np.mean(pair_p)))
+    return out
 
 
 def delay_stats(delay_s) -> dict[str, float]:
@@ -160,5 +207,5 @@ def stream_metrics(slot_s, eta_s, landed_s) -> dict[str, float]:
             "p95_delay_s": d["p95_s"]}
 
 
-__all__ = ["capacity_as_flown", "delay_stats", "final_time_s", "landing_rate_per_h", "pair_spacing",
-           "saturated_period", "stream_metrics", "threshold_spacing"]
+__all__ = ["capacity_as_flown", "category_profiles", "delay_stats", "final_time_s", "landing_rate_per_h",
+           "pair_spacing", "saturated_period", "stream_metrics", "threshold_spacing"]

@@ -77,6 +77,7 @@ from viz_sim.physics.weather import (
 )
 from viz_sim.sim.cycles import cycles
 from viz_sim.sim.guidance import (
+    APPROACH_GLIDE_PATH,
     altitude_target_s,
     approach_geometry_s,
     approach_vv_s,
@@ -442,7 +443,13 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
         held, sched_cas = scheduled_cas_s(co, gv, i, ph_s, h, mass, dti)
         cache[i].sched_h, cache[i].sched_phase = h, ph_s
         cache[i].sched_held, cache[i].sched_cas = held, sched_cas
-    target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, elev,
+    h_app = h - elev
+    if phase == APPROACH and n_rwy > 0 and rwy_tab[r].mode == APPROACH_GLIDE_PATH:
+        # (the speed law by the height the glide path has at its distance to go, where the flight is
+        # above it: one that joins the final high slows down where the path would have it, as a pilot
+        # flies the approach's speeds by distance, not at the speed of its height)
+        h_app = min(h_app, max(to_go, 0.0) * math.tan(rwy_tab[r].glide))
+    target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app,
                                          mass, dti)
     acc = ac[i].acc_long
     dcas = target - ias
@@ -648,7 +655,7 @@ def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     ias = si[i].ias
     if math.isnan(ias):
         held, sched_cas = scheduled_cas_s(co, gv, i, ph, h, mass, dti)
-        ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, 0.0, mass, dti)[0]
+        ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, h, mass, dti)[0]
     tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
     h_ground = 0.0
     if phase == APPROACH and si[i].rwy >= 0:
