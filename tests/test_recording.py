@@ -122,6 +122,9 @@ def test_aircraft_positions_are_the_simulated_ones(arrivals):
         assert got[cs][2] == pytest.approx(at.alt_ft.iloc[k] * FT, abs=0.5)
 
 
+WHAT = {"los": "loss of separation", "predicted": "predicted conflict", "wake": "wake infringement"}
+
+
 def test_alert_texts_and_times_equal_alerts_csv(arrivals):
     with open(arrivals / "alerts.csv", newline="") as fh:
         alerts = list(csv.DictReader(fh))
@@ -134,7 +137,7 @@ def test_alert_texts_and_times_equal_alerts_csv(arrivals):
             logged.append((ts.total_seconds(), text[0], level[0]))
     expected = []
     for a in alerts:
-        what = {"los": "loss of separation", "predicted": "predicted conflict", "wake": "wake infringement"}[a["kind"]]
+        what = WHAT[a["kind"]]
         pair = f"{what} {a['callsign_a']} / {a['callsign_b']}"
         need = (f"; {a['callsign_b']} behind {a['callsign_a']}, wake minimum {float(a['required_nm']):g} NM"
                 if a["kind"] == "wake" else "")
@@ -145,7 +148,10 @@ def test_alert_texts_and_times_equal_alerts_csv(arrivals):
     assert got == sorted(expected)
     for ts, text, level in logged:  # the end entries carry the minima of alerts.csv
         if level == "INFO":
-            a = next(a for a in alerts if float(a["end_s"]) == ts and f"{a['callsign_a']} / {a['callsign_b']}" in text)
+            # (the alert of this kind: a pair can have a loss, a wake infringement and a predicted
+            # conflict ending at one step, each with its own minima)
+            a = next(a for a in alerts if float(a["end_s"]) == ts and text.startswith(
+                f"{WHAT[a['kind']]} {a['callsign_a']} / {a['callsign_b']} ends"))
             m = re.search(r"min ([0-9.]+) NM / ([0-9.]+) ft at t = ([0-9.]+) s", text)
             assert m, text
             assert float(m[1]) == pytest.approx(float(a["min_h_nm"]), abs=0.006)
