@@ -124,6 +124,11 @@ def test_final_time_is_the_distance_over_a_constant_speed():
     got = landings.final_time_s(t, to_go, crossed, 3 * units.NM)
     assert got[:2] == pytest.approx(3 * units.NM / v[:2], abs=1e-6)
     assert np.isnan(got[2]) and np.isnan(got[3])
+    # several distances at once: each column its closed form
+    both = landings.final_time_s(t, to_go, crossed, np.array([1.0, 3.0]) * units.NM)
+    assert both.shape == (4, 2)
+    assert both[:2] == pytest.approx(np.array([1.0, 3.0])[None, :] * units.NM / v[:2, None], abs=1e-6)
+    assert np.isnan(both[2, 1]) and np.isfinite(both[2, 0]) and np.isnan(both[3]).all()
 
 
 def test_capacity_as_flown_is_the_closed_form_of_the_runs_mix():

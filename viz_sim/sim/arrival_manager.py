@@ -872,8 +872,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 continue  # (planned again at the stacks' levels)
         los = ev[ev["kind"] == "los"] if ev.size else ev
         # (the round flown with the fewest losses is kept, the earliest of equals: a repair that does
-        # not separate a pair, such as a dog-leg's last leg passing the traffic on the final, only
-        # costs the time it moved the later one back)
+        # not separate a pair (a path that meets the final's traffic whatever the timing) only costs
+        # the time it moved the later one back)
         if best is None or los.size < best[0]:
             best = (los.size, dict(order=order, parts=parts, landed=landed, planned=planned,
                                    ias_cut=ias_cut, offset_m=offset_m, slots=slots, req=req))
@@ -904,7 +904,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
             min_h = float(e["min_h_m"])
             if pair in tried and min_h <= tried[pair][2] + REPAIR_GAIN_M:
                 # (moved back and no further apart: a geometry that delay does not separate, such as
-                # a dog-leg's last leg passing the traffic on the final; the time is given back)
+                # a path that meets the final's traffic whatever the timing; the time is given back)
                 who, added, _h = tried.pop(pair)
                 extra[who] -= added
                 hopeless.add(pair)

@@ -116,6 +116,13 @@ def approach_geometry_s(lat, lon, rwy_lat, rwy_lon, course):
     return -along, xte, mod_s(course - math.atan(xte / INTERCEPT_LENGTH_M), TWO_PI)
 
 
+@jit(inline="always")
+def glide_path_height_s(to_go, glide):
+    """The runway's glide path's height above the threshold (m) at ``to_go`` (m) from it:
+    to_go tan(glide), 0 past the threshold."""
+    return max(to_go, 0.0) * math.tan(glide)
+
+
 @jit
 def approach_vv_s(h, elev, to_go, xte, gs, track, course, glide, mode):
     """Vv of the approach (kinematic, the paper's flip-flop), m/s.
@@ -134,7 +141,7 @@ def approach_vv_s(h, elev, to_go, xte, gs, track, course, glide, mode):
     tan_g = math.tan(glide)
     rate = -gs_along * tan_g
     t_go = max(to_go, 1.0) / gs_along
-    dev = h - (elev + max(to_go, 0.0) * tan_g)
+    dev = h - (elev + glide_path_height_s(to_go, glide))
     corr = dev / min(GLIDE_CAPTURE_S, t_go)
     if t_go > GLIDE_CAPTURE_S:
         corr = min(corr, -rate)

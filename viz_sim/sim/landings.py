@@ -86,23 +86,26 @@ def pair_spacing(categories, spacing_m, interval_s, required_m=None) -> dict[str
     return res
 
 
-def final_time_s(t, to_go, crossed, distance_m: float) -> np.ndarray:
+def final_time_s(t, to_go, crossed, distance_m) -> np.ndarray:
     """Per flight the time (s) it took over its last ``distance_m`` to the threshold: its crossing
     ``crossed`` less the time its distance to go was ``distance_m`` (interpolated between the steps
-    on its final); NaN where it did not land or was not on the final that far out.
+    on its final, from the last step at or beyond it); NaN where it did not land or was not on the
+    final that far out. ``distance_m``: one distance (returns (flights,)) or a 1-D array of them
+    (returns (flights, distances)).
 
     ``t``, ``to_go``: the observer's step times and (steps, flights) distances (NaN off the final)."""
-    out = np.full(np.shape(crossed), np.nan)
+    d = np.atleast_1d(np.asarray(distance_m, dtype=float))
+    out = np.full((np.size(crossed), d.size), np.nan)
     for k in np.flatnonzero(np.isfinite(crossed)):  # (once per landing, after the run)
         on = np.flatnonzero(np.isfinite(to_go[:, k]) & (t <= crossed[k]))
         x, tk = to_go[on, k], t[on]
-        out_there = np.flatnonzero(x >= distance_m)
-        if out_there.size == 0 or out_there[-1] + 1 >= x.size:
-            continue
-        j = out_there[-1]
-        w = (x[j] - distance_m) / (x[j] - x[j + 1])
-        out[k] = crossed[k] - (tk[j] + w * (tk[j + 1] - tk[j]))
-    return out
+        beyond = x[None, :] >= d[:, None]  # (distances, steps on the final)
+        j = x.size - 1 - np.argmax(beyond[:, ::-1], axis=1)  # (the last step at or beyond each)
+        ok = beyond.any(axis=1) & (j + 1 < x.size)
+        j = j[ok]
+        w = (x[j] - d[ok]) / (x[j] - x[j + 1])
+        out[k, ok] = crossed[k] - (tk[j] + w * (tk[j + 1] - tk[j]))
+    return out[:, 0] if np.ndim(distance_m) == 0 else out
 
 
 #: the time-to-go profiles' grid step (m) and the share of a category's flights that must reach a
@@ -119,7 +122,7 @@ def category_profiles(t, to_go, crossed, cats, present, reach_m: float) -> tuple
     speed. ``cats``: per flight (columns of ``to_go``) its category index; ``present``: the indices
     wanted, in order. Returns (grid, profiles (len(present), grid))."""
     grid = np.arange(0.0, reach_m + PROFILE_STEP_M, PROFILE_STEP_M)
-    per = np.stack([final_time_s(t, to_go, crossed, d) for d in grid], axis=1)  # (flights, grid)
+    per = final_time_s(t, to_go, crossed, grid)  # (flights, grid)
     per[:, 0] = 0.0
     out = np.empty((len(present), grid.size))
     for r, c in enumerate(present):
@@ -168,11 +171,14 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     sep = np.asarray(separation_m, dtype=float)[np.ix_(present, present)]
     rot = np.asarray(rot_s, dtype=float)[present]
     cap = arrival_capacity(sep, speeds, share, common_path_m, rot)
-    where = {c: j for j, c in enumerate(present)}
-    pair = [cap.pair_times_s[where[a], where[b]] for a, b in zip(idx[:-1], idx[1:], strict=True)]
+    where = np.searchsorted(present, idx)  # (each landing's row in the pair times)
+
+    def over_sequence(pair_times):  # (landings per hour over the period's consecutive pairs)
+        return 3600.0 / float(np.mean(pair_times[where[:-1], where[1:]]))
+
     out = {"categories": [names[c] for c in present], "mix": share, "speeds_ms": np.asarray(speeds),
            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
-           "sequence_landings_per_hour": 3600.0 / float(np.mean(pair))}
+           "sequence_landings_per_hour": over_sequence(cap.pair_times_s)}
     if profiles is not None:
         from viz_sim.airport.capacity import expected_interarrival_s, pair_times_on_profiles_s
 
@@ -181,9 +187,8 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
         grid, prof = category_profiles(t, to_go[:, sl], np.asarray(crossed)[sl], idx, present,
                                        common_path_m + float(sep.max()))
         tp = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
-        pair_p = [tp[where[a], where[b]] for a, b in zip(idx[:-1], idx[1:], strict=True)]
         out.update(profile_pair_times_s=tp, profile_landings_per_hour=3600.0 / expected_interarrival_s(tp, share),
-                   profile_sequence_landings_per_hour=3600.0 / float(np.mean(pair_p)))
+                   profile_sequence_landings_per_hour=over_sequence(tp))
     return out
 
 

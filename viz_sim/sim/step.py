@@ -81,6 +81,7 @@ from viz_sim.sim.guidance import (
     altitude_target_s,
     approach_geometry_s,
     approach_vv_s,
+    glide_path_height_s,
     phase_after_clearance_s,
     route_track_s,
     speed_target_s,
@@ -448,7 +449,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
         # (the speed law by the height the glide path has at its distance to go, where the flight is
         # above it: one that joins the final high slows down where the path would have it, as a pilot
         # flies the approach's speeds by distance, not at the speed of its height)
-        h_app = min(h_app, max(to_go, 0.0) * math.tan(rwy_tab[r].glide))
+        h_app = min(h_app, glide_path_height_s(to_go, rwy_tab[r].glide))
     target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app,
                                          mass, dti)
     acc = ac[i].acc_long
