@@ -256,3 +256,54 @@ def test_flown_time_based_spacing_in_a_headwind_allows_the_shorter_distance(tmp_
     assert _fly(tmp_path, "icao", gap_nm=4.3, spacing="time", headwind_kt=35) == []
     rows = _fly(tmp_path, "icao", gap_nm=3.5, spacing="time", headwind_kt=35)  # (3.5 < 3.9: still one)
     assert len(rows) == 1 and 3.7 < float(rows[0]["required_nm"]) < 4.1
+
+
+@pytest.mark.parametrize("layout", ["replications in order", "replications interleaved", "one crowded final"])
+def test_wake_pairs_are_every_pair_the_definition_names(layout):
+    # the compiled pass (its order by insertion within each replication, or by merge sorts)
+    # against every pair tested directly: same replication and runway, both on final, the
+    # follower farther out and less than 1,000 ft below, closer than its minimum
+    rng = np.random.default_rng(7)
+    n = 300
+    reps = np.zeros(n, int) if layout == "one crowded final" else np.sort(rng.integers(0, 40, n))
+    if layout == "replications interleaved":
+        reps = rng.permutation(reps)
+    rwy = rng.integers(-1, 2, n)  # (-1: no runway)
+    on = rng.random(n) < 0.8
+    d_nm = rng.uniform(0.5, 15.0 if layout != "one crowded final" else 60.0, n)
+    alt_ft = np.array([_glide_ft(d) for d in d_nm]) + rng.uniform(-1500.0, 1500.0, n)
+    cats = np.column_stack([rng.integers(0, 6, n), rng.integers(0, 4, n)])
+    lat, lon = np.array([_on_final(d) for d in d_nm]).T
+    x, y, z, *_ = ground_ecef(lat, lon, np.zeros(n), np.zeros(n))
+    tx, ty, tz, ux, uy, uz = ground_ecef(np.radians([THR[0]] * 2), np.radians([THR[1]] * 2),
+                                         np.radians([COURSE_DEG] * 2), np.ones(2))
+    minimum = np.zeros((2, 6, 6))
+    minimum[0] = units.nm_to_m(scheme_minimum_nm(runway_wake_table("recat_eu"), "recat_eu"))
+    m_icao = units.nm_to_m(scheme_minimum_nm(runway_wake_table("icao"), "icao"))
+    minimum[1, :m_icao.shape[0], :m_icao.shape[1]] = m_icao
+    scheme = np.array([SCHEME_COLUMN["recat_eu"], SCHEME_COLUMN["icao"]])
+    ratio = rng.uniform(0.7, 1.1, n)
+    h = alt_ft * units.FT
+    lead, foll, dh, dv, req = wake_pairs(reps, rwy, on, x, y, z, h, cats, scheme, minimum,
+                                         np.column_stack([tx, ty, tz]), np.column_stack([ux, uy, uz]), ratio=ratio)
+    got = sorted(zip(lead.tolist(), foll.tolist(), strict=True))
+    want = []
+    for f in range(n):
+        for ld in range(n):
+            if ld == f or not (on[f] and on[ld]) or rwy[f] < 0 or rwy[f] != rwy[ld] or reps[f] != reps[ld]:
+                continue
+            if not d_nm[f] > d_nm[ld] or h[ld] - h[f] >= 304.8:
+                continue
+            s = scheme[rwy[f]]
+            need = minimum[rwy[f], cats[ld, s], cats[f, s]] * ratio[f]
+            d = math.dist((x[f], y[f], z[f]), (x[ld], y[ld], z[ld]))
+            if need > 0.0 and d < need - 1e-6:
+                want.append((ld, f))
+    assert len(want) > 20  # (the draw has infringements to find)
+    assert got == sorted(want)
+    k = {p: q for q, p in enumerate(zip(lead.tolist(), foll.tolist(), strict=True))}
+    ld, f = want[0]
+    assert dh[k[(ld, f)]] == pytest.approx(math.dist((x[f], y[f], z[f]), (x[ld], y[ld], z[ld])))
+    assert dv[k[(ld, f)]] == pytest.approx(abs(h[f] - h[ld]))
+    s = scheme[rwy[f]]
+    assert req[k[(ld, f)]] == pytest.approx(minimum[rwy[f], cats[ld, s], cats[f, s]] * ratio[f])

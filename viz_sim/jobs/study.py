@@ -83,12 +83,19 @@ def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
             if d is not None:
                 by.setdefault(id(d), (d, []))[1].append(i)
         groups[q] = list(by.values())
+    uniforms = {q: np.empty((len(reps), n)) for q in QUANTITIES}
     for row, k in enumerate(reps):
         rng = stream(seed, int(k))
         for q in QUANTITIES:
-            u = rng.random(n)  # always n uniforms per quantity: the stream does not depend on the spec
-            for d, idx in groups[q]:
-                out[q][row, idx] = d.from_uniform(u[:1] if q in PER_REPLICATION else u[idx])
+            uniforms[q][row] = rng.random(n)  # always n per quantity: the stream does not depend on the spec
+    # (the map is elementwise: one call per distribution over every replication's uniforms gives
+    # each draw exactly as one call per replication would, without scipy's per-call cost)
+    for q in QUANTITIES:
+        for d, idx in groups[q]:
+            if q in PER_REPLICATION:
+                out[q][:, idx] = d.from_uniform(uniforms[q][:, :1])
+            else:
+                out[q][:, idx] = d.from_uniform(uniforms[q][:, idx])
     return out
 
 

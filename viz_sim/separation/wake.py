@@ -37,14 +37,25 @@ SCHEME_COLUMN = {"recat_eu": 0, "icao": 1}
 def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m, ratio):
     """The infringing (leader, follower) pairs among ``order`` (aircraft indices sorted by
     replication, runway and distance to go): (leader, follower, d_h, d_v, required), m; each
-    follower's minimum scaled by its ``ratio`` (GS / TAS on a runway spaced by time, else 1)."""
+    follower's minimum scaled by its ``ratio`` (GS / TAS on a runway spaced by time, else 1).
+    Two passes, a count and then the pairs into arrays of that size (growing arrays inside the
+    loop cost their reference counts on every pass through it: 15x slower)."""
+    none_i, none_f = np.empty(0, np.int64), np.empty(0, np.float64)
+    m = _scan(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m, ratio,
+              none_i, none_i, none_f, none_f, none_f, False)
+    lead, foll = np.empty(m, np.int64), np.empty(m, np.int64)
+    dh, dv, req = np.empty(m, np.float64), np.empty(m, np.float64), np.empty(m, np.float64)
+    _scan(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m, ratio,
+          lead, foll, dh, dv, req, True)
+    return lead, foll, dh, dv, req
+
+
+@njit(cache=True)
+def _scan(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, below_m, ratio,
+          lead, foll, dh, dv, req, write):
+    """The number of infringing pairs of :func:`_pairs_sorted`; with ``write``, also the pairs
+    into the given arrays (of that size)."""
     n = order.shape[0]
-    cap = 16
-    lead = np.empty(cap, np.int64)
-    foll = np.empty(cap, np.int64)
-    dh = np.empty(cap, np.float64)
-    dv = np.empty(cap, np.float64)
-    req = np.empty(cap, np.float64)
     m = 0
     for kf in range(1, n):
         f = order[kf]
@@ -65,20 +76,10 @@ def _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, re
                 continue
             d = np.sqrt((x[f] - x[ld]) ** 2 + (y[f] - y[ld]) ** 2 + (z[f] - z[ld]) ** 2)
             if d < need - TOL_M:
-                if m == cap:
-                    cap *= 2
-                    lead, foll, dh, dv, req = (_grow(lead, cap), _grow(foll, cap), _grow(dh, cap), _grow(dv, cap),
-                                               _grow(req, cap))
-                lead[m], foll[m], dh[m], dv[m], req[m] = ld, f, d, abs(h[f] - h[ld]), need
+                if write:
+                    lead[m], foll[m], dh[m], dv[m], req[m] = ld, f, d, abs(h[f] - h[ld]), need
                 m += 1
-    return lead[:m], foll[:m], dh[:m], dv[:m], req[:m]
-
-
-@njit(cache=True)
-def _grow(a, cap):
-    out = np.empty(cap, a.dtype)
-    out[:a.shape[0]] = a
-    return out
+    return m
 
 
 def along_to_go(x, y, z, rwy, thr_xyz, course_xyz) -> np.ndarray:
@@ -110,26 +111,80 @@ def wake_pairs(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     ``course_xyz`` ((n_rwy, 3): the threshold's ground ECEF point and the final course's unit
     vector there); ``ratio``: per aircraft, the factor of its minima (GS / TAS on a runway spaced
     by time; None: 1). Returns (leader, follower, d_h, d_v, required) of the infringing pairs."""
-    # (contiguous copies: one compiled specialisation of _pairs_sorted, whatever the layout given)
-    rwy = np.ascontiguousarray(rwy, np.int64)
-    ok = np.asarray(on_final, bool) & (rwy >= 0)
-    if ok.any():
-        ok &= np.asarray(scheme)[np.maximum(rwy, 0)] >= 0
-    idx = np.flatnonzero(ok)
-    empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0)
-    if idx.size < 2:
-        return empty_i, empty_i, empty_f, empty_f, empty_f
-    to_go = np.zeros(len(rwy))
-    to_go[idx] = along_to_go(x[idx], y[idx], z[idx], rwy[idx], thr_xyz, course_xyz)
-    rep = np.ascontiguousarray(rep, np.int64)
-    order = idx[np.lexsort((to_go[idx], rwy[idx], rep[idx]))]
-    minimum_m = np.ascontiguousarray(minimum_m, np.float64)
-    reach = minimum_m.reshape(len(minimum_m), -1).max(axis=1) if minimum_m.size else np.zeros(len(minimum_m))
-    c = np.ascontiguousarray
-    ratio = np.ones(len(rwy)) if ratio is None else c(ratio, np.float64)
-    return _pairs_sorted(order, rep, rwy, to_go, c(h, np.float64), c(x, np.float64), c(y, np.float64),
-                         c(z, np.float64), c(cat, np.int64), c(scheme, np.int64), minimum_m, reach, float(below_m),
-                         ratio)
+    ratio = np.ones(len(rwy)) if ratio is None else ratio
+    c = np.ascontiguousarray  # (one compiled specialisation of the pass, whatever the layout given)
+    return _wake_pass(c(rep, np.int64), c(rwy, np.int64), c(on_final, np.bool_), c(x, np.float64),
+                      c(y, np.float64), c(z, np.float64), c(h, np.float64), c(cat, np.int64),
+                      c(scheme, np.int64), c(minimum_m, np.float64), c(thr_xyz, np.float64),
+                      c(course_xyz, np.float64), float(below_m), c(ratio, np.float64))
+
+
+#: replications' finals holding at most this many aircraft are put in order by insertion (else merge sort)
+_SMALL = 16
+
+
+@njit(cache=True)
+def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz, below_m, ratio):
+    """:func:`wake_pairs` in one compiled pass: the aircraft on a checked final, their distance to
+    go (:func:`along_to_go`'s formula), their order by (replication, runway, distance to go) as a
+    stable sort gives it (``np.lexsort``'s; by insertion within each replication's few, when the
+    replications come in index order as the fleet builder lays them out), then the pairs."""
+    n_all = rwy.shape[0]
+    idx = np.empty(n_all, np.int64)
+    n = 0
+    for i in range(n_all):
+        if on_final[i] and rwy[i] >= 0 and scheme[rwy[i]] >= 0:
+            idx[n] = i
+            n += 1
+    to_go = np.zeros(n_all)
+    if n < 2:
+        none_i, none_f = np.empty(0, np.int64), np.empty(0, np.float64)
+        return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
+    rising = True
+    for k in range(n):
+        i = idx[k]
+        r = rwy[i]
+        to_go[i] = -((x[i] - thr_xyz[r, 0]) * course_xyz[r, 0] + (y[i] - thr_xyz[r, 1]) * course_xyz[r, 1]
+                     + (z[i] - thr_xyz[r, 2]) * course_xyz[r, 2])
+        if k > 0 and rep[i] < rep[idx[k - 1]]:
+            rising = False
+    order = idx[:n].copy()
+    if rising:  # replications in order: each one's aircraft sorted by (runway, distance to go)
+        g0 = 0
+        while g0 < n:
+            g1 = g0 + 1
+            while g1 < n and rep[order[g1]] == rep[order[g0]]:
+                g1 += 1
+            if g1 - g0 <= _SMALL:
+                for k in range(g0 + 1, g1):  # (stable insertion)
+                    v = order[k]
+                    q = k - 1
+                    while q >= g0 and (rwy[order[q]] > rwy[v]
+                                       or (rwy[order[q]] == rwy[v] and to_go[order[q]] > to_go[v])):
+                        order[q + 1] = order[q]
+                        q -= 1
+                    order[q + 1] = v
+            else:
+                _stable_sort(order, g0, g1, rwy, to_go)
+            g0 = g1
+    else:
+        o = order[np.argsort(to_go[order], kind="mergesort")]
+        o = o[np.argsort(rwy[o], kind="mergesort")]
+        order = o[np.argsort(rep[o], kind="mergesort")]
+    n_rwy = minimum_m.shape[0]
+    reach = np.zeros(n_rwy)
+    for r in range(n_rwy):
+        reach[r] = minimum_m[r].max() if minimum_m[r].size else 0.0
+    return _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach, below_m, ratio)
+
+
+@njit(cache=True)
+def _stable_sort(order, g0, g1, rwy, to_go):
+    """``order[g0:g1]`` sorted in place by (runway, distance to go), stably (merge sorts)."""
+    o = order[g0:g1].copy()
+    o = o[np.argsort(to_go[o], kind="mergesort")]
+    o = o[np.argsort(rwy[o], kind="mergesort")]
+    order[g0:g1] = o
 
 
 class WakeCheck:
@@ -175,7 +230,8 @@ class WakeCheck:
 
     def _remember(self, lead, foll, req):
         key = (np.minimum(lead, foll) << _ID_BITS) | np.maximum(lead, foll)
-        new = ~np.isin(key, self._key)
+        pos = np.minimum(np.searchsorted(self._key, key), max(self._key.size - 1, 0))
+        new = (self._key[pos] != key) if self._key.size else np.ones(key.size, bool)  # (the kept keys are sorted)
         if new.any():
             key, u = np.unique(key[new], return_index=True)
             k = np.concatenate([self._key, key])

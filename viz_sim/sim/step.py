@@ -309,6 +309,9 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     outside = 0
     for i in range(lo, hi):
         c = cycles() if cfg.profile else 0
+        if idle_s(i, t, cfg.dt, si, so, ac, cache, ground):  # (not flying: no air, no call)
+            _lap(cfg.profile, prof, i, S_IDLE, c)
+            continue
         air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
         c = _lap(cfg.profile, prof, i, S_AIR, c)
         r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c)
@@ -347,6 +350,26 @@ def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
     return p_h, u, v, dev, out_h or out_t or cache[i].wx_out != 0.0
 
 
+@jit(inline="always")
+def idle_s(i, t, dt, si, so, ac, cache, ground):
+    """Aircraft i's record copied into ``so``, spawned and roll rate of the step set; if it is not
+    flying (not yet spawned, landed, or leaving the traffic now) its frozen state finished as the
+    monitor's input, and True (else False: :func:`step_aircraft` flies it)."""
+    so[i] = si[i]
+    so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
+    so[i].roll_rate = 0.0
+    phase = si[i].phase
+    if si[i].spawned and phase != LANDED and ac[i].leave_t <= t + SPAWN_TOL_S:  # it leaves the traffic
+        so[i].phase = phase = LANDED
+    if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
+        if phase == LANDED:
+            so[i].fuel_flow = 0.0
+        _write_idle(ground, cache, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
+        _write_monitored(ground, so, i)
+        return True
+    return False
+
+
 @jit
 def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c):
     """One aircraft's step (see :func:`step_kernel`); ``air``: its :func:`air_s`. Returns 1 if it
@@ -359,19 +382,7 @@ def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache
     dt = cfg.dt
     calm = not cfg.weather and cfg.wind_n == 0.0 and cfg.wind_e == 0.0
     bad = 0
-    so[i] = si[i]
-    so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
-    so[i].roll_rate = 0.0
-    phase = si[i].phase
-    if si[i].spawned and phase != LANDED and ac[i].leave_t <= t + SPAWN_TOL_S:  # it leaves the traffic
-        so[i].phase = phase = LANDED
-    if not si[i].spawned or phase == LANDED:  # frozen, but still the monitor's input
-        if phase == LANDED:
-            so[i].fuel_flow = 0.0
-        _write_idle(ground, cache, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
-        _write_monitored(ground, so, i)
-        _lap(on, prof, i, S_IDLE, c)
-        return 0
+    phase = si[i].phase  # (flying: idle_s has copied its record and found it spawned and not landed)
     dti, mass = ac[i].dt_isa, si[i].mass
     lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
                                       si[i].vv)
