@@ -13,10 +13,10 @@ longer in a tailwind), the same definition the arrival manager spaces such a run
 minimum (0) never infringes; the minimum radar separation is not a wake minimum and is not checked
 here (losses of separation are the monitor's).
 
-Everything is arrays: the along-track distance to go of every aircraft from the same ECEF ground
-points the separation monitor uses (the threshold's tangent plane), one lexsort by (replication,
-runway, distance to go), then one compiled pass that checks each follower against the aircraft
-ahead of it on its final within the largest minimum of the runway's table (:func:`wake_pairs`).
+One compiled pass a step (:func:`wake_pairs`): the along-track distance to go of every aircraft on
+a final from the same ECEF ground points the separation monitor uses (the threshold's tangent
+plane), their order by (replication, runway, distance to go), then each follower checked against
+the aircraft ahead of it on its final within the largest minimum of the runway's table.
 """
 
 from __future__ import annotations
@@ -149,28 +149,25 @@ def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
         if k > 0 and rep[i] < rep[idx[k - 1]]:
             rising = False
     order = idx[:n].copy()
-    if rising:  # replications in order: each one's aircraft sorted by (runway, distance to go)
+    if rising:  # replications in order: each one's few sorted by insertion, stably
         g0 = 0
         while g0 < n:
             g1 = g0 + 1
             while g1 < n and rep[order[g1]] == rep[order[g0]]:
                 g1 += 1
             if g1 - g0 <= _SMALL:
-                for k in range(g0 + 1, g1):  # (stable insertion)
+                for k in range(g0 + 1, g1):
                     v = order[k]
                     q = k - 1
-                    while q >= g0 and (rwy[order[q]] > rwy[v]
-                                       or (rwy[order[q]] == rwy[v] and to_go[order[q]] > to_go[v])):
+                    while q >= g0 and _before(v, order[q], rep, rwy, to_go):
                         order[q + 1] = order[q]
                         q -= 1
                     order[q + 1] = v
             else:
-                _stable_sort(order, g0, g1, rwy, to_go)
+                _merge_sort(order, g0, g1, rep, rwy, to_go)
             g0 = g1
     else:
-        o = order[np.argsort(to_go[order], kind="mergesort")]
-        o = o[np.argsort(rwy[o], kind="mergesort")]
-        order = o[np.argsort(rep[o], kind="mergesort")]
+        _merge_sort(order, 0, n, rep, rwy, to_go)
     n_rwy = minimum_m.shape[0]
     reach = np.zeros(n_rwy)
     for r in range(n_rwy):
@@ -178,13 +175,49 @@ def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     return _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach, below_m, ratio)
 
 
+@njit(cache=True, inline="always")
+def _before(a, b, rep, rwy, to_go):
+    """Whether aircraft a comes before b by (replication, runway, distance to go, index): the order
+    a stable sort of increasing indices gives (``np.lexsort``'s)."""
+    if rep[a] != rep[b]:
+        return rep[a] < rep[b]
+    if rwy[a] != rwy[b]:
+        return rwy[a] < rwy[b]
+    if to_go[a] != to_go[b]:
+        return to_go[a] < to_go[b]
+    return a < b
+
+
 @njit(cache=True)
-def _stable_sort(order, g0, g1, rwy, to_go):
-    """``order[g0:g1]`` sorted in place by (runway, distance to go), stably (merge sorts)."""
-    o = order[g0:g1].copy()
-    o = o[np.argsort(to_go[o], kind="mergesort")]
-    o = o[np.argsort(rwy[o], kind="mergesort")]
-    order[g0:g1] = o
+def _merge_sort(order, g0, g1, rep, rwy, to_go):
+    """``order[g0:g1]`` sorted in place by :func:`_before` (bottom-up merges)."""
+    m = g1 - g0
+    src = order[g0:g1].copy()
+    dst = np.empty(m, np.int64)
+    w = 1
+    while w < m:
+        for lo in range(0, m, 2 * w):
+            mid, hi = min(lo + w, m), min(lo + 2 * w, m)
+            i, j, k = lo, mid, lo
+            while i < mid and j < hi:
+                if _before(src[j], src[i], rep, rwy, to_go):
+                    dst[k] = src[j]
+                    j += 1
+                else:
+                    dst[k] = src[i]
+                    i += 1
+                k += 1
+            while i < mid:
+                dst[k] = src[i]
+                i += 1
+                k += 1
+            while j < hi:
+                dst[k] = src[j]
+                j += 1
+                k += 1
+        src, dst = dst, src
+        w *= 2
+    order[g0:g1] = src
 
 
 class WakeCheck:
