@@ -8,6 +8,7 @@ anything up per aircraft.
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -103,9 +104,16 @@ def declination_grid(scn: Scenario) -> DeclinationGrid:
     """A WMM grid (the model of the scenario's date) over every point of the scenario plus the
     distance a flight can cover."""
     try:
-        return DeclinationGrid.build(scn.start, *reach_box(scn), alt_layers_m=(0.0, 14000.0), step_deg=1.0)
+        return _declination_grid(scn.start, reach_box(scn))
     except VizSimError as exc:  # (a date outside every model: the scenario's start)
         raise VizSimError(exc.message, file=scn.file, field="start") from exc
+
+
+@functools.lru_cache(maxsize=8)
+def _declination_grid(start, box) -> DeclinationGrid:
+    # (kept per date and box: a Monte Carlo builds its scenario once a chunk, a study once a mix,
+    # and the same grid (frozen) serves them all instead of a WMM evaluation each, 0.3 s)
+    return DeclinationGrid.build(start, *box, alt_layers_m=(0.0, 14000.0), step_deg=1.0)
 
 
 def weather_need(scn: Scenario, bada: BadaDirectory) -> WeatherNeed:
