@@ -183,15 +183,27 @@ ARRIVAL_COLUMNS = ("sequence", "eta_s", "slot_s", "landed_s", "delay_s", "delay_
                    "delay_hold_s", "hold_laps")
 
 
+#: flights.csv's columns of the stabilised-approach gate (``sink_below_gate_m_s`` of the records:
+#: the greatest sink rate below 1,000 ft above the threshold, ft/min; and whether it was over the
+#: gate's limit), empty for a flight that never got there
+GATE_COLUMNS = ("sink_below_1000ft_fpm", "unstable_approach")
+
+
 def write_flights(path, rec: dict) -> None:
     """flights.csv: one row per flight (the records of a one-replication run), written whole."""
     cols = {**rec, "distance_flown_nm": np.asarray(rec["distance_flown_m"]) / units.NM}
+    gate = "sink_below_gate_m_s" in rec
+    if gate:
+        sink = np.asarray(rec["sink_below_gate_m_s"], dtype=float)
+        cols["sink_below_1000ft_fpm"] = units.ms_to_fpm(sink)
+        cols["unstable_approach"] = np.where(np.isnan(sink), "", np.where(rec["unstable_approach"], "yes", "no"))
     fmt = {"spawn_s": "g", "time_flown_s": "g", "distance_flown_nm": ".3f", "fuel_kg": ".3f", "co2_kg": ".3f",
            "time_to_cruise_s": "g", "time_to_land_s": "g"}
     with atomic_text(path) as fh:
         w = csv.writer(fh)
-        names = FLIGHT_COLUMNS + (ARRIVAL_COLUMNS if "slot_s" in cols else ())
+        names = FLIGHT_COLUMNS + (GATE_COLUMNS if gate else ()) + (ARRIVAL_COLUMNS if "slot_s" in cols else ())
         fmt.update({k: ".1f" for k in ARRIVAL_COLUMNS})
+        fmt["sink_below_1000ft_fpm"] = ".0f"
         fmt.update({"sequence": ".0f", "hold_laps": ".0f"})
         w.writerow(names)
         for i in range(len(cols["callsign"])):

@@ -36,7 +36,7 @@ from viz_sim.performance.fuel import co2_kg
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.scenario.mixes import mix_label, named_mixes, scenario_with_mix
 from viz_sim.sim.build import build, declination_grid, load_weather
-from viz_sim.sim.flights import FlightTally
+from viz_sim.sim.flights import ApproachGate, FlightTally
 from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import LANDED
 
@@ -45,7 +45,7 @@ COLUMNS = ("mix", "types", "flights", "losses_of_separation", "predicted_conflic
            "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed", "fuel_kg", "co2_kg",
            "fuel_per_flight_kg", "co2_per_flight_kg", "fuel_vs_first_kg", "fuel_vs_first_pct",
            "wake_infringements", "landings_per_hour", "capacity_per_hour", "capacity_profiles_per_hour", "mean_delay_s",
-           "p95_delay_s", "min_spacing_nm")
+           "p95_delay_s", "min_spacing_nm", "unstable_approaches")
 #: Columns of compare_flights.csv: one row per flight per mix.
 FLIGHT_COLUMNS = ("mix", "callsign", "type", "spawn_s", "end_state", "fuel_kg", "co2_kg", "fuel_vs_first_kg")
 #: Samples kept per mix for the picture (flights x recorded steps); beyond it, decimated in time.
@@ -59,10 +59,11 @@ class FlightLog(FlightTally):
     """A run observer: the :class:`~viz_sim.sim.flights.FlightTally` (cruise and landing times,
     distance flown) and, every ``every`` steps and at each landing, the altitude (m) and the ground
     distance flown since spawn (m), NaN when not flying, and the fuel burnt by all flights (kg),
-    for the picture."""
+    for the picture; and the stabilised-approach gate (``gate``, :class:`ApproachGate`)."""
 
     def __init__(self, sim, max_samples: int = MAX_PICTURE_SAMPLES):
         super().__init__(sim)
+        self.gate = ApproachGate(sim)
         n = len(sim.setup)
         n_steps = int(round(sim.scenario.duration_s / sim.config.dt))
         self.every = max(1, math.ceil((n_steps + 1) * n / max_samples))
@@ -81,6 +82,7 @@ class FlightLog(FlightTally):
             self._d.append(np.where(shown, self.flown, np.nan).astype(np.float32))
             self._fuel.append(float(np.sum(state.fuel_burnt)))
         super().__call__(state)  # (the distance of the step that follows)
+        self.gate(state)
         self.k += 1
 
     @property
@@ -150,6 +152,7 @@ def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None, a
         "p95_delay_s": None if arrivals is None else arrivals["delay"]["p95_s"],
         "min_spacing_nm": None if arrivals is None else min(
             (v["min_nm"] for v in arrivals["spacing_at_threshold"].values() if v["min_nm"] is not None), default=None),
+        "unstable_approaches": int(np.count_nonzero(log.gate.unstable())),
     }
 
 
@@ -187,7 +190,8 @@ def table_lines(rows) -> list[str]:
         shown.update({"wake_infringements": "wake", "landings_per_hour": "landings/h",
                       "capacity_per_hour": "capacity/h", "capacity_profiles_per_hour": "on profiles/h",
                       "mean_delay_s": "delay s",
-                      "p95_delay_s": "delay p95 s", "min_spacing_nm": "min spacing NM"})
+                      "p95_delay_s": "delay p95 s", "min_spacing_nm": "min spacing NM",
+                      "unstable_approaches": "unstable appr"})
     head = tuple(shown.values())
     fmt = {"min_separation_nm": "{:.2f}", "mean_time_to_cruise_s": "{:.0f}", "mean_time_to_land_s": "{:.0f}",
            "fuel_kg": "{:,.0f}", "co2_kg": "{:,.0f}", "fuel_per_flight_kg": "{:,.0f}", "fuel_vs_first_pct": "{:+.1f}",

@@ -23,7 +23,7 @@ from viz_sim.performance.fuel import CO2_PER_KG_FUEL
 from viz_sim.scenario.envelope import envelope_warnings
 from viz_sim.scenario.loader import load_scenario_with_bada, with_weather
 from viz_sim.sim.build import build
-from viz_sim.sim.flights import FlightTally
+from viz_sim.sim.flights import GATE_HEIGHT_M, GATE_SINK_MS, ApproachGate, FlightTally
 from viz_sim.sim.loop import n_steps
 from viz_sim.sim.state import LANDED
 
@@ -99,6 +99,19 @@ def summary(sim, result, alerts: list[AlertRow], build_s, flights: dict | None =
     }
 
 
+def approach_summary(sim, gate: ApproachGate) -> dict:
+    """summary.json's ``approaches``: the stabilised-approach gate (:class:`ApproachGate`), how many
+    approaches went through it, which of them sank faster than its limit and the greatest sink rate."""
+    through = ~np.isnan(gate.max_sink)
+    bad = gate.unstable()
+    names = np.asarray(sim.callsigns * sim.n_reps, dtype=object)
+    return {"gate_ft": round(float(units.m_to_ft(GATE_HEIGHT_M)), 1),
+            "sink_limit_fpm": round(float(units.ms_to_fpm(GATE_SINK_MS)), 1),
+            "through_gate": int(through.sum()), "unstable": int(bad.sum()),
+            "unstable_flights": [str(c) for c in names[bad]],
+            "max_sink_fpm": round(float(units.ms_to_fpm(np.nanmax(gate.max_sink))), 1) if through.any() else None}
+
+
 def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo=print,
                  picture=True, record=None, weather=None) -> int:
     """Run one scenario; returns the exit code (0, or 130 if interrupted).
@@ -117,10 +130,11 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     out = output_dir(out_dir) if out_dir is not None else None
     writer = bar = None
     tally = FlightTally(sim)
+    gate = ApproachGate(sim)
     try:
         writer = TrajectoryWriter(out / "trajectories.parquet", sim, every=every) if out else None
         bar = progress_bar(n_steps(sim), progress, Path(path).name)
-        result, recording = run_recorded(sim, record, [tally, *([writer] if writer else []),
+        result, recording = run_recorded(sim, record, [tally, gate, *([writer] if writer else []),
                                                        *([final] if final else [])], bar, echo)
     except BaseException:
         if writer is not None:
@@ -132,7 +146,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
     rrd = record.save if record is not None else None
     alerts = alert_rows(result.events, sim)
     flights = tally.records(sim)
+    flights.update(sink_below_gate_m_s=gate.max_sink, unstable_approach=gate.unstable())
     summ = summary(sim, result, alerts, build_s, flights)
+    summ["approaches"] = approach_summary(sim, gate)
     if plan is not None:
         flights.update(arrival_columns(sim, plan, final))
         summ["arrivals"] = arrivals_summary(sim, plan, final)
@@ -177,6 +193,12 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
                 + "), " if a["landings_per_hour"] else "")
              + f"delay mean {a['delay']['mean_s']} s, 95th percentile {a['delay']['p95_s']} s; "
              f"{a['spacing_below_minimum_at_threshold']} spacings at the threshold below their minimum")
+    ap = summ["approaches"]
+    if ap["unstable"]:
+        echo(f"warning: {ap['unstable']} of {ap['through_gate']} approaches unstable: sinking faster than "
+             f"{ap['sink_limit_fpm']:,.0f} ft/min below {ap['gate_ft']:,.0f} ft above the threshold (up to "
+             f"{ap['max_sink_fpm']:,.0f} ft/min: {', '.join(ap['unstable_flights'][:5])}"
+             f"{', ...' if ap['unstable'] > 5 else ''}; flights.csv: unstable_approach)")
     if result.weather_outside:
         echo(f"warning: {result.weather_outside:,} aircraft-steps flew outside the weather file's grid, on its edge "
              "values (summary.json: weather.outside_aircraft_steps)")

@@ -1,13 +1,14 @@
 """Per-flight tallies of a run: an observer of the states (first time in cruise, landing time,
 time and ground distance flown) and, at the end, one record per flight (the rows of ``flights.csv``
-and of the comparisons), SI units."""
+and of the comparisons), SI units; and the stabilised-approach gate (:class:`ApproachGate`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from viz_sim import units
 from viz_sim.performance.fuel import co2_kg
-from viz_sim.sim.state import CLIMB, CRUISE, LANDED, PHASE_NAMES
+from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, LANDED, PHASE_NAMES
 
 
 class FlightTally:
@@ -58,4 +59,37 @@ class FlightTally:
                 "time_to_land_s": self.t_landed - self.spawn_t}
 
 
-__all__ = ["FlightTally"]
+#: the stabilised-approach gate (Flight Safety Foundation, ALAR Briefing Note 7.1, "Stabilized
+#: Approach", 2000): by 1,000 ft above the airport elevation (in IMC) an approach is stabilised, its
+#: "sink rate is no greater than 1,000 feet per minute" (greater only with a special briefing); the
+#: height is taken above the runway's threshold
+GATE_HEIGHT_M = 1000.0 * units.FT
+GATE_SINK_MS = 1000.0 * units.FPM
+
+
+class ApproachGate:
+    """A run observer: per aircraft the greatest sink rate (m/s, positive down) it flew on an
+    approach below :data:`GATE_HEIGHT_M` above its runway's threshold (NaN: never there). An
+    approach sinking faster than :data:`GATE_SINK_MS` there is unstable (a real crew would go
+    around; the model's glide lands it, and this says so)."""
+
+    def __init__(self, sim):
+        self.elev = np.asarray(sim.setup.rwy_elev, dtype=float)
+        self.max_sink = np.full(len(sim.setup), np.nan)
+
+    def __call__(self, state, monitor=None) -> None:
+        if not self.elev.size:
+            return
+        rwy = np.asarray(state.rwy)
+        on = np.flatnonzero((state.phase == APPROACH) & state.spawned & (rwy >= 0))
+        if not on.size:
+            return
+        on = on[np.asarray(state.h)[on] - self.elev[rwy[on]] < GATE_HEIGHT_M]
+        self.max_sink[on] = np.fmax(self.max_sink[on], -np.asarray(state.vv)[on])
+
+    def unstable(self) -> np.ndarray:
+        """Per aircraft: whether it sank faster than the gate's limit below it."""
+        return self.max_sink > GATE_SINK_MS + 1e-9
+
+
+__all__ = ["GATE_HEIGHT_M", "GATE_SINK_MS", "ApproachGate", "FlightTally"]
