@@ -2,12 +2,14 @@
 
 :func:`step_kernel` is one compiled loop over aircraft (``prange``: both cores). For each aircraft
 it composes the physics functions in the order of the paper's model; it holds no physics of its own
-beyond the flip-flop wiring:
+beyond the flip-flop wiring. An aircraft not flying (not yet spawned, landed, leaving the traffic)
+is copied through and finished as the monitor's input first (:func:`idle_s`), nothing more; for a
+flying one:
 
 0. the air (:func:`air_s`): the pressure at the pressure altitude; with a weather file, the wind and
    the temperature's deviation from ISA interpolated at the aircraft (:mod:`viz_sim.physics.weather`),
    which become its wind and dT_ISA for everything below (else the scenario's uniform ones);
-1. spawn; cleared altitudes turn cruise into climb/descent;
+1. cleared altitudes turn cruise into climb/descent;
 2. lateral guidance (heading, route fly-by, approach intercept) -> commanded heading and bank;
 3. speed: target CAS (command or BADA/APF schedule), flown at a bounded longitudinal acceleration
    that takes its share of the excess power (BADA's energy share);
