@@ -318,3 +318,24 @@ def test_a_managed_stream_gives_its_arrival_figures_the_same_in_process_and_on_d
     run(sim, observers=[full, streaming], separation=False)
     assert np.isfinite(streaming.time).sum() == 8
     np.testing.assert_array_equal(streaming.time, full.crossings())
+
+
+def test_binomial_ci_is_clopper_pearson():
+    # the closed forms at the ends: k = 0 gives [0, 1 - (a/2)^(1/n)], k = n gives [(a/2)^(1/n), 1]
+    assert mc.binomial_ci(0, 50) == (0.0, pytest.approx(1.0 - 0.025 ** (1 / 50)))
+    assert mc.binomial_ci(50, 50) == (pytest.approx(0.025 ** (1 / 50)), 1.0)
+    # symmetric: k of n and n - k of n mirror each other
+    lo, hi = mc.binomial_ci(3, 40)
+    lo2, hi2 = mc.binomial_ci(37, 40)
+    assert (lo, hi) == (pytest.approx(1.0 - hi2), pytest.approx(1.0 - lo2))
+    assert lo < 3 / 40 < hi
+
+
+def test_unstable_approaches_are_counted_per_replication(tmp_path):
+    # the example arrival stream, its stochastic block: some replications bring a flight in steep
+    rows, _e, _k = mc.run_chunk(ROOT / "scenarios" / "arrivals.yaml", None, 1, 0, 20)
+    assert all(0 <= r["unstable_approaches"] <= r["approaches"] <= 20 for r in rows)
+    assert sum(r["approaches"] for r in rows) >= 19 * 20  # (nearly every flight lands)
+    s = mc.summarise(rows)["unstable_approaches"]
+    k = sum(r["unstable_approaches"] for r in rows)
+    assert s["count"] == k and s["share"] == pytest.approx(k / s["approaches"])

@@ -45,6 +45,11 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
              + ("none within the vertical minimum" if res["min_separation_nm"]["min"] is None
                 else f"{res['min_separation_nm']['min']:.3f} NM")
              + f"; fuel {_mean_ci_text(res['fuel_kg'])} kg, CO2 {_mean_ci_text(res['co2_kg'])} kg per run")
+        ua = res.get("unstable_approaches")
+        if ua and ua["count"]:
+            echo(f"  unstable approaches (sinking over 1,000 ft/min below 1,000 ft): {ua['count']} of "
+                 f"{ua['approaches']} = {100 * ua['share']:.1f} % (95 % CI {100 * ua['ci95'][0]:.1f}-"
+                 f"{100 * ua['ci95'][1]:.1f} %)")
         arr = res.get("arrivals")
         if arr:
             echo(f"  arrivals: {_mean_ci_text(arr['landings_per_hour'], 1)} landings per hour, delay mean "

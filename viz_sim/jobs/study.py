@@ -37,14 +37,14 @@ from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
 from viz_sim.scenario.stochastic import PER_REPLICATION, QUANTITIES, StochasticSpec, stream
 from viz_sim.sim.build import build, initialise, load_weather
 from viz_sim.sim.commands import CommandTable
-from viz_sim.sim.flights import FlightTally
+from viz_sim.sim.flights import ApproachGate, FlightTally
 from viz_sim.sim.loop import run
 from viz_sim.sim.state import CLIMB
 
 #: the columns of one replication's row (runs.parquet, with the mix's name before them)
 RUN_COLUMNS = ("replication", "seed", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
                "flights_completed", "flight_hours", "fuel_kg", "co2_kg", "min_mass_events", "wake_infringements",
-               "landings_per_hour", "mean_delay_s", "p95_delay_s")
+               "landings_per_hour", "mean_delay_s", "p95_delay_s", "approaches", "unstable_approaches")
 #: a replication's arrival stream figures (NaN without an arrivals block; viz_sim.sim.landings.stream_metrics)
 ARRIVAL_RUN_COLUMNS = ("landings_per_hour", "mean_delay_s", "p95_delay_s")
 
@@ -169,12 +169,13 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
         plan = None
     sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
     tally = FlightTally(sim)
+    gate = ApproachGate(sim)
     crossings = None
     if plan is not None:
         from viz_sim.sim.arrival_manager import Crossings
 
         crossings = Crossings(sim, list(scn.runways).index(plan.runway))
-    res = run(sim, observers=[tally, *([crossings] if crossings else [])])
+    res = run(sim, observers=[tally, gate, *([crossings] if crossings else [])])
     if res.interrupted:
         raise KeyboardInterrupt
     n = sim.n_per_rep
@@ -188,6 +189,9 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
     completed = (tally.started_climb & np.isfinite(tally.t_cruise)) | np.isfinite(tally.t_landed)
     done = np.bincount(np.asarray(sim.setup.rep)[completed], minlength=count)
     flown_s = np.bincount(np.asarray(sim.setup.rep), weights=tally.time_flown, minlength=count)
+    rep_of = np.asarray(sim.setup.rep)
+    approaches = np.bincount(rep_of[~np.isnan(gate.max_sink)], minlength=count)
+    unstable = np.bincount(rep_of[gate.unstable()], minlength=count)
     rows = []
     for r in range(count):
         mh = res.min_h_m[r]
@@ -198,7 +202,8 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
                      "flight_hours": float(flown_s[r] / 3600.0),
                      "fuel_kg": float(fuel[r]), "co2_kg": float(co2_kg(fuel[r])), "min_mass_events": int(light[r]),
                      "wake_infringements": int(wake[r]),
-                     **_arrival_figures(sim, plan, crossings, r)})
+                     **_arrival_figures(sim, plan, crossings, r),
+                     "approaches": int(approaches[r]), "unstable_approaches": int(unstable[r])})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
     events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
               for a in alert_rows(ev, sim)]
@@ -231,6 +236,16 @@ def poisson_rate_ci(k: int, exposure_h: float, level: float = 0.95):
     lo = 0.0 if k == 0 else chi2.ppf(a / 2, 2 * k) / 2.0
     hi = chi2.ppf(1 - a / 2, 2 * k + 2) / 2.0
     return k / exposure_h, lo / exposure_h, hi / exposure_h
+
+
+def binomial_ci(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) confidence interval of a share k / n."""
+    from scipy.stats import beta
+
+    a = 1.0 - level
+    lo = 0.0 if k == 0 else float(beta.ppf(a / 2, k, n - k + 1))
+    hi = 1.0 if k == n else float(beta.ppf(1 - a / 2, k + 1, n - k))
+    return lo, hi
 
 
 def mean_ci(x, level: float = 0.95):
@@ -268,6 +283,11 @@ def summarise(rows, name=None) -> dict:
         m, lo, hi = mean_ci([r[key] for r in rows])
         out[key] = {"mean": m, "ci95": [lo, hi]}
     out["min_mass_events"] = sum(r["min_mass_events"] for r in rows)
+    n_app = sum(r["approaches"] for r in rows)
+    if n_app:  # (the stabilised-approach gate: the share of approaches over its limit, Clopper-Pearson)
+        k = sum(r["unstable_approaches"] for r in rows)
+        out["unstable_approaches"] = {"count": k, "approaches": n_app, "share": k / n_app,
+                                      "ci95": list(binomial_ci(k, n_app))}
     if any(np.isfinite(r.get("landings_per_hour", math.nan)) for r in rows):  # (an arrivals block)
         out["arrivals"] = {}
         for key in ARRIVAL_RUN_COLUMNS:
@@ -408,5 +428,5 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
                  events=all_events, aircraft_steps=steps, wall_s=time.perf_counter() - t0)
 
 
-__all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "chunks", "draw", "mean_ci", "perturbed",
-           "poisson_rate_ci", "run_chunk", "run_study", "summarise"]
+__all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "binomial_ci", "chunks", "draw", "mean_ci",
+           "perturbed", "poisson_rate_ci", "run_chunk", "run_study", "summarise"]
