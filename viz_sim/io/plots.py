@@ -102,6 +102,58 @@ def run_figure(trajectories, alerts, title: str, target, wind: dict | None = Non
     save_png(fig, target, 100)
 
 
+def approach_figure(trajectories, runways, unstable, title: str, target, gate_ft: float = 1000.0,
+                    sink_fpm: float = 1000.0) -> None:
+    """Height above the threshold against the distance to it (WGS-84 geodesic, pyproj) of every
+    approach of the first replication, with each runway's glide path and the stabilised-approach
+    gate; the unstable approaches (``unstable``: their callsigns) in red. ``runways``: (name,
+    lat_deg, lon_deg, elevation_ft, glide_deg) per runway; a flight is drawn against the threshold
+    nearest to where its approach ends."""
+    from pyproj import Geod
+
+    geod = Geod(ellps="WGS84")
+    fig = new_figure(figsize=(11, 6), layout="constrained")
+    ax = fig.subplots()
+    cs = np.asarray(trajectories["callsign"])
+    runs = np.asarray(trajectories["run"])
+    on = (runs == (runs.min() if runs.size else 0)) & (np.asarray(trajectories["phase"]) == "approach")
+    lat, lon = np.asarray(trajectories["lat_deg"])[on], np.asarray(trajectories["lon_deg"])[on]
+    alt, cs = np.asarray(trajectories["alt_ft"])[on], cs[on]
+    bad = set(unstable)
+    far_nm = 1.0
+    starts = []  # (height, distance, callsign) where each unstable approach begins
+    for c in dict.fromkeys(cs):
+        m = cs == c
+        ends = [geod.inv(lon[m][-1], lat[m][-1], r[2], r[1])[2] for r in runways]
+        r = runways[int(np.argmin(ends))]
+        d_nm = units.m_to_nm(geod.inv(lon[m], lat[m], np.full(m.sum(), r[2]), np.full(m.sum(), r[1]))[2])
+        far_nm = max(far_nm, float(np.max(d_nm)))
+        red = c in bad
+        ax.plot(d_nm, alt[m] - r[3], lw=1.4 if red else 0.8, color="tab:red" if red else "tab:blue",
+                alpha=0.9 if red else 0.45, zorder=3 if red else 2)
+        if red:
+            starts.append((float(alt[m][0] - r[3]), float(d_nm[0]), str(c)))
+    last = np.inf
+    for h, d, c in sorted(starts, reverse=True):  # (a label where the approach begins, none piled on another)
+        if last - h >= 250.0:
+            ax.annotate(c, (d, h), fontsize=7, color="tab:red", xytext=(3, 0), textcoords="offset points",
+                        va="center")
+            last = h
+    x = np.array([0.0, far_nm])
+    for r in dict.fromkeys(round(r[4], 3) for r in runways):
+        ax.plot(x, units.m_to_ft(units.nm_to_m(x)) * np.tan(np.radians(r)), color="k", lw=1.2, ls="--",
+                label=f"{r:g} deg glide path")
+    ax.axhline(gate_ft, color="tab:orange", lw=1.0, label=f"stabilised-approach gate ({gate_ft:,.0f} ft, "
+               f"at most {sink_fpm:,.0f} ft/min below it)")
+    ax.plot([], [], color="tab:red", label=f"unstable ({len(bad)})")
+    ax.plot([], [], color="tab:blue", alpha=0.45, label="stable")
+    ax.set(xlabel="distance to the threshold (NM)", ylabel="height above the threshold (ft)", xlim=(far_nm, 0.0),
+           ylim=(0.0, None), title=title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    save_png(fig, target, 100)
+
+
 def compare_figure(series, title: str, target) -> None:
     """Altitude (ft) vs time (s), every flight of each mix a thin line in the mix's colour (the
     paper's Fig. 6 overlays types the same way); beside it the ground distance flown (NM) vs time

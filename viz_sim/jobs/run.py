@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -174,6 +175,17 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
                                       float(np.median(table["alt_ft"])), 0.5 * result.sim_s)
             run_figure(table, alerts, f"{scn.name}: {summ['losses_of_separation']} losses of "
                        f"separation, {summ['landed']} landed", out / "overview.png", wind=wind)
+            ap = summ["approaches"]
+            if ap["through_gate"]:  # (the approaches against the glide path and the gate)
+                from viz_sim.io.plots import approach_figure
+
+                table = pq.read_table(out / "trajectories.parquet",
+                                      columns=["run", "callsign", "lat_deg", "lon_deg", "alt_ft", "phase"]).to_pydict()
+                rwys = [(name, r.threshold.lat_deg, r.threshold.lon_deg, float(units.m_to_ft(r.elevation_m)),
+                         math.degrees(r.glide_rad)) for name, r in scn.runways.items()]
+                approach_figure(table, rwys, ap["unstable_flights"],
+                                f"{scn.name}: {ap['unstable']} of {ap['through_gate']} approaches unstable",
+                                out / "approaches.png", ap["gate_ft"], ap["sink_limit_fpm"])
     where = ([f"{out}/"] if out is not None else []) + ([str(rrd)] if rrd is not None else [])
     compiling = f", {result.first_step_s:.0f} s of it compiling" if result.first_step_s > 2.0 else ""
     echo(f"{scn.name}: {summ['flights']} flights, {result.sim_s:g} s simulated in "
