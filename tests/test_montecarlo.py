@@ -334,8 +334,10 @@ def test_binomial_ci_is_clopper_pearson():
 def test_unstable_approaches_are_counted_per_replication(tmp_path):
     # the example arrival stream, its stochastic block: some replications bring a flight in steep
     rows, _e, _k = mc.run_chunk(ROOT / "scenarios" / "arrivals.yaml", None, 1, 0, 20)
-    assert all(0 <= r["unstable_approaches"] <= r["approaches"] <= 20 for r in rows)
-    assert sum(r["approaches"] for r in rows) >= 19 * 20  # (nearly every flight lands)
+    # every flight of the stream is an arrival: each one completed (landed, FlightTally's count) went
+    # down through the gate on its approach, and no other did
+    assert all(r["approaches"] == r["flights_completed"] for r in rows)
+    assert all(0 <= r["unstable_approaches"] <= r["approaches"] for r in rows)
     s = mc.summarise(rows)["unstable_approaches"]
     k = sum(r["unstable_approaches"] for r in rows)
     assert s["count"] == k and s["share"] == pytest.approx(k / s["approaches"])

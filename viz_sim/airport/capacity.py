@@ -44,11 +44,17 @@ def pair_times_s(separation_m, speed_ms, common_path_m: float, rot_s=None) -> np
     vi, vj = v[:, None], v[None, :]
     closing = s / vj
     opening = (common_path_m + s) / vj - common_path_m / vi
-    t = np.where(vi <= vj, closing, opening)
-    if rot_s is not None:
-        rot = np.asarray(rot_s, dtype=float)
-        t = np.maximum(t, np.where(np.isnan(rot), 0.0, rot)[:, None])
-    return t
+    return rot_floor_s(np.where(vi <= vj, closing, opening), rot_s)
+
+
+def rot_floor_s(pair_times, rot_s) -> np.ndarray:
+    """Eq. 3: T_ij = max(T_ij, ROT_i), the leader's runway occupancy time (``rot_s``, (n,); NaN or
+    None: no floor)."""
+    t = np.asarray(pair_times, dtype=float)
+    if rot_s is None:
+        return t
+    rot = np.asarray(rot_s, dtype=float)
+    return np.maximum(t, np.where(np.isnan(rot), 0.0, rot)[:, None])
 
 
 def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: float, rot_s=None) -> np.ndarray:
@@ -81,10 +87,12 @@ def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: 
         lead = np.interp(x, grid, tt[i])
         for j in range(n):
             t[i, j] = float(np.max(np.interp(x + s[i, j], grid, tt[j]) - lead))
-    if rot_s is not None:
-        rot = np.asarray(rot_s, dtype=float)
-        t = np.maximum(t, np.where(np.isnan(rot), 0.0, rot)[:, None])
-    return t
+    return rot_floor_s(t, rot_s)
+
+
+def landings_per_hour(interarrival_s: float) -> float:
+    """Eq. 5: the capacity, landings per hour, of a mean inter-arrival time (s)."""
+    return 3600.0 / interarrival_s
 
 
 def expected_interarrival_s(pair_times, mix) -> float:
@@ -112,4 +120,4 @@ def arrival_capacity(separation_m, speed_ms, mix, common_path_m: float, rot_s=No
     free = pair_times_s(separation_m, speed_ms, common_path_m)
     t = pair_times_s(separation_m, speed_ms, common_path_m, rot_s)
     e = expected_interarrival_s(t, p)
-    return ArrivalCapacity(t, p, e, 3600.0 / e, t > free)
+    return ArrivalCapacity(t, p, e, landings_per_hour(e), t > free)

@@ -106,10 +106,12 @@ def approach_figure(trajectories, runways, unstable, title: str, target, gate_ft
                     sink_fpm: float = 1000.0) -> None:
     """Height above the threshold against the distance to it (WGS-84 geodesic, pyproj) of every
     approach of the first replication, with each runway's glide path and the stabilised-approach
-    gate; the unstable approaches (``unstable``: their callsigns) in red. ``runways``: (name,
-    lat_deg, lon_deg, elevation_ft, glide_deg) per runway; a flight is drawn against the threshold
-    nearest to where its approach ends."""
+    gate; the unstable approaches (``unstable``: their callsigns) in red. ``runways``: (lat_deg,
+    lon_deg, elevation_ft, glide_deg) per runway; a flight is drawn against the threshold nearest to
+    where its approach ends."""
     from pyproj import Geod
+
+    from viz_sim.sim.guidance import glide_path_height
 
     geod = Geod(ellps="WGS84")
     fig = new_figure(figsize=(11, 6), layout="constrained")
@@ -124,25 +126,25 @@ def approach_figure(trajectories, runways, unstable, title: str, target, gate_ft
     starts = []  # (height, distance, callsign) where each unstable approach begins
     for c in dict.fromkeys(cs):
         m = cs == c
-        ends = [geod.inv(lon[m][-1], lat[m][-1], r[2], r[1])[2] for r in runways]
+        ends = [geod.inv(lon[m][-1], lat[m][-1], r[1], r[0])[2] for r in runways]
         r = runways[int(np.argmin(ends))]
-        d_nm = units.m_to_nm(geod.inv(lon[m], lat[m], np.full(m.sum(), r[2]), np.full(m.sum(), r[1]))[2])
+        d_nm = units.m_to_nm(geod.inv(lon[m], lat[m], np.full(m.sum(), r[1]), np.full(m.sum(), r[0]))[2])
         far_nm = max(far_nm, float(np.max(d_nm)))
         red = c in bad
-        ax.plot(d_nm, alt[m] - r[3], lw=1.4 if red else 0.8, color="tab:red" if red else "tab:blue",
+        ax.plot(d_nm, alt[m] - r[2], lw=1.4 if red else 0.8, color="tab:red" if red else "tab:blue",
                 alpha=0.9 if red else 0.45, zorder=3 if red else 2)
         if red:
-            starts.append((float(alt[m][0] - r[3]), float(d_nm[0]), str(c)))
+            starts.append((float(alt[m][0] - r[2]), float(d_nm[0]), str(c)))
     last = np.inf
     for h, d, c in sorted(starts, reverse=True):  # (a label where the approach begins, none piled on another)
         if last - h >= 250.0:
             ax.annotate(c, (d, h), fontsize=7, color="tab:red", xytext=(3, 0), textcoords="offset points",
-                        va="center")
+                        va="center", zorder=4, bbox={"fc": "white", "ec": "none", "alpha": 0.75, "pad": 0.5})
             last = h
     x = np.array([0.0, far_nm])
-    for r in dict.fromkeys(round(r[4], 3) for r in runways):
-        ax.plot(x, units.m_to_ft(units.nm_to_m(x)) * np.tan(np.radians(r)), color="k", lw=1.2, ls="--",
-                label=f"{r:g} deg glide path")
+    for g in dict.fromkeys(round(r[3], 3) for r in runways):
+        ax.plot(x, units.m_to_ft(glide_path_height(units.nm_to_m(x), np.radians(g))), color="k", lw=1.2, ls="--",
+                label=f"{g:g} deg glide path")
     ax.axhline(gate_ft, color="tab:orange", lw=1.0, label=f"stabilised-approach gate ({gate_ft:,.0f} ft, "
                f"at most {sink_fpm:,.0f} ft/min below it)")
     ax.plot([], [], color="tab:red", label=f"unstable ({len(bad)})")

@@ -167,7 +167,7 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
 
             from viz_sim.io.plots import run_figure, weather_arrows
 
-            cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft"]
+            cols = ["run", "t_s", "callsign", "lat_deg", "lon_deg", "alt_ft", "phase"]
             table = pq.read_table(out / "trajectories.parquet", columns=cols).to_pydict()
             wind = None
             if sim.config.weather is not None and table["t_s"]:  # the field at the median altitude flown, mid-run
@@ -179,10 +179,8 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
             if ap["through_gate"]:  # (the approaches against the glide path and the gate)
                 from viz_sim.io.plots import approach_figure
 
-                table = pq.read_table(out / "trajectories.parquet",
-                                      columns=["run", "callsign", "lat_deg", "lon_deg", "alt_ft", "phase"]).to_pydict()
-                rwys = [(name, r.threshold.lat_deg, r.threshold.lon_deg, float(units.m_to_ft(r.elevation_m)),
-                         math.degrees(r.glide_rad)) for name, r in scn.runways.items()]
+                rwys = [(r.threshold.lat_deg, r.threshold.lon_deg, float(units.m_to_ft(r.elevation_m)),
+                         math.degrees(r.glide_rad)) for r in scn.runways.values()]
                 approach_figure(table, rwys, ap["unstable_flights"],
                                 f"{scn.name}: {ap['unstable']} of {ap['through_gate']} approaches unstable",
                                 out / "approaches.png", ap["gate_ft"], ap["sink_limit_fpm"])

@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from viz_sim.physics.geodesy import ground_ecef
+from viz_sim.physics.jit import elementwise, jit
 from viz_sim.separation.search import _ID_BITS, TOL_M
 
 #: the follower may be at most this far below the leader (m): ICAO's 1,000 ft
@@ -82,14 +83,23 @@ def _scan(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach_m, b
     return m
 
 
+@jit(inline="always")
+def to_go_s(x, y, z, tx, ty, tz, ux, uy, uz):
+    """Distance to go to the threshold along the final course (m, > 0 before it) of a ground ECEF
+    point (x, y, z), in the threshold's tangent plane: minus its offset from the threshold
+    (tx, ty, tz) projected on the course's unit vector (ux, uy, uz)."""
+    return -((x - tx) * ux + (y - ty) * uy + (z - tz) * uz)
+
+
+_to_go = elementwise(to_go_s)
+
+
 def along_to_go(x, y, z, rwy, thr_xyz, course_xyz) -> np.ndarray:
-    """Distance to go to the threshold along the final course (m, > 0 before it) of each aircraft
-    (ground ECEF points ``x, y, z``) on its runway ``rwy`` (>= 0), in the threshold's tangent plane:
-    minus the offset from the threshold projected on the course's unit vector."""
+    """:func:`to_go_s` of each aircraft (ground ECEF points ``x, y, z``) on its runway ``rwy``
+    (>= 0; ``thr_xyz``, ``course_xyz``: (n_rwy, 3), :func:`runway_axes`)."""
     r = np.maximum(rwy, 0)
-    t = thr_xyz[r]
-    u = course_xyz[r]
-    return -((x - t[:, 0]) * u[:, 0] + (y - t[:, 1]) * u[:, 1] + (z - t[:, 2]) * u[:, 2])
+    t, u = thr_xyz[r], course_xyz[r]
+    return _to_go(x, y, z, t[..., 0], t[..., 1], t[..., 2], u[..., 0], u[..., 1], u[..., 2])
 
 
 def runway_axes(rwy_lat, rwy_lon, rwy_course_true):
@@ -126,7 +136,7 @@ _SMALL = 16
 @njit(cache=True)
 def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz, below_m, ratio):
     """:func:`wake_pairs` in one compiled pass: the aircraft on a checked final, their distance to
-    go (:func:`along_to_go`'s formula), their order by (replication, runway, distance to go) as a
+    go (:func:`to_go_s`), their order by (replication, runway, distance to go) as a
     stable sort gives it (``np.lexsort``'s; by insertion within each replication's few, when the
     replications come in index order as the fleet builder lays them out), then the pairs."""
     n_all = rwy.shape[0]
@@ -144,8 +154,8 @@ def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     for k in range(n):
         i = idx[k]
         r = rwy[i]
-        to_go[i] = -((x[i] - thr_xyz[r, 0]) * course_xyz[r, 0] + (y[i] - thr_xyz[r, 1]) * course_xyz[r, 1]
-                     + (z[i] - thr_xyz[r, 2]) * course_xyz[r, 2])
+        to_go[i] = to_go_s(x[i], y[i], z[i], thr_xyz[r, 0], thr_xyz[r, 1], thr_xyz[r, 2], course_xyz[r, 0],
+                           course_xyz[r, 1], course_xyz[r, 2])
         if k > 0 and rep[i] < rep[idx[k - 1]]:
             rising = False
     order = idx[:n].copy()

@@ -123,6 +123,9 @@ def glide_path_height_s(to_go, glide):
     return max(to_go, 0.0) * math.tan(glide)
 
 
+glide_path_height = elementwise(glide_path_height_s)
+
+
 @jit
 def approach_vv_s(h, elev, to_go, xte, gs, track, course, glide, mode):
     """Vv of the approach (kinematic, the paper's flip-flop), m/s.

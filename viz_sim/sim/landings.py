@@ -153,7 +153,7 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     (:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`, :func:`category_profiles`), the
     speeds as they vary along the final, not one per category. None without a saturated period or a
     speed."""
-    from viz_sim.airport.capacity import arrival_capacity
+    from viz_sim.airport.capacity import arrival_capacity, landings_per_hour
 
     if last <= first:
         return None
@@ -174,7 +174,7 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     where = np.searchsorted(present, idx)  # (each landing's row in the pair times)
 
     def over_sequence(pair_times):  # (landings per hour over the period's consecutive pairs)
-        return 3600.0 / float(np.mean(pair_times[where[:-1], where[1:]]))
+        return landings_per_hour(float(np.mean(pair_times[where[:-1], where[1:]])))
 
     out = {"categories": [names[c] for c in present], "mix": share, "speeds_ms": np.asarray(speeds),
            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
@@ -187,7 +187,8 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
         grid, prof = category_profiles(t, to_go[:, sl], np.asarray(crossed)[sl], idx, present,
                                        common_path_m + float(sep.max()))
         tp = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
-        out.update(profile_pair_times_s=tp, profile_landings_per_hour=3600.0 / expected_interarrival_s(tp, share),
+        out.update(profile_pair_times_s=tp,
+                   profile_landings_per_hour=landings_per_hour(expected_interarrival_s(tp, share)),
                    profile_sequence_landings_per_hour=over_sequence(tp))
     return out
 

@@ -316,7 +316,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
             continue
         air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
         c = _lap(cfg.profile, prof, i, S_AIR, c)
-        r = step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c)
+        r = step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c)
         bad += r & 1
         hits += (r >> 1) & 1
         outside += r >> 2
@@ -373,7 +373,7 @@ def idle_s(i, t, dt, si, so, ac, cache, ground):
 
 
 @jit
-def step_aircraft(i, t, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c):
+def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c):
     """One aircraft's step (see :func:`step_kernel`); ``air``: its :func:`air_s`. Returns 1 if it
     left the declination grid, plus 2 if it reached the minimum mass, plus 4 if it was outside the
     weather grid. ``prof``, ``c``: the stages' cycle counts and the counter at the call (with
