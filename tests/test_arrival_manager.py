@@ -268,27 +268,73 @@ def test_the_split_absorbs_the_whole_delay_in_the_controllers_order():
     assert prev["laps"] == int(np.ceil((4000.0 - 0.5 - speed_max - prev["path"] - 40.0) / (250.0 + 120.0)))
 
 
-def test_stack_levels_keep_holds_at_one_fix_apart():
-    """Worked by hand: k0's entry level, 12,000 ft, is where k1 enters while k0 holds, so k0 holds
-    at 11,000 ft; k1 keeps its 12,000 ft; k2 at another fix keeps its entry level; k3 enters after
-    k0 has gone (its 120 s margin too) and keeps its 11,000 ft; a flight that does not hold gets
-    none. Then two entering at the stacks' bottom, 7,000 ft, one onto the other: no level is free
-    of conflict for either, and both are counted."""
-    from viz_sim.sim.arrival_manager import hold_levels
+def test_stepping_stacks_worked_by_hand():
+    """Worked by hand (margin M = 240 s, stagger 75 s): at fix A, k0 (in at 0, out at 1000) holds
+    at the bottom, 7,000 ft; k1 (in at 200, out at 1500) enters above it at 8,000 ft and steps down
+    at 1000 + M = 1240; k2 (in at 300, out at 2000) enters at 9,000 ft, steps down behind k1 at
+    1000 + M + 75 = 1315 and again at 1500 + M = 1740; k3 holds alone at fix B at 7,000 ft. k4,
+    not holding, enters A at 1600 at 8,500 ft, within 1,000 ft of k2's 8,000: it meets the stack.
+    At fix C a holder entering at 7,500 ft above one at the bottom is given 8,000 ft: it climbs to
+    its level, and meets the stack too."""
+    from viz_sim.sim.arrival_manager import stack_level_m, stack_schedule
 
     ft = units.FT
-    fix = ["A", "A", "B", "A", "A"]
-    t_in = np.array([0.0, 200.0, 0.0, 1400.0, 300.0])
-    t_out = np.array([1000.0, 1500.0, 1000.0, 2000.0, 300.0])
-    entry = np.array([12000.0, 12000.0, 12000.0, 11000.0, 13000.0]) * ft
+    fix = ["A", "A", "A", "B", "A"]
+    t_in = np.array([0.0, 200.0, 300.0, 0.0, 1600.0])
+    t_out = np.array([1000.0, 1500.0, 2000.0, 900.0, 1600.0])
+    entry = np.array([12000.0, 12000.0, 13000.0, 12000.0, 8500.0]) * ft
     holding = np.array([True, True, True, True, False])
-    level, conflicts = hold_levels(fix, t_in, t_out, entry, holding)
-    np.testing.assert_allclose(level[:4] / ft, [11000.0, 12000.0, 12000.0, 11000.0])
-    assert np.isnan(level[4]) and conflicts == 0
-    level, conflicts = hold_levels(["C", "C"], np.array([0.0, 100.0]), np.array([900.0, 900.0]),
-                                   np.array([7000.0, 7000.0]) * ft, np.array([True, True]))
-    np.testing.assert_allclose(level / ft, [7000.0, 7000.0])
-    assert conflicts == 2  # (k0: its level is where the other enters; the other: k0's)
+    stacks, met = stack_schedule(fix, t_in, t_out, entry, holding)
+    expect = [([0.0], [7000.0]), ([200.0, 1240.0], [8000.0, 7000.0]),
+              ([300.0, 1315.0, 1740.0], [9000.0, 8000.0, 7000.0]), ([0.0], [7000.0])]
+    for (times, levels), (t_x, l_x) in zip(stacks[:4], expect, strict=True):
+        np.testing.assert_allclose(times, t_x)
+        np.testing.assert_allclose(levels / ft, l_x)
+    assert stacks[4] is None and met == 1
+    assert stack_level_m(stacks[2], 1314.0) / ft == pytest.approx(9000.0)
+    assert stack_level_m(stacks[2], 1315.0) / ft == pytest.approx(8000.0)
+    stacks, met = stack_schedule(["C", "C"], np.array([0.0, 100.0]), np.array([1000.0, 2000.0]),
+                                 np.array([9000.0, 7500.0]) * ft, np.array([True, True]))
+    np.testing.assert_allclose(stacks[1][1] / ft, [8000.0, 7000.0])
+    assert met == 1
+
+
+def _stacked_stream() -> str:
+    """Eight arrivals offered 30 s apart at one entry fix, ENE30 (26 NM before the final's CL12),
+    1,000 ft apart from 7,000 ft up as they would be given the top of a growing stack: the last
+    ones must hold."""
+    head = (SCENARIOS / "saturated.yaml").read_text().split("flights:\n", 1)[0]
+    flights = "".join(f"""  - callsign: STK{k + 1}
+    type: {("A320", "B738", "E190")[k % 3]}
+    phase: descent
+    position: {{fix: ENE30, alt_ft: {7000 + 1000 * k}}}
+    heading_mag_deg: 197
+    ias_kt: 250
+    mass_fraction: 0.4
+    spawn_s: {30 * k}
+    cleared_alt_ft: 4000
+    route: [{{fix: CL20, ias_kt: 210}}, {{fix: CL12}}]
+    approach_at_route_end: 27L
+""" for k in range(8))
+    return head.replace("duration_s: 9000", "duration_s: 3600") + "flights:\n" + flights
+
+
+def test_a_stack_steps_down_and_its_holders_join_the_final_stable(tmp_path):
+    """Eight arrivals at one fix, 30 s apart, from 7,000 to 14,000 ft: the later ones hold in a
+    stepping stack. No loss of separation (the run's own monitor: the holders' levels stay 1,000 ft
+    apart as they step down), and every approach passes the stabilised-approach gate (FSF ALAR 7.1:
+    no more than 1,000 ft/min of sink below 1,000 ft), which holders kept at their entry levels,
+    up to 14,000 ft, 26 NM before the final, could not."""
+    path = tmp_path / "stack.yaml"
+    path.write_text(_stacked_stream())
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record", "--no-png"]) == 0
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    with open(tmp_path / "o" / "flights.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    held = [r for r in rows if int(r["hold_laps"]) > 0]
+    assert len(held) >= 2
+    assert s["losses_of_separation"] == 0 and s["wake_infringements"] == 0
+    assert s["approaches"]["through_gate"] == 8 and s["approaches"]["unstable"] == 0
 
 
 def test_compare_recordings_draw_the_plan_as_run_does(tmp_path):

@@ -1,7 +1,12 @@
 """Write ``scenarios/saturated.yaml``: a saturated arrival stream onto EGLL 27L for the arrival
 manager, one arrival offered every 60 s for an hour (60 flights), from the three entry fixes of
-``arrivals.yaml`` in turn, at 10,000-15,000 ft (a different level per flight of an entry, so the
-holding stacks are vertically apart).
+``arrivals.yaml`` in turn. They enter higher as the hour goes on, from 8,000 ft for the first nine
+to 14,000 ft for the last six, as arriving traffic is given the top of a stack that grows (the
+stream is saturated: the stacks deepen by about one level per entry fix every ten minutes, and a
+flight entering at a level its stack's holders still use would meet them). Each entry's stream
+flies to the merge point CL20 at its own level, 1,000 ft apart (E28 4,000 ft, ESE30 5,000 ft,
+ENE30 6,000 ft: the longer the track, the higher), so that streams converging on the merge point
+are apart vertically; all are cleared to 4,000 ft past it.
 
     python tools/make_saturated.py
 
@@ -13,7 +18,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-ENTRIES = (("ENE30", 197), ("E28", 272), ("ESE30", 337))
+ENTRIES = (("ENE30", 197, 6000), ("E28", 272, 4000), ("ESE30", 337, 5000))
 TYPES = ("A320", "B738", "E190", "A332", "B772", "A321", "B744", "E75L", "A319", "B763")
 HEADER = """name: Saturated arrival stream onto EGLL 27L (one offered every 60 s for an hour)
 # Written by tools/make_saturated.py. The arrival manager sequences them (arrivals block): compare
@@ -44,8 +49,8 @@ flights:
 def main() -> None:
     lines = [HEADER.rstrip("\n")]
     for k in range(60):
-        fix, hdg = ENTRIES[k % 3]
-        level = 10000 + 1000 * ((k // 3) % 6)
+        fix, hdg, stream_ft = ENTRIES[k % 3]
+        level = 8000 + 1000 * (k // 9)
         lines.append(f"""  - callsign: SAT{k + 1:02d}
     type: {TYPES[k % len(TYPES)]}
     phase: descent
@@ -54,8 +59,8 @@ def main() -> None:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: {60 * k}
-    cleared_alt_ft: 4000
-    route: [{{fix: CL20, ias_kt: 210}}, {{fix: CL12}}]
+    cleared_alt_ft: {stream_ft}
+    route: [{{fix: CL20, ias_kt: 210}}, {{fix: CL12, alt_ft: 4000}}]
     approach_at_route_end: 27L""")
     out = Path(__file__).resolve().parents[1] / "scenarios" / "saturated.yaml"
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")

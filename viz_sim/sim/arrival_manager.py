@@ -108,7 +108,7 @@ class ArrivalPlan:
     offset_m: np.ndarray  # the dog-leg's offset (0: none)
     landed_s: np.ndarray  # the landing of the last planning pass (NaN: did not land)
     unmanaged: tuple[str, ...]  # bound for the runway but not managed (no route), in file order
-    stack_conflicts: int = 0  # holds given a level that another holder or an entry may share (hold_levels)
+    stack_met: int = 0  # entries that meet their fix's stack (stack_schedule)
 
     def rows(self) -> dict[str, dict]:
         """callsign -> what ``flights.csv`` carries of the plan (SI)."""
@@ -404,7 +404,7 @@ class _Flyable:
     hold_entry_s: float = 0.0  # the first lap's excess (the turn into the pattern)
     hold_lap_s: float = 0.0  # a lap with no straight legs (0: 2 pi R at the spawn TAS)
     hold_v_ms: float = 0.0  # the speed along the legs (0: the spawn TAS)
-    hold_alt_m: float | None = None  # the hold's level (None: the entry altitude); see hold_levels
+    stack: tuple | None = None  # its level in its fix's stack over time (None: the entry altitude); stack_schedule
 
 
 def _split(d: float, fl: _Flyable, spec: ArrivalsSpec) -> dict:
@@ -486,8 +486,18 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
         # (it leaves the hold level and descends past X, clear of every lap flown behind the fix)
         legs.insert(n_hold, _exit_point(p, legs[n_hold], f.line))
     if n_hold and n_hold + 1 < len(legs) and f.cleared_alt_m is not None:
-        # (it holds level, at its stack level or its entry altitude, and is cleared down past X)
-        cleared = f.alt_m if fl.hold_alt_m is None else fl.hold_alt_m
+        # (it holds level, at its entry altitude or its stack's levels, and is cleared down past X)
+        cleared = f.alt_m
+        if fl.stack is not None:
+            # (the stack's level at the entry, then its step-downs as timed clearances, up to the
+            # hold's planned end)
+            cleared = stack_level_m(fl.stack, f.spawn_s)
+            lap = _hold_lap0_s(fl) + 2.0 * part["hold_leg_m"] / _hold_v_ms(fl)
+            end = f.spawn_s + max(fl.hold_entry_s, 0.0) + part["laps"] * lap - STACK_LAST_S
+            steps = [Command(float(t), "alt", alt_m=float(h), line=f.line)
+                     for t, h in zip(*fl.stack, strict=True) if f.spawn_s < t < end]
+            if steps:
+                commands = tuple(sorted((*commands, *steps), key=lambda c: c.t_s))
         if legs[n_hold + 1].alt_m is None:
             legs[n_hold + 1] = dataclasses.replace(legs[n_hold + 1], alt_m=f.cleared_alt_m)
     return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared), ias, offset
@@ -511,44 +521,63 @@ def hold_waypoints(laps: int) -> int:
     return 4 * laps + (1 if laps else 0)
 
 
-#: the stacks' levels: from this (ft; Heathrow's stacks start at 7,000 ft) up in 1,000 ft steps, never
-#: above the flight's entry altitude (it only descends into its stack); and the time margin (s) kept
-#: around every hold's occupation of its level
-STACK_BOTTOM_FT, STACK_STEP_FT, STACK_MARGIN_S = 7000.0, 1000.0, 120.0
+#: the stacks' levels: from this (ft; Heathrow's stacks start at 7,000 ft, or a lower entry's
+#: altitude) up in 1,000 ft steps; the time (s) a level is kept free after its holder has left the
+#: hold (it flies level to X, HOLD_EXIT_M on, before it descends), before the one above steps down
+#: into it; and the time (s) each further holder above waits behind the one below it (a 1,000 ft
+#: step takes about this long at a holding speed's idle descent: the one below is at its new level
+#: before the one above leaves its own)
+STACK_BOTTOM_FT, STACK_STEP_FT, STACK_MARGIN_S, STACK_STAGGER_S = 7000.0, 1000.0, 240.0, 75.0
 
 
-def hold_levels(fix, t_in, t_out, entry_m, holding):
-    """Static stack levels (m, NaN where not holding), first come first served by entry time: each
-    holding flight takes the level nearest below (or at) its entry altitude that, over its hold
-    (``t_in .. t_out``, with STACK_MARGIN_S), is no other holder's at the same ``fix``, is no
-    flight's entry altitude at that fix when it enters there, and has no holder at that fix at the
-    levels it descends through when it enters. Where none is, the nearest level free of holders
-    (counted in the second return value: holds that may conflict)."""
+def stack_schedule(fix, t_in, t_out, entry_m, holding):
+    """Stepping stacks, as London's are flown: a flight enters its fix's stack above the holders
+    that leave before it, the bottom one leaves, and those above step down a level each, the lowest
+    first. Flight k's level at time t (m) is the stack's bottom (STACK_BOTTOM_FT, or the lowest
+    holder's entry altitude there if lower) plus STACK_STEP_FT for every holder j at its fix that
+    leaves before it (``t_out``, ties by index) and is there at t: ``t_in_j <= t < t_out_j +
+    STACK_MARGIN_S + STACK_STAGGER_S * b``, b the holders between j and k then. So the levels
+    never cross (the order they leave in is the order they stack in), each leaves from as low as
+    the stack has come down, and a level is stepped into only once the one below has left it.
+
+    Returns, per flight, its levels from each time on (times, levels; the first at ``t_in``), None
+    where it does not hold; and the entries that meet the stack: a flight (holding or not) whose
+    entry altitude at its fix is within a step of a holder's level there when it enters, or that
+    climbs to its stack's level (entered below it)."""
     n = len(fix)
-    level = np.full(n, np.nan)
-    step, bottom = STACK_STEP_FT * units.FT, STACK_BOTTOM_FT * units.FT
-    conflicts = 0
-    for k in np.argsort(np.asarray(t_in), kind="stable"):  # (a greedy scan: each takes what is free)
+    step = STACK_STEP_FT * units.FT
+    out: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n
+    for k in range(n):
         if not holding[k]:
             continue
-        a, b = t_in[k] - STACK_MARGIN_S, t_out[k] + STACK_MARGIN_S
-        same = [j for j in range(n) if j != k and fix[j] == fix[k]]
-        taken = {round(level[j] / step) for j in same if np.isfinite(level[j]) and t_in[j] - STACK_MARGIN_S < b
-                 and t_out[j] + STACK_MARGIN_S > a}
-        entering = {round(entry_m[j] / step) for j in same if a <= t_in[j] <= b}
-        busy_now = {round(level[j] / step) for j in same if np.isfinite(level[j]) and t_in[j] <= t_in[k] <= t_out[j]}
-        entry = entry_m[k] / step - 1e-6  # (the levels strictly between its entry and its stack level)
-        top = int(math.floor(entry_m[k] / step + 1e-6))
-        options = list(range(top, int(round(bottom / step)) - 1, -1))
-        ok = [q for q in options if q not in taken and q not in entering
-              and not any(q < x < entry for x in busy_now)]
-        if ok:
-            level[k] = ok[0] * step
-            continue
-        free = [q for q in options if q not in taken] or options or [top]
-        level[k] = free[0] * step
-        conflicts += 1
-    return level, conflicts
+        ahead = [j for j in range(n) if j != k and holding[j] and fix[j] == fix[k] and (t_out[j], j) < (t_out[k], k)]
+        bottom = min(STACK_BOTTOM_FT * units.FT, min(entry_m[j] for j in range(n) if holding[j] and fix[j] == fix[k]))
+        until = {j: t_out[j] + STACK_MARGIN_S + STACK_STAGGER_S * sum(
+            1 for i in ahead if (t_out[j], j) < (t_out[i], i) and t_in[i] <= t_out[j]) for j in ahead}
+        times = sorted({t_in[k], *(t_in[j] for j in ahead if t_in[k] < t_in[j] < t_out[k]),
+                        *(u for u in until.values() if t_in[k] < u < t_out[k])})
+        t = np.array(times, dtype=float)
+        below = np.array([sum(1 for j in ahead if t_in[j] <= tt < until[j]) for tt in t])
+        out[k] = (t, bottom + step * below)
+    met = 0
+    for j in range(n):
+        others = [k for k in range(n) if k != j and out[k] is not None and fix[k] == fix[j]
+                  and out[k][0][0] <= t_in[j] < t_out[k]]
+        near = any(abs(stack_level_m(out[k], t_in[j]) - entry_m[j]) < step - 1.0 for k in others)
+        climbs = out[j] is not None and stack_level_m(out[j], t_in[j]) > entry_m[j] + 1.0
+        met += bool(near or climbs)
+    return out, met
+
+
+def stack_level_m(stack, t: float) -> float:
+    """The level (m) a :func:`stack_schedule` entry gives at time t (its first before its first time)."""
+    times, levels = stack
+    return float(levels[max(int(np.searchsorted(times, t, side="right")) - 1, 0)])
+
+
+#: a stack's step-down is commanded only this long (s) before the hold's planned end, at the latest
+#: (a later one would undo the descent clearance it gets past X)
+STACK_LAST_S = 30.0
 
 
 def _calibrate(trial, spec, fly, eta) -> None:
@@ -831,7 +860,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
     cs_of = {f.callsign: k for k, f in enumerate(base)}
     stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
-    stack_conflicts = 0
+    stack_met = 0
     repair = 0
     best = None
     tried, hopeless = {}, set()  # pairs moved apart by a repair (the later one and the time), given up on
@@ -865,10 +894,9 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 t_in = np.array([f.spawn_s for f in base])
                 t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
                 fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
-                levels, stack_conflicts = hold_levels(fix, t_in, t_out, np.array([f.alt_m for f in base]),
-                                                      holding)
+                stacks, stack_met = stack_schedule(fix, t_in, t_out, np.array([f.alt_m for f in base]), holding)
                 for k in range(n):
-                    fly[k].hold_alt_m = float(levels[k]) if np.isfinite(levels[k]) else None
+                    fly[k].stack = stacks[k]
                 continue  # (planned again at the stacks' levels)
         los = ev[ev["kind"] == "los"] if ev.size else ev
         # (the round flown with the fewest losses is kept, the earliest of equals: a repair that does
@@ -933,7 +961,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         hold_s=np.array([parts[k]["hold"] for k in pick]),
         hold_laps=np.array([parts[k]["laps"] for k in pick], dtype=int), ias_ms=ias_cut[pick],
         offset_m=offset_m[pick], landed_s=np.asarray(landed)[pick],
-        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged), stack_conflicts=stack_conflicts)
+        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged), stack_met=stack_met)
     return out, plan
 
 
