@@ -300,41 +300,41 @@ def test_stepping_stacks_worked_by_hand():
 
 
 def _stacked_stream() -> str:
-    """Eight arrivals offered 30 s apart at one entry fix, ENE30 (26 NM before the final's CL12),
-    1,000 ft apart from 7,000 ft up as they would be given the top of a growing stack: the last
-    ones must hold."""
+    """Twelve arrivals offered 30 s apart, in turn at ENE30 and ESE30 (each 60 s apart, 26 NM from
+    the final's CL12), entering higher as they come (7,000 to 12,000 ft, as they would be given
+    the top of a growing stack): the later ones must hold."""
     head = (SCENARIOS / "saturated.yaml").read_text().split("flights:\n", 1)[0]
     flights = "".join(f"""  - callsign: STK{k + 1}
     type: {("A320", "B738", "E190")[k % 3]}
     phase: descent
-    position: {{fix: ENE30, alt_ft: {7000 + 1000 * k}}}
-    heading_mag_deg: 197
+    position: {{fix: {("ENE30", "ESE30")[k % 2]}, alt_ft: {7000 + 1000 * (k // 2)}}}
+    heading_mag_deg: {(197, 337)[k % 2]}
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: {30 * k}
     cleared_alt_ft: 4000
     route: [{{fix: CL20, ias_kt: 210}}, {{fix: CL12}}]
     approach_at_route_end: 27L
-""" for k in range(8))
+""" for k in range(12))
     return head.replace("duration_s: 9000", "duration_s: 3600") + "flights:\n" + flights
 
 
 def test_a_stack_steps_down_and_its_holders_join_the_final_stable(tmp_path):
-    """Eight arrivals at one fix, 30 s apart, from 7,000 to 14,000 ft: the later ones hold in a
-    stepping stack. No loss of separation (the run's own monitor: the holders' levels stay 1,000 ft
-    apart as they step down), and every approach passes the stabilised-approach gate (FSF ALAR 7.1:
-    no more than 1,000 ft/min of sink below 1,000 ft), which holders kept at their entry levels,
-    up to 14,000 ft, 26 NM before the final, could not."""
+    """Twelve arrivals at two fixes, from 7,000 to 12,000 ft: the later ones hold in stepping
+    stacks at both. No loss of separation (the run's own monitor: the holders' levels stay
+    1,000 ft apart as they step down; the static levels before, in this stream: 3 losses), and
+    every approach passes the stabilised-approach gate (FSF ALAR 7.1: no more than 1,000 ft/min of
+    sink below 1,000 ft)."""
     path = tmp_path / "stack.yaml"
     path.write_text(_stacked_stream())
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record", "--no-png"]) == 0
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     with open(tmp_path / "o" / "flights.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    held = [r for r in rows if int(r["hold_laps"]) > 0]
-    assert len(held) >= 2
+    held = [int(r["callsign"][3:]) for r in rows if int(r["hold_laps"]) > 0]
+    assert len(held) >= 4 and {k % 2 for k in held} == {0, 1}  # (both fixes' stacks)
     assert s["losses_of_separation"] == 0 and s["wake_infringements"] == 0
-    assert s["approaches"]["through_gate"] == 8 and s["approaches"]["unstable"] == 0
+    assert s["approaches"]["through_gate"] == 12 and s["approaches"]["unstable"] == 0
 
 
 def test_compare_recordings_draw_the_plan_as_run_does(tmp_path):
