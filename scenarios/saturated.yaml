@@ -29,7 +29,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 0
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT02
@@ -40,7 +40,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 60
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT03
@@ -62,7 +62,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 180
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT05
@@ -73,7 +73,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 240
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT06
@@ -95,7 +95,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 360
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT08
@@ -106,7 +106,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 420
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT09
@@ -128,7 +128,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 540
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT11
@@ -139,7 +139,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 600
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT12
@@ -161,7 +161,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 720
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT14
@@ -172,7 +172,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 780
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT15
@@ -194,7 +194,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 900
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT17
@@ -205,7 +205,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 960
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT18
@@ -227,7 +227,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1080
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT20
@@ -238,7 +238,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1140
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT21
@@ -260,7 +260,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1260
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT23
@@ -271,7 +271,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1320
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT24
@@ -293,7 +293,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1440
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT26
@@ -304,7 +304,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1500
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT27
@@ -326,7 +326,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1620
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT29
@@ -337,7 +337,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1680
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT30
@@ -359,7 +359,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1800
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT32
@@ -370,7 +370,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1860
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT33
@@ -392,7 +392,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 1980
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT35
@@ -403,7 +403,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2040
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT36
@@ -425,7 +425,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2160
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT38
@@ -436,7 +436,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2220
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT39
@@ -458,7 +458,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2340
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT41
@@ -469,7 +469,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2400
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT42
@@ -491,7 +491,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2520
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT44
@@ -502,7 +502,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2580
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT45
@@ -524,7 +524,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2700
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT47
@@ -535,7 +535,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2760
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT48
@@ -557,7 +557,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2880
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT50
@@ -568,7 +568,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 2940
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT51
@@ -590,7 +590,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3060
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT53
@@ -601,7 +601,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3120
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT54
@@ -623,7 +623,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3240
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT56
@@ -634,7 +634,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3300
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT57
@@ -656,7 +656,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3420
-    cleared_alt_ft: 6000
+    cleared_alt_ft: 4000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT59
@@ -667,7 +667,7 @@ flights:
     ias_kt: 250
     mass_fraction: 0.4
     spawn_s: 3480
-    cleared_alt_ft: 4000
+    cleared_alt_ft: 6000
     route: [{fix: CL20, ias_kt: 210}, {fix: CL12, alt_ft: 4000}]
     approach_at_route_end: 27L
   - callsign: SAT60

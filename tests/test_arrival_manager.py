@@ -274,8 +274,8 @@ def test_stepping_stacks_worked_by_hand():
     at 1000 + M = 1240; k2 (in at 300, out at 2000) enters at 9,000 ft, steps down behind k1 at
     1000 + M + 75 = 1315 and again at 1500 + M = 1740; k3 holds alone at fix B at 7,000 ft. k4,
     not holding, enters A at 1600 at 8,500 ft, within 1,000 ft of k2's 8,000: it meets the stack.
-    At fix C a holder entering at 7,500 ft above one at the bottom is given 8,000 ft: it climbs to
-    its level, and meets the stack too."""
+    At fix C a holder entering at 7,500 ft above one at the bottom is given 8,000 ft: it enters at
+    that level (raised), 1,000 ft above the other."""
     from viz_sim.sim.arrival_manager import stack_level_m, stack_schedule
 
     ft = units.FT
@@ -284,19 +284,19 @@ def test_stepping_stacks_worked_by_hand():
     t_out = np.array([1000.0, 1500.0, 2000.0, 900.0, 1600.0])
     entry = np.array([12000.0, 12000.0, 13000.0, 12000.0, 8500.0]) * ft
     holding = np.array([True, True, True, True, False])
-    stacks, met = stack_schedule(fix, t_in, t_out, entry, holding)
+    stacks, raised, met = stack_schedule(fix, t_in, t_out, entry, holding)
     expect = [([0.0], [7000.0]), ([200.0, 1240.0], [8000.0, 7000.0]),
               ([300.0, 1315.0, 1740.0], [9000.0, 8000.0, 7000.0]), ([0.0], [7000.0])]
     for (times, levels), (t_x, l_x) in zip(stacks[:4], expect, strict=True):
         np.testing.assert_allclose(times, t_x)
         np.testing.assert_allclose(levels / ft, l_x)
-    assert stacks[4] is None and met == 1
+    assert stacks[4] is None and met == 1 and raised == 0
     assert stack_level_m(stacks[2], 1314.0) / ft == pytest.approx(9000.0)
     assert stack_level_m(stacks[2], 1315.0) / ft == pytest.approx(8000.0)
-    stacks, met = stack_schedule(["C", "C"], np.array([0.0, 100.0]), np.array([1000.0, 2000.0]),
-                                 np.array([9000.0, 7500.0]) * ft, np.array([True, True]))
+    stacks, raised, met = stack_schedule(["C", "C"], np.array([0.0, 100.0]), np.array([1000.0, 2000.0]),
+                                         np.array([9000.0, 7500.0]) * ft, np.array([True, True]))
     np.testing.assert_allclose(stacks[1][1] / ft, [8000.0, 7000.0])
-    assert met == 1
+    assert raised == 1 and met == 0  # (it enters at 8,000 ft, 1,000 ft above the holder at the bottom)
 
 
 def _stacked_stream() -> str:

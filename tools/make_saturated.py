@@ -4,9 +4,10 @@ manager, one arrival offered every 60 s for an hour (60 flights), from the three
 to 14,000 ft for the last six, as arriving traffic is given the top of a stack that grows (the
 stream is saturated: the stacks deepen by about one level per entry fix every ten minutes, and a
 flight entering at a level its stack's holders still use would meet them). Each entry's stream
-flies to the merge point CL20 at its own level, 1,000 ft apart (E28 4,000 ft, ESE30 5,000 ft,
-ENE30 6,000 ft: the longer the track, the higher), so that streams converging on the merge point
-are apart vertically; all are cleared to 4,000 ft past it.
+flies to the merge point CL20 at its own level, 1,000 ft apart (ENE30 4,000 ft, ESE30 5,000 ft,
+E28 6,000 ft: the shorter the track, the less it has to lose, and a flight leaving a stack at
+7,000 ft or above descends through no other stream's level near the merge point), so that streams
+converging on it are apart vertically; all are cleared to 4,000 ft past it.
 
     python tools/make_saturated.py
 
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-ENTRIES = (("ENE30", 197, 6000), ("E28", 272, 4000), ("ESE30", 337, 5000))
+ENTRIES = (("ENE30", 197, 4000), ("E28", 272, 6000), ("ESE30", 337, 5000))
 TYPES = ("A320", "B738", "E190", "A332", "B772", "A321", "B744", "E75L", "A319", "B763")
 HEADER = """name: Saturated arrival stream onto EGLL 27L (one offered every 60 s for an hour)
 # Written by tools/make_saturated.py. The arrival manager sequences them (arrivals block): compare

@@ -81,8 +81,8 @@ def managed(scn, bada, echo=print):
          f"{time.perf_counter() - t0:.1f} s; delay mean {float(np.mean(plan.delay_s)):.0f} s, "
          f"max {float(np.max(plan.delay_s)):.0f} s; planned landings {float(np.nanmin(miss)):+.1f} .. "
          f"{float(np.nanmax(miss)):+.1f} s of their slots{unmanaged}"
-         + (f"; {plan.stack_met} entries meet their fix's stack (within 1,000 ft of a holder's level, or "
-            "below their own)" if plan.stack_met else ""))
+         + (f"; {plan.stack_raised} enter above their altitude, at their stack's level" if plan.stack_raised else "")
+         + (f"; {plan.stack_met} entries within 1,000 ft of a holder's level at their fix" if plan.stack_met else ""))
     return out, plan
 
 
@@ -134,6 +134,7 @@ def arrivals_summary(sim, plan, obs) -> dict:
         "spacing_below_minimum_at_threshold": below,
         "interval_below_required_at_threshold": short,
         "entries_meeting_stack": plan.stack_met,
+        "entries_raised_to_stack": plan.stack_raised,
         "spacing_at_threshold": {
             key: {"n": v["n"], "mean_nm": nm(v["mean_m"]), "min_nm": nm(v["min_m"]),
                   "required_nm": nm(v.get("required_m", np.nan)), "mean_interval_s": sec(v["mean_interval_s"]),

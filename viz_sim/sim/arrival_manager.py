@@ -109,6 +109,7 @@ class ArrivalPlan:
     landed_s: np.ndarray  # the landing of the last planning pass (NaN: did not land)
     unmanaged: tuple[str, ...]  # bound for the runway but not managed (no route), in file order
     stack_met: int = 0  # entries that meet their fix's stack (stack_schedule)
+    stack_raised: int = 0  # flights entering at their stack's level, above their entry altitude
 
     def rows(self) -> dict[str, dict]:
         """callsign -> what ``flights.csv`` carries of the plan (SI)."""
@@ -481,7 +482,7 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
         route = tuple(dataclasses.replace(w, ias_ms=min(w.ias_ms, ias)) if w.ias_ms is not None else w
                       for w in route)
     legs = [*extra, *route]
-    cleared = f.cleared_alt_m
+    cleared, alt0 = f.cleared_alt_m, f.alt_m
     if n_hold:
         # (it leaves the hold level and descends past X, clear of every lap flown behind the fix)
         legs.insert(n_hold, _exit_point(p, legs[n_hold], f.line))
@@ -490,8 +491,10 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
         cleared = f.alt_m
         if fl.stack is not None:
             # (the stack's level at the entry, then its step-downs as timed clearances, up to the
-            # hold's planned end)
+            # hold's planned end; a stack higher than the flight's entry altitude has it enter at
+            # its level: area control keeps it there, above the holders)
             cleared = stack_level_m(fl.stack, f.spawn_s)
+            alt0 = max(f.alt_m, cleared)
             lap = _hold_lap0_s(fl) + 2.0 * part["hold_leg_m"] / _hold_v_ms(fl)
             end = f.spawn_s + max(fl.hold_entry_s, 0.0) + part["laps"] * lap - STACK_LAST_S
             steps = [Command(float(t), "alt", alt_m=float(h), line=f.line)
@@ -500,7 +503,7 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
                 commands = tuple(sorted((*commands, *steps), key=lambda c: c.t_s))
         if legs[n_hold + 1].alt_m is None:
             legs[n_hold + 1] = dataclasses.replace(legs[n_hold + 1], alt_m=f.cleared_alt_m)
-    return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared), ias, offset
+    return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared, alt_m=alt0), ias, offset
 
 
 #: a flight leaving its hold stays level this far past the fix (or half way to its next waypoint),
@@ -541,9 +544,10 @@ def stack_schedule(fix, t_in, t_out, entry_m, holding):
     the stack has come down, and a level is stepped into only once the one below has left it.
 
     Returns, per flight, its levels from each time on (times, levels; the first at ``t_in``), None
-    where it does not hold; and the entries that meet the stack: a flight (holding or not) whose
-    entry altitude at its fix is within a step of a holder's level there when it enters, or that
-    climbs to its stack's level (entered below it)."""
+    where it does not hold; how many enter above their entry altitude (their stack is higher:
+    the plan has them enter at their stack's level, as area control would keep them there); and the
+    entries that meet the stack: a flight (holding or not) whose entry level at its fix (its stack
+    level where that is higher) is within a step of a holder's level there when it enters."""
     n = len(fix)
     step = STACK_STEP_FT * units.FT
     out: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n
@@ -559,14 +563,16 @@ def stack_schedule(fix, t_in, t_out, entry_m, holding):
         t = np.array(times, dtype=float)
         below = np.array([sum(1 for j in ahead if t_in[j] <= tt < until[j]) for tt in t])
         out[k] = (t, bottom + step * below)
-    met = 0
+    met = raised = 0
     for j in range(n):
+        enter = entry_m[j]
+        if out[j] is not None and stack_level_m(out[j], t_in[j]) > enter + 1.0:
+            enter = stack_level_m(out[j], t_in[j])
+            raised += 1
         others = [k for k in range(n) if k != j and out[k] is not None and fix[k] == fix[j]
                   and out[k][0][0] <= t_in[j] < t_out[k]]
-        near = any(abs(stack_level_m(out[k], t_in[j]) - entry_m[j]) < step - 1.0 for k in others)
-        climbs = out[j] is not None and stack_level_m(out[j], t_in[j]) > entry_m[j] + 1.0
-        met += bool(near or climbs)
-    return out, met
+        met += any(abs(stack_level_m(out[k], t_in[j]) - enter) < step - 1.0 for k in others)
+    return out, raised, met
 
 
 def stack_level_m(stack, t: float) -> float:
@@ -860,7 +866,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
     cs_of = {f.callsign: k for k, f in enumerate(base)}
     stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
-    stack_met = 0
+    stack_met = stack_raised = 0
     repair = 0
     best = None
     tried, hopeless = {}, set()  # pairs moved apart by a repair (the later one and the time), given up on
@@ -894,7 +900,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                 t_in = np.array([f.spawn_s for f in base])
                 t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
                 fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
-                stacks, stack_met = stack_schedule(fix, t_in, t_out, np.array([f.alt_m for f in base]), holding)
+                entry = np.array([f.alt_m for f in base])
+                stacks, stack_raised, stack_met = stack_schedule(fix, t_in, t_out, entry, holding)
                 for k in range(n):
                     fly[k].stack = stacks[k]
                 continue  # (planned again at the stacks' levels)
@@ -961,7 +968,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         hold_s=np.array([parts[k]["hold"] for k in pick]),
         hold_laps=np.array([parts[k]["laps"] for k in pick], dtype=int), ias_ms=ias_cut[pick],
         offset_m=offset_m[pick], landed_s=np.asarray(landed)[pick],
-        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged), stack_met=stack_met)
+        unmanaged=tuple(scn.flights[i].callsign for i in unmanaged), stack_met=stack_met, stack_raised=stack_raised)
     return out, plan
 
 
