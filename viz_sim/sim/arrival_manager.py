@@ -31,7 +31,9 @@ Absorbing the delay ``slot - ETA``, in this order:
    side, so that the dog-leg passes clear of the laps: left turns where the dog-leg is on the
    right; 2 turn radii apart,
    straight legs of up to ``hold_leg_min`` minutes, shortened so that the laps take exactly what
-   speed and the whole dog-leg cannot), level at the entry altitude, cleared down on leaving it.
+   speed and the whole dog-leg cannot), in its fix's stepping stack (:func:`stack_schedule`: above
+   the holders that leave before it, stepping down as the levels below are freed), cleared down on
+   leaving it.
 
 Each method's largest delay is flown first, not estimated (one calibration trial: the speed cut,
 the whole dog-leg, and holds of one and two laps with no legs and one with legs, at the cut speed).
