@@ -530,8 +530,8 @@ def hold_waypoints(laps: int) -> int:
 #: altitude) up in 1,000 ft steps; the time (s) a level is kept free after its holder has left the
 #: hold (it flies level to X, HOLD_EXIT_M on, before it descends), before the one above steps down
 #: into it; and the time (s) each further holder above waits behind the one below it (a 1,000 ft
-#: step takes about this long at a holding speed's idle descent: the one below is at its new level
-#: before the one above leaves its own)
+#: step at a holding speed's idle descent takes 45-140 s, median 60 s, in saturated.yaml's stacks:
+#: the one below is mostly at its new level before the one above leaves its own)
 STACK_BOTTOM_FT, STACK_STEP_FT, STACK_MARGIN_S, STACK_STAGGER_S = 7000.0, 1000.0, 240.0, 75.0
 
 
