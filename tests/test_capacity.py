@@ -154,6 +154,44 @@ def test_capacity_command_by_category_and_its_text(capsys):
     assert any(line.split()[:4] == ["D", "0.600", "140.0", "50"] for line in lines)
 
 
+def test_capacity_on_the_schedule_with_given_speeds_is_the_classic_model(tmp_path, capsys):
+    """--speed-profile schedule with every category's speed given flies x / v: Trani's worked
+    example (Eq. 1-4) to 0.1 s, as the classic model does."""
+    f = tmp_path / "harris.csv"
+    f.write_text("leader,S,L,H\nS,2.5,2.5,2.5\nL,4,2.5,2.5\nH,6,5,4\n", encoding="utf-8")
+    code, out, err = run(capsys, "capacity", "--mix", "S:0.5,L:0.3,H:0.2", "--wake", str(f), "--speeds-kt",
+                         "S=100,L=140,H=150", "--rot-s", "S=42,L=48,H=55", "--mrs-nm", "2.5",
+                         "--speed-profile", "schedule", "--json")
+    assert code == 0, err
+    r = json.loads(out)
+    assert r["speed_profile"] == "schedule"
+    np.testing.assert_allclose(r["pair_times_s"], TRANI_T_S, atol=0.05)
+    assert r["expected_interarrival_s"] == pytest.approx(TRANI_E_S, abs=0.1)
+
+
+def test_capacity_on_the_schedule_opens_less_behind_a_faster_heavy(capsys):
+    """Down the glide path every type flies faster than at its threshold (BADA's increments over
+    1.3 V_stall,LD, up to 220 kt above 3,000 ft), and the differences between types shrink where they
+    all reach the 220 kt cap: a B772 leader opens less on an A320 follower than at the two threshold
+    speeds held over the common path (Eq. 2), and no less than the minimum at the threshold flown at
+    most 10 kt above the threshold speed (BADA's increment below 1,500 ft); the closing pair (A320
+    leading) is at its minimum at the threshold either way."""
+    mix = ["--mix", "B772:0.5,A320:0.5", "--common-path-nm", "12", "--json"]
+    _, out, _ = run(capsys, "capacity", *mix)
+    classic = json.loads(out)
+    code, out, err = run(capsys, "capacity", *mix, "--speed-profile", "schedule")
+    assert code == 0, err
+    sched = json.loads(out)
+    assert sched["categories"] == classic["categories"] == ["B", "D"]
+    (bb, bd), (db, dd) = sched["pair_times_s"]
+    v_b, v_d = (classic["speeds_kt"][c] * KT for c in "BD")
+    assert 4 * NM / (v_d + 10 * KT) < bd < classic["pair_times_s"][0][1] - 10.0
+    # (the last 3 NM are flown below 1,000 ft: at the threshold speed, within 1 %)
+    assert db == pytest.approx(3 * NM / v_b, rel=0.01)
+    assert dd == pytest.approx(3 * NM / v_d, rel=0.01) and bb == pytest.approx(3 * NM / v_b, rel=0.01)
+    assert sched["landings_per_hour"] > classic["landings_per_hour"]
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--mix", "A320:0.5,B738:0.4"], "--mix: the fractions sum to 0.9"),
     (["--mix", "A320=1"], "--mix: expected TYPE:FRACTION"),

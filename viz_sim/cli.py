@@ -101,16 +101,24 @@ def aircraft_cmd(bada_dir, as_json) -> None:
               help="Minimum radar separation, NM (default 3; 2.5 where the runway allows it within 10 NM).")
 @click.option("--mass-fraction", "mass_fraction", type=click.FloatRange(0.0, 1.0), default=0.4, show_default=True,
               help="The landing mass of the types' threshold speeds, as a fraction of [m_min, m_max].")
+@click.option("--speed-profile", "speed_profile", type=click.Choice(["threshold", "schedule"]), default="threshold",
+              show_default=True, help="threshold: each category at its threshold speed along the whole common "
+              "path (the classic model); schedule: each type down the glide path at its BADA descent schedule, as "
+              "the simulator's approach flies it.")
+@click.option("--glide-deg", "glide_deg", type=click.FloatRange(0.0, 10.0, min_open=True, max_open=True),
+              default=3.0, show_default=True, help="The glide path's angle (with --speed-profile schedule).")
 @BADA_DIR
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, mass_fraction, bada_dir, as_json) -> None:
+def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, mass_fraction, speed_profile, glide_deg,
+                 bada_dir, as_json) -> None:
     """The error-free arrival capacity of one runway: the expected time between landings over the
     leader-follower pairs of the mix (closing and opening cases on the common path, runway occupancy
     as a floor), landings per hour and the matrix of pair times."""
     from viz_sim.jobs.capacity import capacity, report_lines
 
     result = capacity(mix, wake=wake, common_path_nm=common_path_nm, speeds_kt=speeds_kt, rot_s=rot_s,
-                      mrs_nm=mrs_nm, bada_dir=bada_dir, mass_fraction=mass_fraction)
+                      mrs_nm=mrs_nm, bada_dir=bada_dir, mass_fraction=mass_fraction, speed_profile=speed_profile,
+                      glide_deg=glide_deg)
     if as_json:
         click.echo(json.dumps(result, indent=1))
         return

@@ -121,3 +121,16 @@ def arrival_capacity(separation_m, speed_ms, mix, common_path_m: float, rot_s=No
     t = pair_times_s(separation_m, speed_ms, common_path_m, rot_s)
     e = expected_interarrival_s(t, p)
     return ArrivalCapacity(t, p, e, landings_per_hour(e), t > free)
+
+
+def arrival_capacity_on_profiles(separation_m, time_to_go_s, grid_m, mix, common_path_m: float,
+                                 rot_s=None) -> ArrivalCapacity:
+    """:func:`arrival_capacity` with each category's time-to-go profile in place of a constant speed
+    (:func:`pair_times_on_profiles_s`), then Eq. 3-5."""
+    p = np.asarray(mix, dtype=float)
+    if p.shape != (np.shape(time_to_go_s)[0],) or np.any(p < 0) or not np.isclose(p.sum(), 1.0, atol=1e-6):
+        raise VizSimError("the mix's fractions must be >= 0 and sum to 1", field="--mix")
+    free = pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m)
+    t = rot_floor_s(free, rot_s)
+    e = expected_interarrival_s(t, p)
+    return ArrivalCapacity(t, p, e, landings_per_hour(e), t > free)

@@ -12,6 +12,12 @@ with the standard GPF; ``performance/schedule.py:descent_cas_s``) at a landing m
 ``mass_fraction`` of the way from the type's least to its greatest mass (DEFAULT_MASS_FRACTION: the
 example arrival streams' 0.40-0.44; the reference mass of the open fleet is a take-off mass), the
 speed the simulator flies over the runway, as TAS in ISA at sea level, no wind (ground speed = CAS).
+
+With ``--speed-profile schedule`` each type flies down the glide path as the simulator's approach does
+(its descent schedule by the path's height, decelerating at acc_long_max:
+:mod:`viz_sim.performance.approach_speeds`) and the pair times are the maximum over the common path of
+the follower's time to go at the minimum behind the leader less the leader's
+(:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`), in place of the classic constant speeds.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ import math
 import numpy as np
 
 from viz_sim import units
-from viz_sim.airport.capacity import arrival_capacity
+from viz_sim.airport.capacity import arrival_capacity, arrival_capacity_on_profiles
 from viz_sim.airport.categories import categorise
 from viz_sim.airport.separation import WakeTable, pair_matrix_m, radar_minimum_nm, runway_occupancy_s, wake_table
 from viz_sim.errors import UnknownAircraftError, VizSimError
@@ -32,6 +38,11 @@ WAKE_CHOICES = ("recat_eu", "icao")
 DEFAULT_COMMON_PATH_NM = 7.0
 #: the landing mass's fraction of [m_min, m_max] for the threshold speeds (module docstring)
 DEFAULT_MASS_FRACTION = 0.4
+SPEED_PROFILES = ("threshold", "schedule")
+DEFAULT_GLIDE_DEG = 3.0
+#: the distance step (m) of the schedule's speed profiles (a speed change of 30 kt at acc_long_max
+#: takes about 1,200 m)
+PROFILE_STEP_M = 20.0
 
 
 def parse_pairs(text: str | None, sep: str, field: str, what: str, example: str) -> dict[str, float]:
@@ -105,10 +116,21 @@ def _category(bada, code: str, table: WakeTable):
 
 def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = DEFAULT_COMMON_PATH_NM,
              speeds_kt: str | None = None, rot_s: str | None = None, mrs_nm: float | None = None,
-             bada_dir=None, mass_fraction: float = DEFAULT_MASS_FRACTION) -> dict:
+             bada_dir=None, mass_fraction: float = DEFAULT_MASS_FRACTION, speed_profile: str = "threshold",
+             glide_deg: float = DEFAULT_GLIDE_DEG) -> dict:
     """The arrival capacity of one runway for ``mix_text`` (``--mix``); returns the report as plain
     data (what ``--json`` prints): categories, mix, speeds, ROT, separations, pair times, E[T],
-    landings per hour."""
+    landings per hour.
+
+    ``speed_profile``: ``threshold`` (the classic model: each category at its threshold speed along
+    the whole common path) or ``schedule`` (each type down a ``glide_deg`` glide path at its BADA
+    descent schedule, :mod:`viz_sim.performance.approach_speeds`; a category's profile the
+    fraction-weighted mean of its types' times to go; a category given ``--speeds-kt`` at that speed)."""
+    if speed_profile not in SPEED_PROFILES:
+        raise VizSimError(f"expected one of {', '.join(SPEED_PROFILES)}, got {speed_profile!r}",
+                          field="--speed-profile")
+    if not (0.0 < glide_deg < 10.0):
+        raise VizSimError(f"expected a glide path angle in (0, 10) deg, got {glide_deg}", field="--glide-deg")
     if not (0.0 <= mass_fraction <= 1.0):
         raise VizSimError(f"expected a mass fraction in 0 .. 1, got {mass_fraction}", field="--mass-fraction")
     table = wake_table(wake)
@@ -153,6 +175,10 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     cats = [table.categories[i] for i in present]
     speeds, speed_source = [], {}
     fleet_means = None
+    # (per category: the models whose speed profiles make its own, with their weights)
+    members: dict[str, list] = {}
+    for (i, model), row in zip(type_cats, type_rows, strict=True):
+        members.setdefault(table.categories[i], []).append((model, row["fraction"]))
     for i, c in zip(present, cats, strict=True):
         if c in speeds_given:
             speeds.append(float(units.kt_to_ms(speeds_given[c])))
@@ -165,20 +191,37 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
                 raise VizSimError(f"no final approach speed for category {c}: give --speeds-kt {c}=KT",
                                   field="--speeds-kt")
             if fleet_means is None:
-                fleet_means = _fleet_means(bada or _fleet(bada_dir), table, mass_fraction)
+                bada = bada or _fleet(bada_dir)
+                fleet_means = _fleet_means(bada, table, mass_fraction)
             if c not in fleet_means:
                 raise VizSimError(f"no type of category {c} in the BADA directory: give --speeds-kt {c}=KT",
                                   field="--speeds-kt")
             speeds.append(fleet_means[c][0])
             speed_source[c] = f"mean threshold speed of the directory's {fleet_means[c][1]} type(s) of {c}"
+            members[c] = [(m, 1.0) for m in fleet_means[c][2]]
     rot = runway_occupancy_s(table, rot_given)[present]
     sep_m = pair_matrix_m(table, mrs)[np.ix_(present, present)]
     p = frac[present]
     p = p / p.sum()
-    result = arrival_capacity(sep_m, speeds, p, float(units.nm_to_m(common_path_nm)), rot)
+    gamma_m = float(units.nm_to_m(common_path_nm))
+    if speed_profile == "schedule":
+        grid = np.arange(0.0, gamma_m + float(sep_m.max()) + 2.0 * PROFILE_STEP_M, PROFILE_STEP_M)
+        to_go = np.empty((len(cats), grid.size))
+        for k, c in enumerate(cats):
+            if c in speeds_given:
+                to_go[k] = grid / speeds[k]
+                continue
+            models, weights = zip(*members[c], strict=True)
+            w = np.asarray(weights) / math.fsum(weights)
+            to_go[k] = w @ schedule_time_to_go_s(models, bada, mass_fraction, grid, glide_deg)
+            speed_source[c] += f", down the {glide_deg:g} deg glide path at its BADA descent schedule"
+        result = arrival_capacity_on_profiles(sep_m, to_go, grid, p, gamma_m, rot)
+    else:
+        result = arrival_capacity(sep_m, speeds, p, gamma_m, rot)
     return dict(
         wake=table.name, wake_file=table.file, common_path_nm=float(common_path_nm), mrs_nm=mrs,
-        mass_fraction=float(mass_fraction),
+        mass_fraction=float(mass_fraction), speed_profile=speed_profile,
+        glide_deg=float(glide_deg) if speed_profile == "schedule" else None,
         categories=cats, mix={c: float(x) for c, x in zip(cats, p, strict=True)}, types=type_rows,
         speeds_kt={c: float(units.ms_to_kt(v)) for c, v in zip(cats, speeds, strict=True)},
         speed_source=speed_source,
@@ -191,8 +234,24 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     )
 
 
-def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, int]]:
-    """Per category of ``table``: the mean threshold speed (m/s) of the directory's models in it."""
+def schedule_time_to_go_s(models, bada, mass_fraction: float, grid_m, glide_deg: float) -> np.ndarray:
+    """Each model's time to go (s), (n, g), from the distances ``grid_m`` down a ``glide_deg`` glide
+    path to a sea-level threshold at its BADA descent schedule, calm ISA, at the landing mass
+    ``mass_fraction`` of [m_min, m_max] (:mod:`viz_sim.performance.approach_speeds`)."""
+    from viz_sim.performance.approach_speeds import final_approach_cas, time_to_go_s
+    from viz_sim.performance.coefficients import GlobalValues, gather
+    from viz_sim.sim.guidance import glide_path_height
+
+    glob = GlobalValues.from_gpf(bada.gpf)
+    coef = gather(list(models), glob)
+    mass = mass_of_fraction(np.asarray(coef.mass_min), np.asarray(coef.mass_max), mass_fraction)
+    height = glide_path_height(grid_m, math.radians(glide_deg))
+    return time_to_go_s(grid_m, height, final_approach_cas(coef, glob, mass, grid_m, height))
+
+
+def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, int, list]]:
+    """Per category of ``table``: the mean threshold speed (m/s) of the directory's models in it,
+    their number and the models."""
     models, cats = [], []
     for stem, m in sorted(bada.models.items()):
         models.append(m)
@@ -201,7 +260,7 @@ def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tupl
     out = {}
     for c in set(cats):
         sel = [x for x, k in zip(v, cats, strict=True) if k == c]
-        out[c] = (float(np.mean(sel)), len(sel))
+        out[c] = (float(np.mean(sel)), len(sel), [m for m, k in zip(models, cats, strict=True) if k == c])
     return out
 
 
@@ -210,6 +269,9 @@ def report_lines(r: dict) -> list[str]:
     cats = r["categories"]
     lines = [f"Arrival capacity of one runway, error-free: {r['wake']} separations, common approach path "
              f"{r['common_path_nm']:g} NM, radar minimum {r['mrs_nm']:g} NM"]
+    if r.get("speed_profile") == "schedule":
+        lines.append(f"speeds: each type's BADA descent schedule down the {r['glide_deg']:g} deg glide path "
+                     "(the threshold speed below)")
     if r["types"]:
         lines.append("types: " + ", ".join(f"{t['type']} {t['fraction']:g} ({t['category']}, "
                                            f"{t['threshold_speed_kt']:.0f} kt)" for t in r["types"]))

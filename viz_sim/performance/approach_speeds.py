@@ -1,0 +1,62 @@
+"""The speeds flown down a final approach, and the time to go to the threshold that they give.
+
+On the approach the simulator flies BADA's descent schedule by the height above the threshold
+(user manual 4.3: the low-altitude increments over C_v_min V_stall,LD below 3,000, 2,000, 1,500 and
+1,000 ft; ``schedule.py:descent_cas_s``), where the glide path has it, never faster than it already
+flies (``sim/guidance.py:speed_target_s``); each new, lower speed is reached at up to the longitudinal
+acceleration limit (GPF acc_long_max; ``energy_share.py:speed_change_s`` outside BADA's vertical
+model). Here the same laws march inbound over a grid of distances to go, in calm ISA (ground speed =
+TAS), for the analytic arrival capacity's speed profiles (``airport/capacity.py:
+pair_times_on_profiles_s``): a heavy that flies faster than a medium all the way down the final
+opens less on it than at its threshold speed held over the whole common path.
+
+Arrays: ``grid_m`` (g,) distances to go, increasing from 0; results (n, g), one row per aircraft.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from viz_sim.performance.codes import DESCENT
+from viz_sim.performance.energy_share import speed_change
+from viz_sim.performance.schedule import scheduled_speed
+from viz_sim.physics.airspeed import cas_to_tas
+
+
+def final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, dt_isa: float = 0.0) -> np.ndarray:
+    """The CAS (m/s), (n, g), each aircraft flies at each distance to go ``grid_m`` down a path of
+    ``height_m`` (g,) above the threshold (at pressure altitude ``elev_m``): the descent schedule's
+    CAS at that height, reached from the one flown farther out at up to acc_long_max and never
+    rising (see the module docstring); the farthest point flies its schedule's speed."""
+    grid = np.asarray(grid_m, dtype=float)
+    height = np.asarray(height_m, dtype=float)
+    if grid.ndim != 1 or grid.shape != height.shape or grid[0] != 0.0 or np.any(np.diff(grid) <= 0.0):
+        raise ValueError("the grid must start at 0 and increase, with one height per point")
+    mass = np.asarray(mass, dtype=float)
+    n, g = mass.size, grid.size
+    cas = np.empty((n, g))
+    for k in range(g - 1, -1, -1):  # (inbound: the speed at k follows from the one at k + 1)
+        target, mach = scheduled_speed(coef, glob, DESCENT, height[k], mass)
+        if np.any(mach):  # (the crossover is far above any final approach)
+            raise ValueError(f"a Mach number in the schedule at {height[k]:.0f} m above the threshold")
+        if k == g - 1:
+            cas[:, k] = target
+            continue
+        prev = cas[:, k + 1]
+        tas = cas_to_tas(prev, elev_m + height[k + 1], dt_isa)
+        dt = (grid[k + 1] - grid[k]) / tas
+        a_cas, _ = speed_change(0.0, 1.0, 1.0, tas, 1.0, np.minimum(target - prev, 0.0), dt,
+                                glob.acc_long_max_ms2, False)
+        cas[:, k] = prev + a_cas * dt
+    return cas
+
+
+def time_to_go_s(grid_m, height_m, cas, elev_m: float = 0.0, dt_isa: float = 0.0) -> np.ndarray:
+    """The time (s), (n, g), from each distance to go to the threshold at the CAS ``cas`` (n, g),
+    in calm air (ground speed = TAS at the path's pressure altitude), the speed linear in distance
+    between the grid's points (the trapezoidal rule in 1/TAS)."""
+    grid = np.asarray(grid_m, dtype=float)
+    inv = 1.0 / cas_to_tas(np.asarray(cas, dtype=float), elev_m + np.asarray(height_m, dtype=float)[None, :],
+                           dt_isa)
+    steps = 0.5 * (inv[:, 1:] + inv[:, :-1]) * np.diff(grid)[None, :]
+    return np.concatenate([np.zeros((inv.shape[0], 1)), np.cumsum(steps, axis=1)], axis=1)
