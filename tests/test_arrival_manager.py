@@ -299,6 +299,28 @@ def test_stepping_stacks_worked_by_hand():
     assert raised == 1 and met == 0  # (it enters at 8,000 ft, 1,000 ft above the holder at the bottom)
 
 
+def test_stacks_are_set_again_for_a_new_holder_losing_separation_in_its_hold():
+    """k2 became a holder after the stacks were set (no level): a loss between it and k0 at its
+    fix during its hold, or in the 240 s after it (flying level out), sets the stacks again; one
+    before or after that, with a flight at another fix, or between two stacked holders, does not."""
+    from viz_sim.sim.arrival_manager import held_unstacked_in_loss
+
+    fix = ["A", "A", "A", "B"]
+    t_in, t_out = np.array([0.0, 100.0, 300.0, 300.0]), np.array([900.0, 1200.0, 800.0, 700.0])
+    holding = np.array([True, True, True, True])
+    stacked = [True, True, False, True]
+
+    def check(a, b, t):
+        return held_unstacked_in_loss([a], [b], [t], fix, t_in, t_out, holding, stacked)
+
+    assert check(0, 2, 500.0) and check(2, 1, 300.0)
+    assert check(2, 0, 850.0)  # (flying level out of its hold: still at its entry altitude)
+    assert not check(0, 2, 200.0) and not check(2, 0, 1100.0)  # (before its hold, past its margin)
+    assert not check(2, 3, 500.0)  # (at another fix)
+    assert not check(0, 1, 500.0)  # (both stacked: a repair's business)
+    assert held_unstacked_in_loss([0, 2], [1, 0], [500.0, 500.0], fix, t_in, t_out, holding, stacked)
+
+
 def _stacked_stream() -> str:
     """Twelve arrivals offered 30 s apart, in turn at ENE30 and ESE30 (each 60 s apart, 26 NM from
     the final's CL12), entering higher as they come (7,000 to 12,000 ft, as they would be given

@@ -33,7 +33,10 @@ Absorbing the delay ``slot - ETA``, in this order:
    straight legs of up to ``hold_leg_min`` minutes, shortened so that the laps take exactly what
    speed and the whole dog-leg cannot), in its fix's stepping stack (:func:`stack_schedule`: above
    the holders that leave before it, stepping down as the levels below are freed), cleared down on
-   leaving it.
+   leaving it. The stacks are set on the first plans' hold exits, and set again where a repair (the
+   plans flown together, a loss of separation before the final moves the later flight back) has
+   made a holder of a flight that had no level, and it loses separation in its hold with another
+   flight at its fix (:func:`held_unstacked_in_loss`).
 
 Each method's largest delay is flown first, not estimated (one calibration trial: the speed cut,
 the whole dog-leg, and holds of one and two laps with no legs and one with legs, at the cut speed).
@@ -577,6 +580,19 @@ def stack_schedule(fix, t_in, t_out, entry_m, holding):
     return out, raised, met
 
 
+def held_unstacked_in_loss(a, b, t_los, fix, t_in, t_out, holding, stacked) -> bool:
+    """Whether one of the losses of separation (flights ``a[i]`` and ``b[i]`` closest at
+    ``t_los[i]``) is between a holder without a level in its fix's stack (``stacked[k]`` False),
+    during its hold or its level flight out of it (``t_in[k] <= t <= t_out[k] + STACK_MARGIN_S``),
+    and another flight at that fix: a repair's delay made it a holder after the stacks were set, and
+    it holds at its entry altitude inside the stack."""
+    for p, q, t in zip(a, b, t_los, strict=True):
+        for k, o in ((p, q), (q, p)):
+            if holding[k] and not stacked[k] and t_in[k] <= t <= t_out[k] + STACK_MARGIN_S and fix[o] == fix[k]:
+                return True
+    return False
+
+
 def stack_level_m(stack, t: float) -> float:
     """The level (m) a :func:`stack_schedule` entry gives at time t (its first before its first time)."""
     times, levels = stack
@@ -586,6 +602,9 @@ def stack_level_m(stack, t: float) -> float:
 #: a stack's step-down is commanded only this long (s) before the hold's planned end, at the latest
 #: (a later one would undo the descent clearance it gets past X)
 STACK_LAST_S = 30.0
+#: the stacks are set at most this many times per plan (the first plans' exits, then again when a
+#: repair has made a holder without a level of a flight that loses separation in its hold)
+STACK_ROUNDS = 3
 
 
 def _calibrate(trial, spec, fly, eta) -> None:
@@ -868,7 +887,10 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below
     cs_of = {f.callsign: k for k, f in enumerate(base)}
     stacked = not spec.hold  # (the stacks' levels: set once, on the first plans' hold exits)
-    stack_met = stack_raised = 0
+    stack_met = stack_raised = stack_rounds = 0
+    t_in = np.array([f.spawn_s for f in base])
+    fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
+    entry = np.array([f.alt_m for f in base])
     repair = 0
     best = None
     tried, hopeless = {}, set()  # pairs moved apart by a repair (the later one and the time), given up on
@@ -895,19 +917,24 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         exits = HoldExits([4 * p["laps"] for p in parts])
         sim_c, _l, _t, _x, ev = trial(planned, float(slots[-1]) + TRIAL_AFTER_SLOT_S, separation=True,
                                       observers=[exits.bind])
-        if not stacked:
+        holding = np.array([p["laps"] > 0 for p in parts])
+        t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
+        los = ev[ev["kind"] == "los"] if ev.size else ev
+        # (stacked on the first plans' hold exits; again, up to STACK_ROUNDS times in all, when a
+        # repair's delay has made a holder of a flight without a level that then loses separation
+        # in its hold with another flight at its fix: new stacks move every level, so not for a new
+        # holder that holds clear of the others)
+        pairs = [(cs_of[sim_c.callsigns[int(e["a"])]], cs_of[sim_c.callsigns[int(e["b"])]], float(e["t_min_s"]))
+                 for e in los if sim_c.callsigns[int(e["a"])] in cs_of and sim_c.callsigns[int(e["b"])] in cs_of]
+        if not stacked or (stack_rounds < STACK_ROUNDS and spec.hold and pairs and held_unstacked_in_loss(
+                *zip(*pairs, strict=True), fix, t_in, t_out, holding, [fl.stack is not None for fl in fly])):
             stacked = True
-            holding = np.array([p["laps"] > 0 for p in parts])
+            stack_rounds += 1
             if holding.any():
-                t_in = np.array([f.spawn_s for f in base])
-                t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
-                fix = [(round(f.lat_deg, 4), round(f.lon_deg, 4)) for f in base]
-                entry = np.array([f.alt_m for f in base])
                 stacks, stack_raised, stack_met = stack_schedule(fix, t_in, t_out, entry, holding)
                 for k in range(n):
                     fly[k].stack = stacks[k]
                 continue  # (planned again at the stacks' levels)
-        los = ev[ev["kind"] == "los"] if ev.size else ev
         # (the round flown with the fewest losses is kept, the earliest of equals: a repair that does
         # not separate a pair (a path that meets the final's traffic whatever the timing) only costs
         # the time it moved the later one back)
