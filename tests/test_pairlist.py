@@ -57,7 +57,9 @@ def _set(i, j):
     return set(zip(np.minimum(i, j).tolist(), np.maximum(i, j).tolist(), strict=True))
 
 
-def test_pair_list_equals_fresh_search_every_step():
+@pytest.mark.parametrize("serial_pairs", [0, 10**9])  # (the parallel and the one-core test of the list)
+def test_pair_list_equals_fresh_search_every_step(monkeypatch, serial_pairs):
+    monkeypatch.setattr(pairlist, "SERIAL_PAIRS", serial_pairs)
     fleet = _Fleet(600, seed=4)
     lst = pairlist.PairList(3 * H_SEP, V_SEP, H_SEP, V_SEP)
     n_steps, total = 120, 0

@@ -33,6 +33,8 @@ _CHUNK = 4096
 #: aircraft that appeared since the build are added to the list (each checked against every
 #: aircraft) while that is at most this many checks; more, and the list is rebuilt
 APPEAR_CHECKS = 2_000_000
+#: a list of up to this many pairs is tested on one core (_near_serial), a longer one on all
+SERIAL_PAIRS = _CHUNK
 
 
 @njit(cache=True)
@@ -104,9 +106,31 @@ def _is_in(new, q, j):
     return lo < q and new[lo] == j
 
 
+@njit(cache=True, inline="always")
+def _near_rows(k0, k1, ci, cj, x, y, z, alt, active, h2, v, oi, oj, od2, odv):
+    """Listed pairs k0 <= k < k1 closer than sqrt(h2) and v now (both active), written from k0 on
+    into (oi, oj, od2, odv); returns how many."""
+    c = k0
+    for k in range(k0, k1):
+        a, b = ci[k], cj[k]
+        if not (active[a] and active[b]):
+            continue
+        dv = abs(alt[b] - alt[a])
+        if dv >= v:
+            continue
+        dx, dy, dz = x[b] - x[a], y[b] - y[a], z[b] - z[a]
+        d2 = dx * dx + dy * dy + dz * dz
+        if d2 >= h2:
+            continue
+        oi[c], oj[c], od2[c], odv[c] = a, b, d2, dv
+        c += 1
+    return c - k0
+
+
 @njit(cache=True, parallel=True)
 def _near(ci, cj, x, y, z, alt, active, h2, v):
-    """The listed pairs closer than sqrt(h2) and v now (both active): (i, j, d^2, dv)."""
+    """The listed pairs closer than sqrt(h2) and v now (both active): (i, j, d^2, dv); chunks of
+    the list on the cores."""
     m = ci.shape[0]
     n_chunk = (m + _CHUNK - 1) // _CHUNK
     oi = np.empty(m, dtype=np.int64)
@@ -115,24 +139,23 @@ def _near(ci, cj, x, y, z, alt, active, h2, v):
     odv = np.empty(m, dtype=np.float64)
     cnt = np.zeros(n_chunk, dtype=np.int64)
     for r in prange(n_chunk):
-        k0 = r * _CHUNK
-        c = k0
-        for k in range(k0, min(k0 + _CHUNK, m)):
-            a, b = ci[k], cj[k]
-            if not (active[a] and active[b]):
-                continue
-            dv = abs(alt[b] - alt[a])
-            if dv >= v:
-                continue
-            dx, dy, dz = x[b] - x[a], y[b] - y[a], z[b] - z[a]
-            d2 = dx * dx + dy * dy + dz * dz
-            if d2 >= h2:
-                continue
-            oi[c], oj[c], od2[c], odv[c] = a, b, d2, dv
-            c += 1
-        cnt[r] = c - k0
+        cnt[r] = _near_rows(r * _CHUNK, min(r * _CHUNK + _CHUNK, m), ci, cj, x, y, z, alt, active, h2, v,
+                            oi, oj, od2, odv)
     k = _kept(cnt, m)
     return oi[k], oj[k], od2[k], odv[k]
+
+
+@njit(cache=True)
+def _near_serial(ci, cj, x, y, z, alt, active, h2, v):
+    """:func:`_near` on one core, for a list of one chunk or less (a parallel region's launch, with
+    the cores busy, costs more than the few pairs' test)."""
+    m = ci.shape[0]
+    oi = np.empty(m, dtype=np.int64)
+    oj = np.empty(m, dtype=np.int64)
+    od2 = np.empty(m, dtype=np.float64)
+    odv = np.empty(m, dtype=np.float64)
+    c = _near_rows(0, m, ci, cj, x, y, z, alt, active, h2, v, oi, oj, od2, odv)
+    return oi[:c], oj[:c], od2[:c], odv[:c]
 
 
 @njit(cache=True)
@@ -201,4 +224,6 @@ class PairList:
         if ci.size == 0:
             return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
         h, v = self.reach_h - TOL_M, self.reach_v - TOL_M
+        if ci.size <= SERIAL_PAIRS:
+            return _near_serial(ci, cj, x, y, z, alt, active, h * h, v)
         return _near(ci, cj, x, y, z, alt, active, h * h, v)

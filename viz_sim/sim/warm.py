@@ -111,6 +111,11 @@ def main() -> int:
                      np.full(1, 0.5 * np.pi), APPROACH)
     sep = Separation(DEFAULTS["horizontal_nm"] * units.NM, DEFAULTS["vertical_ft"] * units.FT, DEFAULTS["lookahead_s"])
     encounter(SeparationMonitor(sep, np.zeros(n, np.int64), np.arange(n), 1, wake=wake), state)
+    # (the encounter's few pairs take the one-core list test: the parallel one, for large fleets, too)
+    from viz_sim.separation import pairlist
+
+    xs = np.zeros(2)
+    pairlist._near(np.zeros(1, np.int64), np.ones(1, np.int64), xs, xs, xs, xs, np.ones(2, np.bool_), 1.0, 1.0)
     from numba import config
 
     if config.CACHE_DIR:
