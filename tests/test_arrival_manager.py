@@ -168,6 +168,11 @@ def test_capacity_as_flown_is_the_closed_form_of_the_runs_mix():
     assert got["profile_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-4)
     assert got["profile_sequence_landings_per_hour"] == pytest.approx(
         3600.0 / np.mean([t_db, t_bd, t_dd, t_db]), rel=1e-4)
+    # modelled profiles (here each landing's x / v): the category means, the same closed form
+    grid = np.arange(0.0, 14 * nm + 50.0, 20.0)
+    model = grid[None, :] / speed[:, None]
+    got = landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 1, 5, schedule=(grid, model))
+    assert got["schedule_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-6)
 
 
 @pytest.fixture(scope="module")
@@ -206,6 +211,15 @@ def test_a_managed_stream_keeps_its_minima(managed_runs):
         assert float(r["slot_s"]) >= float(r["eta_s"]) - 1e-6
         assert abs(float(r["landed_s"]) - float(r["slot_s"])) < 10.0
     assert sum(float(r["delay_s"]) for r in rows) > 300.0  # (90 s apart over three entries: some waited)
+
+
+def test_the_speed_schedules_capacity_is_what_the_flown_finals_give(managed_runs):
+    """summary.json's analytic capacity on the approach's speed law alone (each flight's type down
+    the glide path at its descent schedule, performance/approach_speeds.py) against the same model
+    on the run's own flown time-to-go profiles: the step flies that law, so the two agree (within
+    2 %), where the constant-speed figure, a different model, need not."""
+    cap = json.loads((managed_runs["managed"] / "summary.json").read_text())["arrivals"]["capacity"]
+    assert cap["schedule_landings_per_hour"] == pytest.approx(cap["profiles_landings_per_hour"], rel=0.02)
 
 
 def _two_flights() -> str:

@@ -163,13 +163,15 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
     if not entry:
         return None
     sep_ref = float(units.nm_to_m(mrs_nm))
+    gamma = float(np.median(entry))
     got = landings.capacity_as_flown(list(plan.category), names, sep, rot,
                                      landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
-                                     float(np.median(entry)), first, last,
-                                     profiles=(t, to_go[:, order], crossed[order]))
+                                     gamma, first, last, profiles=(t, to_go[:, order], crossed[order]),
+                                     schedule=_schedule_profiles(sim, rwy, order, gamma + float(sep.max())))
     if got is None:
         return None
     return {"landings_per_hour": round(got["landings_per_hour"], 2),
+            "schedule_landings_per_hour": round(got["schedule_landings_per_hour"], 2),
             "sequence_landings_per_hour": round(got["sequence_landings_per_hour"], 2),
             "profiles_landings_per_hour": round(got["profile_landings_per_hour"], 2),
             "profiles_sequence_landings_per_hour": round(got["profile_sequence_landings_per_hour"], 2),
@@ -177,6 +179,26 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
             "mix": {c: round(float(p), 4) for c, p in zip(got["categories"], got["mix"], strict=True)},
             "speeds_kt": {c: round(float(units.ms_to_kt(v)), 2)
                           for c, v in zip(got["categories"], got["speeds_ms"], strict=True)}}
+
+
+def _schedule_profiles(sim, rwy, order, reach_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each managed flight's modelled time to go (s), in landing order, on a grid to ``reach_m``:
+    its type down the runway's glide path at its BADA descent schedule, calm ISA, at its mass at
+    spawn (:mod:`viz_sim.performance.approach_speeds`: what the approach flies, from its law alone)."""
+    from viz_sim.performance.approach_speeds import final_approach_cas, time_to_go_s
+    from viz_sim.sim.guidance import glide_path_height
+
+    su = sim.setup
+    grid = np.arange(0.0, reach_m + 2 * SCHEDULE_STEP_M, SCHEDULE_STEP_M)
+    height = glide_path_height(grid, rwy.glide_rad)
+    rows = np.asarray(order)
+    cas = final_approach_cas(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid, height,
+                             rwy.elevation_m)
+    return grid, time_to_go_s(grid, height, cas, rwy.elevation_m)
+
+
+#: the distance step (m) of the modelled speed profiles
+SCHEDULE_STEP_M = 20.0
 
 
 def arrival_columns(sim, plan, obs) -> dict:

@@ -44,8 +44,8 @@ from viz_sim.sim.state import LANDED
 COLUMNS = ("mix", "types", "flights", "losses_of_separation", "predicted_conflicts", "min_separation_nm",
            "mean_time_to_cruise_s", "mean_time_to_land_s", "flights_completed", "fuel_kg", "co2_kg",
            "fuel_per_flight_kg", "co2_per_flight_kg", "fuel_vs_first_kg", "fuel_vs_first_pct",
-           "wake_infringements", "landings_per_hour", "capacity_per_hour", "capacity_profiles_per_hour", "mean_delay_s",
-           "p95_delay_s", "min_spacing_nm", "unstable_approaches")
+           "wake_infringements", "landings_per_hour", "capacity_per_hour", "capacity_profiles_per_hour",
+           "capacity_schedule_per_hour", "mean_delay_s", "p95_delay_s", "min_spacing_nm", "unstable_approaches")
 #: Columns of compare_flights.csv: one row per flight per mix.
 FLIGHT_COLUMNS = ("mix", "callsign", "type", "spawn_s", "end_state", "fuel_kg", "co2_kg", "fuel_vs_first_kg")
 #: Samples kept per mix for the picture (flights x recorded steps); beyond it, decimated in time.
@@ -148,6 +148,8 @@ def mix_row(name, mix, sim, result, log: FlightLog, first: dict | None = None, a
         else arrivals["capacity"]["landings_per_hour"],
         "capacity_profiles_per_hour": None if arrivals is None or arrivals["capacity"] is None
         else arrivals["capacity"]["profiles_landings_per_hour"],
+        "capacity_schedule_per_hour": None if arrivals is None or arrivals["capacity"] is None
+        else arrivals["capacity"]["schedule_landings_per_hour"],
         "mean_delay_s": None if arrivals is None else arrivals["delay"]["mean_s"],
         "p95_delay_s": None if arrivals is None else arrivals["delay"]["p95_s"],
         "min_spacing_nm": None if arrivals is None else min(
@@ -189,14 +191,14 @@ def table_lines(rows) -> list[str]:
     if any(r.get("landings_per_hour") is not None for r in rows):  # (an arrival manager's scenario)
         shown.update({"wake_infringements": "wake", "landings_per_hour": "landings/h",
                       "capacity_per_hour": "capacity/h", "capacity_profiles_per_hour": "on profiles/h",
-                      "mean_delay_s": "delay s",
+                      "capacity_schedule_per_hour": "on schedule/h", "mean_delay_s": "delay s",
                       "p95_delay_s": "delay p95 s", "min_spacing_nm": "min spacing NM",
                       "unstable_approaches": "unstable appr"})
     head = tuple(shown.values())
     fmt = {"min_separation_nm": "{:.2f}", "mean_time_to_cruise_s": "{:.0f}", "mean_time_to_land_s": "{:.0f}",
            "fuel_kg": "{:,.0f}", "co2_kg": "{:,.0f}", "fuel_per_flight_kg": "{:,.0f}", "fuel_vs_first_pct": "{:+.1f}",
            "landings_per_hour": "{:.1f}", "capacity_per_hour": "{:.1f}",
-           "capacity_profiles_per_hour": "{:.1f}", "mean_delay_s": "{:.0f}",
+           "capacity_profiles_per_hour": "{:.1f}", "capacity_schedule_per_hour": "{:.1f}", "mean_delay_s": "{:.0f}",
            "p95_delay_s": "{:.0f}", "min_spacing_nm": "{:.2f}"}
     cells = [[("-" if r[k] is None else fmt.get(k, "{}").format(r[k])) for k in shown] for r in rows]
     widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(head)]

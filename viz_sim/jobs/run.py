@@ -199,7 +199,9 @@ def run_scenario(path, out_dir=None, every=1, bada_dir=None, progress=True, echo
                 f"({a['saturated_period']['landings']} landings"
                 + (f"; its analytic capacity {a['capacity']['landings_per_hour']:.1f}, "
                    f"{a['capacity']['sequence_landings_per_hour']:.1f} over its own sequence, "
-                   f"{a['capacity']['profiles_landings_per_hour']:.1f} on its speed profiles" if a["capacity"] else "")
+                   f"{a['capacity']['profiles_landings_per_hour']:.1f} on its speed profiles, "
+                   f"{a['capacity']['schedule_landings_per_hour']:.1f} on the approach's speed schedule"
+                   if a["capacity"] else "")
                 + "), " if a["landings_per_hour"] else "")
              + f"delay mean {a['delay']['mean_s']} s, 95th percentile {a['delay']['p95_s']} s; "
              f"{a['spacing_below_minimum_at_threshold']} spacings at the threshold below their minimum")

@@ -140,7 +140,7 @@ def category_profiles(t, to_go, crossed, cats, present, reach_m: float) -> tuple
 
 
 def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m: float, common_path_m: float,
-                      first: int, last: int, profiles=None) -> dict | None:
+                      first: int, last: int, profiles=None, schedule=None) -> dict | None:
     """The analytic capacity (:mod:`viz_sim.airport.capacity`, Eq. 1-5) of the run's own saturated
     period: its landings ``first .. last`` (landing order) give the mix (each category's share) and
     each category's final approach speed, ``sep_ref_m`` over the mean time its flights took over their
@@ -151,8 +151,11 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     a sequence of 60 is not a random one). ``profiles``: (t, to_go, crossed), the observer's, in
     landing order: then also the pair times on each category's time-to-go profile as flown
     (:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`, :func:`category_profiles`), the
-    speeds as they vary along the final, not one per category. None without a saturated period or a
-    speed."""
+    speeds as they vary along the final, not one per category. ``schedule``: (grid, time to go (n,
+    grid)), each landing's modelled profile (:mod:`viz_sim.performance.approach_speeds`, in landing
+    order, the grid reaching the common path plus the largest minimum): then also the pair times on
+    each category's mean of them, the prediction from the approach's speed law alone. None without a
+    saturated period or a speed."""
     from viz_sim.airport.capacity import arrival_capacity, landings_per_hour
 
     if last <= first:
@@ -190,6 +193,15 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
         out.update(profile_pair_times_s=tp,
                    profile_landings_per_hour=landings_per_hour(expected_interarrival_s(tp, share)),
                    profile_sequence_landings_per_hour=over_sequence(tp))
+    if schedule is not None:
+        from viz_sim.airport.capacity import expected_interarrival_s, pair_times_on_profiles_s
+
+        grid, model = schedule
+        model = np.asarray(model, dtype=float)[first:last + 1]
+        prof = np.stack([model[idx == c].mean(axis=0) for c in present])
+        ts = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
+        out.update(schedule_pair_times_s=ts,
+                   schedule_landings_per_hour=landings_per_hour(expected_interarrival_s(ts, share)))
     return out
 
 
