@@ -114,23 +114,22 @@ class ArrivalCapacity:
 
 def arrival_capacity(separation_m, speed_ms, mix, common_path_m: float, rot_s=None) -> ArrivalCapacity:
     """Eq. 1-5 for one mix: pair times, the expected inter-arrival time and landings per hour."""
-    p = np.asarray(mix, dtype=float)
-    if p.shape != np.shape(speed_ms) or np.any(p < 0) or not np.isclose(p.sum(), 1.0, atol=1e-6):
-        raise VizSimError("the mix's fractions must be >= 0 and sum to 1", field="--mix")
-    free = pair_times_s(separation_m, speed_ms, common_path_m)
-    t = pair_times_s(separation_m, speed_ms, common_path_m, rot_s)
-    e = expected_interarrival_s(t, p)
-    return ArrivalCapacity(t, p, e, landings_per_hour(e), t > free)
+    return _capacity(pair_times_s(separation_m, speed_ms, common_path_m), mix, np.size(speed_ms), rot_s)
 
 
 def arrival_capacity_on_profiles(separation_m, time_to_go_s, grid_m, mix, common_path_m: float,
                                  rot_s=None) -> ArrivalCapacity:
     """:func:`arrival_capacity` with each category's time-to-go profile in place of a constant speed
     (:func:`pair_times_on_profiles_s`), then Eq. 3-5."""
-    p = np.asarray(mix, dtype=float)
-    if p.shape != (np.shape(time_to_go_s)[0],) or np.any(p < 0) or not np.isclose(p.sum(), 1.0, atol=1e-6):
-        raise VizSimError("the mix's fractions must be >= 0 and sum to 1", field="--mix")
     free = pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m)
+    return _capacity(free, mix, np.shape(time_to_go_s)[0], rot_s)
+
+
+def _capacity(free, mix, n: int, rot_s) -> ArrivalCapacity:
+    """Eq. 3-5 on the separation's pair times ``free`` (n, n) for the mix of n categories."""
+    p = np.asarray(mix, dtype=float)
+    if p.shape != (n,) or np.any(p < 0) or not np.isclose(p.sum(), 1.0, atol=1e-6):
+        raise VizSimError("the mix's fractions must be >= 0 and sum to 1", field="--mix")
     t = rot_floor_s(free, rot_s)
     e = expected_interarrival_s(t, p)
     return ArrivalCapacity(t, p, e, landings_per_hour(e), t > free)

@@ -31,6 +31,7 @@ from viz_sim.airport.capacity import arrival_capacity, arrival_capacity_on_profi
 from viz_sim.airport.categories import categorise
 from viz_sim.airport.separation import WakeTable, pair_matrix_m, radar_minimum_nm, runway_occupancy_s, wake_table
 from viz_sim.errors import UnknownAircraftError, VizSimError
+from viz_sim.performance.approach_speeds import profile_grid_m
 from viz_sim.scenario.fleet import mass_of_fraction
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
@@ -40,9 +41,6 @@ DEFAULT_COMMON_PATH_NM = 7.0
 DEFAULT_MASS_FRACTION = 0.4
 SPEED_PROFILES = ("threshold", "schedule")
 DEFAULT_GLIDE_DEG = 3.0
-#: the distance step (m) of the schedule's speed profiles (a speed change of 30 kt at acc_long_max
-#: takes about 1,200 m)
-PROFILE_STEP_M = 20.0
 
 
 def parse_pairs(text: str | None, sep: str, field: str, what: str, example: str) -> dict[str, float]:
@@ -86,16 +84,23 @@ def threshold_speeds_ms(models, bada, mass_fraction: float = DEFAULT_MASS_FRACTI
     """Each model's threshold speed (m/s): the BADA descent schedule at 0 ft above the threshold,
     at the landing mass ``mass_fraction`` of [m_min, m_max] (see the module docstring)."""
     from viz_sim.performance.codes import DESCENT
-    from viz_sim.performance.coefficients import GlobalValues, gather
     from viz_sim.performance.schedule import scheduled_speed
 
-    glob = GlobalValues.from_gpf(bada.gpf)
-    coef = gather(list(models), glob)
-    mass = mass_of_fraction(np.asarray(coef.mass_min), np.asarray(coef.mass_max), mass_fraction)
+    coef, glob, mass = _landing(models, bada, mass_fraction)
     speed, mach = scheduled_speed(coef, glob, DESCENT, 0.0, mass)
     if np.any(mach):  # (never at 0 ft: the crossover is far above)
         raise VizSimError("a threshold speed came out as a Mach number", field="type")
     return np.asarray(speed, dtype=float)
+
+
+def _landing(models, bada, mass_fraction: float):
+    """The models' coefficients, the GPF's global values and each model's landing mass, the
+    fraction ``mass_fraction`` of [m_min, m_max]: (coef, glob, mass kg)."""
+    from viz_sim.performance.coefficients import GlobalValues, gather
+
+    glob = GlobalValues.from_gpf(bada.gpf)
+    coef = gather(list(models), glob)
+    return coef, glob, mass_of_fraction(np.asarray(coef.mass_min), np.asarray(coef.mass_max), mass_fraction)
 
 
 def _fleet(bada_dir):
@@ -197,15 +202,15 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
                 raise VizSimError(f"no type of category {c} in the BADA directory: give --speeds-kt {c}=KT",
                                   field="--speeds-kt")
             speeds.append(fleet_means[c][0])
-            speed_source[c] = f"mean threshold speed of the directory's {fleet_means[c][1]} type(s) of {c}"
-            members[c] = [(m, 1.0) for m in fleet_means[c][2]]
+            speed_source[c] = f"mean threshold speed of the directory's {len(fleet_means[c][1])} type(s) of {c}"
+            members[c] = [(m, 1.0) for m in fleet_means[c][1]]
     rot = runway_occupancy_s(table, rot_given)[present]
     sep_m = pair_matrix_m(table, mrs)[np.ix_(present, present)]
     p = frac[present]
     p = p / p.sum()
     gamma_m = float(units.nm_to_m(common_path_nm))
     if speed_profile == "schedule":
-        grid = np.arange(0.0, gamma_m + float(sep_m.max()) + 2.0 * PROFILE_STEP_M, PROFILE_STEP_M)
+        grid = profile_grid_m(gamma_m + float(sep_m.max()))
         to_go = np.empty((len(cats), grid.size))
         for k, c in enumerate(cats):
             if c in speeds_given:
@@ -238,20 +243,16 @@ def schedule_time_to_go_s(models, bada, mass_fraction: float, grid_m, glide_deg:
     """Each model's time to go (s), (n, g), from the distances ``grid_m`` down a ``glide_deg`` glide
     path to a sea-level threshold at its BADA descent schedule, calm ISA, at the landing mass
     ``mass_fraction`` of [m_min, m_max] (:mod:`viz_sim.performance.approach_speeds`)."""
-    from viz_sim.performance.approach_speeds import final_approach_cas, time_to_go_s
-    from viz_sim.performance.coefficients import GlobalValues, gather
+    from viz_sim.performance.approach_speeds import path_time_to_go_s
     from viz_sim.sim.guidance import glide_path_height
 
-    glob = GlobalValues.from_gpf(bada.gpf)
-    coef = gather(list(models), glob)
-    mass = mass_of_fraction(np.asarray(coef.mass_min), np.asarray(coef.mass_max), mass_fraction)
-    height = glide_path_height(grid_m, math.radians(glide_deg))
-    return time_to_go_s(grid_m, height, final_approach_cas(coef, glob, mass, grid_m, height))
+    coef, glob, mass = _landing(models, bada, mass_fraction)
+    return path_time_to_go_s(coef, glob, mass, grid_m, glide_path_height(grid_m, math.radians(glide_deg)))
 
 
-def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, int, list]]:
+def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, list]]:
     """Per category of ``table``: the mean threshold speed (m/s) of the directory's models in it,
-    their number and the models."""
+    and those models."""
     models, cats = [], []
     for stem, m in sorted(bada.models.items()):
         models.append(m)
@@ -260,7 +261,7 @@ def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tupl
     out = {}
     for c in set(cats):
         sel = [x for x, k in zip(v, cats, strict=True) if k == c]
-        out[c] = (float(np.mean(sel)), len(sel), [m for m, k in zip(models, cats, strict=True) if k == c])
+        out[c] = (float(np.mean(sel)), [m for m, k in zip(models, cats, strict=True) if k == c])
     return out
 
 

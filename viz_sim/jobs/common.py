@@ -167,7 +167,8 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
     got = landings.capacity_as_flown(list(plan.category), names, sep, rot,
                                      landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
                                      gamma, first, last, profiles=(t, to_go[:, order], crossed[order]),
-                                     schedule=_schedule_profiles(sim, rwy, order, gamma + float(sep.max())))
+                                     schedule=None if last <= first else
+                                     _schedule_profiles(sim, rwy, order, gamma + float(sep.max())))
     if got is None:
         return None
     return {"landings_per_hour": round(got["landings_per_hour"], 2),
@@ -185,20 +186,14 @@ def _schedule_profiles(sim, rwy, order, reach_m: float) -> tuple[np.ndarray, np.
     """Each managed flight's modelled time to go (s), in landing order, on a grid to ``reach_m``:
     its type down the runway's glide path at its BADA descent schedule, calm ISA, at its mass at
     spawn (:mod:`viz_sim.performance.approach_speeds`: what the approach flies, from its law alone)."""
-    from viz_sim.performance.approach_speeds import final_approach_cas, time_to_go_s
+    from viz_sim.performance.approach_speeds import path_time_to_go_s, profile_grid_m
     from viz_sim.sim.guidance import glide_path_height
 
     su = sim.setup
-    grid = np.arange(0.0, reach_m + 2 * SCHEDULE_STEP_M, SCHEDULE_STEP_M)
-    height = glide_path_height(grid, rwy.glide_rad)
+    grid = profile_grid_m(reach_m)
     rows = np.asarray(order)
-    cas = final_approach_cas(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid, height,
-                             rwy.elevation_m)
-    return grid, time_to_go_s(grid, height, cas, rwy.elevation_m)
-
-
-#: the distance step (m) of the modelled speed profiles
-SCHEDULE_STEP_M = 20.0
+    return grid, path_time_to_go_s(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid,
+                                   glide_path_height(grid, rwy.glide_rad), rwy.elevation_m)
 
 
 def arrival_columns(sim, plan, obs) -> dict:

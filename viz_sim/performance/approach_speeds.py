@@ -22,6 +22,14 @@ from viz_sim.performance.energy_share import speed_change
 from viz_sim.performance.schedule import scheduled_speed
 from viz_sim.physics.airspeed import cas_to_tas
 
+#: the distance step (m) of the profiles' grid (a 30 kt speed change at acc_long_max takes ~1,200 m)
+PROFILE_STEP_M = 20.0
+
+
+def profile_grid_m(reach_m: float) -> np.ndarray:
+    """Distances to go (m) from 0 past ``reach_m``, PROFILE_STEP_M apart."""
+    return np.arange(0.0, reach_m + 2.0 * PROFILE_STEP_M, PROFILE_STEP_M)
+
 
 def final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, dt_isa: float = 0.0) -> np.ndarray:
     """The CAS (m/s), (n, g), each aircraft flies at each distance to go ``grid_m`` down a path of
@@ -60,3 +68,10 @@ def time_to_go_s(grid_m, height_m, cas, elev_m: float = 0.0, dt_isa: float = 0.0
                            dt_isa)
     steps = 0.5 * (inv[:, 1:] + inv[:, :-1]) * np.diff(grid)[None, :]
     return np.concatenate([np.zeros((inv.shape[0], 1)), np.cumsum(steps, axis=1)], axis=1)
+
+
+def path_time_to_go_s(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0) -> np.ndarray:
+    """:func:`time_to_go_s` at :func:`final_approach_cas`: each aircraft's time (s), (n, g), from
+    each distance to go down the path ``height_m`` to the threshold, calm ISA."""
+    cas = final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m)
+    return time_to_go_s(grid_m, height_m, cas, elev_m)

@@ -924,8 +924,9 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         # repair's delay has made a holder of a flight without a level that then loses separation
         # in its hold with another flight at its fix: new stacks move every level, so not for a new
         # holder that holds clear of the others)
-        pairs = [(cs_of[sim_c.callsigns[int(e["a"])]], cs_of[sim_c.callsigns[int(e["b"])]], float(e["t_min_s"]))
-                 for e in los if sim_c.callsigns[int(e["a"])] in cs_of and sim_c.callsigns[int(e["b"])] in cs_of]
+        base_of = [cs_of.get(cs) for cs in sim_c.callsigns]  # (a trial aircraft's flight; None: not managed)
+        pairs = [(base_of[int(e["a"])], base_of[int(e["b"])], float(e["t_min_s"])) for e in los
+                 if base_of[int(e["a"])] is not None and base_of[int(e["b"])] is not None]
         if not stacked or (stack_rounds < STACK_ROUNDS and spec.hold and pairs and held_unstacked_in_loss(
                 *zip(*pairs, strict=True), fix, t_in, t_out, holding, [fl.stack is not None for fl in fly])):
             stacked = True
@@ -958,7 +959,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         h_sep = scn.separation.horizontal_m
         changed = False
         for e in los:
-            a, b = cs_of.get(sim_c.callsigns[int(e["a"])]), cs_of.get(sim_c.callsigns[int(e["b"])])
+            a, b = base_of[int(e["a"])], base_of[int(e["b"])]
             if a is None or b is None:
                 continue
             later = a if pos[a] > pos[b] else b

@@ -156,7 +156,12 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     order, the grid reaching the common path plus the largest minimum): then also the pair times on
     each category's mean of them, the prediction from the approach's speed law alone. None without a
     saturated period or a speed."""
-    from viz_sim.airport.capacity import arrival_capacity, landings_per_hour
+    from viz_sim.airport.capacity import (
+        arrival_capacity,
+        expected_interarrival_s,
+        landings_per_hour,
+        pair_times_on_profiles_s,
+    )
 
     if last <= first:
         return None
@@ -183,8 +188,6 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
            "sequence_landings_per_hour": over_sequence(cap.pair_times_s)}
     if profiles is not None:
-        from viz_sim.airport.capacity import expected_interarrival_s, pair_times_on_profiles_s
-
         t, to_go, crossed = profiles
         sl = slice(first, last + 1)
         grid, prof = category_profiles(t, to_go[:, sl], np.asarray(crossed)[sl], idx, present,
@@ -194,8 +197,6 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
                    profile_landings_per_hour=landings_per_hour(expected_interarrival_s(tp, share)),
                    profile_sequence_landings_per_hour=over_sequence(tp))
     if schedule is not None:
-        from viz_sim.airport.capacity import expected_interarrival_s, pair_times_on_profiles_s
-
         grid, model = schedule
         model = np.asarray(model, dtype=float)[first:last + 1]
         prof = np.stack([model[idx == c].mean(axis=0) for c in present])
