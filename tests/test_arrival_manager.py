@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 from pyproj import Geod
 
@@ -211,6 +212,29 @@ def test_a_managed_stream_keeps_its_minima(managed_runs):
         assert float(r["slot_s"]) >= float(r["eta_s"]) - 1e-6
         assert abs(float(r["landed_s"]) - float(r["slot_s"])) < 10.0
     assert sum(float(r["delay_s"]) for r in rows) > 300.0  # (90 s apart over three entries: some waited)
+
+
+def test_managed_flights_join_the_glide_path_from_below_and_land_stable(managed_runs):
+    """The manager slows flights down to absorb their delay, and BADA's idle descent at a lower
+    speed is shallower: without a descent rate from the controller, 9 of the 20 joined the final
+    high (up to 4,850 ft above the glide path) and dived (up to 4,790 ft/min below 1,000 ft).
+    Checked on the geometry alone (pyproj): where each flight is cleared for the approach it is
+    no more than 1,000 ft above the 3 degree glide path at its distance from the threshold, and
+    every approach passes the stabilised-approach gate (FSF ALAR 7.1: at most 1,000 ft/min of
+    sink below 1,000 ft)."""
+    s = json.loads((managed_runs["managed"] / "summary.json").read_text())
+    assert s["approaches"]["through_gate"] == 20 and s["approaches"]["unstable"] == 0
+    t = pq.read_table(managed_runs["managed"] / "trajectories.parquet").to_pandas()
+    lat0, lon0, elev_ft = 51.4648, -0.4341, 78.0
+    joined = 0
+    for _cs, d in t.groupby("callsign"):
+        app = d[d["phase"] == "approach"]
+        first = app.iloc[0]
+        dist_m = WGS84.inv(lon0, lat0, float(first["lon_deg"]), float(first["lat_deg"]))[2]
+        path_ft = elev_ft + units.m_to_ft(dist_m * np.tan(np.radians(3.0)))
+        assert float(first["alt_ft"]) <= path_ft + 1000.0, (_cs, float(first["alt_ft"]), float(path_ft))
+        joined += 1
+    assert joined == 20
 
 
 def test_the_speed_schedules_capacity_is_what_the_flown_finals_give(managed_runs):

@@ -323,6 +323,40 @@ def test_altitude_capture_vv_changes_at_most_av_cmd(bada):
         assert jump.max() <= 200 * FPM + 1e-9, (i, jump.max() / FPM)
 
 
+def test_a_new_clearance_after_a_commanded_rate_is_flown(bada):
+    """A commanded Vv is not a trap. R1 at its cleared 10,000 ft is told to descend at 2,000 ft/min
+    (away from its clearance: not flown, it stays at or returns to 10,000 ft), then cleared to
+    4,000 ft with no rate: it descends there at BADA's rate, the vertical model's Vv at its altitude
+    and speed. R2, told to descend at 2,000 ft/min to 4,000 ft and re-cleared to 3,000 ft on the
+    way, flies the new clearance at BADA's rate too (a level clearance cancels a rate given
+    before). Before, both were left level short of their clearances for good (the capture's 0 ft/min
+    had replaced the command)."""
+    from viz_sim.performance.codes import DESCENT
+    from viz_sim.performance.vertical import vertical
+
+    text = header(900)
+    text += flight("R1", 50.0, 5.0, 10000, 90, phase="descent", ias=250, extra="cleared_alt_ft: 10000",
+                   commands=["{t_s: 0, vv_fpm: -2000}", "{t_s: 100, alt_ft: 4000}"])
+    text += flight("R2", 52.0, 5.0, 10000, 90, phase="descent", ias=250,
+                   commands=["{t_s: 0, alt_ft: 4000, vv_fpm: -2000}", "{t_s: 60, alt_ft: 3000}"])
+    sim, _, r = fly(bada, text)
+    t, h, vv = r["t"], r["h"], r["vv"]
+    before = (t > 60) & (t <= 100)
+    assert np.abs(h[before, 0] - 10000 * FT).max() < 1.0
+    assert np.abs(vv[(t > 20) & (t < 60), 1] + 2000 * FPM).max() < 1e-6  # (the rate, while it is in force)
+    for i, alt_ft, t0 in ((0, 4000, 100), (1, 3000, 60)):
+        assert h[-1, i] == pytest.approx(alt_ft * FT, abs=1.0), i
+        # (at a steady speed, away from the capture: the schedule's slowing to 220 kt shares the energy)
+        ias = r["ias"][:, i]
+        steady = np.flatnonzero((t > t0 + 30) & (h[:, i] > alt_ft * FT + 1500 * FT)
+                                & (np.abs(np.gradient(ias)) < 1e-9))
+        assert steady.size > 20, i
+        su = sim.setup
+        ref = vertical(su.coef.take(np.full(steady.size, i)), sim.config.glob, DESCENT, h[steady, i],
+                       ias[steady], False, np.full(steady.size, su.mass[i])).vv
+        np.testing.assert_allclose(vv[steady, i], ref, rtol=0.02)
+
+
 def test_speed_change_energy_share_bounds_vv(bada):
     """BADA 3's energy share factors (User Manual 3.2): decelerating in climb and accelerating in
     descent (f = 1.7) make Vv 1.7 times the constant-speed BADA Vv; accelerating in climb

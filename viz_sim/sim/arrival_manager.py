@@ -18,7 +18,10 @@ Absorbing the delay ``slot - ETA``, in this order:
 
 1. **speed**: the IAS over the route is cut, down to the type's minimum clean speed
    (V_min,CR + 10 kt, BADA 3.5-1: slower would take approach flaps), the flight cleared for the
-   approach as its route ends (the approach's own speed law then takes over);
+   approach as its route ends (the approach's own speed law then takes over). A slower idle
+   descent is a shallower one (BADA's Eq. 2-5 nearer the least drag), so a plan whose descent at
+   its speed would not reach the cleared altitude before the route's end is given the rate that
+   does (a Vv command, Eq. 11-12; :func:`_descent_rate`): it joins the glide path from below;
 2. **path stretching by a dog-leg**: the leg from the entry point P to the merge point M (its
    route's first fix) is flown P -> S1 -> S2 -> R -> M, S1 and S2 a quarter and half of the way
    along it, both x off the line on the side toward the runway threshold (a controller's vectors
@@ -70,7 +73,10 @@ from viz_sim import units
 from viz_sim.airport.categories import scheme_categories
 from viz_sim.airport.separation import radar_minimum_nm, runway_occupancy_s, runway_wake_table, scheme_minimum_nm
 from viz_sim.errors import VizSimError
+from viz_sim.performance.codes import DESCENT
 from viz_sim.performance.configuration import clean_min_cas
+from viz_sim.performance.vertical import vertical
+from viz_sim.physics.airspeed import cas_to_tas
 from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.scenario.schema import ArrivalsSpec, Command, Flight, Scenario, Waypoint
 from viz_sim.separation.wake import SCHEME_COLUMN, along_to_go, runway_axes
@@ -91,6 +97,14 @@ HOLD_CAL_LEG_M = 6000.0
 REPAIRS, REPAIR_STEP_S = 3, 5.0
 #: a repaired pair still losing separation is moved again only if the repair took it this much further apart (m)
 REPAIR_GAIN_M = 50.0
+#: a plan's descent is to reach its cleared altitude this far before its route's end (m), where it is
+#: cleared for the approach and joins the glide path from below; the steepest rate a controller asks
+#: for to get it there (m/s: 3,000 ft/min, at 190-250 kt a clean airliner's descent with speedbrakes)
+LEVEL_BEFORE_END_M, DESCENT_VV_MAX_MS = 3.0 * units.NM, 3000.0 * units.FPM
+#: ... asked for only where BADA's descent would leave the flight more than this above its cleared
+#: altitude at the route's end (m; half the 1,000 ft a join is allowed above it, the prediction's
+#: margin: arrivals.yaml's plans come within 100-300 ft of it)
+HIGH_JOIN_M = 500.0 * units.FT
 
 
 @dataclass(frozen=True)
@@ -245,6 +259,21 @@ def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, run
               until=lambda st: bool(np.all(st.phase == LANDED)))
     t, to_go = obs.profiles()
     return sim, obs.crossings(), t, to_go, res.events
+
+
+class JoinHeights:
+    """A run observer of each aircraft's altitude (m) as it is first on its approach (NaN: not yet)."""
+
+    def __init__(self):
+        self.h = None
+
+    def bind(self, sim) -> JoinHeights:
+        self.h = np.full(len(sim.setup), np.nan)
+        return self
+
+    def __call__(self, st, monitor=None) -> None:
+        new = (st.phase == APPROACH) & np.isnan(self.h)
+        self.h[new] = st.h[new]
 
 
 class HoldExits:
@@ -411,6 +440,10 @@ class _Flyable:
     hold_lap_s: float = 0.0  # a lap with no straight legs (0: 2 pi R at the spawn TAS)
     hold_v_ms: float = 0.0  # the speed along the legs (0: the spawn TAS)
     stack: tuple | None = None  # its level in its fix's stack over time (None: the entry altitude); stack_schedule
+    route_m: float = 0.0  # its path from the entry point through its route to the route's end (m)
+    descent: tuple | None = None  # BADA's descent to its cleared altitude (_descent_rates: CAS, h, path)
+    join_bias_m: float = 0.0  # its flown join height less the one _join_height predicts (m)
+    base_vv: Command | None = None  # the descent rate its estimate flew with (None: BADA's)
 
 
 def _split(d: float, fl: _Flyable, spec: ArrivalsSpec) -> dict:
@@ -458,8 +491,10 @@ def _path_max_s(fl: _Flyable, spec: ArrivalsSpec) -> float:
     return float(dogleg_extra_m(fl.leg_m, units.nm_to_m(spec.offset_max_nm))) / max(fl.tas_ms, 1.0)
 
 
-def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Flight, float, float]:
-    """The flight flying its delay plan: (flight, IAS cut (NaN: none), dog-leg offset m)."""
+def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec, descent_rate: bool = True
+                    ) -> tuple[Flight, float, float]:
+    """The flight flying its delay plan: (flight, IAS cut (NaN: none), dog-leg offset m);
+    ``descent_rate``: with its descent rate where it would join high (:func:`_descent_rate`)."""
     f = fl.flight
     p = (f.lat_deg, f.lon_deg)
     m = (f.route[0].lat_deg, f.route[0].lon_deg)
@@ -475,7 +510,9 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
     if offset > 1.0:
         q = extra[-1] if extra else None
         extra += _dogleg_waypoints(p if q is None else (q.lat_deg, q.lon_deg), m, fl.side, offset, f.line)
-    commands = f.commands
+    # (its estimate's descent rate, if any, is not the plan's: a holder descends past X at BADA's,
+    # and a plan's own is set for its speed and path below)
+    commands = tuple(c for c in f.commands if c is not fl.base_vv)
     ias = math.nan
     route = f.route
     n_hold = 4 * part["laps"]  # (the hold's waypoints come first)
@@ -488,6 +525,8 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
                       for w in route)
     legs = [*extra, *route]
     cleared, alt0 = f.cleared_alt_m, f.alt_m
+    if descent_rate and not n_hold:
+        commands = _descent_rate(fl, f, offset, ias, commands)
     if n_hold:
         # (it leaves the hold level and descends past X, clear of every lap flown behind the fix)
         legs.insert(n_hold, _exit_point(p, legs[n_hold], f.line))
@@ -509,6 +548,77 @@ def _planned_flight(fl: _Flyable, part: dict, spec: ArrivalsSpec) -> tuple[Fligh
         if legs[n_hold + 1].alt_m is None:
             legs[n_hold + 1] = dataclasses.replace(legs[n_hold + 1], alt_m=f.cleared_alt_m)
     return dataclasses.replace(f, route=tuple(legs), commands=commands, cleared_alt_m=cleared, alt_m=alt0), ias, offset
+
+
+#: BADA's descent is integrated over this many altitudes, at this many CAS, to tell where it
+#: reaches the cleared altitude
+DESCENT_LEVELS, DESCENT_SPEEDS = 9, 5
+
+
+def _descent_rates(sim, flights: list[Flight], v_min) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where BADA's descent (Eq. 2-5, calm ISA, at a held CAS) takes each flight from its entry
+    altitude down to its cleared altitude: (CAS (n, S), altitudes (n, L) from the entry down, the
+    path flown to each (n, S, L), m: the integral of TAS / -Vv over altitude), at S CAS from its
+    minimum clean speed to its entry IAS."""
+    su = sim.setup
+    h0 = np.array([f.alt_m for f in flights])
+    h1 = np.array([min(f.alt_m, f.alt_m if f.cleared_alt_m is None else f.cleared_alt_m) for f in flights])
+    lo, hi = np.minimum(v_min, sim.state.ias), np.maximum(v_min, sim.state.ias)
+    cas = np.linspace(lo, hi, DESCENT_SPEEDS, axis=1)
+    h = np.linspace(h0, h1, DESCENT_LEVELS, axis=1)
+    along = np.zeros((len(flights), DESCENT_SPEEDS, DESCENT_LEVELS))
+    for j in range(DESCENT_SPEEDS):
+        per_ft = np.empty_like(h)  # path per metre of descent (m/m): TAS / -Vv
+        for k in range(DESCENT_LEVELS):
+            v = vertical(su.coef, sim.config.glob, DESCENT, h[:, k], cas[:, j], False, su.mass)
+            per_ft[:, k] = v.tas / np.maximum(-v.vv, 0.1)
+        dh = -np.diff(h, axis=1)
+        along[:, j, 1:] = np.cumsum(0.5 * (per_ft[:, 1:] + per_ft[:, :-1]) * dh, axis=1)
+    return cas, h, along
+
+
+def _route_m(f: Flight) -> float:
+    """The path from the flight's entry point through its route to the route's end (m)."""
+    return float(WGS84.line_length([f.lon_deg, *(w.lon_deg for w in f.route)],
+                                   [f.lat_deg, *(w.lat_deg for w in f.route)]))
+
+
+def _join_height(descent: tuple, cas: float, path_m: float) -> float:
+    """The altitude (m) BADA's descent at ``cas`` (one flight's :func:`_descent_rates`) is at
+    ``path_m`` along (its cleared altitude, the table's last, once it has reached it)."""
+    cas_grid, h, along_h = descent
+    # (the descent's path to each altitude at this CAS, between the grid's two nearest speeds)
+    j = int(np.clip(np.searchsorted(cas_grid, cas) - 1, 0, len(cas_grid) - 2))
+    w = float(np.clip((cas - cas_grid[j]) / max(cas_grid[j + 1] - cas_grid[j], 1e-9), 0.0, 1.0))
+    return float(np.interp(path_m, (1.0 - w) * along_h[j] + w * along_h[j + 1], h))
+
+
+def _rate_command(f: Flight, cas: float, path_m: float) -> Command:
+    """The Vv command from its entry (the vertical-turning code, Eq. 11-12) that takes the flight
+    down to its cleared altitude LEVEL_BEFORE_END_M before ``path_m``, at most DESCENT_VV_MAX_MS."""
+    tas = float(cas_to_tas(cas, 0.5 * (f.alt_m + f.cleared_alt_m)))
+    need = (f.alt_m - f.cleared_alt_m) * tas / max(path_m - LEVEL_BEFORE_END_M, 0.5 * path_m)
+    return Command(f.spawn_s, "vv", vv_ms=-min(need, DESCENT_VV_MAX_MS), line=f.line)
+
+
+def _with(commands: tuple, c: Command) -> tuple:
+    return tuple(sorted((*commands, c), key=lambda k: k.t_s))
+
+
+def _descent_rate(fl: _Flyable, f: Flight, offset_m: float, ias_ms: float, commands: tuple) -> tuple:
+    """``commands`` and, where BADA's idle descent at the plan's
+    speed would leave the flight more than HIGH_JOIN_M above its cleared altitude at its route's
+    end (the slower the speed, the shallower the descent; predicted by :func:`_join_height` less
+    the bias its estimate flew with), the rate that reaches that altitude before it
+    (:func:`_rate_command`): the controller's "descend at ... ft/min", so that a flight slowed to
+    absorb its delay does not join the glide path high."""
+    if f.cleared_alt_m is None or f.alt_m <= f.cleared_alt_m or fl.descent is None:
+        return commands
+    cas = fl.ias_ms if math.isnan(ias_ms) else ias_ms
+    path = fl.route_m + float(dogleg_extra_m(fl.leg_m, offset_m))
+    if _join_height(fl.descent, cas, path) + fl.join_bias_m - f.cleared_alt_m <= HIGH_JOIN_M:
+        return commands
+    return _with(commands, _rate_command(f, cas, path))
 
 
 #: a flight leaving its hold stays level this far past the fix (or half way to its next waypoint),
@@ -623,7 +733,9 @@ def _calibrate(trial, spec, fly, eta) -> None:
     for fl in fly:
         for j, c in enumerate(cases):
             c = {**c, "path": _path_max_s(fl, spec)} if j == 1 else c
-            f = _planned_flight(fl, c, spec)[0]
+            # (at BADA's descent: the cut's and dog-leg's delays as a holder, which is given no
+            # descent rate, flies them; a non-holder's ladder meets its slot with its rate)
+            f = _planned_flight(fl, c, spec, descent_rate=False)[0]
             flights.append(dataclasses.replace(f, callsign=f"{f.callsign}#{j}"))
     end = float(np.max(eta)) + 2 * TRIAL_FIRST_S
     got = trial(flights, end)[1].reshape(len(fly), len(cases)) - eta[:, None]
@@ -832,14 +944,35 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
     base = [_cleared_at_route_end(scn.flights[i], spec.runway) for i in managed]
     # (every trial on the scenario's own declination grid: the run's, and built once, not per trial)
     trial = functools.partial(_trial, scn, bada, runway=spec.runway, decl=declination_grid(scn))
-    sim, eta, t, x, _e = trial(base, scn.duration_s + TRIAL_FIRST_S)
-    if np.isnan(eta).any():
-        sim, eta, t, x, _e = trial(base, scn.duration_s + TRIAL_EXTRA_S)
-    if np.isnan(eta).any():
-        k = int(np.flatnonzero(np.isnan(eta))[0])
-        raise VizSimError(f"flight {base[k].callsign} does not land on {spec.runway} within "
-                          f"{TRIAL_EXTRA_S / 3600:.0f} h of the scenario's end flying its route alone",
-                          file=scn.file, line=base[k].line, field="arrivals.runway")
+    def estimate(flights):
+        joins = JoinHeights()
+        got = trial(flights, scn.duration_s + TRIAL_FIRST_S, observers=[joins.bind])
+        if np.isnan(got[1]).any():
+            joins = JoinHeights()
+            got = trial(flights, scn.duration_s + TRIAL_EXTRA_S, observers=[joins.bind])
+        if np.isnan(got[1]).any():
+            k = int(np.flatnonzero(np.isnan(got[1]))[0])
+            raise VizSimError(f"flight {flights[k].callsign} does not land on {spec.runway} within "
+                              f"{TRIAL_EXTRA_S / 3600:.0f} h of the scenario's end flying its route alone",
+                              file=scn.file, line=flights[k].line, field="arrivals.runway")
+        return got, joins.h
+
+    (sim, eta, t, x, _e), h_join = estimate(base)
+    # (a flight that joins its final high flying its route alone is given a descent rate, and the
+    # estimates flown again; the join heights flown set the bias of BADA's descent as predicted)
+    v_min = clean_min_cas(sim.setup.coef, sim.config.glob, sim.setup.mass) + CLEAN_MARGIN_MS
+    descent = _descent_rates(sim, base, v_min)
+    route_m = [_route_m(f) for f in base]
+    bias = np.zeros(len(base))
+    base_vv: list[Command | None] = [None] * len(base)
+    for k, f in enumerate(base):
+        cas = float(sim.state.ias[k])
+        bias[k] = h_join[k] - _join_height(tuple(d[k] for d in descent), cas, route_m[k])
+        if f.cleared_alt_m is not None and np.isfinite(h_join[k]) and h_join[k] - f.cleared_alt_m > HIGH_JOIN_M:
+            base_vv[k] = _rate_command(f, cas, route_m[k])
+            base[k] = dataclasses.replace(f, commands=_with(f.commands, base_vv[k]))
+    if any(c is not None for c in base_vv):
+        (sim, eta, t, x, _e), _h = estimate(base)
     if rwy.spacing == "time" and (scn.wind is not None or scn.weather is not None):
         _sim_c, eta_c, t_p, x_p, _e = trial(base, float(np.nanmax(eta)) + TRIAL_FIRST_S, calm=True)
     else:
@@ -870,7 +1003,6 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
 
     # what each flight's delay can be absorbed with
     su = sim.setup
-    v_min = clean_min_cas(su.coef, sim.config.glob, su.mass) + CLEAN_MARGIN_MS
     st0 = sim.state
     thr = (rwy.threshold.lat_deg, rwy.threshold.lon_deg)
     fly = []
@@ -881,7 +1013,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         # (route_time_s: set by _calibrate from the flown full speed cut)
         fly.append(_Flyable(f, 1.0, float(st0.ias[k]), float(v_min[k]), tas,
                             tas * tas / (9.80665 * math.tan(bank)), float(WGS84.inv(m[1], m[0], p[1], p[0])[2]),
-                            _dogleg_side(p, m, thr)))
+                            _dogleg_side(p, m, thr), route_m=route_m[k], descent=tuple(d[k] for d in descent),
+                            join_bias_m=float(bias[k]) if np.isfinite(bias[k]) else 0.0, base_vv=base_vv[k]))
     n = len(base)
     _calibrate(trial, spec, fly, eta)
     extra = np.zeros(n)  # s added behind the leader, per flight, by the repairs below

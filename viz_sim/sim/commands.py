@@ -66,7 +66,9 @@ def apply(state: FleetState, table: CommandTable, t0: float, t1: float) -> Fleet
         elif kind == MACH:
             ch["spd_cmd"][a], ch["spd_cmd_mach"][a] = val, True
         elif kind == ALTITUDE:
-            ch["alt_cmd"][a] = val
+            # (a new clearance is flown at the phase's own rate, unless a rate comes with it: the
+            # build puts that VV entry after this one)
+            ch["alt_cmd"][a], ch["vv_cmd_set"][a] = val, False
             if ch["phase"][a] in (CLIMB, CRUISE, DESCENT):
                 up = val > state.h[a]
                 ch["phase"][a] = CLIMB if up else DESCENT

@@ -271,7 +271,9 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
         vv_new = 0.0
     if phase == CRUISE:
         av_now = 0.0
-    return h_new, vv_new, av_now, (vv_bada if use_bada else vv_target), reached, use_bada
+    # (a commanded Vv is kept while it is in force, through the capture, rather than replaced by
+    # the capture's own Vv: a clearance given during the capture is then flown at the commanded rate)
+    return h_new, vv_new, av_now, (vv_cmd if vv_set else vv_bada if use_bada else vv_target), reached, use_bada
 
 
 @jit(parallel=True)
@@ -495,6 +497,10 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
             mass_new = co[i].mass_min
     c = _lap(on, prof, i, S_FUEL, c)
     vv_set = si[i].vv_cmd_set
+    if vv_set and (h_tgt - h) * si[i].vv_cmd < 0.0:
+        # (a commanded rate away from the cleared altitude is not flown: the clearance is, at the
+        # phase's own rate; held, it would leave the aircraft level short of its clearance)
+        vv_set = False
     split = in_bada and cfg.bada_vertical and not vv_set and not mach_held
     a_cas, vv_bada = speed_change_s(v_vv, v_f, atm.geometric_factor_s(h, dti), v_tas, dtas_dcas, dcas, dt,
                                     acc, split)
