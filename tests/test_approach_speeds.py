@@ -23,23 +23,26 @@ def fleet():
     return bada, glob, coef, np.asarray(coef.mass_min) + 0.4 * (np.asarray(coef.mass_max) - np.asarray(coef.mass_min))
 
 
-def test_a_step_down_in_speed_is_a_constant_deceleration(fleet):
+@pytest.mark.parametrize("headwind_kt", [0.0, 35.0])
+def test_a_step_down_in_speed_is_a_constant_deceleration(fleet, headwind_kt):
     """Level at the threshold's height out to 15 km, at 2,500 ft beyond: the schedule's 2,000-3,000 ft
-    speed v_hi drops to the threshold speed v_lo at 15 km, reached at acc_long_max a over
-    (v_hi^2 - v_lo^2) / (2 a) (at sea level TAS = CAS) in (v_hi - v_lo) / a; the time to go from
-    15 km is that plus the rest at v_lo (closed form, to 0.2 s)."""
+    speed v_hi drops to the threshold speed v_lo at 15 km, reached at acc_long_max a in
+    (v_hi - v_lo) / a, over (v_hi^2 - v_lo^2) / (2 a) - w (v_hi - v_lo) / a of ground in a headwind
+    w (at sea level TAS = CAS); the time to go from 15 km is that plus the rest at v_lo - w on the
+    ground (closed form, to 0.2 s)."""
     _, glob, coef, mass = fleet
+    w = headwind_kt * KT
     grid = np.arange(0.0, 20000.0 + 1.0, 5.0)
     height = np.where(grid <= 15000.0, 0.0, 2500.0 * FT)
-    cas = final_approach_cas(coef, glob, mass, grid, height)
-    t = time_to_go_s(grid, height, cas)
+    cas = final_approach_cas(coef, glob, mass, grid, height, headwind_ms=w)
+    t = time_to_go_s(grid, height, cas, headwind_ms=w)
     a = glob.acc_long_max_ms2
     k15 = int(np.flatnonzero(grid == 15000.0)[0])
     for j in range(2):
         v_hi, v_lo = cas[j, -1], cas[j, 0]
         assert 30 * KT < v_hi - v_lo < 60 * KT  # (BADA's increments: +50 kt against +5 kt)
-        d = (v_hi**2 - v_lo**2) / (2 * a)
-        assert t[j, k15] == pytest.approx((v_hi - v_lo) / a + (15000.0 - d) / v_lo, abs=0.2)
+        d = (v_hi**2 - v_lo**2) / (2 * a) - w * (v_hi - v_lo) / a
+        assert t[j, k15] == pytest.approx((v_hi - v_lo) / a + (15000.0 - d) / (v_lo - w), abs=0.2)
         # the speed never rises inbound, and is the threshold speed once the deceleration is over
         assert np.all(np.diff(cas[j]) >= -1e-9)
         assert np.allclose(cas[j, grid < 15000.0 - d - 50.0], v_lo)

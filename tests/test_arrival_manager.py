@@ -77,6 +77,25 @@ def test_interval_with_the_reduced_radar_minimum_near_the_threshold():
     assert got == pytest.approx(3 * units.NM / v, abs=0.05)  # (same speeds: 3 NM held out there)
 
 
+@pytest.mark.parametrize("tas_lead_kt, tas_follow_kt", [(140.0, 140.0), (150.0, 130.0), (130.0, 150.0)])
+def test_time_based_interval_is_the_calm_air_one_in_a_headwind(tas_lead_kt, tas_follow_kt):
+    """Time-based separation in a 35 kt headwind: the minimum S scaled by the follower's GS / TAS,
+    S' = S g_j / v_j on the ground. Closing: S' / g_j = S / v_j, the calm air's interval; opening:
+    (gamma + S') / g_j - gamma / g_i over the common path gamma on the ground; to 0.05 s. The
+    distance minimum alone gives a longer interval."""
+    w = 35.0 * units.KT
+    vi, vj = tas_lead_kt * units.KT, tas_follow_kt * units.KT
+    gamma, s = 8.0 * units.NM, 4.0 * units.NM
+    t, x_l, x_f = _profiles(vi - w, vj - w, gamma)
+    ratio = np.where(np.isfinite(x_f), (vj - w) / vj, np.nan)
+    got = required_interval_s(t, x_l, x_f, 0.0, 0.0, s, float("nan"), ratio_follow=ratio)
+    g_i, g_j = vi - w, vj - w  # (on the ground)
+    want = s / vj if vi <= vj else (gamma + s * g_j / vj) / g_j - gamma / g_i
+    assert got == pytest.approx(want, abs=0.05)
+    plain = required_interval_s(t, x_l, x_f, 0.0, 0.0, s, float("nan"))
+    assert plain > got + 10.0
+
+
 def test_sequence_is_first_come_first_served_with_the_interval():
     eta = np.array([100.0, 20.0, 50.0, 400.0])
     order, slots, req = sequence(eta, lambda a, b: 60.0)

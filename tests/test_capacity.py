@@ -192,6 +192,44 @@ def test_capacity_on_the_schedule_opens_less_behind_a_faster_heavy(capsys):
     assert sched["landings_per_hour"] > classic["landings_per_hour"]
 
 
+@pytest.mark.parametrize("profile", ["threshold", "schedule"])
+def test_capacity_in_a_headwind_by_distance_and_by_time(capsys, profile):
+    """Trani's worked example in a 30 kt headwind, the speeds given (airspeeds). By distance, every
+    pair time is its closed form on the ground speeds g = v - w (Eq. 1, 2: the closing case S / g_j,
+    the opening (gamma + S) / g_j - gamma / g_i), at least the ROT. By time, each minimum is the
+    time it takes at the follower's airspeed, S g_j / v_j on the ground: the closing case is the calm
+    air's S / v_j, the opening one (gamma + S g_j / v_j) / g_j - gamma / g_i, longer than in calm air
+    (the common path takes longer to open on the ground). To 0.1 s, on both speed profiles (given
+    speeds: constant ones)."""
+    f_args = ["--mix", "D:0.5,B:0.5", "--speeds-kt", "D=130,B=150", "--rot-s", "D=48,B=55",
+              "--common-path-nm", "8", "--speed-profile", profile, "--json"]
+    w = 30 * KT
+    got = {}
+    for spacing in ("distance", "time"):
+        code, out, err = run(capsys, "capacity", *f_args, "--headwind-kt", "30", "--spacing", spacing)
+        assert code == 0, err
+        got[spacing] = json.loads(out)
+    _, out, _ = run(capsys, "capacity", *f_args)
+    calm = json.loads(out)
+    cats = calm["categories"]
+    v = np.array([calm["speeds_kt"][c] * KT for c in cats])
+    g = v - w
+    s = np.array(calm["separation_nm"]) * NM
+    rot = np.array([calm["rot_s"][c] for c in cats])
+    gamma = 8 * NM
+    for spacing, scale in (("distance", np.ones(2)), ("time", g / v)):
+        sj = s * scale[None, :]
+        want = np.where(g[:, None] <= g[None, :], sj / g[None, :],
+                        (gamma + sj) / g[None, :] - gamma / g[:, None])
+        want = np.maximum(want, rot[:, None])
+        np.testing.assert_allclose(got[spacing]["pair_times_s"], want, atol=0.1)
+        assert got[spacing]["headwind_kt"] == 30.0 and got[spacing]["spacing"] == spacing
+    # (time-based: the closing cases at the calm air's time; the whole below distance, above calm)
+    t_calm, t_time = np.array(calm["pair_times_s"]), np.array(got["time"]["pair_times_s"])
+    assert t_time[1, 0] == pytest.approx(t_calm[1, 0], abs=0.1) or t_time[1, 0] == pytest.approx(rot[1], abs=0.1)
+    assert calm["landings_per_hour"] > got["time"]["landings_per_hour"] > got["distance"]["landings_per_hour"]
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--mix", "A320:0.5,B738:0.4"], "--mix: the fractions sum to 0.9"),
     (["--mix", "A320=1"], "--mix: expected TYPE:FRACTION"),

@@ -107,10 +107,15 @@ def aircraft_cmd(bada_dir, as_json) -> None:
               "the simulator's approach flies it.")
 @click.option("--glide-deg", "glide_deg", type=click.FloatRange(0.0, 10.0, min_open=True, max_open=True),
               default=3.0, show_default=True, help="The glide path's angle (with --speed-profile schedule).")
+@click.option("--headwind-kt", "headwind_kt", type=float, default=0.0, show_default=True,
+              help="Headwind along the final, kt (negative: a tailwind); the speeds are airspeeds.")
+@click.option("--spacing", "spacing", type=click.Choice(["distance", "time"]), default="distance", show_default=True,
+              help="distance: the minima as distances; time: time-based separation, each minimum the time it "
+              "takes at the follower's airspeed (the same as distance in calm air).")
 @BADA_DIR
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, mass_fraction, speed_profile, glide_deg,
-                 bada_dir, as_json) -> None:
+                 headwind_kt, spacing, bada_dir, as_json) -> None:
     """The error-free arrival capacity of one runway: the expected time between landings over the
     leader-follower pairs of the mix (closing and opening cases on the common path, runway occupancy
     as a floor), landings per hour and the matrix of pair times."""
@@ -118,7 +123,7 @@ def capacity_cmd(mix, wake, common_path_nm, speeds_kt, rot_s, mrs_nm, mass_fract
 
     result = capacity(mix, wake=wake, common_path_nm=common_path_nm, speeds_kt=speeds_kt, rot_s=rot_s,
                       mrs_nm=mrs_nm, bada_dir=bada_dir, mass_fraction=mass_fraction, speed_profile=speed_profile,
-                      glide_deg=glide_deg)
+                      glide_deg=glide_deg, headwind_kt=headwind_kt, spacing=spacing)
     if as_json:
         click.echo(json.dumps(result, indent=1))
         return

@@ -10,7 +10,9 @@ the path. The time between their threshold crossings is
     closing case (v_i <= v_j):  T_ij = s_ij / v_j                        (Eq. 1: s_ij at the threshold)
     opening case (v_i >  v_j):  T_ij = (gamma + s_ij) / v_j - gamma / v_i  (Eq. 2: s_ij at the entry)
 
-and at least the leader's runway occupancy time (Eq. 3: T_ij = max(T_ij, ROT_i)). With a random
+and at least the leader's runway occupancy time (Eq. 3: T_ij = max(T_ij, ROT_i)). In a headwind the
+speeds are ground speeds; with time-based separation the minimum is the time s_ij takes at the
+follower's airspeed, held as a distance at its ground speed: s_ij GS_j / TAS_j (``ratio``). With a random
 sequence (pair probabilities p_i p_j) the expected inter-arrival time is E[T] = sum_ij p_i p_j T_ij
 (Eq. 4) and the capacity 3600 / E[T] landings per hour (Eq. 5).
 
@@ -26,13 +28,17 @@ import numpy as np
 from viz_sim.errors import VizSimError
 
 
-def pair_times_s(separation_m, speed_ms, common_path_m: float, rot_s=None) -> np.ndarray:
+def pair_times_s(separation_m, speed_ms, common_path_m: float, rot_s=None, ratio=None) -> np.ndarray:
     """T_ij (s), leader i x follower j: Eq. 1 (closing), Eq. 2 (opening), Eq. 3 (ROT floor).
 
-    ``separation_m``: (n, n) minima, leader x follower; ``speed_ms``: (n,) final approach speeds;
-    ``common_path_m``: gamma; ``rot_s``: (n,) leader runway occupancy times (NaN or None: no floor).
+    ``separation_m``: (n, n) minima, leader x follower; ``speed_ms``: (n,) final approach (ground)
+    speeds; ``common_path_m``: gamma; ``rot_s``: (n,) leader runway occupancy times (NaN or None: no
+    floor); ``ratio``: (n,) each follower's GS / TAS, by which its minima are scaled (time-based
+    separation; None: 1).
     """
     s = np.asarray(separation_m, dtype=float)
+    if ratio is not None:
+        s = s * np.asarray(ratio, dtype=float)[None, :]
     v = np.asarray(speed_ms, dtype=float)
     n = v.size
     if s.shape != (n, n):
@@ -57,7 +63,8 @@ def rot_floor_s(pair_times, rot_s) -> np.ndarray:
     return np.maximum(t, np.where(np.isnan(rot), 0.0, rot)[:, None])
 
 
-def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: float, rot_s=None) -> np.ndarray:
+def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: float, rot_s=None,
+                             ratio=None) -> np.ndarray:
     """T_ij (s) with each category's time-to-go profile in place of a constant speed: the leader at
     distance x on the common path, the follower s_ij behind it, the interval between their crossings is
     t_j(x + s_ij) - t_i(x); the minimum holding everywhere on the path,
@@ -68,6 +75,8 @@ def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: 
     x = gamma where v_i > v_j (Eq. 2): this is the classic model where the speeds vary along the path.
     ``time_to_go_s``: (n, g) each category's mean time from ``grid_m`` (g, increasing from 0) to the
     threshold; the profiles are linear between the grid's points, which must reach gamma + max s_ij.
+    ``ratio``: (n, g) each category's GS / TAS on the grid (time-based separation: the follower
+    at x_f = x + s_ij ratio_j(x_f), a fixed point; None: 1).
     """
     s = np.asarray(separation_m, dtype=float)
     tt = np.asarray(time_to_go_s, dtype=float)
@@ -86,7 +95,11 @@ def pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m: 
     for i in range(n):  # (n categories: a handful)
         lead = np.interp(x, grid, tt[i])
         for j in range(n):
-            t[i, j] = float(np.max(np.interp(x + s[i, j], grid, tt[j]) - lead))
+            x_f = x + s[i, j]
+            if ratio is not None:  # (the ratio varies slowly along the final: a few iterations)
+                for _ in range(4):
+                    x_f = x + s[i, j] * np.interp(x_f, grid, ratio[j])
+            t[i, j] = float(np.max(np.interp(x_f, grid, tt[j]) - lead))
     return rot_floor_s(t, rot_s)
 
 
@@ -112,16 +125,17 @@ class ArrivalCapacity:
     rot_bound: np.ndarray  # (n, n) bool: T_ij set by the leader's ROT (Eq. 3), not the separation
 
 
-def arrival_capacity(separation_m, speed_ms, mix, common_path_m: float, rot_s=None) -> ArrivalCapacity:
+def arrival_capacity(separation_m, speed_ms, mix, common_path_m: float, rot_s=None, ratio=None) -> ArrivalCapacity:
     """Eq. 1-5 for one mix: pair times, the expected inter-arrival time and landings per hour."""
-    return _capacity(pair_times_s(separation_m, speed_ms, common_path_m), mix, np.size(speed_ms), rot_s)
+    return _capacity(pair_times_s(separation_m, speed_ms, common_path_m, ratio=ratio), mix, np.size(speed_ms),
+                     rot_s)
 
 
 def arrival_capacity_on_profiles(separation_m, time_to_go_s, grid_m, mix, common_path_m: float,
-                                 rot_s=None) -> ArrivalCapacity:
+                                 rot_s=None, ratio=None) -> ArrivalCapacity:
     """:func:`arrival_capacity` with each category's time-to-go profile in place of a constant speed
     (:func:`pair_times_on_profiles_s`), then Eq. 3-5."""
-    free = pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m)
+    free = pair_times_on_profiles_s(separation_m, time_to_go_s, grid_m, common_path_m, ratio=ratio)
     return _capacity(free, mix, np.shape(time_to_go_s)[0], rot_s)
 
 

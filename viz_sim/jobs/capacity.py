@@ -40,6 +40,7 @@ DEFAULT_COMMON_PATH_NM = 7.0
 #: the landing mass's fraction of [m_min, m_max] for the threshold speeds (module docstring)
 DEFAULT_MASS_FRACTION = 0.4
 SPEED_PROFILES = ("threshold", "schedule")
+SPACINGS = ("distance", "time")
 DEFAULT_GLIDE_DEG = 3.0
 
 
@@ -122,7 +123,7 @@ def _category(bada, code: str, table: WakeTable):
 def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = DEFAULT_COMMON_PATH_NM,
              speeds_kt: str | None = None, rot_s: str | None = None, mrs_nm: float | None = None,
              bada_dir=None, mass_fraction: float = DEFAULT_MASS_FRACTION, speed_profile: str = "threshold",
-             glide_deg: float = DEFAULT_GLIDE_DEG) -> dict:
+             glide_deg: float = DEFAULT_GLIDE_DEG, headwind_kt: float = 0.0, spacing: str = "distance") -> dict:
     """The arrival capacity of one runway for ``mix_text`` (``--mix``); returns the report as plain
     data (what ``--json`` prints): categories, mix, speeds, ROT, separations, pair times, E[T],
     landings per hour.
@@ -130,12 +131,20 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     ``speed_profile``: ``threshold`` (the classic model: each category at its threshold speed along
     the whole common path) or ``schedule`` (each type down a ``glide_deg`` glide path at its BADA
     descent schedule, :mod:`viz_sim.performance.approach_speeds`; a category's profile the
-    fraction-weighted mean of its types' times to go; a category given ``--speeds-kt`` at that speed)."""
+    fraction-weighted mean of its types' times to go; a category given ``--speeds-kt`` at that speed).
+    ``headwind_kt`` along the final: the speeds are airspeeds, the times on the ground; ``spacing``:
+    ``distance`` (the minima as distances) or ``time`` (time-based separation: each minimum the
+    time it takes at the follower's airspeed, :func:`viz_sim.airport.capacity.pair_times_s`)."""
     if speed_profile not in SPEED_PROFILES:
         raise VizSimError(f"expected one of {', '.join(SPEED_PROFILES)}, got {speed_profile!r}",
                           field="--speed-profile")
     if not (0.0 < glide_deg < 10.0):
         raise VizSimError(f"expected a glide path angle in (0, 10) deg, got {glide_deg}", field="--glide-deg")
+    if spacing not in SPACINGS:
+        raise VizSimError(f"expected one of {', '.join(SPACINGS)}, got {spacing!r}", field="--spacing")
+    if not math.isfinite(headwind_kt):
+        raise VizSimError(f"expected a headwind in kt, got {headwind_kt}", field="--headwind-kt")
+    w = float(units.kt_to_ms(headwind_kt))
     if not (0.0 <= mass_fraction <= 1.0):
         raise VizSimError(f"expected a mass fraction in 0 .. 1, got {mass_fraction}", field="--mass-fraction")
     table = wake_table(wake)
@@ -209,23 +218,32 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     p = frac[present]
     p = p / p.sum()
     gamma_m = float(units.nm_to_m(common_path_nm))
+    if min(speeds) <= w:
+        raise VizSimError(f"a headwind of {headwind_kt:g} kt stops a category flying {units.ms_to_kt(min(speeds)):.0f} "
+                          "kt", field="--headwind-kt")
+    time_based = spacing == "time"
     if speed_profile == "schedule":
         grid = profile_grid_m(gamma_m + float(sep_m.max()))
         to_go = np.empty((len(cats), grid.size))
+        ratio = np.empty_like(to_go)
         for k, c in enumerate(cats):
             if c in speeds_given:
-                to_go[k] = grid / speeds[k]
+                to_go[k] = grid / (speeds[k] - w)
+                ratio[k] = (speeds[k] - w) / speeds[k]
                 continue
             models, weights = zip(*members[c], strict=True)
-            w = np.asarray(weights) / math.fsum(weights)
-            to_go[k] = w @ schedule_time_to_go_s(models, bada, mass_fraction, grid, glide_deg)
+            wt = np.asarray(weights) / math.fsum(weights)
+            tt, rr = schedule_time_to_go_s(models, bada, mass_fraction, grid, glide_deg, headwind_ms=w)
+            to_go[k], ratio[k] = wt @ tt, wt @ rr
             speed_source[c] += f", down the {glide_deg:g} deg glide path at its BADA descent schedule"
-        result = arrival_capacity_on_profiles(sep_m, to_go, grid, p, gamma_m, rot)
+        result = arrival_capacity_on_profiles(sep_m, to_go, grid, p, gamma_m, rot, ratio=ratio if time_based else None)
     else:
-        result = arrival_capacity(sep_m, speeds, p, gamma_m, rot)
+        v = np.asarray(speeds)
+        result = arrival_capacity(sep_m, v - w, p, gamma_m, rot, ratio=(v - w) / v if time_based else None)
     return dict(
         wake=table.name, wake_file=table.file, common_path_nm=float(common_path_nm), mrs_nm=mrs,
-        mass_fraction=float(mass_fraction), speed_profile=speed_profile,
+        mass_fraction=float(mass_fraction), speed_profile=speed_profile, headwind_kt=float(headwind_kt),
+        spacing=spacing,
         glide_deg=float(glide_deg) if speed_profile == "schedule" else None,
         categories=cats, mix={c: float(x) for c, x in zip(cats, p, strict=True)}, types=type_rows,
         speeds_kt={c: float(units.ms_to_kt(v)) for c, v in zip(cats, speeds, strict=True)},
@@ -239,15 +257,20 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
     )
 
 
-def schedule_time_to_go_s(models, bada, mass_fraction: float, grid_m, glide_deg: float) -> np.ndarray:
+def schedule_time_to_go_s(models, bada, mass_fraction: float, grid_m, glide_deg: float,
+                          headwind_ms: float | None = None):
     """Each model's time to go (s), (n, g), from the distances ``grid_m`` down a ``glide_deg`` glide
-    path to a sea-level threshold at its BADA descent schedule, calm ISA, at the landing mass
-    ``mass_fraction`` of [m_min, m_max] (:mod:`viz_sim.performance.approach_speeds`)."""
+    path to a sea-level threshold at its BADA descent schedule, ISA, at the landing mass
+    ``mass_fraction`` of [m_min, m_max] (:mod:`viz_sim.performance.approach_speeds`); with
+    ``headwind_ms`` (along the final), in that wind, and with each one's GS / TAS (n, g)."""
     from viz_sim.performance.approach_speeds import path_time_to_go_s
     from viz_sim.sim.guidance import glide_path_height
 
     coef, glob, mass = _landing(models, bada, mass_fraction)
-    return path_time_to_go_s(coef, glob, mass, grid_m, glide_path_height(grid_m, math.radians(glide_deg)))
+    height = glide_path_height(grid_m, math.radians(glide_deg))
+    if headwind_ms is None:
+        return path_time_to_go_s(coef, glob, mass, grid_m, height)
+    return path_time_to_go_s(coef, glob, mass, grid_m, height, headwind_ms=headwind_ms, ratio=True)
 
 
 def _fleet_means(bada, table: WakeTable, mass_fraction: float) -> dict[str, tuple[float, list]]:
@@ -270,6 +293,10 @@ def report_lines(r: dict) -> list[str]:
     cats = r["categories"]
     lines = [f"Arrival capacity of one runway, error-free: {r['wake']} separations, common approach path "
              f"{r['common_path_nm']:g} NM, radar minimum {r['mrs_nm']:g} NM"]
+    if r.get("headwind_kt") or r.get("spacing") == "time":
+        lines.append(f"headwind {r['headwind_kt']:g} kt along the final (speeds below are airspeeds), "
+                     + ("time-based separation: each minimum the time it takes at the follower's airspeed"
+                        if r["spacing"] == "time" else "distance-based separation"))
     if r.get("speed_profile") == "schedule":
         lines.append(f"speeds: each type's BADA descent schedule down the {r['glide_deg']:g} deg glide path "
                      "(the threshold speed below)")

@@ -4,6 +4,7 @@ never another job."""
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from pathlib import Path
@@ -168,7 +169,7 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
                                      landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
                                      gamma, first, last, profiles=(t, to_go[:, order], crossed[order]),
                                      schedule=None if last <= first else
-                                     _schedule_profiles(sim, rwy, order, gamma + float(sep.max())))
+                                     _schedule_profiles(sim, plan.runway, order, gamma + float(sep.max())))
     if got is None:
         return None
     return {"landings_per_hour": round(got["landings_per_hour"], 2),
@@ -182,18 +183,27 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
                           for c, v in zip(got["categories"], got["speeds_ms"], strict=True)}}
 
 
-def _schedule_profiles(sim, rwy, order, reach_m: float) -> tuple[np.ndarray, np.ndarray]:
+def _schedule_profiles(sim, runway: str, order, reach_m: float) -> tuple:
     """Each managed flight's modelled time to go (s), in landing order, on a grid to ``reach_m``:
-    its type down the runway's glide path at its BADA descent schedule, calm ISA, at its mass at
-    spawn (:mod:`viz_sim.performance.approach_speeds`: what the approach flies, from its law alone)."""
+    its type down the runway's glide path at its BADA descent schedule, ISA, at its mass at spawn
+    (:mod:`viz_sim.performance.approach_speeds`: what the approach flies, from its law alone), in
+    the scenario's ``wind`` block's headwind along the final (a weather file's: not modelled, calm);
+    on a runway spaced by time also each one's GS / TAS there: (grid, time to go[, ratio])."""
     from viz_sim.performance.approach_speeds import path_time_to_go_s, profile_grid_m
     from viz_sim.sim.guidance import glide_path_height
 
-    su = sim.setup
+    scn, su = sim.scenario, sim.setup
+    rwy = scn.runways[runway]
+    headwind = 0.0
+    if scn.wind is not None:  # (from the runway's course: a headwind)
+        course = float(np.asarray(su.rwy_course_true)[list(scn.runways).index(runway)])
+        headwind = scn.wind.speed_ms * math.cos(scn.wind.direction_true_rad - course)
     grid = profile_grid_m(reach_m)
     rows = np.asarray(order)
-    return grid, path_time_to_go_s(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid,
-                                   glide_path_height(grid, rwy.glide_rad), rwy.elevation_m)
+    got = path_time_to_go_s(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid,
+                            glide_path_height(grid, rwy.glide_rad), rwy.elevation_m, headwind_ms=headwind,
+                            ratio=rwy.spacing == "time")
+    return (grid, *got) if rwy.spacing == "time" else (grid, got)
 
 
 def arrival_columns(sim, plan, obs) -> dict:

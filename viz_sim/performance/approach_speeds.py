@@ -31,11 +31,13 @@ def profile_grid_m(reach_m: float) -> np.ndarray:
     return np.arange(0.0, reach_m + 2.0 * PROFILE_STEP_M, PROFILE_STEP_M)
 
 
-def final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, dt_isa: float = 0.0) -> np.ndarray:
+def final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, dt_isa: float = 0.0,
+                       headwind_ms: float = 0.0) -> np.ndarray:
     """The CAS (m/s), (n, g), each aircraft flies at each distance to go ``grid_m`` down a path of
     ``height_m`` (g,) above the threshold (at pressure altitude ``elev_m``): the descent schedule's
     CAS at that height, reached from the one flown farther out at up to acc_long_max and never
-    rising (see the module docstring); the farthest point flies its schedule's speed."""
+    rising (see the module docstring); the farthest point flies its schedule's speed. A headwind
+    (m/s, along the final) slows the ground speed, so a speed change takes less distance."""
     grid = np.asarray(grid_m, dtype=float)
     height = np.asarray(height_m, dtype=float)
     if grid.ndim != 1 or grid.shape != height.shape or grid[0] != 0.0 or np.any(np.diff(grid) <= 0.0):
@@ -52,26 +54,35 @@ def final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, 
             continue
         prev = cas[:, k + 1]
         tas = cas_to_tas(prev, elev_m + height[k + 1], dt_isa)
-        dt = (grid[k + 1] - grid[k]) / tas
+        dt = (grid[k + 1] - grid[k]) / (tas - headwind_ms)
         a_cas, _ = speed_change(0.0, 1.0, 1.0, tas, 1.0, np.minimum(target - prev, 0.0), dt,
                                 glob.acc_long_max_ms2, False)
         cas[:, k] = prev + a_cas * dt
     return cas
 
 
-def time_to_go_s(grid_m, height_m, cas, elev_m: float = 0.0, dt_isa: float = 0.0) -> np.ndarray:
-    """The time (s), (n, g), from each distance to go to the threshold at the CAS ``cas`` (n, g),
-    in calm air (ground speed = TAS at the path's pressure altitude), the speed linear in distance
-    between the grid's points (the trapezoidal rule in 1/TAS)."""
+def time_to_go_s(grid_m, height_m, cas, elev_m: float = 0.0, dt_isa: float = 0.0,
+                 headwind_ms: float = 0.0) -> np.ndarray:
+    """The time (s), (n, g), from each distance to go to the threshold at the CAS ``cas`` (n, g):
+    the ground speed is the TAS at the path's pressure altitude less ``headwind_ms`` along the final
+    (0: calm), the speed linear in distance between the grid's points (the trapezoidal rule in 1/GS)."""
     grid = np.asarray(grid_m, dtype=float)
-    inv = 1.0 / cas_to_tas(np.asarray(cas, dtype=float), elev_m + np.asarray(height_m, dtype=float)[None, :],
-                           dt_isa)
+    tas = cas_to_tas(np.asarray(cas, dtype=float), elev_m + np.asarray(height_m, dtype=float)[None, :], dt_isa)
+    if np.any(tas <= headwind_ms):
+        raise ValueError("a headwind as strong as the airspeed on the final")
+    inv = 1.0 / (tas - headwind_ms)
     steps = 0.5 * (inv[:, 1:] + inv[:, :-1]) * np.diff(grid)[None, :]
     return np.concatenate([np.zeros((inv.shape[0], 1)), np.cumsum(steps, axis=1)], axis=1)
 
 
-def path_time_to_go_s(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0) -> np.ndarray:
+def path_time_to_go_s(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, headwind_ms: float = 0.0,
+                      ratio: bool = False):
     """:func:`time_to_go_s` at :func:`final_approach_cas`: each aircraft's time (s), (n, g), from
-    each distance to go down the path ``height_m`` to the threshold, calm ISA."""
-    cas = final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m)
-    return time_to_go_s(grid_m, height_m, cas, elev_m)
+    each distance to go down the path ``height_m`` to the threshold, ISA, in a headwind
+    ``headwind_ms`` along the final (0: calm); with ``ratio`` also GS / TAS there (n, g)."""
+    cas = final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m, headwind_ms=headwind_ms)
+    to_go = time_to_go_s(grid_m, height_m, cas, elev_m, headwind_ms=headwind_ms)
+    if not ratio:
+        return to_go
+    tas = cas_to_tas(cas, elev_m + np.asarray(height_m, dtype=float)[None, :], 0.0)
+    return to_go, (tas - headwind_ms) / tas

@@ -11,8 +11,10 @@ approach), found on their own flown profiles of distance to go against time: wit
 it is the classic closing/opening case of :mod:`viz_sim.airport.capacity` (S/v_j, or
 (gamma + S)/v_j - gamma/v_i), and the leader's runway occupancy time is its floor. S is the larger
 of the wake minimum (the runway's matrix, leader x follower category) and the minimum radar
-separation. With ``spacing: time`` (time-based separation) the profiles are those flown in calm
-air: the interval is the time the distance minimum takes without wind, whatever the wind.
+separation. With ``spacing: time`` (time-based separation) S is a time: the distance minimum's
+at the follower's airspeed, held as a distance at its ground speed (S GS/TAS wherever the follower
+is on the final; the wake check's definition), so that in a headwind the follower comes closer
+and the interval in time stays the calm air's.
 
 Absorbing the delay ``slot - ETA``, in this order:
 
@@ -166,15 +168,17 @@ def _cleared_at_route_end(f: Flight, runway: str) -> Flight:
 
 class FinalObserver:
     """A run observer: per flight its landing time, and its distance to go (m) along the runway's
-    course while established on that runway's approach, every step."""
+    course while established on that runway's approach, every step; with ``ratio`` also its ground
+    speed over its TAS there (a time-based minimum's distance scale, :mod:`viz_sim.separation.wake`)."""
 
-    def __init__(self, sim, runway_index: int):
+    def __init__(self, sim, runway_index: int, ratio: bool = False):
         su = sim.setup
         self.r = runway_index
         self.axes = runway_axes(su.rwy_lat, su.rwy_lon, su.rwy_course_true)
         n = len(su)
         self.landed = np.full(n, np.nan)
         self.t, self.to_go = [], []
+        self.ratio = [] if ratio else None
 
     def __call__(self, st, monitor=None) -> None:
         new = (st.phase == LANDED) & np.isnan(self.landed)
@@ -184,10 +188,17 @@ class FinalObserver:
         to_go = along_to_go(x, y, z, np.full(x.shape, self.r), *self.axes)  # (the wake check's measure)
         self.t.append(st.t)
         self.to_go.append(np.where(on, to_go, np.nan))
+        if self.ratio is not None:
+            tas = np.asarray(st.tas)
+            self.ratio.append(np.where(on & (tas > 0.0), np.asarray(st.gs) / np.where(tas > 0.0, tas, 1.0), np.nan))
 
     def profiles(self):
         """(t (steps,), to_go (steps, flights)) with NaN where a flight is not on this final."""
         return np.asarray(self.t), np.asarray(self.to_go)
+
+    def ratios(self) -> np.ndarray:
+        """GS / TAS (steps, flights) on this final (NaN off it); needs ``ratio``."""
+        return np.asarray(self.ratio)
 
     def crossings(self) -> np.ndarray:
         """Per flight the time (s) it crossed the threshold (:func:`crossing_time`; NaN: it did not land)."""
@@ -240,25 +251,24 @@ class Crossings:
             self.x_at[1, on] = along_to_go(x, y, z, np.full(on.size, self.r), *self.axes)
 
 
-def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, runway: str, calm: bool = False,
+def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, runway: str,
            separation: bool = False, decl=None, observers=()):
     """Fly ``flights`` alone (no separation check, unless ``separation``: then ``sim.events`` holds
-    its events) for ``duration_s``: the simulation, their threshold crossings and final profiles.
+    its events) for ``duration_s``: the simulation, their threshold crossings, final profiles (the
+    step times, the distances to go and GS / TAS on the final) and events.
     ``decl``: the declination grid to fly on (None: the trial's own); ``observers``: callables of
     the simulation, each giving one more observer of the run."""
     from viz_sim.sim.build import build
     from viz_sim.sim.loop import run
 
     trial = dataclasses.replace(scn, flights=tuple(flights), duration_s=duration_s)
-    if calm:
-        trial = dataclasses.replace(trial, wind=None, weather=None)
     sim = build(trial, bada, decl=decl)
-    obs = FinalObserver(sim, list(scn.runways).index(runway))
+    obs = FinalObserver(sim, list(scn.runways).index(runway), ratio=True)
     # (ended once all have landed: the rest of the scenario's time would change nothing)
     res = run(sim, observers=[obs, *(make(sim) for make in observers)], separation=separation, predict=False,
               until=lambda st: bool(np.all(st.phase == LANDED)))
     t, to_go = obs.profiles()
-    return sim, obs.crossings(), t, to_go, res.events
+    return sim, obs.crossings(), t, to_go, obs.ratios(), res.events
 
 
 class JoinHeights:
@@ -305,14 +315,17 @@ REDUCED_MRS_WITHIN_M = 10.0 * units.NM
 
 
 def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot_s: float,
-                        sep_near_m: float | None = None) -> float:
+                        sep_near_m: float | None = None, ratio_follow=None) -> float:
     """The least time between the leader's and the follower's threshold crossings that keeps the
     follower at least ``sep_m`` behind the leader wherever the leader is on the final, the leader's
     runway occupancy ``rot_s`` its floor (NaN: none); ``sep_near_m`` (None: ``sep_m``) holds instead
     where the follower is within REDUCED_MRS_WITHIN_M of the threshold (the reduced radar minimum).
 
     ``t``: the trial's step times; ``x_lead``/``x_follow``: their distances to go there (NaN off the
-    final); ``t_lead``/``t_follow``: their trial landings. Shifted to land ``d`` apart, the follower is
+    final); ``t_lead``/``t_follow``: their trial landings. ``ratio_follow`` (None: 1): the follower's
+    GS / TAS there, by which the minimum is scaled where the follower is: a time-based minimum, the
+    distance minimum's time at the follower's airspeed, as a distance at its ground speed (the wake
+    check's definition, :mod:`viz_sim.separation.wake`). Shifted to land ``d`` apart, the follower is
     at x_f(tau - d) when the leader is at x_l(tau) (tau: time to the leader's landing); d is found
     by bisection, the shortfall falling with d (the follower is further back).
     """
@@ -320,6 +333,7 @@ def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot
     tau_l, xl = t[on_l] - t_lead, x_lead[on_l]
     on_f = np.isfinite(x_follow)
     tau_f, xf = t[on_f] - t_follow, x_follow[on_f]
+    rf = None if ratio_follow is None else np.nan_to_num(np.asarray(ratio_follow)[on_f], nan=1.0)
     floor = 0.0 if not np.isfinite(rot_s) else float(rot_s)
     if tau_l.size == 0 or tau_f.size == 0:
         return max(floor, sep_m / 60.0)
@@ -336,6 +350,8 @@ def required_interval_s(t, x_lead, x_follow, t_lead, t_follow, sep_m: float, rot
             return -1.0
         x_f = np.where(q[ok] < tau_f[0], xf[0] + v_in * (tau_f[0] - q[ok]), np.interp(q[ok], tau_f, xf))
         need = sep_m if sep_near_m is None else np.where(x_f <= REDUCED_MRS_WITHIN_M, sep_near_m, sep_m)
+        if rf is not None:  # (before its final: the ratio of its final's first step)
+            need = need * np.interp(q[ok], tau_f, rf)
         return float(np.max(need - (x_f - xl[ok])))
 
     lo, hi = 0.0, 60.0
@@ -777,7 +793,7 @@ def _no_delay() -> dict:
 def _fly_ladder(trial, spec, fly, demand, duration_s):
     """Every flight's plans for the candidate delays ``demand`` (n, K) flown together in one trial
     (independent: no separation check): their landings (n, K), NaN where one did not land, the
-    trial's step times and the final's distance to go (steps, n, K)."""
+    trial's step times and the final's distance to go and GS / TAS (steps, n, K)."""
     n, k_cand = demand.shape
     flights = []
     for k, fl in enumerate(fly):
@@ -785,8 +801,8 @@ def _fly_ladder(trial, spec, fly, demand, duration_s):
             d = float(demand[k, j])
             f = _planned_flight(fl, _split(d, fl, spec), spec)[0] if d > MIN_DELAY_S else fl.flight
             flights.append(dataclasses.replace(f, callsign=f"{f.callsign}#{j}"))
-    _sim, landed, t, x, _e = trial(flights, duration_s)
-    return landed.reshape(n, k_cand), t, x.reshape(t.size, n, k_cand)
+    _sim, landed, t, x, r, _e = trial(flights, duration_s)
+    return landed.reshape(n, k_cand), t, x.reshape(t.size, n, k_cand), r.reshape(t.size, n, k_cand)
 
 
 def _demand_for(target: float, demand: np.ndarray, landed: np.ndarray) -> float:
@@ -819,7 +835,7 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
     taken on the slots); the last round chooses, per flight in order, the least candidate that lands
     no earlier than its slot, and chains the next slot on that flown landing. A landing as a function
     of the planned delay has jumps (a whole lap, a turn that cuts a corner), which is why it is
-    flown, not modelled. ``flown_interval(a, b, t, x_a, x_b, landing_a, landing_b)`` (None: not
+    flown, not modelled. ``flown_interval(a, b, t, x_a, x_b, landing_a, landing_b, ratio_b)`` (None: not
     used: ``required`` throughout): the interval behind a of b on flown profiles, which replaces
     ``required`` from the first round on (on the candidates nearest the slots, then on the two chosen
     plans). Returns slots, delays, landings and the splits, per
@@ -839,7 +855,8 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
         if not late.any():
             break
         demand = _ladder(centre, window)
-        landed, t, x = _fly_ladder(trial, spec, fly, demand, float(np.max(slot)) + window[1] + TRIAL_AFTER_SLOT_S)
+        landed, t, x, rr = _fly_ladder(trial, spec, fly, demand,
+                                       float(np.max(slot)) + window[1] + TRIAL_AFTER_SLOT_S)
         prev = None
         worst = 0.0
         near = np.zeros(n, dtype=int)
@@ -848,7 +865,7 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
             near[k] = int(np.argmin(np.where(np.isfinite(landed[k]), np.abs(landed[k] - slot[k]), np.inf)))
             if prev is not None and flown_interval is not None:  # (as in the choosing round, below)
                 need = flown_interval(prev, k, t, x[:, prev, near[prev]], x[:, k, near[k]], landed[prev, near[prev]],
-                                      landed[k, near[k]])
+                                      landed[k, near[k]], rr[:, k, near[k]])
                 slot[k] = max(eta[k], slot[prev] + need)
             if slot[k] - eta[k] > MIN_DELAY_S:
                 centre[k] = max(_demand_for(slot[k] + AIM_LATE_S, demand[k], landed[k]), 0.0)
@@ -865,9 +882,9 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
     for r in range(CHOOSE_ROUNDS):
         demand = _ladder(centre, LADDER_CHOOSE)
         demand[~late] = 0.0
-        landed, t, x = _fly_ladder(trial, spec, fly, demand,
-                                   float(np.max(slot)) + LADDER_CHOOSE[1] + TRIAL_AFTER_SLOT_S)
-        got = _choose(order, eta, required, demand, landed, t, x, flown_interval)
+        landed, t, x, rr = _fly_ladder(trial, spec, fly, demand,
+                                       float(np.max(slot)) + LADDER_CHOOSE[1] + TRIAL_AFTER_SLOT_S)
+        got = _choose(order, eta, required, demand, landed, t, (x, rr), flown_interval)
         early = got["slot"] + AIM_LATE_S - got["landed"]
         short = float(np.nanmax(np.where(np.isnan(early), np.inf, early)))
         # (a delayed flight landing more than a rung after its slot: its ladder did not reach down to
@@ -887,9 +904,11 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
     return {**got, "parts": parts}
 
 
-def _choose(order, eta, required, demand, landed, t, x, flown_interval) -> dict:
+def _choose(order, eta, required, demand, landed, t, prof, flown_interval) -> dict:
     """The choosing round's chain (:func:`_plan_slots`): per flight in landing order, its slot behind
-    the one before's flown landing and the least candidate that lands no earlier than it."""
+    the one before's flown landing and the least candidate that lands no earlier than it. ``prof``:
+    the ladder's distances to go and GS / TAS (steps, n, K)."""
+    x, rr = prof
     n = eta.size
     slot = np.empty(n)
     chosen = np.zeros(n)
@@ -911,14 +930,16 @@ def _choose(order, eta, required, demand, landed, t, x, flown_interval) -> dict:
             # (a delayed plan meets its final at other heights and speeds than its undelayed estimate:
             # the interval is the two chosen plans' own, on their flown profiles, shorter or longer)
             for it in range(CHOOSE_INTERVAL_ITERATIONS):
-                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j])
+                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j],
+                                      rr[:, k, j])
                 used[k] = need
                 if got[prev] + need <= slot[k] and (it > 0 or got[prev] + need >= slot[k] - AIM_LATE_S):
                     break
                 slot[k] = max(eta[k], got[prev] + need)
                 j = first_not_early(k, slot[k])
             else:  # (the last candidate's own interval, where the iterations still moved it)
-                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j])
+                need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j],
+                                      rr[:, k, j])
                 used[k] = need
                 slot[k] = max(slot[k], eta[k], got[prev] + need)
         pick[k], chosen[k], got[k] = j, demand[k, j], landed[k, j]
@@ -957,7 +978,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                               file=scn.file, line=flights[k].line, field="arrivals.runway")
         return got, joins.h
 
-    (sim, eta, t, x, _e), h_join = estimate(base)
+    (sim, eta, t, x, ratio, _e), h_join = estimate(base)
     # (a flight that joins its final high flying its route alone is given a descent rate, and the
     # estimates flown again; the join heights flown set the bias of BADA's descent as predicted)
     v_min = clean_min_cas(sim.setup.coef, sim.config.glob, sim.setup.mass) + CLEAN_MARGIN_MS
@@ -972,11 +993,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
             base_vv[k] = _rate_command(f, cas, route_m[k])
             base[k] = dataclasses.replace(f, commands=_with(f.commands, base_vv[k]))
     if any(c is not None for c in base_vv):
-        (sim, eta, t, x, _e), _h = estimate(base)
-    if rwy.spacing == "time" and (scn.wind is not None or scn.weather is not None):
-        _sim_c, eta_c, t_p, x_p, _e = trial(base, float(np.nanmax(eta)) + TRIAL_FIRST_S, calm=True)
-    else:
-        eta_c, t_p, x_p = eta, t, x
+        (sim, eta, t, x, ratio, _e), _h = estimate(base)
+    time_based = rwy.spacing == "time"
     # wake categories (the build's, per aircraft) and minima, leader x follower, in the scheme's order
     mrs_far = rwy.mrs_m if rwy.mrs_m is not None else units.nm_to_m(radar_minimum_nm())
     mrs_near = units.nm_to_m(radar_minimum_nm(reduced=True)) if rwy.reduced_mrs else mrs_far
@@ -991,15 +1009,18 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
 
     sep_of = {}
 
-    def flown_interval(a, b, t, xa, xb, ta, tb):
+    def flown_interval(a, b, t, xa, xb, ta, tb, rb):
         wake_ab = 0.0 if table is None else float(wake_m[cat_idx[a], cat_idx[b]])
         floor = math.nan if table is None else float(rot[cat_idx[a]])
         sep_of[b] = max(wake_ab, mrs_far)
+        # (time-based: the minimum's calm-air time at the follower's airspeed, as a distance at its
+        # ground speed, wherever it is on the final: in a headwind the follower comes closer)
         return required_interval_s(t, xa, xb, ta, tb, max(wake_ab, mrs_far), floor,
-                                   sep_near_m=max(wake_ab, mrs_near)) + spec.buffer_s
+                                   sep_near_m=max(wake_ab, mrs_near),
+                                   ratio_follow=rb if time_based else None) + spec.buffer_s
 
     def required(a, b):
-        return flown_interval(a, b, t_p, x_p[:, a], x_p[:, b], eta_c[a], eta_c[b])
+        return flown_interval(a, b, t, x[:, a], x[:, b], eta[a], eta[b], ratio[:, b])
 
     # what each flight's delay can be absorbed with
     su = sim.setup
@@ -1031,10 +1052,8 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         order, _slots, req = sequence(eta, lambda a, b: required(a, b) + extra[b])
         req_of = np.empty(n)
         req_of[order] = req
-        # (time-based spacing: the calm-air intervals only; the plans are flown in the wind)
         got = _plan_slots(trial, spec, fly, eta, order, req_of, progress,
-                          flown_interval=None if rwy.spacing == "time" else
-                          lambda a, b, *prof: flown_interval(a, b, *prof) + extra[b])
+                          flown_interval=lambda a, b, *prof: flown_interval(a, b, *prof) + extra[b])
         parts, landed = got["parts"], got["landed"]
         planned, ias_cut, offset_m = [], np.full(n, np.nan), np.zeros(n)
         for k in range(n):
@@ -1048,7 +1067,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         # between two of them out of their holds and before the final (the final's spacing is the
         # interval's) moves the later one back by the shortfall's time
         exits = HoldExits([4 * p["laps"] for p in parts])
-        sim_c, _l, _t, _x, ev = trial(planned, float(slots[-1]) + TRIAL_AFTER_SLOT_S, separation=True,
+        sim_c, _l, _t, _x, _r, ev = trial(planned, float(slots[-1]) + TRIAL_AFTER_SLOT_S, separation=True,
                                       observers=[exits.bind])
         holding = np.array([p["laps"] > 0 for p in parts])
         t_out = np.where(np.isfinite(exits.t_exit), exits.t_exit, got["slot"])
@@ -1079,7 +1098,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
             break
         if los.size:
             los = los[(los["t_min_s"] >= exits.t_exit[los["a"]]) & (los["t_min_s"] >= exits.t_exit[los["b"]])]
-        if los.size and rwy.spacing == "time":
+        if los.size and time_based:
             # (two flights both on the final are as close as the time-based interval puts them: the
             # calm-air time of the distance minimum, by definition; moving the later back would
             # give back what time-based spacing gains in a headwind)

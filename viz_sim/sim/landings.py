@@ -153,8 +153,9 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     (:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`, :func:`category_profiles`), the
     speeds as they vary along the final, not one per category. ``schedule``: (grid, time to go (n,
     grid)), each landing's modelled profile (:mod:`viz_sim.performance.approach_speeds`, in landing
-    order, the grid reaching the common path plus the largest minimum): then also the pair times on
-    each category's mean of them, the prediction from the approach's speed law alone. None without a
+    order, the grid reaching the common path plus the largest minimum; and on a runway spaced by
+    time their GS / TAS (n, grid), the minima scaled by it): then also the pair times on each
+    category's mean of them, the prediction from the approach's speed law alone. None without a
     saturated period or a speed."""
     from viz_sim.airport.capacity import (
         arrival_capacity,
@@ -197,10 +198,14 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
                    profile_landings_per_hour=landings_per_hour(expected_interarrival_s(tp, share)),
                    profile_sequence_landings_per_hour=over_sequence(tp))
     if schedule is not None:
-        grid, model = schedule
+        grid, model = schedule[:2]
         model = np.asarray(model, dtype=float)[first:last + 1]
         prof = np.stack([model[idx == c].mean(axis=0) for c in present])
-        ts = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
+        ratio = None  # (a runway spaced by time: each category's mean GS / TAS along the final)
+        if len(schedule) > 2:
+            r = np.asarray(schedule[2], dtype=float)[first:last + 1]
+            ratio = np.stack([r[idx == c].mean(axis=0) for c in present])
+        ts = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot, ratio=ratio)
         out.update(schedule_pair_times_s=ts,
                    schedule_landings_per_hour=landings_per_hour(expected_interarrival_s(ts, share)))
     return out
