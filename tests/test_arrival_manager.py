@@ -193,6 +193,19 @@ def test_capacity_as_flown_is_the_closed_form_of_the_runs_mix():
     model = grid[None, :] / speed[:, None]
     got = landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 1, 5, schedule=(grid, model))
     assert got["schedule_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-6)
+    # a runway spaced by time in a headwind: the speeds above are ground speeds, the airspeeds 30 kt
+    # more; every minimum scaled by the follower's GS / TAS (S' = S r_j), in all three figures
+    r = {c: v[c] / (v[c] + 30 * kt) for c in v}
+    ratio = np.where(np.isfinite(to_go), np.array([r[c] for c in cats])[None, :], np.nan)
+    t_bb, t_db, t_dd = (3 * nm * r["B"] / v["B"],) * 2 + (3 * nm * r["D"] / v["D"],)
+    t_bd = (g + 4 * nm * r["D"]) / v["D"] - g / v["B"]
+    e = 0.16 * t_bb + 0.24 * t_bd + 0.24 * t_db + 0.36 * t_dd
+    got = landings.capacity_as_flown(cats, names, sep, rot, final, 3 * nm, g, 1, 5,
+                                     profiles=(t, to_go, crossed, ratio),
+                                     schedule=(grid, model, np.array([np.full(grid.size, r[c]) for c in cats])))
+    assert got["landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-6)
+    assert got["profile_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-4)
+    assert got["schedule_landings_per_hour"] == pytest.approx(3600.0 / e, rel=1e-6)
 
 
 @pytest.fixture(scope="module")

@@ -93,7 +93,9 @@ def final_observer(sim, plan):
         return None
     from viz_sim.sim.arrival_manager import FinalObserver
 
-    return FinalObserver(sim, list(sim.scenario.runways).index(plan.runway))
+    # (a runway spaced by time: also GS / TAS on the final, the scale of its minima)
+    return FinalObserver(sim, list(sim.scenario.runways).index(plan.runway),
+                         ratio=sim.scenario.runways[plan.runway].spacing == "time")
 
 
 def arrivals_summary(sim, plan, obs) -> dict:
@@ -118,7 +120,8 @@ def arrivals_summary(sim, plan, obs) -> dict:
     def sec(x):
         return None if not np.isfinite(x) else round(float(x), 1)
 
-    capacity = _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last)
+    capacity = _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last,
+                                  None if obs.ratio is None else obs.ratios())
     below = int(np.sum(spacing[1:] < plan.required_m[1:] - 1.0))
     # (by time: the intervals between landings shorter than the planned required intervals, which on
     # a runway spaced by time are the distance minima's calm-air times)
@@ -144,7 +147,7 @@ def arrivals_summary(sim, plan, obs) -> dict:
     }
 
 
-def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict | None:
+def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last, ratio=None) -> dict | None:
     """``summary.json``'s ``arrivals.capacity``: the analytic capacity of the run's saturated period
     (:func:`viz_sim.sim.landings.capacity_as_flown`), its common path the median distance at which the
     managed flights joined the final; aviation units."""
@@ -167,7 +170,8 @@ def _capacity_as_flown(sim, plan, t, to_go, crossed, order, first, last) -> dict
     gamma = float(np.median(entry))
     got = landings.capacity_as_flown(list(plan.category), names, sep, rot,
                                      landings.final_time_s(t, to_go, crossed, sep_ref)[order], sep_ref,
-                                     gamma, first, last, profiles=(t, to_go[:, order], crossed[order]),
+                                     gamma, first, last, profiles=(t, to_go[:, order], crossed[order], *(
+                                         () if ratio is None else (ratio[:, order],))),
                                      schedule=None if last <= first else
                                      _schedule_profiles(sim, plan.runway, order, gamma + float(sep.max())))
     if got is None:

@@ -139,6 +139,25 @@ def category_profiles(t, to_go, crossed, cats, present, reach_m: float) -> tuple
     return grid, out
 
 
+def category_ratio(to_go, ratio, cats, present, grid) -> np.ndarray:
+    """Each category's mean GS / TAS (len(present), grid) at the distances to go ``grid``, from the
+    flights' flown ``ratio`` and ``to_go`` (steps, flights; NaN off the final); beyond where a
+    flight was on the final, its nearest value there; 1 for a category never seen on it."""
+    out = np.ones((len(present), np.size(grid)))
+    for r, c in enumerate(present):
+        rows = []
+        for k in np.flatnonzero(np.asarray(cats) == c):
+            ok = np.isfinite(to_go[:, k]) & np.isfinite(ratio[:, k])
+            if ok.sum() < 2:
+                continue
+            x, q = to_go[ok, k], ratio[ok, k]
+            order = np.argsort(x)
+            rows.append(np.interp(grid, x[order], q[order]))
+        if rows:
+            out[r] = np.mean(rows, axis=0)
+    return out
+
+
 def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m: float, common_path_m: float,
                       first: int, last: int, profiles=None, schedule=None) -> dict | None:
     """The analytic capacity (:mod:`viz_sim.airport.capacity`, Eq. 1-5) of the run's own saturated
@@ -148,8 +167,11 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     closing case at the radar minimum, as flown. ``names``: the table's categories, ``separation_m``
     and ``rot_s`` its matrix and occupancy times; ``categories``: per landing its name. Also the same
     pair times over the sequence as flown (the mean T of its consecutive pairs, not sum p_i p_j T_ij:
-    a sequence of 60 is not a random one). ``profiles``: (t, to_go, crossed), the observer's, in
-    landing order: then also the pair times on each category's time-to-go profile as flown
+    a sequence of 60 is not a random one). ``profiles``: (t, to_go, crossed[, ratio]), the
+    observer's, in landing order (``ratio``: GS / TAS on the final, a runway spaced by time: every
+    figure's minima then scaled by each category's flown ratio, at the threshold's last
+    ``sep_ref_m`` for the constant speeds, along the final for the profiles): then also the pair
+    times on each category's time-to-go profile as flown
     (:func:`viz_sim.airport.capacity.pair_times_on_profiles_s`, :func:`category_profiles`), the
     speeds as they vary along the final, not one per category. ``schedule``: (grid, time to go (n,
     grid)), each landing's modelled profile (:mod:`viz_sim.performance.approach_speeds`, in landing
@@ -179,7 +201,13 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
     share = np.array([np.count_nonzero(idx == c) for c in present], dtype=float) / idx.size
     sep = np.asarray(separation_m, dtype=float)[np.ix_(present, present)]
     rot = np.asarray(rot_s, dtype=float)[present]
-    cap = arrival_capacity(sep, speeds, share, common_path_m, rot)
+    sl = slice(first, last + 1)
+    ratio = None if profiles is None or len(profiles) < 4 else np.asarray(profiles[3], dtype=float)[:, sl]
+    r_end = None
+    if ratio is not None:  # (the ratio over each category's last sep_ref_m)
+        near = np.linspace(0.0, sep_ref_m, 16)
+        r_end = category_ratio(np.asarray(profiles[1])[:, sl], ratio, idx, present, near).mean(axis=1)
+    cap = arrival_capacity(sep, speeds, share, common_path_m, rot, ratio=r_end)
     where = np.searchsorted(present, idx)  # (each landing's row in the pair times)
 
     def over_sequence(pair_times):  # (landings per hour over the period's consecutive pairs)
@@ -189,11 +217,11 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
            "pair_times_s": cap.pair_times_s, "landings_per_hour": cap.landings_per_hour,
            "sequence_landings_per_hour": over_sequence(cap.pair_times_s)}
     if profiles is not None:
-        t, to_go, crossed = profiles
-        sl = slice(first, last + 1)
+        t, to_go, crossed = profiles[:3]
         grid, prof = category_profiles(t, to_go[:, sl], np.asarray(crossed)[sl], idx, present,
                                        common_path_m + float(sep.max()))
-        tp = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot)
+        r_prof = None if ratio is None else category_ratio(to_go[:, sl], ratio, idx, present, grid)
+        tp = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot, ratio=r_prof)
         out.update(profile_pair_times_s=tp,
                    profile_landings_per_hour=landings_per_hour(expected_interarrival_s(tp, share)),
                    profile_sequence_landings_per_hour=over_sequence(tp))
