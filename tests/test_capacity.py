@@ -238,6 +238,8 @@ def test_capacity_in_a_headwind_by_distance_and_by_time(capsys, profile):
     (["--mix", "D:1", "--speeds-kt", "D=fast"], "--speeds-kt: the value of D is 'fast', not a number"),
     (["--mix", "D:1", "--rot-s", "D=-3"], "--rot-s: the value of D is -3, not a number > 0"),
     (["--mix", "D:1", "--wake", "recat"], "--wake: expected recat_eu, icao or a matrix FILE.csv"),
+    (["--mix", "D:1", "--speeds-kt", "D=140", "--headwind-kt", "150"], "--headwind-kt: a headwind of 150 kt stops"),
+    (["--mix", "D:1", "--headwind-kt", "nan"], "--headwind-kt: expected a headwind in kt, got nan"),
 ])
 def test_capacity_errors_are_one_line_exit_2(capsys, args, message):
     code, out, err = run(capsys, "capacity", *args)
