@@ -269,6 +269,23 @@ def test_managed_flights_join_the_glide_path_from_below_and_land_stable(managed_
     assert joined == 20
 
 
+def test_time_based_spacing_in_a_headwind_keeps_the_wake_minima_as_times(tmp_path):
+    """arrivals.yaml managed on a runway spaced by time in a 35 kt headwind: the wake check
+    (separation/wake.py: a follower's time behind its leader at its ground speed against the
+    minimum's time at its airspeed) finds no infringement, and every flight lands; the landings come
+    closer in distance than in calm air (the minima held as S GS/TAS), not in time."""
+    text = (SCENARIOS / "arrivals.yaml").read_text().replace(
+        "    glide_deg: 3\n", "    glide_deg: 3\n    spacing: time\n", 1).replace(
+        "duration_s: 2400", "duration_s: 3000", 1)  # (the last slot in the wind: 2,435 s)
+    path = tmp_path / "tbs.yaml"
+    path.write_text(text + "\narrivals: {runway: 27L}\nwind: {direction_deg: 270, speed_kt: 35}\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-record", "--no-png"]) == 0
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["wake_infringements"] == 0
+    assert s["arrivals"]["landed"] == 20
+    assert s["arrivals"]["interval_below_required_at_threshold"] == 0
+
+
 def test_the_speed_schedules_capacity_is_what_the_flown_finals_give(managed_runs):
     """summary.json's analytic capacity on the approach's speed law alone (each flight's type down
     the glide path at its descent schedule, performance/approach_speeds.py) against the same model

@@ -252,10 +252,10 @@ class Crossings:
 
 
 def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, runway: str,
-           separation: bool = False, decl=None, observers=()):
+           separation: bool = False, decl=None, observers=(), ratio: bool = False):
     """Fly ``flights`` alone (no separation check, unless ``separation``: then ``sim.events`` holds
     its events) for ``duration_s``: the simulation, their threshold crossings, final profiles (the
-    step times, the distances to go and GS / TAS on the final) and events.
+    step times, the distances to go and, with ``ratio``, GS / TAS on the final: else None) and events.
     ``decl``: the declination grid to fly on (None: the trial's own); ``observers``: callables of
     the simulation, each giving one more observer of the run."""
     from viz_sim.sim.build import build
@@ -263,12 +263,12 @@ def _trial(scn: Scenario, bada, flights: list[Flight], duration_s: float, *, run
 
     trial = dataclasses.replace(scn, flights=tuple(flights), duration_s=duration_s)
     sim = build(trial, bada, decl=decl)
-    obs = FinalObserver(sim, list(scn.runways).index(runway), ratio=True)
+    obs = FinalObserver(sim, list(scn.runways).index(runway), ratio=ratio)
     # (ended once all have landed: the rest of the scenario's time would change nothing)
     res = run(sim, observers=[obs, *(make(sim) for make in observers)], separation=separation, predict=False,
               until=lambda st: bool(np.all(st.phase == LANDED)))
     t, to_go = obs.profiles()
-    return sim, obs.crossings(), t, to_go, obs.ratios(), res.events
+    return sim, obs.crossings(), t, to_go, obs.ratios() if ratio else None, res.events
 
 
 class JoinHeights:
@@ -793,7 +793,8 @@ def _no_delay() -> dict:
 def _fly_ladder(trial, spec, fly, demand, duration_s):
     """Every flight's plans for the candidate delays ``demand`` (n, K) flown together in one trial
     (independent: no separation check): their landings (n, K), NaN where one did not land, the
-    trial's step times and the final's distance to go and GS / TAS (steps, n, K)."""
+    trial's step times and the final's distance to go and GS / TAS (steps, n, K; None: not flown
+    with ``ratio``)."""
     n, k_cand = demand.shape
     flights = []
     for k, fl in enumerate(fly):
@@ -802,7 +803,8 @@ def _fly_ladder(trial, spec, fly, demand, duration_s):
             f = _planned_flight(fl, _split(d, fl, spec), spec)[0] if d > MIN_DELAY_S else fl.flight
             flights.append(dataclasses.replace(f, callsign=f"{f.callsign}#{j}"))
     _sim, landed, t, x, r, _e = trial(flights, duration_s)
-    return landed.reshape(n, k_cand), t, x.reshape(t.size, n, k_cand), r.reshape(t.size, n, k_cand)
+    return (landed.reshape(n, k_cand), t, x.reshape(t.size, n, k_cand),
+            None if r is None else r.reshape(t.size, n, k_cand))
 
 
 def _demand_for(target: float, demand: np.ndarray, landed: np.ndarray) -> float:
@@ -865,7 +867,7 @@ def _plan_slots(trial, spec, fly, eta, order, required, progress, flown_interval
             near[k] = int(np.argmin(np.where(np.isfinite(landed[k]), np.abs(landed[k] - slot[k]), np.inf)))
             if prev is not None and flown_interval is not None:  # (as in the choosing round, below)
                 need = flown_interval(prev, k, t, x[:, prev, near[prev]], x[:, k, near[k]], landed[prev, near[prev]],
-                                      landed[k, near[k]], rr[:, k, near[k]])
+                                      landed[k, near[k]], None if rr is None else rr[:, k, near[k]])
                 slot[k] = max(eta[k], slot[prev] + need)
             if slot[k] - eta[k] > MIN_DELAY_S:
                 centre[k] = max(_demand_for(slot[k] + AIM_LATE_S, demand[k], landed[k]), 0.0)
@@ -931,7 +933,7 @@ def _choose(order, eta, required, demand, landed, t, prof, flown_interval) -> di
             # the interval is the two chosen plans' own, on their flown profiles, shorter or longer)
             for it in range(CHOOSE_INTERVAL_ITERATIONS):
                 need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j],
-                                      rr[:, k, j])
+                                      None if rr is None else rr[:, k, j])
                 used[k] = need
                 if got[prev] + need <= slot[k] and (it > 0 or got[prev] + need >= slot[k] - AIM_LATE_S):
                     break
@@ -939,7 +941,7 @@ def _choose(order, eta, required, demand, landed, t, prof, flown_interval) -> di
                 j = first_not_early(k, slot[k])
             else:  # (the last candidate's own interval, where the iterations still moved it)
                 need = flown_interval(prev, k, t, x[:, prev, pick[prev]], x[:, k, j], got[prev], landed[k, j],
-                                      rr[:, k, j])
+                                      None if rr is None else rr[:, k, j])
                 used[k] = need
                 slot[k] = max(slot[k], eta[k], got[prev] + need)
         pick[k], chosen[k], got[k] = j, demand[k, j], landed[k, j]
@@ -963,8 +965,11 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
         raise VizSimError(f"no flight with a route and an approach to {spec.runway} to manage", file=scn.file,
                           line=spec.line, field="arrivals.runway")
     base = [_cleared_at_route_end(scn.flights[i], spec.runway) for i in managed]
-    # (every trial on the scenario's own declination grid: the run's, and built once, not per trial)
-    trial = functools.partial(_trial, scn, bada, runway=spec.runway, decl=declination_grid(scn))
+    time_based = rwy.spacing == "time"
+    # (every trial on the scenario's own declination grid: the run's, and built once, not per trial;
+    # GS / TAS on the final kept where the minima are times)
+    trial = functools.partial(_trial, scn, bada, runway=spec.runway, decl=declination_grid(scn), ratio=time_based)
+
     def estimate(flights):
         joins = JoinHeights()
         got = trial(flights, scn.duration_s + TRIAL_FIRST_S, observers=[joins.bind])
@@ -994,7 +999,6 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
             base[k] = dataclasses.replace(f, commands=_with(f.commands, base_vv[k]))
     if any(c is not None for c in base_vv):
         (sim, eta, t, x, ratio, _e), _h = estimate(base)
-    time_based = rwy.spacing == "time"
     # wake categories (the build's, per aircraft) and minima, leader x follower, in the scheme's order
     mrs_far = rwy.mrs_m if rwy.mrs_m is not None else units.nm_to_m(radar_minimum_nm())
     mrs_near = units.nm_to_m(radar_minimum_nm(reduced=True)) if rwy.reduced_mrs else mrs_far
@@ -1020,7 +1024,7 @@ def manage_arrivals(scn: Scenario, bada, spec: ArrivalsSpec | None = None,
                                    ratio_follow=rb if time_based else None) + spec.buffer_s
 
     def required(a, b):
-        return flown_interval(a, b, t, x[:, a], x[:, b], eta[a], eta[b], ratio[:, b])
+        return flown_interval(a, b, t, x[:, a], x[:, b], eta[a], eta[b], None if ratio is None else ratio[:, b])
 
     # what each flight's delay can be absorbed with
     su = sim.setup
