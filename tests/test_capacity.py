@@ -224,9 +224,11 @@ def test_capacity_in_a_headwind_by_distance_and_by_time(capsys, profile):
         want = np.maximum(want, rot[:, None])
         np.testing.assert_allclose(got[spacing]["pair_times_s"], want, atol=0.1)
         assert got[spacing]["headwind_kt"] == 30.0 and got[spacing]["spacing"] == spacing
-    # (time-based: the closing cases at the calm air's time; the whole below distance, above calm)
+    # (time-based: the closing case, D leading B, at the calm air's time, 3 NM at 150 kt = 72 s above
+    # D's 48 s occupancy; the whole below distance, above calm)
     t_calm, t_time = np.array(calm["pair_times_s"]), np.array(got["time"]["pair_times_s"])
-    assert t_time[1, 0] == pytest.approx(t_calm[1, 0], abs=0.1) or t_time[1, 0] == pytest.approx(rot[1], abs=0.1)
+    assert cats == ["B", "D"] and t_calm[1, 0] > rot[1] + 10.0
+    assert t_time[1, 0] == pytest.approx(t_calm[1, 0], abs=0.1)
     assert calm["landings_per_hour"] > got["time"]["landings_per_hour"] > got["distance"]["landings_per_hour"]
 
 

@@ -4,7 +4,6 @@ never another job."""
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 from pathlib import Path
@@ -194,14 +193,13 @@ def _schedule_profiles(sim, runway: str, order, reach_m: float) -> tuple:
     the scenario's ``wind`` block's headwind along the final (a weather file's: not modelled, calm);
     on a runway spaced by time also each one's GS / TAS there: (grid, time to go[, ratio])."""
     from viz_sim.performance.approach_speeds import path_time_to_go_s, profile_grid_m
-    from viz_sim.sim.guidance import glide_path_height
+    from viz_sim.sim.guidance import along_track_wind, glide_path_height
 
     scn, su = sim.scenario, sim.setup
     rwy = scn.runways[runway]
-    headwind = 0.0
-    if scn.wind is not None:  # (from the runway's course: a headwind)
-        course = float(np.asarray(su.rwy_course_true)[list(scn.runways).index(runway)])
-        headwind = scn.wind.speed_ms * math.cos(scn.wind.direction_true_rad - course)
+    course = float(np.asarray(su.rwy_course_true)[list(scn.runways).index(runway)])
+    # (the build's uniform wind, 0 without a wind block; against the runway's course: a headwind)
+    headwind = -float(along_track_wind(sim.config.wind_n, sim.config.wind_e, course))
     grid = profile_grid_m(reach_m)
     rows = np.asarray(order)
     got = path_time_to_go_s(su.coef.take(rows), sim.config.glob, np.asarray(su.mass)[rows], grid,

@@ -22,8 +22,9 @@ Absorbing the delay ``slot - ETA``, in this order:
    (V_min,CR + 10 kt, BADA 3.5-1: slower would take approach flaps), the flight cleared for the
    approach as its route ends (the approach's own speed law then takes over). A slower idle
    descent is a shallower one (BADA's Eq. 2-5 nearer the least drag), so a plan whose descent at
-   its speed would not reach the cleared altitude before the route's end is given the rate that
-   does (a Vv command, Eq. 11-12; :func:`_descent_rate`): it joins the glide path from below;
+   its speed would leave it more than HIGH_JOIN_M above its cleared altitude at the route's end is
+   given the rate that reaches that altitude before it (a Vv command, Eq. 11-12;
+   :func:`_descent_rate`), as is an estimate that joins that high flown alone;
 2. **path stretching by a dog-leg**: the leg from the entry point P to the merge point M (its
    route's first fix) is flown P -> S1 -> S2 -> R -> M, S1 and S2 a quarter and half of the way
    along it, both x off the line on the side toward the runway threshold (a controller's vectors
@@ -100,12 +101,14 @@ REPAIRS, REPAIR_STEP_S = 3, 5.0
 #: a repaired pair still losing separation is moved again only if the repair took it this much further apart (m)
 REPAIR_GAIN_M = 50.0
 #: a plan's descent is to reach its cleared altitude this far before its route's end (m), where it is
-#: cleared for the approach and joins the glide path from below; the steepest rate a controller asks
-#: for to get it there (m/s: 3,000 ft/min, at 190-250 kt a clean airliner's descent with speedbrakes)
+#: cleared for the approach and joins the glide path from below; the steepest rate asked for (m/s:
+#: 3,000 ft/min, a bound, not a statistic: WRAP's descents below the constant-CAS segment, the
+#: arrivals' altitudes, are 1,150-1,240 ft/min typical and 1,490-1,580 at their fastest for
+#: arrivals.yaml's types, where its managed plans ask for 1,265-2,488)
 LEVEL_BEFORE_END_M, DESCENT_VV_MAX_MS = 3.0 * units.NM, 3000.0 * units.FPM
 #: ... asked for only where BADA's descent would leave the flight more than this above its cleared
 #: altitude at the route's end (m; half the 1,000 ft a join is allowed above it, the prediction's
-#: margin: arrivals.yaml's plans come within 100-300 ft of it)
+#: margin: at a threshold of 1,000 ft, arrivals.yaml's ARR01 joined 1,128 ft above it)
 HIGH_JOIN_M = 500.0 * units.FT
 
 

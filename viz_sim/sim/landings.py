@@ -229,11 +229,11 @@ def capacity_as_flown(categories, names, separation_m, rot_s, final_s, sep_ref_m
         grid, model = schedule[:2]
         model = np.asarray(model, dtype=float)[first:last + 1]
         prof = np.stack([model[idx == c].mean(axis=0) for c in present])
-        ratio = None  # (a runway spaced by time: each category's mean GS / TAS along the final)
+        r_sched = None  # (a runway spaced by time: each category's mean GS / TAS along the final)
         if len(schedule) > 2:
             r = np.asarray(schedule[2], dtype=float)[first:last + 1]
-            ratio = np.stack([r[idx == c].mean(axis=0) for c in present])
-        ts = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot, ratio=ratio)
+            r_sched = np.stack([r[idx == c].mean(axis=0) for c in present])
+        ts = pair_times_on_profiles_s(sep, prof, grid, common_path_m, rot, ratio=r_sched)
         out.update(schedule_pair_times_s=ts,
                    schedule_landings_per_hour=landings_per_hour(expected_interarrival_s(ts, share)))
     return out
