@@ -146,6 +146,46 @@ def test_predicted_match_brute_force(seed, backend):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
+def test_predicted_finds_pairs_that_meet_at_the_end_of_the_look_ahead(backend):
+    """The probe hashes the middles of the paths (cells of h + v_max T, not h + 2 v_max T): pairs set
+    up to come within the minima only in the last seconds of the look-ahead, closing head-on at up to
+    twice the fleet's top speed and, vertically, climbing into descending traffic, are all found, and
+    no more than the brute force finds."""
+    rng = np.random.default_rng(11)
+    T, n = 120.0, 300
+    lat0, lon0 = np.radians(48.0), np.radians(2.0)
+    up0 = np.array([np.cos(lat0) * np.cos(lon0), np.cos(lat0) * np.sin(lon0), np.sin(lat0)])
+    east0 = np.array([-np.sin(lon0), np.cos(lon0), 0.0])
+    north0 = np.cross(up0, east0)
+    pos, vel, alt, vv = np.zeros((3, 2 * n)), np.zeros((3, 2 * n)), np.zeros(2 * n), np.zeros(2 * n)
+    for k in range(n):
+        brg = rng.uniform(0, 2 * np.pi)
+        u = np.sin(brg) * east0 + np.cos(brg) * north0
+        # (every other pair at the fleet's top speeds, where the middles are farthest apart)
+        s1, s2 = (250.0, 250.0) if k % 2 else rng.uniform(120.0, 250.0, 2)
+        vv1, vv2 = (15.0, -15.0) if k % 2 else (rng.uniform(5.0, 15.0), -rng.uniform(5.0, 15.0))
+        # apart by what they close in T (plus the minimum), within +-1 %: half meet just before T
+        d = (H_SEP + (s1 + s2) * T) * rng.uniform(0.99, 1.01)
+        a = R_EARTH * up0 + rng.uniform(-50e3, 50e3) * east0
+        pos[:, 2 * k], pos[:, 2 * k + 1] = a, a + d * u
+        vel[:, 2 * k], vel[:, 2 * k + 1] = s1 * u, -s2 * u
+        # and vertically: the climber below the descender by what they close by then (up to 3,600 m)
+        dz = (vv1 - vv2) * (d - H_SEP) / (s1 + s2) * rng.uniform(0.99, 1.01)
+        alt[2 * k], alt[2 * k + 1] = 3000.0, 3000.0 + dz
+        vv[2 * k], vv[2 * k + 1] = vv1, vv2
+    rep = np.repeat(np.arange(n), 2)
+    active = np.ones(2 * n, bool)
+    got = _as_dict(sep.predicted(*pos, *vel, alt, vv, rep, active, H_SEP, V_SEP, T, backend=backend))
+    ref = _brute_predicted(pos, vel, alt, vv, rep, active, H_SEP, V_SEP, T)
+    assert 0.3 * n < len(ref) < 0.7 * n  # about half the pairs meet inside the look-ahead
+    assert set(got) == set(ref)
+    late = [t for t, _dh, _dv in ref.values() if t > 0.97 * T]
+    assert len(late) > 0.1 * n  # and many of them only in its last seconds
+    for k, (t, dh, dv) in ref.items():
+        np.testing.assert_allclose(got[k], (t, dh, dv), rtol=1e-9, atol=1e-6)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_predicted_with_los_is_union(backend):
     """exclude_los=False adds exactly the current losses to the predicted conflicts."""
     pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(400, n_rep=2, region_m=60 * NM, seed=7)

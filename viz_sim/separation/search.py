@@ -23,7 +23,8 @@ both to a brute-force search).
 
 * :func:`losses` -- pairs currently closer than both minima (cell size = ``h_sep_m``).
 * :func:`predicted` -- pairs whose straight-line extrapolation violates both minima simultaneously
-  within ``[0, lookahead_s]`` (cell size = ``h_sep_m + 2 v_max lookahead_s``).
+  within ``[0, lookahead_s]`` (hashed by the middles of the paths, cell size =
+  ``h_sep_m + v_max lookahead_s``).
 * :class:`EventTracker` -- turns each step's pairs into events (start, end, minimum distances).
 
 Run ``python -m viz_sim.separation.search`` for a timing benchmark.
@@ -684,7 +685,8 @@ def predicted(
     vv : (N,) float array, vertical rate (m/s, positive up).
     lookahead_s : look-ahead horizon (s), >= 0.
     v_max : the fleet's maximum ground speed (m/s), which sets the hash cell size
-        ``h_sep_m + 2 v_max lookahead_s``. None -> the maximum over the active aircraft. If an active
+        ``h_sep_m + v_max lookahead_s`` (of the paths' middles, see :func:`_probe`). None -> the
+        maximum over the active aircraft. If an active
         aircraft is faster than ``v_max``, its speed is used instead, so no conflict is ever missed.
     exclude_los : if True (default), pairs in loss of separation now (exactly the pairs
         :func:`losses` returns) are left out.
@@ -734,14 +736,40 @@ def _speed_bounds(vx, vy, vz, vv, active):
     return n, np.sqrt(vmax2), vvmax
 
 
+@njit(cache=True)
+def _midpoints(x, y, z, vx, vy, vz, alt, vv, half):
+    """Each aircraft's straight-line path over the look-ahead by its middle: ``p + vel half``,
+    ``alt + vv half`` (``half`` = T / 2)."""
+    n = x.shape[0]
+    mx, my, mz, ma = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        mx[k] = x[k] + vx[k] * half
+        my[k] = y[k] + vy[k] * half
+        mz[k] = z[k] + vz[k] * half
+        ma[k] = alt[k] + vv[k] * half
+    return mx, my, mz, ma
+
+
 def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
-    """Predicted conflicts among ``active``: unsorted original indices and (t, d_h^2, d_v)."""
+    """Predicted conflicts among ``active``: unsorted original indices and (t, d_h^2, d_v).
+
+    The aircraft are hashed by the middles of their paths over the look-ahead, not by where they are
+    now: a pair within ``h`` of each other at some t in [0, T] has middles within
+    ``h + |dv| T/2 <= h + vmax T`` (``m_b - m_a = dp + dv t + dv (T/2 - t)``, and ``|T/2 - t| <= T/2``),
+    and the same holds for the altitudes with ``v + vvmax T``. So the cells are about half as wide and
+    half as tall as a hash of the present positions needs (``h + 2 vmax T``, ``v + 2 vvmax T``), and
+    hold about a sixth of its candidate pairs; the pair test itself reads the present positions, so
+    the conflicts found are the same."""
     h = float(h_sep_m) - TOL_M
     v = float(v_sep_m) - TOL_M
-    cell = float(h_sep_m) + 2.0 * vmax * T
-    # a pair can conflict only if its altitudes now differ by less than v + 2 vvmax T
-    v_reach = float(v_sep_m) + 2.0 * vvmax * T
-    hx, hy, hz = _frame_for(fast)(x, y, z, alt, active, cell / v_reach)
+    half = 0.5 * T
+    cell = float(h_sep_m) + vmax * T
+    v_reach = float(v_sep_m) + vvmax * T
+    if fast:
+        mx, my, mz, malt = _midpoints(x, y, z, *vel, alt, vv, half)
+    else:
+        mx, my, mz, malt = (c + d * half for c, d in ((x, vel[0]), (y, vel[1]), (z, vel[2]), (alt, vv)))
+    hx, hy, hz = _frame_for(fast)(mx, my, mz, malt, active, cell / v_reach)
     idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
     if idx.size < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
@@ -901,6 +929,9 @@ class EventTracker:
         if t < self._last_t[kind]:
             raise ValueError(f"time went backwards for {kind!r}: {t} < {self._last_t[kind]}")
         self._last_t[kind] = t
+        o = self._open[kind]
+        if len(i) == 0 and o["key"].size == 0:  # (most steps: no pair now, none open; nothing changes)
+            return
         i = np.asarray(i, dtype=np.int64)
         j = np.asarray(j, dtype=np.int64)
         if ids is not None:
@@ -912,7 +943,6 @@ class EventTracker:
         b = np.maximum(i, j)
         if a.size and (a.min() < 0 or b.max() >= 1 << _ID_BITS):
             raise ValueError(f"aircraft ids must lie in [0, 2**{_ID_BITS})")
-        o = self._open[kind]
         cols = _track(t, (a << _ID_BITS) | b, d_h, d_v, o["key"], o["start"], o["min_h"],
                       o["min_v"], o["t_min"])
         gone = cols[6]

@@ -258,6 +258,9 @@ class WakeCheck:
     def pairs(self, state, x, y, z, h, active, rep, ids):
         """The infringing pairs of ``state`` as indices (leader, follower, d_h, d_v, required)."""
         on_final = np.asarray(active, bool) & (state.phase == self.approach)
+        if np.count_nonzero(on_final) < 2:  # (no pair on any final: most steps before the first arrivals)
+            none_i, none_f = np.empty(0, np.int64), np.empty(0)
+            return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
         ratio = None
         if self.time_based.any():
             rwy = np.asarray(state.rwy)

@@ -4,11 +4,31 @@ and of the comparisons), SI units; and the stabilised-approach gate (:class:`App
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from viz_sim import units
 from viz_sim.performance.fuel import co2_kg
+from viz_sim.physics.jit import jit
 from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, LANDED, PHASE_NAMES
+
+
+@jit
+def _tally_s(t, dt, rec, leave_t, t_cruise, t_landed, flown, time_flown):
+    """One state's tally (:meth:`FlightTally.__call__`) from its records ``rec``, in place: one pass
+    over the records instead of a dozen numpy passes over strided fields (a Monte Carlo chunk's few
+    thousand aircraft paid those every step: 27 us of a chunk's 740 us per step)."""
+    for k in range(rec.shape[0]):
+        phase, spawned = rec[k].phase, rec[k].spawned
+        if spawned and phase == CRUISE and math.isnan(t_cruise[k]):
+            t_cruise[k] = t
+        # (frozen at its leave_s is no landing: end_state "left")
+        if phase == LANDED and math.isnan(t_landed[k]) and t < leave_t[k]:
+            t_landed[k] = t
+        if spawned and phase != LANDED:
+            flown[k] += rec[k].gs * dt
+            time_flown[k] += dt
 
 
 class FlightTally:
@@ -19,7 +39,7 @@ class FlightTally:
         n = len(sim.setup)
         self.dt = float(sim.config.dt)
         self.spawn_t = np.asarray(sim.setup.spawn_t, dtype=float)
-        self.leave_t = np.asarray(sim.setup.leave_t, dtype=float)
+        self.leave_t = np.ascontiguousarray(sim.setup.leave_t, dtype=float)
         self.started_climb = np.asarray(sim.state.phase) == CLIMB
         self.t_cruise = np.full(n, np.nan)
         self.t_landed = np.full(n, np.nan)
@@ -28,14 +48,8 @@ class FlightTally:
         self.last = sim.state
 
     def __call__(self, state, monitor=None) -> None:
-        cruise_now = state.spawned & (state.phase == CRUISE) & np.isnan(self.t_cruise)
-        self.t_cruise[cruise_now] = state.t
-        # (frozen at its leave_s is no landing: end_state "left")
-        landed_now = (state.phase == LANDED) & np.isnan(self.t_landed) & (state.t < self.leave_t)
-        self.t_landed[landed_now] = state.t
-        act = state.active
-        self.flown += np.where(act, state.gs, 0.0) * self.dt
-        self.time_flown += act * self.dt
+        _tally_s(float(state.t), self.dt, state.records(), self.leave_t, self.t_cruise, self.t_landed, self.flown,
+                 self.time_flown)
         self.last = state
 
     def records(self, sim) -> dict[str, np.ndarray]:
@@ -67,6 +81,18 @@ GATE_HEIGHT_M = 1000.0 * units.FT
 GATE_SINK_MS = 1000.0 * units.FPM
 
 
+@jit
+def _gate_s(rec, elev, max_sink):
+    """One state's gate (:meth:`ApproachGate.__call__`) from its records, in place: the greatest sink
+    rate of each aircraft on an approach below the gate (NaN until there, as numpy's fmax keeps it)."""
+    for k in range(rec.shape[0]):
+        r = rec[k].rwy
+        if rec[k].phase == APPROACH and rec[k].spawned and r >= 0 and rec[k].h - elev[r] < GATE_HEIGHT_M:
+            sink = -rec[k].vv
+            if math.isnan(max_sink[k]) or sink > max_sink[k]:
+                max_sink[k] = sink
+
+
 class ApproachGate:
     """A run observer: per aircraft the greatest sink rate (m/s, positive down) it flew on an
     approach below :data:`GATE_HEIGHT_M` above its runway's threshold (NaN: never there). An
@@ -74,18 +100,13 @@ class ApproachGate:
     around; the model's glide lands it, and this says so)."""
 
     def __init__(self, sim):
-        self.elev = np.asarray(sim.setup.rwy_elev, dtype=float)
+        self.elev = np.ascontiguousarray(sim.setup.rwy_elev, dtype=float)
         self.max_sink = np.full(len(sim.setup), np.nan)
 
     def __call__(self, state, monitor=None) -> None:
         if not self.elev.size:
             return
-        rwy = np.asarray(state.rwy)
-        on = np.flatnonzero((state.phase == APPROACH) & state.spawned & (rwy >= 0))
-        if not on.size:
-            return
-        on = on[np.asarray(state.h)[on] - self.elev[rwy[on]] < GATE_HEIGHT_M]
-        self.max_sink[on] = np.fmax(self.max_sink[on], -np.asarray(state.vv)[on])
+        _gate_s(state.records(), self.elev, self.max_sink)
 
     def unstable(self) -> np.ndarray:
         """Per aircraft: whether it sank faster than the gate's limit below it."""
