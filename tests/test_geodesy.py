@@ -179,3 +179,31 @@ def test_great_circle_offset_against_geographiclib():
                                              math.radians(end["lon2"]), math.radians(q["lat2"]),
                                              math.radians(q["lon2"]))
         assert cross == pytest.approx(off, rel=3e-3) and along == pytest.approx(s, rel=3e-3)
+
+
+def test_route_constants_give_each_leg_s_offsets_bit_for_bit():
+    """The route table's constants (the step reads them instead of computing them every step): per row
+    the bearing to the next row is bearing_distance_s's, and the leg from the row before, given by its
+    start's cosine and sine and initial bearing, offsets a point exactly as great_circle_offset_s of
+    the leg's two ends does; the initial bearing is geographiclib's on the sphere's scale (0.5 deg)."""
+    import math
+
+    from viz_sim.sim.guidance import route_constants
+    from viz_sim.sim.state import ROUTE_DTYPE
+
+    rng = np.random.default_rng(5)
+    n = 12
+    route = np.zeros(n, ROUTE_DTYPE).view(np.recarray)
+    route.lat = np.radians(rng.uniform(30.0, 60.0, n))
+    route.lon = np.radians(rng.uniform(-10.0, 20.0, n))
+    route_constants(route)
+    for k in range(1, n):
+        lat1, lon1, lat2, lon2 = route.lat[k - 1], route.lon[k - 1], route.lat[k], route.lon[k]
+        assert route.brg_next[k - 1] == geodesy.bearing_distance_s(lat1, lon1, lat2, lon2)[0]
+        azi = Geodesic.WGS84.Inverse(math.degrees(lat1), math.degrees(lon1), math.degrees(lat2),
+                                     math.degrees(lon2))["azi1"]
+        assert abs((math.degrees(route.leg_b12[k]) - azi + 180.0) % 360.0 - 180.0) < 0.5
+        for lat, lon in zip(rng.uniform(30.0, 60.0, 5), rng.uniform(-10.0, 20.0, 5), strict=True):
+            p = (math.radians(lat), math.radians(lon))
+            assert geodesy.great_circle_offset_b_s(lat1, lon1, route.leg_c1[k], route.leg_s1[k], route.leg_b12[k],
+                                                   *p) == geodesy.great_circle_offset_s(lat1, lon1, lat2, lon2, *p)

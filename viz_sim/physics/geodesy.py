@@ -145,6 +145,14 @@ def bearing_distance_s(lat, lon, lat_to, lon_to):
     return wrap_2pi_s(math.atan2(de, dn)), math.hypot(dn, de)
 
 
+@jit(inline="always")
+def initial_bearing_s(c1, s1, lon1, lat2, lon2):
+    """Initial great-circle bearing (rad, atan2's range) from the point of latitude sin ``s1``, cos
+    ``c1`` and longitude ``lon1`` (rad) to (lat2, lon2)."""
+    d_lon = lon2 - lon1
+    return math.atan2(math.sin(d_lon) * math.cos(lat2), c1 * math.sin(lat2) - s1 * math.cos(lat2) * math.cos(d_lon))
+
+
 @jit
 def great_circle_offset_s(lat1, lon1, lat2, lon2, lat, lon):
     """(cross-track, along-track) metres of (lat, lon) from the great circle from (lat1, lon1)
@@ -153,9 +161,16 @@ def great_circle_offset_s(lat1, lon1, lat2, lon2, lat, lon):
     the first point to (lat, lon), b12 to the second; a sphere of the mean radius (0.3 % of the
     offset from the ellipsoid's), where a tangent frame bends a 60 km line by tens of metres."""
     c1, s1 = math.cos(lat1), math.sin(lat1)
-    d_lon2, d_lon3 = lon2 - lon1, lon - lon1
-    b12 = math.atan2(math.sin(d_lon2) * math.cos(lat2), c1 * math.sin(lat2) - s1 * math.cos(lat2) * math.cos(d_lon2))
-    b13 = math.atan2(math.sin(d_lon3) * math.cos(lat), c1 * math.sin(lat) - s1 * math.cos(lat) * math.cos(d_lon3))
+    return great_circle_offset_b_s(lat1, lon1, c1, s1, initial_bearing_s(c1, s1, lon1, lat2, lon2), lat, lon)
+
+
+@jit(inline="always")
+def great_circle_offset_b_s(lat1, lon1, c1, s1, b12, lat, lon):
+    """:func:`great_circle_offset_s` of a great circle given by its first point (lat1, lon1; ``c1``,
+    ``s1`` the cosine and sine of lat1) and its initial bearing ``b12`` (:func:`initial_bearing_s`
+    to the second): what a route leg's constants give once for all its steps."""
+    d_lon3 = lon - lon1
+    b13 = initial_bearing_s(c1, s1, lon1, lat, lon)
     hav = math.sin(0.5 * (lat - lat1)) ** 2 + c1 * math.cos(lat) * math.sin(0.5 * d_lon3) ** 2
     d13 = 2.0 * math.asin(min(math.sqrt(hav), 1.0))
     return (math.asin(math.sin(d13) * math.sin(b13 - b12)) * EARTH_MEAN_RADIUS_M,

@@ -15,7 +15,15 @@ from viz_sim import units
 from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT
 from viz_sim.performance.schedule import descent_cas_s
 from viz_sim.physics.airspeed import mach_to_cas_s
-from viz_sim.physics.geodesy import TWO_PI, bearing_distance_s, great_circle_offset_s, local_offset_s, mod_s, wrap_pi_s
+from viz_sim.physics.geodesy import (
+    TWO_PI,
+    bearing_distance_s,
+    great_circle_offset_b_s,
+    initial_bearing_s,
+    local_offset_s,
+    mod_s,
+    wrap_pi_s,
+)
 from viz_sim.physics.jit import elementwise, jit
 from viz_sim.physics.lateral import turn_radius_s
 
@@ -54,23 +62,48 @@ def phase_after_clearance_s(phase, h, alt_cmd):
 
 
 @jit
-def leg_track_s(lat, lon, leg_lat, leg_lon, wp_lat, wp_lon, radius, direct, to_go):
-    """The desired true track on the leg from (leg_lat, leg_lon) to the waypoint ``to_go`` m away
-    (bearing ``direct``): the leg's course here less atan(xte / INTERCEPT_LENGTH_M) (at most
-    LEG_INTERCEPT_RAD) once the aircraft is LEG_ENGAGE_RADII ``radius`` along the leg; else
+def leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, direct, to_go):
+    """The desired true track on the leg from (leg_lat, leg_lon) to waypoint ``k`` of ``route``,
+    ``to_go`` m away (bearing ``direct``): the leg's course here less atan(xte / INTERCEPT_LENGTH_M)
+    (at most LEG_INTERCEPT_RAD) once the aircraft is LEG_ENGAGE_RADII ``radius`` along the leg; else
     ``direct``. No leg (NaN): ``direct``.
 
     The cross-track error xte (right of the leg positive) is the leg's great circle's
     (:func:`~viz_sim.physics.geodesy.great_circle_offset_s`); the leg's course here is the
-    bearing to the waypoint turned by atan(xte / to_go)."""
+    bearing to the waypoint turned by atan(xte / to_go). A leg from the waypoint before (as passing
+    it sets the leg) takes its great circle's constants from the route table (:func:`route_constants`)."""
     if math.isnan(leg_lat):
         return direct
-    xte, along = great_circle_offset_s(leg_lat, leg_lon, wp_lat, wp_lon, lat, lon)
+    wp_lat, wp_lon = route[k].lat, route[k].lon
+    if k > 0 and leg_lat == route[k - 1].lat and leg_lon == route[k - 1].lon:
+        c1, s1, b12 = route[k].leg_c1, route[k].leg_s1, route[k].leg_b12
+    else:
+        c1, s1 = math.cos(leg_lat), math.sin(leg_lat)
+        b12 = initial_bearing_s(c1, s1, leg_lon, wp_lat, wp_lon)
+    xte, along = great_circle_offset_b_s(leg_lat, leg_lon, c1, s1, b12, lat, lon)
     if along < LEG_ENGAGE_RADII * radius:
         return direct  # (still in the turn onto the leg)
     course = direct + math.atan(xte / max(to_go, 1.0))
     corr = min(max(math.atan(xte / INTERCEPT_LENGTH_M), -LEG_INTERCEPT_RAD), LEG_INTERCEPT_RAD)
     return mod_s(course - corr, TWO_PI)
+
+
+@jit
+def route_constants(route):
+    """Fill ``route``'s constants of the geometry (ROUTE_DTYPE, in place; returns it): per row k the
+    bearing to row k + 1 (:func:`~viz_sim.physics.geodesy.bearing_distance_s`, the last row's to
+    itself) and, of the great circle from row k - 1 to row k, the cosine and sine of its start's
+    latitude and its initial bearing. The same functions on the same numbers as each step computed
+    them, so a step that reads them flies bit for bit as one that computes them."""
+    n = route.size
+    for k in range(n):
+        k2 = min(k + 1, n - 1)
+        route[k].brg_next = bearing_distance_s(route[k].lat, route[k].lon, route[k2].lat, route[k2].lon)[0]
+        kp = max(k - 1, 0)
+        c1, s1 = math.cos(route[kp].lat), math.sin(route[kp].lat)
+        route[k].leg_c1, route[k].leg_s1 = c1, s1
+        route[k].leg_b12 = initial_bearing_s(c1, s1, route[kp].lon, route[k].lat, route[k].lon)
+    return route
 
 
 @jit
@@ -92,8 +125,7 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     k = min(wp_next, n_wp - 1)
     brg, dist = bearing_distance_s(lat, lon, route[k].lat, route[k].lon)
     has_next = k + 1 < wp_end
-    k2 = min(k + 1, n_wp - 1)
-    brg2 = bearing_distance_s(route[k].lat, route[k].lon, route[k2].lat, route[k2].lon)[0]
+    brg2 = route[k].brg_next  # (to waypoint k + 1: route_constants)
     turn = abs(wrap_pi_s(brg2 - brg)) if has_next else 0.0
     radius = turn_radius_s(gs, bank_nom)
     lead = radius * math.tan(0.5 * min(turn, MAX_ANTICIPATED_TURN_RAD))
@@ -103,7 +135,7 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     passed = dist <= max(lead, 0.5 * gs * dt + 1.0) or behind
     if passed:
         return (brg2 if has_next else track), wp_next + 1, True
-    return leg_track_s(lat, lon, leg_lat, leg_lon, route[k].lat, route[k].lon, radius, brg, dist), wp_next, False
+    return leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, brg, dist), wp_next, False
 
 
 @jit

@@ -207,8 +207,13 @@ AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t
                                                      "bank_nom_low", "roll_rate", "av_cmd", "acc_long", "dt_isa")],
                           align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
-ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64)],
-                       align=True)
+ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64),
+                        # constants of the geometry, each step's guidance of what it computed every step
+                        # (:func:`viz_sim.sim.guidance.route_constants`): the bearing to the next row, and
+                        # of the leg from the row before, the cosine and sine of its start's latitude and
+                        # its initial bearing
+                        ("brg_next", np.float64), ("leg_c1", np.float64), ("leg_s1", np.float64),
+                        ("leg_b12", np.float64)], align=True)
 #: a runway (rad, m; ``mode``: guidance.APPROACH_GLIDE_PATH or APPROACH_DIRECT)
 RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.float64),
                          ("course_true", np.float64), ("course_mag", np.float64), ("glide", np.float64),

@@ -85,6 +85,7 @@ from viz_sim.sim.guidance import (
     approach_vv_s,
     glide_path_height_s,
     phase_after_clearance_s,
+    route_constants,
     route_track_s,
     speed_target_s,
     wind_correction_s,
@@ -600,7 +601,7 @@ class Stepper:
         self.ac = aircraft_table(setup, cfg.dt_isa)
         self.co = setup.coef.table()
         self.gv = cfg.glob.table()
-        self.route = route_table(setup)
+        self.route = route_constants(route_table(setup))
         self.rwy = runway_table(setup)
         self.dec = cfg.declination.table()
         self.wx = weather_table(cfg)
