@@ -207,3 +207,22 @@ def test_route_constants_give_each_leg_s_offsets_bit_for_bit():
             p = (math.radians(lat), math.radians(lon))
             assert geodesy.great_circle_offset_b_s(lat1, lon1, route.leg_c1[k], route.leg_s1[k], route.leg_b12[k],
                                                    *p) == geodesy.great_circle_offset_s(lat1, lon1, lat2, lon2, *p)
+
+
+def test_runway_constants_give_the_threshold_s_tangent_frame_bit_for_bit():
+    """A runway's constants (radii and cos of the threshold's latitude, sin and cos of its course)
+    put a point where local_offset_s from the threshold puts it, bit for bit, rotated onto the course."""
+    import math
+
+    from viz_sim.sim.guidance import runway_constants, runway_offset_s
+    from viz_sim.sim.state import RUNWAY_DTYPE
+
+    rwy = np.zeros(1, RUNWAY_DTYPE).view(np.recarray)
+    rwy.lat, rwy.lon, rwy.course_true = math.radians(51.4648), math.radians(-0.4341), math.radians(268.65)
+    runway_constants(rwy)
+    crs = rwy.course_true[0]
+    for lat, lon in ((51.47, -0.2), (51.3, 0.1), (51.5, -0.5)):
+        p = (math.radians(lat), math.radians(lon))
+        dn, de = geodesy.local_offset_s(rwy.lat[0], rwy.lon[0], *p)
+        assert runway_offset_s(*p, rwy[0]) == (-(de * math.sin(crs) + dn * math.cos(crs)),
+                                               de * math.cos(crs) - dn * math.sin(crs))

@@ -135,7 +135,14 @@ def local_offset_s(lat, lon, lat_to, lon_to):
     """(north, east) metres from (lat, lon) to (lat_to, lon_to) in the local tangent frame on the
     WGS-84 radii at (lat, lon): exact to well under 0.1 % over the tens of NM guidance looks ahead."""
     m, n = radii_s(math.sin(lat))
-    return (lat_to - lat) * m, wrap_pi_s(lon_to - lon) * n * math.cos(lat)
+    return local_offset_at_s(lat, lon, m, n, math.cos(lat), lat_to, lon_to)
+
+
+@jit(inline="always")
+def local_offset_at_s(lat, lon, m, n, cos_lat, lat_to, lon_to):
+    """:func:`local_offset_s` from a point whose radii ``m``, ``n`` (:func:`radii_s`) and cos(lat)
+    are given: a runway threshold's, computed once."""
+    return (lat_to - lat) * m, wrap_pi_s(lon_to - lon) * n * cos_lat
 
 
 @jit

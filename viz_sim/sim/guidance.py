@@ -20,8 +20,9 @@ from viz_sim.physics.geodesy import (
     bearing_distance_s,
     great_circle_offset_b_s,
     initial_bearing_s,
-    local_offset_s,
+    local_offset_at_s,
     mod_s,
+    radii_s,
     wrap_pi_s,
 )
 from viz_sim.physics.jit import elementwise, jit
@@ -138,14 +139,35 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     return leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, brg, dist), wp_next, False
 
 
+@jit(inline="always")
+def runway_offset_s(lat, lon, rwy):
+    """Along-track distance to go to the threshold of runway ``rwy`` (a RUNWAY_DTYPE record; m, > 0
+    before it) and cross-track error (m, > 0 right of the final course), in the tangent frame at the
+    threshold (:func:`~viz_sim.physics.geodesy.local_offset_s`) with its constants
+    (:func:`runway_constants`)."""
+    dn, de = local_offset_at_s(rwy.lat, rwy.lon, rwy.m, rwy.n, rwy.cos_lat, lat, lon)
+    along = de * rwy.sin_crs + dn * rwy.cos_crs
+    xte = de * rwy.cos_crs - dn * rwy.sin_crs
+    return -along, xte
+
+
 @jit
-def approach_geometry_s(lat, lon, rwy_lat, rwy_lon, course):
-    """Along-track distance to go to the threshold (m, > 0 before it), cross-track error (m, > 0
-    right of the final course) and the desired true track that intercepts the final course."""
-    dn, de = local_offset_s(rwy_lat, rwy_lon, lat, lon)
-    along = de * math.sin(course) + dn * math.cos(course)
-    xte = de * math.cos(course) - dn * math.sin(course)
-    return -along, xte, mod_s(course - math.atan(xte / INTERCEPT_LENGTH_M), TWO_PI)
+def approach_geometry_s(lat, lon, rwy):
+    """:func:`runway_offset_s` and the desired true track that intercepts the final course."""
+    to_go, xte = runway_offset_s(lat, lon, rwy)
+    return to_go, xte, mod_s(rwy.course_true - math.atan(xte / INTERCEPT_LENGTH_M), TWO_PI)
+
+
+@jit
+def runway_constants(rwy):
+    """Fill the runway table's constants (RUNWAY_DTYPE, in place; returns it): the WGS-84 radii and
+    cos of the threshold's latitude, the sine and cosine of the final's true course; the values
+    each step computed twice an approach."""
+    for r in range(rwy.size):
+        rwy[r].m, rwy[r].n = radii_s(math.sin(rwy[r].lat))
+        rwy[r].cos_lat = math.cos(rwy[r].lat)
+        rwy[r].sin_crs, rwy[r].cos_crs = math.sin(rwy[r].course_true), math.cos(rwy[r].course_true)
+    return rwy
 
 
 @jit(inline="always")

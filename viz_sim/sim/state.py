@@ -217,7 +217,11 @@ ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.flo
 #: a runway (rad, m; ``mode``: guidance.APPROACH_GLIDE_PATH or APPROACH_DIRECT)
 RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.float64),
                          ("course_true", np.float64), ("course_mag", np.float64), ("glide", np.float64),
-                         ("mode", np.int64)], align=True)
+                         ("mode", np.int64),
+                         # constants (:func:`viz_sim.sim.guidance.runway_constants`): the WGS-84 radii
+                         # and cos of the threshold's latitude, sin and cos of the true course
+                         ("m", np.float64), ("n", np.float64), ("cos_lat", np.float64), ("sin_crs", np.float64),
+                         ("cos_crs", np.float64)], align=True)
 
 
 def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
@@ -229,11 +233,15 @@ def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
 
 
 def route_table(setup: FleetSetup) -> np.ndarray:
-    return _table(ROUTE_DTYPE, len(setup.wp_lat), lat=setup.wp_lat, lon=setup.wp_lon, alt=setup.wp_alt,
-                  ias=setup.wp_ias)
+    from viz_sim.sim.guidance import route_constants
+
+    return route_constants(_table(ROUTE_DTYPE, len(setup.wp_lat), lat=setup.wp_lat, lon=setup.wp_lon,
+                                  alt=setup.wp_alt, ias=setup.wp_ias))
 
 
 def runway_table(setup: FleetSetup) -> np.ndarray:
-    return _table(RUNWAY_DTYPE, len(setup.rwy_lat), lat=setup.rwy_lat, lon=setup.rwy_lon, elev=setup.rwy_elev,
-                  course_true=setup.rwy_course_true, course_mag=setup.rwy_course_mag, glide=setup.rwy_glide,
-                  mode=setup.rwy_mode)
+    from viz_sim.sim.guidance import runway_constants
+
+    return runway_constants(_table(RUNWAY_DTYPE, len(setup.rwy_lat), lat=setup.rwy_lat, lon=setup.rwy_lon,
+                                   elev=setup.rwy_elev, course_true=setup.rwy_course_true,
+                                   course_mag=setup.rwy_course_mag, glide=setup.rwy_glide, mode=setup.rwy_mode))

@@ -85,8 +85,8 @@ from viz_sim.sim.guidance import (
     approach_vv_s,
     glide_path_height_s,
     phase_after_clearance_s,
-    route_constants,
     route_track_s,
+    runway_offset_s,
     speed_target_s,
     wind_correction_s,
 )
@@ -433,7 +433,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     if n_rwy > 0:
         elev, crs_true, crs_mag = rwy_tab[r].elev, rwy_tab[r].course_true, rwy_tab[r].course_mag
     if n_rwy > 0 and (lat_mode == LOC or phase == APPROACH):
-        to_go, xte, l_track = approach_geometry_s(lat, lon, rwy_tab[r].lat, rwy_tab[r].lon, crs_true)
+        to_go, xte, l_track = approach_geometry_s(lat, lon, rwy_tab[r])
         if lat_mode == LOC:
             track_cmd = l_track
     if flying_route or lat_mode == LOC:
@@ -534,7 +534,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     # ---- touchdown: crossing the threshold in approach
     touch = False
     if phase == APPROACH and n_rwy > 0:
-        to_go_new = approach_geometry_s(lat_new, lon_new, rwy_tab[r].lat, rwy_tab[r].lon, crs_true)[0]
+        to_go_new = runway_offset_s(lat_new, lon_new, rwy_tab[r])[0]
         if to_go_new <= 0.0:
             if abs(xte) <= LANDING_XTE_M:
                 touch = True
@@ -601,7 +601,7 @@ class Stepper:
         self.ac = aircraft_table(setup, cfg.dt_isa)
         self.co = setup.coef.table()
         self.gv = cfg.glob.table()
-        self.route = route_constants(route_table(setup))
+        self.route = route_table(setup)
         self.rwy = runway_table(setup)
         self.dec = cfg.declination.table()
         self.wx = weather_table(cfg)
