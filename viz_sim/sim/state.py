@@ -160,13 +160,16 @@ class FleetState:
     def records(self) -> np.ndarray:
         """The state as the step kernel takes it: one structured array, a record per aircraft with
         these fields (:data:`STATE_DTYPE`). A state the step returned is its own records (its fields
-        are views of them); any other is packed afresh."""
+        are views of them); any other is packed on the first call."""
         rec = self.__dict__.get("_records")
         if rec is not None:
             return rec
         rec = np.empty(len(self.lat), dtype=STATE_DTYPE).view(np.recarray)
         for k in STATE_DTYPE.names:
             rec[k] = getattr(self, k)
+        # (kept: a state never changes, and the step and the observers that read records then share one
+        # packing; its fields stay the arrays they were, not views of it)
+        object.__setattr__(self, "_records", rec)
         return rec
 
     @classmethod
