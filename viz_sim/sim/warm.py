@@ -116,6 +116,12 @@ def main() -> int:
 
     xs = np.zeros(2)
     pairlist._near(np.zeros(1, np.int64), np.ones(1, np.int64), xs, xs, xs, xs, np.ones(2, np.bool_), 1.0, 1.0)
+    # (and the per-flight tallies every run keeps: one pass over the records each)
+    from viz_sim.sim import flights
+
+    flights._tally_s(0.0, 1.0, rec, np.full(n, np.inf), *(np.full(n, np.nan) for _ in range(2)), np.zeros(n),
+                     np.zeros(n))
+    flights._gate_s(rec, np.zeros(1), np.full(n, np.nan))
     from numba import config
 
     if config.CACHE_DIR:
