@@ -758,8 +758,8 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     ``h + |dv| T/2 <= h + vmax T`` (``m_b - m_a = dp + dv t + dv (T/2 - t)``, and ``|T/2 - t| <= T/2``),
     and the same holds for the altitudes with ``v + vvmax T``. So the cells are about half as wide and
     half as tall as a hash of the present positions needs (``h + 2 vmax T``, ``v + 2 vvmax T``), and
-    hold about a sixth of its candidate pairs; the pair test itself reads the present positions, so
-    the conflicts found are the same."""
+    give a quarter of its candidate pairs (65,356 against 248,765 among 10,000 bench aircraft); the
+    pair test itself reads the present positions, so the conflicts found are the same."""
     h = float(h_sep_m) - TOL_M
     v = float(v_sep_m) - TOL_M
     half = 0.5 * T

@@ -17,8 +17,8 @@ from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, LANDED, PHASE_NAMES
 @jit
 def _tally_s(t, dt, rec, leave_t, t_cruise, t_landed, flown, time_flown):
     """One state's tally (:meth:`FlightTally.__call__`) from its records ``rec``, in place: one pass
-    over the records instead of a dozen numpy passes over strided fields (a Monte Carlo chunk's few
-    thousand aircraft paid those every step: 27 us of a chunk's 740 us per step)."""
+    over the records instead of a dozen numpy passes over strided fields, which a Monte Carlo chunk's
+    few thousand aircraft paid every step (250 replications of arrivals.yaml: 45 -> 36 us a step)."""
     for k in range(rec.shape[0]):
         phase, spawned = rec[k].phase, rec[k].spawned
         if spawned and phase == CRUISE and math.isnan(t_cruise[k]):

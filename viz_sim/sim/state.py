@@ -211,10 +211,10 @@ AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t
                           align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
 ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64),
-                        # constants of the geometry, each step's guidance of what it computed every step
-                        # (:func:`viz_sim.sim.guidance.route_constants`): the bearing to the next row, and
-                        # of the leg from the row before, the cosine and sine of its start's latitude and
-                        # its initial bearing
+                        # constants of the geometry, which the guidance read instead of computing them
+                        # each step (:func:`viz_sim.sim.guidance.route_constants`): the bearing to the next
+                        # row and, of the leg from the row before, the cosine and sine of its start's
+                        # latitude and its initial bearing
                         ("brg_next", np.float64), ("leg_c1", np.float64), ("leg_s1", np.float64),
                         ("leg_b12", np.float64)], align=True)
 #: a runway (rad, m; ``mode``: guidance.APPROACH_GLIDE_PATH or APPROACH_DIRECT)
