@@ -31,7 +31,7 @@ from viz_sim.airport.capacity import arrival_capacity, arrival_capacity_on_profi
 from viz_sim.airport.categories import categorise
 from viz_sim.airport.separation import WakeTable, pair_matrix_m, radar_minimum_nm, runway_occupancy_s, wake_table
 from viz_sim.errors import UnknownAircraftError, VizSimError
-from viz_sim.performance.approach_speeds import profile_grid_m
+from viz_sim.performance.approach_speeds import ground_speed_ratio, profile_grid_m
 from viz_sim.scenario.fleet import mass_of_fraction
 from viz_sim.scenario.schema import MIX_SUM_TOL
 
@@ -229,7 +229,7 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
         for k, c in enumerate(cats):
             if c in speeds_given:
                 to_go[k] = grid / (speeds[k] - w)
-                ratio[k] = (speeds[k] - w) / speeds[k]
+                ratio[k] = ground_speed_ratio(speeds[k], w)
                 continue
             models, weights = zip(*members[c], strict=True)
             wt = np.asarray(weights) / math.fsum(weights)
@@ -239,7 +239,7 @@ def capacity(mix_text: str, *, wake: str = "recat_eu", common_path_nm: float = D
         result = arrival_capacity_on_profiles(sep_m, to_go, grid, p, gamma_m, rot, ratio=ratio if time_based else None)
     else:
         v = np.asarray(speeds)
-        result = arrival_capacity(sep_m, v - w, p, gamma_m, rot, ratio=(v - w) / v if time_based else None)
+        result = arrival_capacity(sep_m, v - w, p, gamma_m, rot, ratio=ground_speed_ratio(v, w) if time_based else None)
     return dict(
         wake=table.name, wake_file=table.file, common_path_nm=float(common_path_nm), mrs_nm=mrs,
         mass_fraction=float(mass_fraction), speed_profile=speed_profile, headwind_kt=float(headwind_kt),

@@ -5,10 +5,11 @@ On the approach the simulator flies BADA's descent schedule by the height above 
 1,000 ft; ``schedule.py:descent_cas_s``), where the glide path has it, never faster than it already
 flies (``sim/guidance.py:speed_target_s``); each new, lower speed is reached at up to the longitudinal
 acceleration limit (GPF acc_long_max; ``energy_share.py:speed_change_s`` outside BADA's vertical
-model). Here the same laws march inbound over a grid of distances to go, in calm ISA (ground speed =
-TAS), for the analytic arrival capacity's speed profiles (``airport/capacity.py:
-pair_times_on_profiles_s``): a heavy that flies faster than a medium all the way down the final
-opens less on it than at its threshold speed held over the whole common path.
+model). Here the same laws march inbound over a grid of distances to go, in ISA and a headwind
+along the final (ground speed = TAS less it; 0: calm), for the analytic arrival capacity's speed
+profiles (``airport/capacity.py:pair_times_on_profiles_s``): a heavy that flies faster than a
+medium all the way down the final opens less on it than at its threshold speed held over the whole
+common path.
 
 Arrays: ``grid_m`` (g,) distances to go, increasing from 0; results (n, g), one row per aircraft.
 """
@@ -66,13 +67,27 @@ def time_to_go_s(grid_m, height_m, cas, elev_m: float = 0.0, dt_isa: float = 0.0
     """The time (s), (n, g), from each distance to go to the threshold at the CAS ``cas`` (n, g):
     the ground speed is the TAS at the path's pressure altitude less ``headwind_ms`` along the final
     (0: calm), the speed linear in distance between the grid's points (the trapezoidal rule in 1/GS)."""
-    grid = np.asarray(grid_m, dtype=float)
-    tas = cas_to_tas(np.asarray(cas, dtype=float), elev_m + np.asarray(height_m, dtype=float)[None, :], dt_isa)
+    return _time_to_go_at_tas_s(grid_m, _tas(cas, height_m, elev_m, dt_isa), headwind_ms)
+
+
+def _tas(cas, height_m, elev_m, dt_isa):
+    return cas_to_tas(np.asarray(cas, dtype=float), elev_m + np.asarray(height_m, dtype=float)[None, :], dt_isa)
+
+
+def _time_to_go_at_tas_s(grid_m, tas, headwind_ms):
+    """:func:`time_to_go_s` of the TAS (n, g) on the grid."""
     if np.any(tas <= headwind_ms):
         raise ValueError("a headwind as strong as the airspeed on the final")
     inv = 1.0 / (tas - headwind_ms)
-    steps = 0.5 * (inv[:, 1:] + inv[:, :-1]) * np.diff(grid)[None, :]
+    steps = 0.5 * (inv[:, 1:] + inv[:, :-1]) * np.diff(np.asarray(grid_m, dtype=float))[None, :]
     return np.concatenate([np.zeros((inv.shape[0], 1)), np.cumsum(steps, axis=1)], axis=1)
+
+
+def ground_speed_ratio(tas_ms, headwind_ms: float):
+    """GS / TAS along a final in a headwind (m/s; negative: a tailwind): the scale of a time-based
+    minimum held as a distance (:func:`viz_sim.airport.capacity.pair_times_s`)."""
+    tas = np.asarray(tas_ms, dtype=float)
+    return (tas - headwind_ms) / tas
 
 
 def path_time_to_go_s(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, headwind_ms: float = 0.0,
@@ -81,8 +96,6 @@ def path_time_to_go_s(coef, glob, mass, grid_m, height_m, elev_m: float = 0.0, h
     each distance to go down the path ``height_m`` to the threshold, ISA, in a headwind
     ``headwind_ms`` along the final (0: calm); with ``ratio`` also GS / TAS there (n, g)."""
     cas = final_approach_cas(coef, glob, mass, grid_m, height_m, elev_m, headwind_ms=headwind_ms)
-    to_go = time_to_go_s(grid_m, height_m, cas, elev_m, headwind_ms=headwind_ms)
-    if not ratio:
-        return to_go
-    tas = cas_to_tas(cas, elev_m + np.asarray(height_m, dtype=float)[None, :], 0.0)
-    return to_go, (tas - headwind_ms) / tas
+    tas = _tas(cas, height_m, elev_m, 0.0)
+    to_go = _time_to_go_at_tas_s(grid_m, tas, headwind_ms)
+    return (to_go, ground_speed_ratio(tas, headwind_ms)) if ratio else to_go

@@ -587,12 +587,12 @@ def _descent_rates(sim, flights: list[Flight], v_min) -> tuple[np.ndarray, np.nd
     h = np.linspace(h0, h1, DESCENT_LEVELS, axis=1)
     along = np.zeros((len(flights), DESCENT_SPEEDS, DESCENT_LEVELS))
     for j in range(DESCENT_SPEEDS):
-        per_ft = np.empty_like(h)  # path per metre of descent (m/m): TAS / -Vv
+        per_m = np.empty_like(h)  # path per metre of descent (m/m): TAS / -Vv
         for k in range(DESCENT_LEVELS):
             v = vertical(su.coef, sim.config.glob, DESCENT, h[:, k], cas[:, j], False, su.mass)
-            per_ft[:, k] = v.tas / np.maximum(-v.vv, 0.1)
+            per_m[:, k] = v.tas / np.maximum(-v.vv, 0.1)
         dh = -np.diff(h, axis=1)
-        along[:, j, 1:] = np.cumsum(0.5 * (per_ft[:, 1:] + per_ft[:, :-1]) * dh, axis=1)
+        along[:, j, 1:] = np.cumsum(0.5 * (per_m[:, 1:] + per_m[:, :-1]) * dh, axis=1)
     return cas, h, along
 
 
