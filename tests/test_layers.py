@@ -11,7 +11,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "viz_sim"
 #: modules of viz_sim/jobs/ that are not jobs but what the jobs share
-SHARED_JOB_MODULES = {"viz_sim.jobs.common", "viz_sim.jobs.study"}
+SHARED_JOB_MODULES = {"viz_sim.jobs.common", "viz_sim.jobs.processes", "viz_sim.jobs.study"}
 
 
 def _modules() -> dict[str, Path]:

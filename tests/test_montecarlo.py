@@ -71,10 +71,11 @@ def test_draws_follow_the_stream_of_their_replication(stream_mc):
     assert np.all(np.abs(a["spawn_offset_s"]) <= 30.0)
 
 
-def test_same_seed_same_outputs_in_process_and_on_dask(stream_mc, tmp_path):
+def test_same_seed_same_outputs_in_process_on_two_processes_and_on_dask(stream_mc, tmp_path):
     pytest.importorskip("distributed")
     outs = []
-    for k, kw in enumerate([dict(chunk=5), dict(workers=1, chunk=12), dict(workers=2, chunk=3)]):
+    for k, kw in enumerate([dict(chunk=5, processes=1), dict(workers=1, chunk=12), dict(workers=2, chunk=3),
+                            dict(processes=2, chunk=2)]):
         out = tmp_path / f"o{k}"
         job.montecarlo(stream_mc, 12, seed=11, out_dir=out, progress=False, echo=lambda *_: None, **kw)
         outs.append(out)
@@ -99,6 +100,28 @@ def test_mix_study_heavy_slow_types_make_more_losses(stream_mc, tmp_path):
     ev = pq.read_table(tmp_path / "events.parquet").to_pandas()
     assert set(ev.mix) <= {"single", "mixed"} and (ev.kind == "los").sum() == sum(
         r["losses_of_separation"]["count"] for r in res["results"])
+
+
+def test_a_mix_study_on_two_processes_is_the_one_in_process(stream_mc, monkeypatch):
+    """Both mixes' chunks go to one set of workers; rows and events as in one process; a chunk is
+    named by its replications and mix."""
+    mixes = ["single=A320:1", "mixed=A320:0.5,B737:0.25,B77W:0.25"]
+    labels = []
+    real = mc.run_shared
+
+    def spy(fn, tasks, n, **kw):
+        tasks = list(tasks)
+        labels.extend(kw["label"](key) for key, _args in tasks)
+        return real(fn, tasks, n, **kw)
+
+    monkeypatch.setattr(mc, "run_shared", spy)
+    one = mc.run_study(stream_mc, 4, seed=3, mixes=mixes, progress=False, processes=1)
+    two = mc.run_study(stream_mc, 4, seed=3, mixes=mixes, progress=False, processes=2, chunk=1)
+    assert two.processes == 2 and one.processes == 1
+    # (as JSON: a NaN from a worker is another float object, and NaN != NaN)
+    assert json.dumps(two.rows) == json.dumps(one.rows) and json.dumps(two.events) == json.dumps(one.events)
+    assert two.aircraft_steps == one.aircraft_steps and len(one.rows) == 8
+    assert "replications 0-3 of mix single" in labels and "replications 3-3 of mix mixed" in labels
 
 
 def test_a_failing_replication_is_reported_not_dropped(stream_mc, monkeypatch, tmp_path):
@@ -283,7 +306,8 @@ def test_the_study_draws_its_histogram_with_the_scenarios_minima(stream_mc, tmp_
 def test_a_managed_stream_gives_its_arrival_figures_the_same_in_process_and_on_dask(tmp_path):
     """arrivals.yaml's first 8 flights under the arrival manager: each replication's landings per
     hour and delay (runs.parquet) and their means with 95 % intervals (summary.json), planned in
-    each process (the plan is deterministic), bit for bit in-process and on two Dask workers; the
+    each process (the plan is deterministic), bit for bit in-process, on two processes and on two
+    Dask workers; the
     streaming threshold crossings equal the full-profile ones of a plain run."""
     pytest.importorskip("distributed")
     text = (ROOT / "scenarios" / "arrivals.yaml").read_text()
@@ -292,12 +316,13 @@ def test_a_managed_stream_gives_its_arrival_figures_the_same_in_process_and_on_d
     path = tmp_path / "managed8.yaml"
     path.write_text(head + "flights:\n" + "\n  - callsign: ".join(items[:8]) + "\narrivals: {runway: 27L}\n")
     outs = []
-    for k, kw in enumerate([dict(chunk=4), dict(workers=2, chunk=2)]):
+    for k, kw in enumerate([dict(chunk=4), dict(workers=2, chunk=2), dict(processes=2, chunk=1)]):
         out = tmp_path / f"o{k}"
         job.montecarlo(path, 4, seed=5, out_dir=out, progress=False, echo=lambda *_: None, **kw)
         outs.append(out)
-    assert (outs[1] / "summary.json").read_bytes() == (outs[0] / "summary.json").read_bytes()
-    assert pq.read_table(outs[1] / "runs.parquet").equals(pq.read_table(outs[0] / "runs.parquet"))
+    for out in outs[1:]:
+        assert (out / "summary.json").read_bytes() == (outs[0] / "summary.json").read_bytes()
+        assert pq.read_table(out / "runs.parquet").equals(pq.read_table(outs[0] / "runs.parquet"))
     runs = pq.read_table(outs[0] / "runs.parquet").to_pandas()
     assert runs.landings_per_hour.notna().all() and (runs.mean_delay_s > 0).all()
     assert runs.landings_per_hour.nunique() > 1  # (the perturbations move the landings)

@@ -466,6 +466,9 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Default: the scenario's seed.")
 @click.option("--mix", "mixes", multiple=True, metavar="NAME=TYPE:FRACTION,...",
               help="Fleet mix of the scenario's fleet (repeatable: one study per mix).")
+@click.option("--processes", type=click.IntRange(min=1), default=None,
+              help="Processes on this machine, one numba thread each (default: one per core for a study of "
+              "10 million aircraft slot-steps or more, else 1: this process alone).")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="A local Dask cluster of N workers.")
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="An existing Dask cluster.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
@@ -478,16 +481,19 @@ def replay_cmd(tracks, scenario_file, fly, save_path, out_dir, types, runways, d
 @BADA_DIR
 @WEATHER
 @click.option("--progress/--no-progress", default=True, show_default=True)
-def montecarlo_cmd(scenario_file, runs, seed, mixes, workers, scheduler, out_dir, record_worst, chunk,
+def montecarlo_cmd(scenario_file, runs, seed, mixes, processes, workers, scheduler, out_dir, record_worst, chunk,
                    bada_dir, weather, progress, view) -> None:
     """Stochastic replications of a scenario: rates of losses of separation with confidence intervals."""
     from viz_sim.jobs.montecarlo import montecarlo
 
     if workers is not None and scheduler is not None:
         raise VizSimError("give either --workers or --scheduler, not both", field="--workers")
+    if processes is not None and (workers is not None or scheduler is not None):
+        raise VizSimError("give either --processes or a Dask cluster (--workers, --scheduler), not both",
+                          field="--processes")
     if record_worst and out_dir is None:
         raise VizSimError("--record-worst needs --out DIR", field="--record-worst")
-    montecarlo(scenario_file, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler,
+    montecarlo(scenario_file, runs, seed=seed, mixes=mixes, processes=processes, workers=workers, scheduler=scheduler,
                out_dir=out_dir, record_worst=record_worst, chunk=chunk, bada_dir=bada_dir, progress=progress,
                echo=click.echo, weather=weather, view=view)
 
@@ -521,8 +527,10 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
 @click.option("--record-every", type=click.IntRange(min=1), default=1, show_default=True,
               help="With --record: record every K-th step.")
 @click.option("--montecarlo", "mc", is_flag=True, help="Instead: --runs replications of the example "
-              "arrival stream (40 min), in-process (or --workers N Dask workers).")
+              "arrival stream (40 min), on this machine's cores (or --processes N, or --workers N Dask workers).")
 @click.option("--runs", type=click.IntRange(min=1), default=1000, show_default=True)
+@click.option("--processes", type=click.IntRange(min=1), default=None,
+              help="With --montecarlo: processes (default: as montecarlo chooses; 1: this process alone).")
 @click.option("--workers", type=click.IntRange(min=1), default=None)
 @click.option("--weather", "weather", is_flag=True, help="Also fly each N through a GENERATED day of weather "
               "(0.25 deg, 10 levels, hourly, over the fleet's region), interleaved with plain runs, and report "
@@ -533,12 +541,15 @@ def snapshot_cmd(rrd, time_s, png_path, view, size) -> None:
               "stage of the step, the separation search and monitor, the per-step Python work and (with "
               "--record) the recording.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON list of objects.")
-def bench_cmd(ns, sim_s, record, record_every, mc, runs, workers, weather, pairs, profile, as_json) -> None:
+def bench_cmd(ns, sim_s, record, record_every, mc, runs, processes, workers, weather, pairs, profile,
+              as_json) -> None:
     """Speed and memory of the stepper with separation detection on (synthetic mixed fleets)."""
     from viz_sim.jobs.bench import bench, bench_montecarlo, bench_profile
 
     if mc:
-        row = bench_montecarlo(runs, workers=workers, echo=click.echo, as_json=as_json)
+        if processes is not None and workers is not None:
+            raise VizSimError("give either --processes or --workers, not both", field="--processes")
+        row = bench_montecarlo(runs, workers=workers, processes=processes, echo=click.echo, as_json=as_json)
         if as_json:
             click.echo(json.dumps(row))
         return

@@ -395,29 +395,36 @@ def packaged_scenario(name: str):
 ARRIVALS = packaged_scenario("arrivals.yaml")
 
 
-def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False) -> dict:
-    """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s), in-process
-    (or on ``workers`` local Dask workers): wall time, runs/s and aircraft-steps/s."""
+def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False, processes=None) -> dict:
+    """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s) on this machine
+    (``processes``: as :func:`viz_sim.jobs.study.run_study` chooses by default), or on ``workers`` local
+    Dask workers: wall time, runs/s and aircraft-steps/s. The timing holds the start of the spawned
+    processes (they load the kernels this process compiled)."""
     if not ARRIVALS.is_file():
         raise VizSimError(f"the example scenario {ARRIVALS.name} is not installed with viz_sim (no {ARRIVALS})",
                           field="--montecarlo")
     from viz_sim.jobs.study import run_study
 
-    run_study(ARRIVALS, 2, progress=False)  # compile / warm outside the timing
+    run_study(ARRIVALS, 2, progress=False, processes=1)  # compile / warm outside the timing
     t0 = time.perf_counter()
-    res = run_study(ARRIVALS, runs, workers=workers, progress=False).report()
+    res = run_study(ARRIVALS, runs, workers=workers, progress=False, processes=processes).report()
     wall = time.perf_counter() - t0
     sim_s = res["duration_s"]
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     row = {"runs": runs, "sim_s": sim_s, "flights_per_run": res["flights_per_run"], "workers": workers,
+           "processes": res["timing"].get("processes"),
            "wall_s": round(wall, 3), "runs_per_s": round(runs / wall, 1),
            "aircraft_steps": res["timing"]["aircraft_steps"],
-           "aircraft_steps_per_s": round(res["timing"]["aircraft_steps"] / wall, 1), "peak_rss_mb": round(rss_mb, 1)}
+           "aircraft_steps_per_s": round(res["timing"]["aircraft_steps"] / wall, 1), "peak_rss_mb": round(rss_mb, 1),
+           "child_peak_rss_mb": round(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0, 1)
+           if workers is None and (res["timing"].get("processes") or 1) > 1 else 0.0}
     if not as_json:
-        echo(f"{runs} replications of {ARRIVALS.name} ({row['flights_per_run']} flights, {sim_s:g} s at 1 s)"
-             f"{'' if workers is None else f' on {workers} Dask workers'}: {wall:.2f} s, "
-             f"{row['runs_per_s']:.0f} runs/s, {row['aircraft_steps_per_s']:,.0f} aircraft-steps/s, "
-             f"peak RSS {rss_mb:.0f} MB")
+        where = (f"{workers} Dask workers" if workers is not None else
+                 f"{row['processes']} process{'es' if row['processes'] != 1 else ''}")
+        echo(f"{runs} replications of {ARRIVALS.name} ({row['flights_per_run']} flights, {sim_s:g} s at 1 s): "
+             f"{wall:.2f} s, {row['runs_per_s']:.0f} runs/s, {row['aircraft_steps_per_s']:,.0f} aircraft-steps/s, "
+             f"on {where}, peak RSS {rss_mb:.0f} MB"
+             + (f" (a spawned process: {row['child_peak_rss_mb']:.0f} MB)" if row["child_peak_rss_mb"] else ""))
     return row
 
 

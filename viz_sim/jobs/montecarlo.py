@@ -19,13 +19,13 @@ from viz_sim.sim.build import build
 EVENT_COLUMNS = ("mix", "replication", *ALERT_COLUMNS[1:])
 
 
-def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, out_dir=None,
+def montecarlo(path, runs: int, *, seed=None, mixes=(), processes=None, workers=None, scheduler=None, out_dir=None,
                record_worst: int = 0, chunk: int = 250, bada_dir=None, progress=True, echo=print,
                weather=None, view=None) -> dict:
     """Run the study; write ``DIR/runs.parquet``, ``events.parquet``, ``summary.json``,
     ``min_separation.png`` (and ``worst-<i>.rrd``). Returns the summary (and ``"timing"``)."""
-    study = run_study(path, runs, seed=seed, mixes=mixes, workers=workers, scheduler=scheduler, chunk=chunk,
-                      bada_dir=bada_dir, progress=progress, weather=weather)
+    study = run_study(path, runs, seed=seed, mixes=mixes, processes=processes, workers=workers, scheduler=scheduler,
+                      chunk=chunk, bada_dir=bada_dir, progress=progress, weather=weather)
     scn, summary, timing = study.scenario, study.summary(), study.timing()
     if out_dir is not None:
         out = output_dir(out_dir)
@@ -55,8 +55,10 @@ def montecarlo(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=
             echo(f"  arrivals: {_mean_ci_text(arr['landings_per_hour'], 1)} landings per hour, delay mean "
                  f"{_mean_ci_text(arr['mean_delay_s'])} s, 95th percentile {_mean_ci_text(arr['p95_delay_s'])} s")
     n_runs, wall = runs * len(study.mixes), study.wall_s
+    procs = timing["processes"]
     echo(f"{n_runs} replications in {wall:.1f} s ({n_runs / max(wall, 1e-9):.1f} runs/s, "
-         f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s)")
+         f"{timing['aircraft_steps_per_s']:.0f} aircraft-steps/s"
+         + (f", {procs} processes)" if procs > 1 else ")"))
     return {**summary, "timing": timing}
 
 

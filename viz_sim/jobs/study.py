@@ -29,12 +29,14 @@ from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.io.tables import alert_rows
 from viz_sim.jobs.common import progress_bar
+from viz_sim.jobs.processes import run_shared, usable_cores
 from viz_sim.performance.fuel import co2_kg
 from viz_sim.physics.geodesy import advance
 from viz_sim.scenario.fleet import mass_of_fraction
 from viz_sim.scenario.loader import load_scenario_text_with_bada, read_scenario_file, with_weather
 from viz_sim.scenario.mixes import named_mixes, scenario_with_mix
 from viz_sim.scenario.stochastic import PER_REPLICATION, QUANTITIES, StochasticSpec, stream
+from viz_sim.sim import warm
 from viz_sim.sim.build import build, initialise, load_weather
 from viz_sim.sim.commands import CommandTable
 from viz_sim.sim.flights import ApproachGate, FlightTally
@@ -296,39 +298,73 @@ def summarise(rows, name=None) -> dict:
     return out
 
 
-def _run_all(path, bada_dir, seed, runs, chunk, mix, client, bar, weather=None):
-    """All chunks of one mix: rows sorted by replication, events, aircraft-steps. With a Dask
-    ``client`` the chunks are tasks (retried twice); a chunk that still fails stops the study."""
-    parts = chunks(runs, chunk)
-    results = {}
-    if client is None:
-        for start, count in parts:
-            results[start] = run_chunk(path, bada_dir, seed, start, count, mix, weather)
-            if bar is not None:
-                bar.update(count)
-    else:
-        from distributed import as_completed
+#: the smallest study (replications x flights x steps) spread over processes by default: a spawned
+#: process needs 2-3 s to start, about what this process flies 10 million aircraft slot-steps in
+SPREAD_MIN_SLOT_STEPS = 10e6
 
-        tag = uuid.uuid4().hex[:12]  # keys unique to this study on a shared scheduler
-        futs = {client.submit(run_chunk, path, bada_dir, seed, s, c, mix, key=f"viz-sim-mc-{tag}-{s}",
-                              retries=2, pure=False): (s, c) for s, c in parts}
-        failed = []
-        for fut in as_completed(futs):
-            s, c = futs[fut]
-            try:
-                results[s] = fut.result()
-            except Exception as exc:  # noqa: BLE001 (reported, not dropped)
-                failed.append((s, c, exc))
-                continue
-            if bar is not None:
-                bar.update(c)
-        if failed:
-            s, c, exc = failed[0]
-            missing = sum(c for _, c, _ in failed)
-            raise VizSimError(f"{missing} of {runs} replications failed after 2 retries (first: replications "
-                              f"{s}-{s + c - 1}: {type(exc).__name__}: {exc})", field="montecarlo")
+#: the weather this process read for the study it runs (see _chunk)
+_READ_WEATHER: dict = {}
+
+
+def _chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
+    """:func:`run_chunk` with the weather this process has read already for the study (a spawned
+    process reads its own)."""
+    return run_chunk(source, bada_dir, seed, start, count, mix, _READ_WEATHER.get((source, str(bada_dir))))
+
+
+def _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, weather, processes) -> list:
+    """The chunks of every mix of ``named`` ((name, mix) pairs) on this process and ``processes - 1``
+    worker processes (:func:`viz_sim.jobs.processes.run_shared`: one set of workers for the whole
+    study): per mix, {start: chunk result}."""
+    parts = chunks(runs, chunk)
+    sizes = dict(parts)
+    names = [name for name, _mix in named]
+    tasks = [((m, s), (source, bada_dir, seed, s, c, mix)) for m, (_n, mix) in enumerate(named) for s, c in parts]
+    _READ_WEATHER.clear()
+    _READ_WEATHER[(source, str(bada_dir))] = weather
+    try:
+        results = run_shared(_chunk, tasks, processes,
+                             done=None if bar is None else lambda key: bar.update(sizes[key[1]]),
+                             label=lambda key: f"replications {key[1]}-{key[1] + sizes[key[1]] - 1}"
+                             + (f" of mix {names[key[0]]}" if names[key[0]] else ""),
+                             workers_after_first=not warm.cached())
+    finally:
+        _READ_WEATHER.clear()
+    return [{s: results[(m, s)] for s, _c in parts} for m in range(len(named))]
+
+
+def _on_dask(source, bada_dir, seed, runs, chunk, mix, client, bar) -> dict:
+    """The chunks of one mix as Dask tasks (retried twice; a chunk that still fails stops the
+    study): {start: chunk result}."""
+    from distributed import as_completed
+
+    results = {}
+    tag = uuid.uuid4().hex[:12]  # keys unique to this study on a shared scheduler
+    futs = {client.submit(run_chunk, source, bada_dir, seed, s, c, mix, key=f"viz-sim-mc-{tag}-{s}",
+                          retries=2, pure=False): (s, c) for s, c in chunks(runs, chunk)}
+    failed = []
+    for fut in as_completed(futs):
+        s, c = futs[fut]
+        try:
+            results[s] = fut.result()
+        except Exception as exc:  # noqa: BLE001 (reported, not dropped)
+            failed.append((s, c, exc))
+            continue
+        if bar is not None:
+            bar.update(c)
+    if failed:
+        s, c, exc = failed[0]
+        missing = sum(c for _, c, _ in failed)
+        raise VizSimError(f"{missing} of {runs} replications failed after 2 retries (first: replications "
+                          f"{s}-{s + c - 1}: {type(exc).__name__}: {exc})", field="montecarlo")
+    return results
+
+
+def _joined(results: dict, runs: int):
+    """One mix's chunk results ({start: (rows, events, aircraft-steps)}) as rows sorted by
+    replication, events and aircraft-steps; every replication there once, or an error."""
     rows, events, steps = [], [], 0
-    for s, _c in parts:
+    for s in sorted(results):
         r, e, k = results[s]
         rows += r
         events += e
@@ -354,6 +390,8 @@ class Study:
     events: list
     aircraft_steps: int
     wall_s: float
+    #: the processes of this machine that flew it (1 on a Dask cluster: its workers are elsewhere)
+    processes: int = 1
 
     def summary(self) -> dict:
         """Rates per flight hour with 95 % confidence intervals, per mix (plain JSON types; no
@@ -365,7 +403,7 @@ class Study:
                 "results": [summarise([r for r in self.rows if r["mix"] == (n or "")], n) for n, _ in self.mixes]}
 
     def timing(self) -> dict:
-        return {"wall_s": round(self.wall_s, 3), "aircraft_steps": self.aircraft_steps,
+        return {"wall_s": round(self.wall_s, 3), "aircraft_steps": self.aircraft_steps, "processes": self.processes,
                 "aircraft_steps_per_s": round(self.aircraft_steps / max(self.wall_s, 1e-9), 1)}
 
     def report(self) -> dict:
@@ -374,10 +412,11 @@ class Study:
 
 
 def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, chunk: int = 250,
-              bada_dir=None, progress=True, weather=None) -> Study:
+              bada_dir=None, progress=True, weather=None, processes=None) -> Study:
     """R = ``runs`` replications of the scenario file ``path`` (under each of ``mixes``, NAME=TYPE:FRACTION
-    strings, if given), in-process, on ``workers`` local Dask workers or on the Dask ``scheduler``.
-    ``seed``: default the scenario's. Every mix is checked before the first flies."""
+    strings, if given), on this machine (``processes``: this process and spawned ones, one per usable
+    core by default; 1: this process alone), on ``workers`` local Dask workers or on the Dask
+    ``scheduler``. ``seed``: default the scenario's. Every mix is checked before the first flies."""
     if runs < 1:
         raise VizSimError(f"expected at least one replication, got {runs}", field="--runs")
     source = Source.read(path, weather)  # the text travels with each task (workers may be elsewhere)
@@ -404,12 +443,24 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
         # at least two chunks per worker, so every worker has work (results do not depend on it)
         n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
         chunk = max(1, min(chunk, math.ceil(runs / (2 * n_workers))))
+    else:
+        if processes is None:  # (a small study: starting a process would cost more than it saves)
+            work = runs * len(named) * len(scn.flights) * scn.duration_s / scn.dt_s
+            processes = usable_cores() if work >= SPREAD_MIN_SLOT_STEPS else 1
+        processes = int(processes)
+        if processes < 1:
+            raise VizSimError(f"expected at least one process, got {processes}", field="--processes")
+        if processes > 1:  # (as with Dask workers: at least two chunks per process)
+            chunk = max(1, min(chunk, math.ceil(runs / (2 * processes))))
     t0 = time.perf_counter()
     all_rows, all_events, steps = [], [], 0
     bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")
     try:
-        for name, mix in named:
-            rows, events, k = _run_all(source, bada_dir, seed, runs, chunk, mix, client, bar, wx)
+        if client is None:
+            per_mix = _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, wx, processes)
+        for k_mix, (name, mix) in enumerate(named):
+            got = per_mix[k_mix] if client is None else _on_dask(source, bada_dir, seed, runs, chunk, mix, client, bar)
+            rows, events, k = _joined(got, runs)
             for r in rows:
                 r["mix"] = name or ""
             for e in events:
@@ -425,7 +476,8 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
         if cluster is not None:
             cluster.close()
     return Study(scenario=scn, bada=bada, file=str(path), seed=seed, runs=runs, mixes=named, rows=all_rows,
-                 events=all_events, aircraft_steps=steps, wall_s=time.perf_counter() - t0)
+                 events=all_events, aircraft_steps=steps, wall_s=time.perf_counter() - t0,
+                 processes=1 if client is not None else processes)
 
 
 __all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "binomial_ci", "chunks", "draw", "mean_ci",

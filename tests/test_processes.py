@@ -1,0 +1,45 @@
+"""Tasks shared between this process and worker processes (viz_sim.jobs.processes): every task's
+result once, whoever flew it; a worker's failure named; one process alone when asked."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from viz_sim.errors import VizSimError
+from viz_sim.jobs.processes import run_shared, usable_cores
+
+# (eval: a builtin, so a worker can unpickle it without this test module on its path)
+SLOW_PID = "__import__('time').sleep({s}) or (__import__('os').getpid(), {k} * {k})"
+
+
+def test_every_task_once_and_some_in_a_worker():
+    tasks = [(k, (SLOW_PID.format(s=0.4, k=k),)) for k in range(10)]
+    seen = []
+    got = run_shared(eval, tasks, 2, done=seen.append)
+    assert sorted(got) == list(range(10)) and sorted(seen) == list(range(10))
+    assert all(got[k][1] == k * k for k in range(10))
+    pids = {pid for pid, _ in got.values()}
+    assert os.getpid() in pids and len(pids) == 2  # (this process and one worker shared them)
+
+
+def test_one_process_flies_all_here():
+    got = run_shared(eval, [(k, (SLOW_PID.format(s=0, k=k),)) for k in range(4)], 1)
+    assert {pid for pid, _ in got.values()} == {os.getpid()}
+
+
+def test_a_failure_in_a_worker_is_named():
+    me = os.getpid()
+    expr = "__import__('time').sleep(0.4) or (1 / 0 if __import__('os').getpid() != {me} else {k})"
+    with pytest.raises(VizSimError, match=r"task [0-9] failed in a worker process: ZeroDivisionError"):
+        run_shared(eval, [(k, (expr.format(me=me, k=k),)) for k in range(6)], 2)
+
+
+def test_a_failure_here_raises_as_it_would_alone():
+    with pytest.raises(ZeroDivisionError):
+        run_shared(eval, [(0, ("1 / 0",)), (1, ("1",))], 1)
+
+
+def test_usable_cores_is_at_least_one():
+    assert usable_cores() >= 1

@@ -1,0 +1,185 @@
+"""Independent tasks shared between this process and worker processes on this machine, one numba
+thread each.
+
+A Monte Carlo chunk of a small fleet steps a few thousand aircraft slots: numba's threads barely
+shorten its kernel, and its per-step Python (the separation monitor, the tallies) runs on one core
+whatever the thread count. Two processes of one thread each fly two chunks in about the time two
+threads fly one. So :func:`run_shared` flies tasks in this process (its numba threads set to one
+meanwhile) and in ``n - 1`` worker processes: this process starts on the first task at once while
+the workers import viz-sim and load the compiled kernels from numba's disk cache (2-3 s), and
+whoever is free takes the next task, so the load evens out.
+
+A task is ``(key, args)`` for one module-level function ``fn(*args)``; results must not depend on
+who flew them (the study's replications draw from their own streams). A worker is
+``python -m viz_sim.jobs.processes`` talking pickles over its stdin and stdout, not a
+``multiprocessing`` child: those import the caller's main module again, which runs a script
+without a ``__main__`` guard twice, and forking is unsafe once the OpenMP runtime numba uses here
+has started its threads.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import subprocess
+import sys
+import threading
+from collections import deque
+
+from viz_sim.errors import VizSimError
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity where the OS tells it)."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # (macOS, Windows)
+        return max(os.cpu_count() or 1, 1)
+
+
+class _Worker:
+    """One worker process and the thread here that feeds it tasks from the shared queue."""
+
+    def __init__(self, fn, todo: deque, lock, results: dict, failures: list, done):
+        env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        self.proc = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], env=env,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.fn, self.todo, self.lock = fn, todo, lock
+        self.results, self.failures, self.done = results, failures, done
+        self.thread = threading.Thread(target=self._feed, daemon=True)
+        self.thread.start()
+
+    def _feed(self) -> None:
+        try:
+            while True:
+                with self.lock:
+                    if not self.todo or self.failures:
+                        break
+                    key, args = self.todo.popleft()
+                pickle.dump((self.fn, args), self.proc.stdin, pickle.HIGHEST_PROTOCOL)
+                self.proc.stdin.flush()
+                ok, out = pickle.load(self.proc.stdout)
+                with self.lock:
+                    if ok:
+                        self.results[key] = out
+                        self.done.append(key)
+                    else:
+                        self.failures.append((key, out))
+        except (OSError, EOFError, pickle.UnpicklingError) as exc:  # (the worker died)
+            with self.lock:
+                self.failures.append((None, f"the worker process ended ({type(exc).__name__}, exit code "
+                                            f"{self.proc.poll()})"))
+        finally:
+            try:
+                self.proc.stdin.close()
+            except OSError:
+                pass
+
+    def stop(self, kill: bool) -> None:
+        if kill and self.proc.poll() is None:
+            self.proc.kill()
+        self.thread.join()
+        self.proc.wait()
+        self.proc.stdout.close()
+
+
+def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bool = False) -> dict:
+    """``{key: fn(*args)}`` for the ``(key, args)`` of ``tasks``, flown by this process and up to
+    ``n - 1`` worker processes (none when ``n <= 1`` or there is one task: this process alone, with
+    all its threads). ``done(key)`` is called in this process as each result arrives (a progress bar;
+    a worker's result is counted when this process is between two tasks or waiting). A task that
+    fails in a worker stops the run with a :class:`VizSimError` naming it (``label(key)``, default
+    ``task KEY``); one that fails here raises as it would alone. ``workers_after_first``: start the
+    workers once this process has flown its first task (numba's cache is cold: this process compiles
+    and caches the kernels alone, and the workers then load them instead of compiling them too)."""
+    tasks = list(tasks)
+    n = min(int(n), len(tasks))
+    results: dict = {}
+    if n <= 1:
+        for key, args in tasks:
+            results[key] = fn(*args)
+            if done is not None:
+                done(key)
+        return results
+    import numba
+
+    label = label or (lambda key: f"task {key}")
+    todo, lock, failures, arrived = deque(tasks), threading.Lock(), [], []
+    workers: list = []
+
+    def start() -> None:
+        workers.extend(_Worker(fn, todo, lock, results, failures, arrived) for _ in range(n - 1))
+
+    threads = numba.get_num_threads()
+    if not workers_after_first:
+        start()
+        numba.set_num_threads(1)
+
+    def report() -> None:
+        with lock:
+            keys = arrived[:]
+            arrived.clear()
+        for key in keys:
+            if done is not None:
+                done(key)
+        if failures:
+            key, why = failures[0]
+            raise VizSimError(f"{label(key)} failed in a worker process: {why}" if key is not None else
+                              f"{len(tasks) - len(results)} of {len(tasks)} tasks were not flown: {why}",
+                              field="processes")
+
+    finished = False
+    try:
+        while True:
+            with lock:
+                if not todo:
+                    break
+                key, args = todo.popleft()
+            out = fn(*args)
+            with lock:
+                results[key] = out
+            if done is not None:
+                done(key)
+            if not workers and todo:
+                start()
+                numba.set_num_threads(1)
+            report()
+        for w in workers:  # (this process is done: wait for the workers' last tasks)
+            while w.thread.is_alive():
+                w.thread.join(0.2)
+                report()
+        report()
+        finished = True
+    finally:
+        numba.set_num_threads(threads)
+        for w in workers:
+            w.stop(kill=not finished)
+    return results
+
+
+def _serve() -> None:
+    """A worker: ``(fn, args)`` pickles in on stdin, ``(ok, result or reason)`` pickles out on stdout
+    (print output goes to stderr, so it cannot corrupt the stream), until stdin closes."""
+    inp = sys.stdin.buffer
+    out = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
+    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
+    while True:
+        try:
+            fn, args = pickle.load(inp)
+        except EOFError:
+            return
+        try:
+            reply = (True, fn(*args))
+        except KeyboardInterrupt:  # (Ctrl-C reaches the whole process group: the caller stops too)
+            return
+        except Exception as exc:  # noqa: BLE001 (handed to the caller, which reports it)
+            reply = (False, f"{type(exc).__name__}: {exc}")
+        pickle.dump(reply, out, pickle.HIGHEST_PROTOCOL)
+        out.flush()
+
+
+if __name__ == "__main__":
+    _serve()
+
+
+__all__ = ["run_shared", "usable_cores"]
