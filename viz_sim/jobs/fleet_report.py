@@ -109,7 +109,7 @@ def fleet_report(bada: BadaDirectory, types=None) -> list[TypeReport]:
             code=code, wrap=w, masses_kg={c: float(mass[c][j]) for c in MASS_CASES}, rows=rows,
             speed_rows=speed_rows,
             summary=_summary(code, w, climbs["ref"][j], descents["ref"][j], e_cl, e_de,
-                             float(tab[j].h_x_cl), float(tab[j].h_x_des), float(h_max[j]),
+                             float(tab["h_x_cl"][j]), float(tab["h_x_des"][j]), float(h_max[j]),
                              {c: float(mass[c][j]) for c in MASS_CASES}),
             climbs={c: climbs[c][j] for c in MASS_CASES}, descents={c: descents[c][j] for c in MASS_CASES},
             climb_edges=e_cl, descent_edges=e_de,

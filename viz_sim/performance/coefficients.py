@@ -15,6 +15,7 @@ from viz_sim import units
 from viz_sim.performance.codes import AP, CONFIGS, CR, ENGINE_CODES, IC, JET, LD, PISTON, TO, TURBOPROP
 from viz_sim.performance.model import AircraftModel
 from viz_sim.physics.airspeed import crossover_altitude
+from viz_sim.physics.jit import record_view
 
 __all__ = ["AP", "CR", "IC", "JET", "LD", "PISTON", "TO", "TURBOPROP", "CONFIG_INDEX", "Coefficients",
            "GlobalValues", "GLOB_DTYPE", "COEF_DTYPE", "gather"]
@@ -76,7 +77,7 @@ class GlobalValues:
     def table(self) -> np.ndarray:
         """The values compiled code reads, as a one-record array (``gv = table[0]``; ``gv.c_v_min``,
         ``gv.v_dcl[k]``)."""
-        rec = np.zeros(1, dtype=GLOB_DTYPE).view(np.recarray)
+        rec = record_view(np.zeros(1, dtype=GLOB_DTYPE))
         rec[0] = (self.h_max_to_m, self.h_max_ic_m, self.h_max_app_m, self.h_max_ld_m, self.c_v_min,
                   self.c_v_min_to, self.v_dcl_ms, self.v_ddes_ms)
         return rec
@@ -137,7 +138,7 @@ class Coefficients:
         """The same values as one structured array, a record per aircraft with these fields: the form
         compiled code takes (``co[i].ctc1``, ``co[i].cd0[config]``). One array, not a tuple of them:
         a function of one aircraft then receives a single argument, however many fields there are."""
-        out = np.zeros(len(self), dtype=COEF_DTYPE).view(np.recarray)  # (a[i].field in plain Python too)
+        out = record_view(np.zeros(len(self), dtype=COEF_DTYPE))
         for f in fields(self):
             out[f.name] = getattr(self, f.name)
         return out

@@ -27,6 +27,15 @@ from numba import config, njit
 FAST = frozenset({"nsz", "afn"})
 
 
+def record_view(a: np.ndarray) -> np.ndarray:
+    """A structured array as compiled code is handed it: a plain ndarray, whose numba type the
+    dispatcher reads in C (a recarray's attribute lookups are Python: about 3 us an argument on
+    every call, a step's wrapper paid some 30 us); a recarray under ``NUMBA_DISABLE_JIT``, where
+    plain Python reads ``a[i].field`` from numpy's record items. Python code indexes fields
+    (``a["lat"]``), which both allow."""
+    return a.view(np.recarray) if config.DISABLE_JIT else a.view(np.ndarray)
+
+
 def jit(fn=None, *, inline: str = "never", parallel: bool = False):
     """``njit`` with the project's options: cached, numpy's error model (x/0 -> inf, no exception),
     FAST math. ``inline="always"`` inlines a small function into its callers' IR; ``parallel``: a

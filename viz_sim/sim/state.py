@@ -20,6 +20,7 @@ import numpy as np
 
 from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, PHASE_NAMES, Phase
 from viz_sim.performance.coefficients import Coefficients, GlobalValues
+from viz_sim.physics.jit import record_view
 
 __all__ = ["APPROACH", "BADA", "CLIMB", "CRUISE", "DESCENT", "HDG", "KINEMATIC", "LANDED", "LOC", "PHASE_NAMES",
            "ROUTE", "VSRC_NAMES", "FleetSetup", "FleetState", "LateralMode", "Phase", "StepConfig",
@@ -164,7 +165,7 @@ class FleetState:
         rec = self.__dict__.get("_records")
         if rec is not None:
             return rec
-        rec = np.empty(len(self.lat), dtype=STATE_DTYPE).view(np.recarray)
+        rec = records(STATE_DTYPE, len(self.lat), zero=False)
         for k in STATE_DTYPE.names:
             rec[k] = getattr(self, k)
         # (kept: a state never changes, and the step and the observers that read records then share one
@@ -190,11 +191,11 @@ STATE_DTYPE = np.dtype([(f.name, np.int8 if f.name in _INT8 else np.bool_ if f.n
                         for f in fields(FleetState) if f.name != "t"], align=True)
 
 
-def records(dtype, n: int, zero: bool = True) -> np.recarray:
-    """``n`` records of ``dtype``, as a recarray: compiled code reads ``a[i].field``, and so does
-    plain Python (``NUMBA_DISABLE_JIT=1``), where a plain structured array's items have no attributes.
-    ``zero=False``: uninitialised, for outputs the step writes whole."""
-    return (np.zeros if zero else np.empty)(n, dtype=dtype).view(np.recarray)
+def records(dtype, n: int, zero: bool = True) -> np.ndarray:
+    """``n`` records of ``dtype`` as compiled code takes them (:func:`viz_sim.physics.jit.record_view`:
+    plain, or a recarray under ``NUMBA_DISABLE_JIT``); compiled code reads ``a[i].field``, Python
+    ``a["field"]``. ``zero=False``: uninitialised, for outputs the step writes whole."""
+    return record_view((np.zeros if zero else np.empty)(n, dtype=dtype))
 
 
 def _table(dtype, n, **columns) -> np.ndarray:

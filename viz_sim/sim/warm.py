@@ -104,7 +104,7 @@ def main() -> int:
 
     n = 5
     rec = records(STATE_DTYPE, n)
-    rec.h, rec.phase, rec.rwy, rec.spawned[:4] = 10_000.0, APPROACH, 0, True
+    rec["h"], rec["phase"], rec["rwy"], rec["spawned"][:4] = 10_000.0, APPROACH, 0, True
     state = FleetState.from_records(0.0, rec)
     minimum = np.full((1, 6, 6), units.nm_to_m(4.0))
     wake = WakeCheck(np.zeros((n, 2), np.int64), np.zeros(1, np.int64), minimum, np.zeros(1), np.zeros(1),
