@@ -185,6 +185,32 @@ def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
     return _pairs_sorted(order, rep, rwy, to_go, h, x, y, z, cat, scheme, minimum_m, reach, below_m, ratio)
 
 
+@njit(cache=True)
+def _wake_of_state(rec, active, approach, time_based, rep, x, y, z, h, cat, scheme, minimum_m, thr_xyz,
+                   course_xyz, below_m):
+    """:func:`_wake_pass` of a state's records ``rec`` (:data:`viz_sim.sim.state.STATE_DTYPE`) and
+    its ``active`` flags: the aircraft on a final (flying, in phase ``approach``), their runways and
+    ratios (GS / TAS on a runway spaced by time, ``time_based``; else 1) gathered in the same call,
+    so a step pays one dispatch and no numpy passes over the records' strided fields."""
+    n = rec.shape[0]
+    on_final = np.zeros(n, np.bool_)
+    rwy = np.empty(n, np.int64)
+    ratio = np.ones(n)
+    count = 0
+    for i in range(n):
+        r = rec[i].rwy
+        rwy[i] = r
+        if active[i] and rec[i].phase == approach:
+            on_final[i] = True
+            count += 1
+            if r >= 0 and time_based[r] and rec[i].tas > 0.0:
+                ratio[i] = rec[i].gs / rec[i].tas
+    if count < 2:  # (no pair on any final: most steps before the first arrivals)
+        none_i, none_f = np.empty(0, np.int64), np.empty(0, np.float64)
+        return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
+    return _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz, below_m, ratio)
+
+
 @njit(cache=True, inline="always")
 def _before(a, b, rep, rwy, to_go):
     """Whether aircraft a comes before b by (replication, runway, distance to go, index): the order
@@ -246,6 +272,9 @@ class WakeCheck:
         self.minimum_m = np.asarray(minimum_m, np.float64)
         self.thr_xyz, self.course_xyz = runway_axes(rwy_lat, rwy_lon, rwy_course_true)
         self.approach = int(approach_phase)
+        self.minimum_m = np.ascontiguousarray(self.minimum_m)
+        self.thr_xyz, self.course_xyz = np.ascontiguousarray(self.thr_xyz), np.ascontiguousarray(self.course_xyz)
+        self.scheme = np.ascontiguousarray(self.scheme)
         self._key = np.zeros(0, np.int64)  # sorted pair keys (min id << 31 | max id) seen so far
         self._lead = np.zeros(0, np.int64)  # their leader's and follower's ids, required minimum (m)
         self._foll = np.zeros(0, np.int64)
@@ -257,18 +286,10 @@ class WakeCheck:
 
     def pairs(self, state, x, y, z, h, active, rep, ids):
         """The infringing pairs of ``state`` as indices (leader, follower, d_h, d_v, required)."""
-        on_final = np.asarray(active, bool) & (state.phase == self.approach)
-        if np.count_nonzero(on_final) < 2:  # (no pair on any final: most steps before the first arrivals)
-            none_i, none_f = np.empty(0, np.int64), np.empty(0)
-            return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
-        ratio = None
-        if self.time_based.any():
-            rwy = np.asarray(state.rwy)
-            tb = on_final & (rwy >= 0) & self.time_based[np.maximum(rwy, 0)] & (np.asarray(state.tas) > 0.0)
-            ratio = np.ones(len(rwy))
-            ratio[tb] = np.asarray(state.gs)[tb] / np.asarray(state.tas)[tb]
-        out = wake_pairs(rep, state.rwy, on_final, x, y, z, h, self.cat, self.scheme, self.minimum_m,
-                         self.thr_xyz, self.course_xyz, ratio=ratio)
+        c = np.ascontiguousarray  # (no copies for the monitor's arrays; one specialisation)
+        out = _wake_of_state(state.records(), c(active, np.bool_), self.approach, self.time_based, c(rep, np.int64),
+                             c(x, np.float64), c(y, np.float64), c(z, np.float64), c(h, np.float64), self.cat,
+                             self.scheme, self.minimum_m, self.thr_xyz, self.course_xyz, WAKE_BELOW_M)
         lead, foll = out[0], out[1]
         if lead.size:
             self._remember(ids[lead], ids[foll], out[4])
