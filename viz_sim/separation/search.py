@@ -809,24 +809,30 @@ EVENT_DTYPE = np.dtype(
 )
 
 
+#: an open event's columns in :class:`EventTracker` (the order :func:`_track` takes and returns them)
+_OPEN_COLUMNS = ("key", "start", "last", "min_h", "min_v", "t_min")
+
+
 def _empty_open():
-    return {
-        "key": _EMPTY_I,
-        "start": _EMPTY_F,
-        "last": _EMPTY_F,
-        "min_h": _EMPTY_F,
-        "min_v": _EMPTY_F,
-        "t_min": _EMPTY_F,
-    }
+    return dict(zip(_OPEN_COLUMNS, (_EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F), strict=True))
 
 
 @njit(cache=True)
-def _track(t, key, d_h, d_v, okey, ostart, ominh, ominv, otmin):
-    """One :meth:`EventTracker.update` on sorted open events: returns the new open columns
-    (key, start, last, min_h, min_v, t_min), sorted by key, and the positions of the open events
-    that closed (their pair is absent). Duplicate pairs in the input keep the smallest distances."""
+def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, otmin):
+    """One :meth:`EventTracker.update` on sorted open events, in one call: the pairs (i, j) (indices
+    into ``ids`` when ``mapped``, else ids) packed into keys ``min << 31 | max``, merged with the
+    open events' keys. Returns the new open columns (key, start, last, min_h, min_v, t_min), sorted
+    by key, then the same six columns of the open events that closed (their pair is absent now).
+    Duplicate pairs in the input keep the smallest distances."""
+    m = i.shape[0]
+    key = np.empty(m, dtype=np.int64)
+    for q in range(m):
+        a, b = (ids[i[q]], ids[j[q]]) if mapped else (i[q], j[q])
+        lo, hi = min(a, b), max(a, b)
+        if lo < 0 or hi >= 1 << _ID_BITS:
+            raise ValueError("aircraft ids must lie in [0, 2**31)")
+        key[q] = (lo << _ID_BITS) | hi
     order = np.argsort(key)
-    m = key.shape[0]
     # unique keys, minimum distances of duplicates
     uk = np.empty(m, dtype=np.int64)
     uh = np.empty(m, dtype=np.float64)
@@ -869,7 +875,9 @@ def _track(t, key, d_h, d_v, okey, ostart, ominh, ominv, otmin):
             p += 1
         q += 1
         c += 1
-    return nk[:c], ns[:c], nl[:c], nh[:c], nv[:c], nt[:c], gone[:ng]
+    g = gone[:ng]
+    return (nk[:c], ns[:c], nl[:c], nh[:c], nv[:c], nt[:c],
+            okey[g], ostart[g], olast[g], ominh[g], ominv[g], otmin[g])
 
 
 class EventTracker:
@@ -932,23 +940,12 @@ class EventTracker:
         o = self._open[kind]
         if len(i) == 0 and o["key"].size == 0:  # (most steps: no pair now, none open; nothing changes)
             return
-        i = np.asarray(i, dtype=np.int64)
-        j = np.asarray(j, dtype=np.int64)
-        if ids is not None:
-            ids = np.asarray(ids, dtype=np.int64)
-            i, j = ids[i], ids[j]
-        d_h = np.asarray(d_h, dtype=np.float64)
-        d_v = np.asarray(d_v, dtype=np.float64)
-        a = np.minimum(i, j)
-        b = np.maximum(i, j)
-        if a.size and (a.min() < 0 or b.max() >= 1 << _ID_BITS):
-            raise ValueError(f"aircraft ids must lie in [0, 2**{_ID_BITS})")
-        cols = _track(t, (a << _ID_BITS) | b, d_h, d_v, o["key"], o["start"], o["min_h"],
-                      o["min_v"], o["t_min"])
-        gone = cols[6]
-        if gone.size:  # the events whose pair is absent now
-            self._emit(kind, {k: arr[gone] for k, arr in o.items()}, censored=False)
-        self._open[kind] = dict(zip(("key", "start", "last", "min_h", "min_v", "t_min"), cols[:6], strict=True))
+        c = np.ascontiguousarray  # (no copies of the searches' arrays; one compiled specialisation)
+        cols = _track(t, c(i, np.int64), c(j, np.int64), _EMPTY_I if ids is None else c(ids, np.int64),
+                      ids is not None, c(d_h, np.float64), c(d_v, np.float64), *o.values())
+        if cols[6].size:  # the events whose pair is absent now
+            self._emit(kind, dict(zip(_OPEN_COLUMNS, cols[6:], strict=True)), censored=False)
+        self._open[kind] = dict(zip(_OPEN_COLUMNS, cols[:6], strict=True))
 
     def _emit(self, kind, o, censored):
         n = o["key"].size
