@@ -41,6 +41,6 @@ def test_the_warming_process_compiles_what_a_run_calls(tmp_path):
            "run(build(scn, bada))")
     flown = _signatures(run)
     warmed = _signatures("from viz_sim.sim.warm import main; main()", tmp_path / "fresh")
-    assert any("_predicted_kernel" in s for s in flown) and any("_wake_pass" in s for s in flown)
+    assert any("_predicted_kernel" in s for s in flown) and any("_wake_of_state" in s for s in flown)
     assert flown <= warmed, sorted(flown - warmed)
     assert warm.cached(str(tmp_path / "fresh")) and not warm.cached(str(tmp_path / "none"))
