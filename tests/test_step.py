@@ -91,3 +91,29 @@ def test_dt_isa_per_aircraft_equals_runs_of_their_own(bada, tas_model):
         np.testing.assert_allclose(s.h[k * n:(k + 1) * n], s1.h, rtol=1e-12)
         np.testing.assert_allclose(s.ias[k * n:(k + 1) * n], s1.ias, rtol=1e-12)
     assert not np.allclose(s.h[:n], s.h[2 * n:], rtol=1e-3)  # -20 K climbs differently from +20 K
+
+
+def test_a_replaced_state_packs_the_records_a_field_by_field_packing_gives(bada):
+    """FleetState.replace lets the new state pack itself as a byte copy of the old one's records with
+    the changed fields written over it; held here to the plain packing of every field (a state built
+    from the same fields by dataclasses.replace, which knows no records), after the step, after a
+    command, through a chain of replaces, and with ``t`` among the changes."""
+    from viz_sim.sim.state import STATE_DTYPE
+
+    sim = build(load_scenario_text((SCENARIOS / "arrivals.yaml").read_text(), "arrivals.yaml", bada), bada)
+    step = Stepper(sim.setup, sim.config)
+    s = step(initialise(commands.apply(sim.state, sim.commands, -np.inf, 0.0), sim.setup, sim.config))
+    rng = np.random.default_rng(3)
+    bank = rng.uniform(-0.3, 0.3, s.bank.size)
+    chained = s.replace(bank=bank).replace(phase=np.full(s.phase.size, 2, np.int8), t=s.t + 1.0)
+    cases = [(chained, {"bank": bank, "phase": np.full(s.phase.size, 2, np.int8), "t": s.t + 1.0})]
+    flown = commands.apply(s, sim.commands, 0.0, 300.0)  # (the approach clearances of the first flights)
+    assert flown is not s
+    cases.append((flown, {k: getattr(flown, k) for k in STATE_DTYPE.names}))
+    for new, changes in cases:
+        plain = dataclasses.replace(s, **changes)
+        assert "_source" not in plain.__dict__
+        want, got = plain.records(), new.records()
+        for k in STATE_DTYPE.names:
+            np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+        assert not np.array_equal(got["bank"], s.records()["bank"]) or new is flown

@@ -307,3 +307,21 @@ def test_wake_pairs_are_every_pair_the_definition_names(layout):
     assert dv[k[(ld, f)]] == pytest.approx(abs(h[f] - h[ld]))
     s = scheme[rwy[f]]
     assert req[k[(ld, f)]] == pytest.approx(minimum[rwy[f], cats[ld, s], cats[f, s]] * ratio[f])
+
+
+def test_the_pairs_not_seen_yet_are_those_numpy_isin_does_not_find():
+    """wake._unseen (the pairs remembered for the events' labels): keys of (min id, max id) and
+    which of them the sorted known keys lack, against numpy's own packing and np.isin."""
+    from viz_sim.separation.search import _ID_BITS
+    from viz_sim.separation.wake import _unseen
+
+    rng = np.random.default_rng(7)
+    ids = rng.permutation(10_000)[:400].astype(np.int64)
+    lead, foll = rng.integers(0, 400, 300), rng.integers(0, 400, 300)
+    want_key = (np.minimum(ids[lead], ids[foll]) << _ID_BITS) | np.maximum(ids[lead], ids[foll])
+    for known in (np.zeros(0, np.int64), np.unique(want_key[::3]), np.unique(np.concatenate([want_key, [-1, 2**62]]))):
+        key, lead_id, foll_id, new = _unseen(known, ids, lead, foll)
+        np.testing.assert_array_equal(key, want_key)
+        np.testing.assert_array_equal(lead_id, ids[lead])
+        np.testing.assert_array_equal(foll_id, ids[foll])
+        np.testing.assert_array_equal(new, ~np.isin(want_key, known))

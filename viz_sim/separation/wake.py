@@ -211,6 +211,25 @@ def _wake_of_state(rec, active, approach, time_based, rep, x, y, z, h, cat, sche
     return _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz, below_m, ratio)
 
 
+@njit(cache=True)
+def _unseen(known, ids, lead, foll):
+    """The wake pairs (indices ``lead``, ``foll`` into ``ids``): their keys (min id << 31 | max id),
+    their leaders' and followers' ids, and which keys are not in the sorted ``known``."""
+    m = lead.size
+    key = np.empty(m, np.int64)
+    lead_id = np.empty(m, np.int64)
+    foll_id = np.empty(m, np.int64)
+    new = np.zeros(m, np.bool_)
+    for q in range(m):
+        a, b = ids[lead[q]], ids[foll[q]]
+        lead_id[q], foll_id[q] = a, b
+        k = (min(a, b) << _ID_BITS) | max(a, b)
+        key[q] = k
+        pos = np.searchsorted(known, k)
+        new[q] = pos == known.size or known[pos] != k
+    return key, lead_id, foll_id, new
+
+
 @njit(cache=True, inline="always")
 def _before(a, b, rep, rwy, to_go):
     """Whether aircraft a comes before b by (replication, runway, distance to go, index): the order
@@ -290,16 +309,13 @@ class WakeCheck:
         out = _wake_of_state(state.records(), c(active, np.bool_), self.approach, self.time_based, c(rep, np.int64),
                              c(x, np.float64), c(y, np.float64), c(z, np.float64), c(h, np.float64), self.cat,
                              self.scheme, self.minimum_m, self.thr_xyz, self.course_xyz, WAKE_BELOW_M)
-        lead, foll = out[0], out[1]
-        if lead.size:
-            self._remember(ids[lead], ids[foll], out[4])
+        if out[0].size:
+            self._remember(*_unseen(self._key, c(ids, np.int64), out[0], out[1]), out[4])
         return out
 
-    def _remember(self, lead, foll, req):
-        key = (np.minimum(lead, foll) << _ID_BITS) | np.maximum(lead, foll)
-        pos = np.minimum(np.searchsorted(self._key, key), max(self._key.size - 1, 0))
-        new = (self._key[pos] != key) if self._key.size else np.ones(key.size, bool)  # (the kept keys are sorted)
-        if new.any():
+    def _remember(self, key, lead, foll, new, req):
+        """Keep the pairs ``new`` marks (their keys not kept yet: :func:`_unseen`), each once."""
+        if new.any():  # (rare: a pair is new at its first step only)
             key, u = np.unique(key[new], return_index=True)
             k = np.concatenate([self._key, key])
             o = np.argsort(k, kind="stable")

@@ -149,7 +149,21 @@ class FleetState:
         return self.spawned & (self.phase != LANDED)
 
     def replace(self, **changes) -> FleetState:
-        return replace(self, **changes)
+        """A new state with ``changes`` (field arrays). If this state has its records, the new one
+        remembers them and the fields changed: its own packing (:meth:`records`) is then a byte copy
+        of them and the changed fields written over it (a command changes a few fields of a few
+        aircraft: numpy copies a structured array field by field, 16x slower than its bytes)."""
+        new = replace(self, **changes)
+        rec = self.__dict__.get("_records")
+        if rec is not None:
+            source = (rec, frozenset(changes))
+        else:
+            source = self.__dict__.get("_source")
+            if source is not None:  # (a chain of replaces: the first one's records, every change since)
+                source = (source[0], source[1] | frozenset(changes))
+        if source is not None and source[0].shape[0] == len(new.lat):
+            object.__setattr__(new, "_source", source)
+        return new
 
     def take(self, index) -> FleetState:
         index = np.asarray(index)
@@ -166,8 +180,15 @@ class FleetState:
         if rec is not None:
             return rec
         rec = records(STATE_DTYPE, len(self.lat), zero=False)
-        for k in STATE_DTYPE.names:
-            rec[k] = getattr(self, k)
+        source = self.__dict__.get("_source")
+        if source is None or not source[0].flags.c_contiguous:
+            for k in STATE_DTYPE.names:
+                rec[k] = getattr(self, k)
+        else:  # (the fields not changed since those records are theirs: a state never changes)
+            old, changed = source
+            rec.view(np.uint8)[:] = old.view(np.uint8)
+            for k in changed & _FIELD_NAMES:
+                rec[k] = getattr(self, k)
         # (kept: a state never changes, and the step and the observers that read records then share one
         # packing; its fields stay the arrays they were, not views of it)
         object.__setattr__(self, "_records", rec)
@@ -189,6 +210,9 @@ _INT64 = ("wp_next", "wp_end", "rwy")
 STATE_DTYPE = np.dtype([(f.name, np.int8 if f.name in _INT8 else np.bool_ if f.name in _BOOL
                          else np.int64 if f.name in _INT64 else np.float64)
                         for f in fields(FleetState) if f.name != "t"], align=True)
+
+
+_FIELD_NAMES = frozenset(STATE_DTYPE.names)
 
 
 def records(dtype, n: int, zero: bool = True) -> np.ndarray:
@@ -223,9 +247,9 @@ RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.f
                          ("course_true", np.float64), ("course_mag", np.float64), ("glide", np.float64),
                          ("mode", np.int64),
                          # constants (:func:`viz_sim.sim.guidance.runway_constants`): the WGS-84 radii
-                         # and cos of the threshold's latitude, sin and cos of the true course
+                         # and cos of the threshold's latitude, sin and cos of the true course, tan of the glide
                          ("m", np.float64), ("n", np.float64), ("cos_lat", np.float64), ("sin_crs", np.float64),
-                         ("cos_crs", np.float64)], align=True)
+                         ("cos_crs", np.float64), ("tan_glide", np.float64)], align=True)
 
 
 def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
