@@ -134,8 +134,15 @@ def enu_s(lat, lon, h, lat0, lon0, h0):
 def local_offset_s(lat, lon, lat_to, lon_to):
     """(north, east) metres from (lat, lon) to (lat_to, lon_to) in the local tangent frame on the
     WGS-84 radii at (lat, lon): exact to well under 0.1 % over the tens of NM guidance looks ahead."""
-    m, n = radii_s(math.sin(lat))
-    return local_offset_at_s(lat, lon, m, n, math.cos(lat), lat_to, lon_to)
+    return local_offset_sc_s(lat, lon, math.sin(lat), math.cos(lat), lat_to, lon_to)
+
+
+@jit(inline="always")
+def local_offset_sc_s(lat, lon, sin_lat, cos_lat, lat_to, lon_to):
+    """:func:`local_offset_s` given the sine and cosine of ``lat`` (a step computes them once for
+    all its geometry)."""
+    m, n = radii_s(sin_lat)
+    return local_offset_at_s(lat, lon, m, n, cos_lat, lat_to, lon_to)
 
 
 @jit(inline="always")
@@ -148,7 +155,13 @@ def local_offset_at_s(lat, lon, m, n, cos_lat, lat_to, lon_to):
 @jit
 def bearing_distance_s(lat, lon, lat_to, lon_to):
     """True bearing (rad) and distance (m) to a point, local tangent frame."""
-    dn, de = local_offset_s(lat, lon, lat_to, lon_to)
+    return bearing_distance_sc_s(lat, lon, math.sin(lat), math.cos(lat), lat_to, lon_to)
+
+
+@jit(inline="always")
+def bearing_distance_sc_s(lat, lon, sin_lat, cos_lat, lat_to, lon_to):
+    """:func:`bearing_distance_s` given the sine and cosine of ``lat``."""
+    dn, de = local_offset_sc_s(lat, lon, sin_lat, cos_lat, lat_to, lon_to)
     return wrap_2pi_s(math.atan2(de, dn)), math.hypot(dn, de)
 
 
@@ -156,8 +169,15 @@ def bearing_distance_s(lat, lon, lat_to, lon_to):
 def initial_bearing_s(c1, s1, lon1, lat2, lon2):
     """Initial great-circle bearing (rad, atan2's range) from the point of latitude sin ``s1``, cos
     ``c1`` and longitude ``lon1`` (rad) to (lat2, lon2)."""
+    return initial_bearing_sc_s(c1, s1, lon1, math.sin(lat2), math.cos(lat2), lon2)
+
+
+@jit(inline="always")
+def initial_bearing_sc_s(c1, s1, lon1, s2, c2, lon2):
+    """:func:`initial_bearing_s` to the point of latitude sine ``s2``, cosine ``c2`` and longitude
+    ``lon2``."""
     d_lon = lon2 - lon1
-    return math.atan2(math.sin(d_lon) * math.cos(lat2), c1 * math.sin(lat2) - s1 * math.cos(lat2) * math.cos(d_lon))
+    return math.atan2(math.sin(d_lon) * c2, c1 * s2 - s1 * c2 * math.cos(d_lon))
 
 
 @jit
@@ -176,9 +196,15 @@ def great_circle_offset_b_s(lat1, lon1, c1, s1, b12, lat, lon):
     """:func:`great_circle_offset_s` of a great circle given by its first point (lat1, lon1; ``c1``,
     ``s1`` the cosine and sine of lat1) and its initial bearing ``b12`` (:func:`initial_bearing_s`
     to the second): what a route leg's constants give once for all its steps."""
+    return great_circle_offset_bsc_s(lat1, lon1, c1, s1, b12, lat, lon, math.sin(lat), math.cos(lat))
+
+
+@jit(inline="always")
+def great_circle_offset_bsc_s(lat1, lon1, c1, s1, b12, lat, lon, sin_lat, cos_lat):
+    """:func:`great_circle_offset_b_s` given the sine and cosine of ``lat``."""
     d_lon3 = lon - lon1
-    b13 = initial_bearing_s(c1, s1, lon1, lat, lon)
-    hav = math.sin(0.5 * (lat - lat1)) ** 2 + c1 * math.cos(lat) * math.sin(0.5 * d_lon3) ** 2
+    b13 = initial_bearing_sc_s(c1, s1, lon1, sin_lat, cos_lat, lon)
+    hav = math.sin(0.5 * (lat - lat1)) ** 2 + c1 * cos_lat * math.sin(0.5 * d_lon3) ** 2
     d13 = 2.0 * math.asin(min(math.sqrt(hav), 1.0))
     return (math.asin(math.sin(d13) * math.sin(b13 - b12)) * EARTH_MEAN_RADIUS_M,
             d13 * EARTH_MEAN_RADIUS_M * math.cos(b13 - b12))

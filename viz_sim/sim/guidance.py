@@ -18,7 +18,8 @@ from viz_sim.physics.airspeed import mach_to_cas_s
 from viz_sim.physics.geodesy import (
     TWO_PI,
     bearing_distance_s,
-    great_circle_offset_b_s,
+    bearing_distance_sc_s,
+    great_circle_offset_bsc_s,
     initial_bearing_s,
     local_offset_at_s,
     mod_s,
@@ -63,11 +64,11 @@ def phase_after_clearance_s(phase, h, alt_cmd):
 
 
 @jit
-def leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, direct, to_go):
+def leg_track_s(lat, lon, sin_lat, cos_lat, leg_lat, leg_lon, route, k, radius, direct, to_go):
     """The desired true track on the leg from (leg_lat, leg_lon) to waypoint ``k`` of ``route``,
     ``to_go`` m away (bearing ``direct``): the leg's course here less atan(xte / INTERCEPT_LENGTH_M)
     (at most LEG_INTERCEPT_RAD) once the aircraft is LEG_ENGAGE_RADII ``radius`` along the leg; else
-    ``direct``. No leg (NaN): ``direct``.
+    ``direct``. No leg (NaN): ``direct``. ``sin_lat``, ``cos_lat``: of ``lat``.
 
     The cross-track error xte (right of the leg positive) is the leg's great circle's
     (:func:`~viz_sim.physics.geodesy.great_circle_offset_s`); the leg's course here is the
@@ -81,7 +82,7 @@ def leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, direct, to_go):
     else:
         c1, s1 = math.cos(leg_lat), math.sin(leg_lat)
         b12 = initial_bearing_s(c1, s1, leg_lon, wp_lat, wp_lon)
-    xte, along = great_circle_offset_b_s(leg_lat, leg_lon, c1, s1, b12, lat, lon)
+    xte, along = great_circle_offset_bsc_s(leg_lat, leg_lon, c1, s1, b12, lat, lon, sin_lat, cos_lat)
     if along < LEG_ENGAGE_RADII * radius:
         return direct  # (still in the turn onto the leg)
     course = direct + math.atan(xte / max(to_go, 1.0))
@@ -124,7 +125,8 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     """
     n_wp = route.size
     k = min(wp_next, n_wp - 1)
-    brg, dist = bearing_distance_s(lat, lon, route[k].lat, route[k].lon)
+    sin_lat, cos_lat = math.sin(lat), math.cos(lat)  # (once for the bearing and the leg's offset)
+    brg, dist = bearing_distance_sc_s(lat, lon, sin_lat, cos_lat, route[k].lat, route[k].lon)
     has_next = k + 1 < wp_end
     brg2 = route[k].brg_next  # (to waypoint k + 1: route_constants)
     turn = abs(wrap_pi_s(brg2 - brg)) if has_next else 0.0
@@ -136,7 +138,7 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     passed = dist <= max(lead, 0.5 * gs * dt + 1.0) or behind
     if passed:
         return (brg2 if has_next else track), wp_next + 1, True
-    return leg_track_s(lat, lon, leg_lat, leg_lon, route, k, radius, brg, dist), wp_next, False
+    return leg_track_s(lat, lon, sin_lat, cos_lat, leg_lat, leg_lon, route, k, radius, brg, dist), wp_next, False
 
 
 @jit(inline="always")
@@ -161,12 +163,13 @@ def approach_geometry_s(lat, lon, rwy):
 @jit
 def runway_constants(rwy):
     """Fill the runway table's constants (RUNWAY_DTYPE, in place; returns it): the WGS-84 radii and
-    cos of the threshold's latitude, the sine and cosine of the final's true course; the values
-    each step computed twice an approach."""
+    cos of the threshold's latitude, the sine and cosine of the final's true course, the tangent of
+    its glide path; the values each step computed two or three times an approach."""
     for r in range(rwy.size):
         rwy[r].m, rwy[r].n = radii_s(math.sin(rwy[r].lat))
         rwy[r].cos_lat = math.cos(rwy[r].lat)
         rwy[r].sin_crs, rwy[r].cos_crs = math.sin(rwy[r].course_true), math.cos(rwy[r].course_true)
+        rwy[r].tan_glide = math.tan(rwy[r].glide)
     return rwy
 
 
@@ -174,14 +177,20 @@ def runway_constants(rwy):
 def glide_path_height_s(to_go, glide):
     """The runway's glide path's height above the threshold (m) at ``to_go`` (m) from it:
     to_go tan(glide), 0 past the threshold."""
-    return max(to_go, 0.0) * math.tan(glide)
+    return glide_path_height_tan_s(to_go, math.tan(glide))
+
+
+@jit(inline="always")
+def glide_path_height_tan_s(to_go, tan_glide):
+    """:func:`glide_path_height_s` given tan(glide) (a runway's constant)."""
+    return max(to_go, 0.0) * tan_glide
 
 
 glide_path_height = elementwise(glide_path_height_s)
 
 
 @jit
-def approach_vv_s(h, elev, to_go, xte, gs, track, course, glide, mode):
+def approach_vv_s(h, elev, to_go, xte, gs, track, course, tan_glide, mode):
     """Vv of the approach (kinematic, the paper's flip-flop), m/s.
 
     ``APPROACH_DIRECT`` (the paper): the straight glide from wherever the aircraft is to the
@@ -191,14 +200,14 @@ def approach_vv_s(h, elev, to_go, xte, gs, track, course, glide, mode):
     path's rate extra while farther out than that), never climbing: an aircraft below the path holds
     its altitude until the path comes down to it, one above it descends to it first. Within
     GLIDE_CAPTURE_S of the threshold this is the direct glide, so it lands exactly on the threshold.
+    ``tan_glide``: tan(glide), the runway's constant (:func:`runway_constants`).
     """
     gs_along = max(gs * math.cos(track - course), 1.0)
     if mode == APPROACH_DIRECT:
         return -(h - elev) / (max(math.hypot(to_go, xte), 1.0) / gs_along)
-    tan_g = math.tan(glide)
-    rate = -gs_along * tan_g
+    rate = -gs_along * tan_glide
     t_go = max(to_go, 1.0) / gs_along
-    dev = h - (elev + glide_path_height_s(to_go, glide))
+    dev = h - (elev + glide_path_height_tan_s(to_go, tan_glide))
     corr = dev / min(GLIDE_CAPTURE_S, t_go)
     if t_go > GLIDE_CAPTURE_S:
         corr = min(corr, -rate)

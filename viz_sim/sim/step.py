@@ -83,7 +83,7 @@ from viz_sim.sim.guidance import (
     altitude_target_s,
     approach_geometry_s,
     approach_vv_s,
-    glide_path_height_s,
+    glide_path_height_tan_s,
     phase_after_clearance_s,
     route_track_s,
     runway_offset_s,
@@ -465,7 +465,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
         # (the speed law by the height the glide path has at its distance to go, where the flight is
         # above it: one that joins the final high slows down where the path would have it, as a pilot
         # flies the approach's speeds by distance, not at the speed of its height)
-        h_app = min(h_app, glide_path_height_s(to_go, rwy_tab[r].glide))
+        h_app = min(h_app, glide_path_height_tan_s(to_go, rwy_tab[r].tan_glide))
     target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app,
                                          mass, dti)
     acc = ac[i].acc_long
@@ -507,7 +507,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
                                     acc, split)
     vv_app = 0.0
     if phase == APPROACH and n_rwy > 0:  # (an approach always has its runway: the build sees to it)
-        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si[i].track_true, crs_true, rwy_tab[r].glide,
+        vv_app = approach_vv_s(h, elev, to_go, xte, gs0, si[i].track_true, crs_true, rwy_tab[r].tan_glide,
                                rwy_tab[r].mode)
     h_new, vv_new, av_now, vv_cmd, reached, use_bada = vertical_flip_flop_s(
         phase, h, vv, vv_bada, v_av, si[i].vv_cmd, vv_set, h_tgt, ac[i].av_cmd, vv_app, dt,
