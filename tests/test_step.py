@@ -117,3 +117,20 @@ def test_a_replaced_state_packs_the_records_a_field_by_field_packing_gives(bada)
         for k in STATE_DTYPE.names:
             np.testing.assert_array_equal(got[k], want[k], err_msg=k)
         assert not np.array_equal(got["bank"], s.records()["bank"]) or new is flown
+
+
+def test_the_step_reads_one_coefficient_row_per_distinct_type(bada):
+    """The step's coefficient table holds each distinct record once (state.distinct_rows): rows[index]
+    is the per-aircraft table field for field, and 30 replications of the arrival stream's 20
+    flights need as many rows as the stream has types."""
+    from viz_sim.sim.state import distinct_rows
+
+    scn = load_scenario_text((SCENARIOS / "arrivals.yaml").read_text(), "arrivals.yaml", bada)
+    sim = build(scn, bada, n_reps=30)
+    full = sim.setup.coef.table()
+    rows, index = distinct_rows(full)
+    assert rows.size == len({f.type for f in scn.flights}) and index.size == full.size
+    for k in full.dtype.names:
+        np.testing.assert_array_equal(np.asarray(rows[k])[index], np.asarray(full[k]), err_msg=k)
+    step = Stepper(sim.setup, sim.config)
+    assert step.co.size == rows.size and np.array_equal(np.asarray(step.ac["co_row"]), index)

@@ -230,10 +230,10 @@ def _table(dtype, n, **columns) -> np.ndarray:
 
 
 #: per-aircraft constants of :class:`FleetSetup` the step reads (``mass``: at spawn), plus the
-#: step's dT_ISA (K)
+#: step's dT_ISA (K) and the aircraft's row of the step's coefficient table (``co_row``)
 AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "app_rwy", "bank_nom",
-                                                     "bank_nom_low", "roll_rate", "av_cmd", "acc_long", "dt_isa")],
-                          align=True)
+                                                     "bank_nom_low", "roll_rate", "av_cmd", "acc_long", "dt_isa")]
+                          + [("co_row", np.int64)], align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
 ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64),
                         # constants of the geometry, which the guidance read instead of computing them
@@ -252,12 +252,25 @@ RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.f
                          ("cos_crs", np.float64), ("tan_glide", np.float64)], align=True)
 
 
-def aircraft_table(setup: FleetSetup, dt_isa) -> np.ndarray:
+def aircraft_table(setup: FleetSetup, dt_isa, co_row=None) -> np.ndarray:
+    """``co_row``: each aircraft's row of the coefficient table the step is given (None: its own,
+    ``setup.coef.table()``; see :func:`distinct_rows`)."""
     return _table(AIRCRAFT_DTYPE, len(setup), mass=setup.mass, spawn_t=setup.spawn_t, leave_t=setup.leave_t,
                   app_rwy=setup.app_rwy,
                   bank_nom=setup.bank_nom,
                   bank_nom_low=setup.bank_nom_low, roll_rate=setup.roll_rate, av_cmd=setup.av_cmd,
-                  acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float))
+                  acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float),
+                  co_row=np.arange(len(setup)) if co_row is None else co_row)
+
+
+def distinct_rows(table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct records of ``table`` (byte for byte) and each record's row among them:
+    ``(rows, index)`` with ``rows[index]`` equal to ``table``. The coefficient table has a row per
+    aircraft, and a Monte Carlo chunk of 250 replications of 20 flights holds 5,000 rows (2.2 MB) of
+    ten types: the step reads ten rows that stay in cache instead."""
+    raw = np.ascontiguousarray(table).view(np.dtype((np.void, table.dtype.itemsize)))
+    _u, first, index = np.unique(raw, return_index=True, return_inverse=True)
+    return record_view(np.ascontiguousarray(table[first])), np.ascontiguousarray(index.ravel(), dtype=np.int64)
 
 
 def route_table(setup: FleetSetup) -> np.ndarray:

@@ -99,6 +99,7 @@ from viz_sim.sim.state import (
     STATE_DTYPE,
     FleetState,
     aircraft_table,
+    distinct_rows,
     records,
     route_table,
     runway_table,
@@ -389,6 +390,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     bad = 0
     phase = si[i].phase  # (flying: idle_s has copied its record and found it spawned and not landed)
     dti, mass = ac[i].dt_isa, si[i].mass
+    ci = ac[i].co_row  # (its row of the coefficient table)
     lat, lon, h, hdg, ias, bank, vv = (si[i].lat, si[i].lon, si[i].h, si[i].hdg_mag, si[i].ias, si[i].bank,
                                       si[i].vv)
     hdg_cmd, alt_cmd, spd_cmd, spd_mach = si[i].hdg_cmd, si[i].alt_cmd, si[i].spd_cmd, si[i].spd_cmd_mach
@@ -457,7 +459,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     if h == cache[i].sched_h and ph_s == cache[i].sched_phase:
         held, sched_cas = cache[i].sched_held != 0.0, cache[i].sched_cas
     else:
-        held, sched_cas = scheduled_cas_s(co, gv, i, ph_s, h, mass, dti)
+        held, sched_cas = scheduled_cas_s(co, gv, ci, ph_s, h, mass, dti)
         cache[i].sched_h, cache[i].sched_phase = h, ph_s
         cache[i].sched_held, cache[i].sched_cas = held, sched_cas
     h_app = h - elev
@@ -466,14 +468,14 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
         # above it: one that joins the final high slows down where the path would have it, as a pilot
         # flies the approach's speeds by distance, not at the speed of its height)
         h_app = min(h_app, glide_path_height_tan_s(to_go, rwy_tab[r].tan_glide))
-    target, mach_target = speed_target_s(co, gv, i, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app,
+    target, mach_target = speed_target_s(co, gv, ci, phase, h, ias, sched_cas, held, spd_cmd, spd_mach, h_app,
                                          mass, dti)
     acc = ac[i].acc_long
     dcas = target - ias
     mach_held = mach_target and abs(dcas) <= acc * dt
     c = _lap(on, prof, i, S_SPEED, c)
     # ---- vertical: BADA (Eq. 2-10) at the held CAS or Mach, or kinematic (Eq. 11), flip-flop
-    ceiling = max_altitude_s(co, i, mass, dti)
+    ceiling = max_altitude_s(co, ci, mass, dti)
     h_tgt = altitude_target_s(phase, alt_cmd, ceiling)
     v_tas, v_dtas, v_d2tas, v_cas = tas0, dtas0, d2tas0, ias
     if mach_held and phase != CRUISE:  # the Mach of the current TAS, held: V = M a(h)
@@ -482,20 +484,20 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     v_vv, v_av, v_f = 0.0, 0.0, 1.0
     in_bada = phase == CLIMB or phase == DESCENT
     ph_v = DESCENT if phase == APPROACH else phase  # (an approach flies the descent's thrust)
-    b_vv, b_av, thrust, _d, f_config, b_f = vertical_s(co, gv, i, ph_v, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
+    b_vv, b_av, thrust, _d, f_config, b_f = vertical_s(co, gv, ci, ph_v, h, v_tas, v_dtas, v_d2tas, v_cas, p_h,
                                                        bank, h_ground, mass, dti, -1)
     if in_bada:
         v_vv, v_av, v_f = b_vv, b_av, b_f
     c = _lap(on, prof, i, S_VERTICAL, c)
     # ---- fuel (BADA 3.9) at the thrust of the phase, and the mass it leaves
-    ff = fuel_flow_s(co, i, ph_v, f_config, h, v_tas, thrust)
+    ff = fuel_flow_s(co, ci, ph_v, f_config, h, v_tas, thrust)
     mass_new = mass
     hit = 0
     if cfg.fuel:
         mass_new = mass - ff * dt
-        if mass_new <= co[i].mass_min:  # BADA's minimum mass: kept there, and said so once
-            hit = 2 if mass > co[i].mass_min else 0
-            mass_new = co[i].mass_min
+        if mass_new <= co[ci].mass_min:  # BADA's minimum mass: kept there, and said so once
+            hit = 2 if mass > co[ci].mass_min else 0
+            mass_new = co[ci].mass_min
     c = _lap(on, prof, i, S_FUEL, c)
     vv_set = si[i].vv_cmd_set
     if vv_set and (h_tgt - h) * si[i].vv_cmd < 0.0:
@@ -565,7 +567,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     else:
         so[i].gs, so[i].track_true = math.sqrt(v_n * v_n + v_e * v_e), mod_s(math.atan2(v_e, v_n), TWO_PI)
     so[i].phase, so[i].vsrc = phase_new, vsrc
-    so[i].config = configuration_s(co, gv, i, ph_c, h_new - hg, ias_new, mass)
+    so[i].config = configuration_s(co, gv, ci, ph_c, h_new - hg, ias_new, mass)
     so[i].vv_cmd_set, so[i].lat_mode, so[i].wp_next = vv_set, lat_mode, wp_new
     so[i].mass, so[i].fuel_flow, so[i].fuel_burnt = mass_new, ff, si[i].fuel_burnt + ff * dt
     so[i].wind_n, so[i].wind_e, so[i].dt_isa = w_n, w_e, dti
@@ -598,8 +600,9 @@ class Stepper:
 
     def __init__(self, setup, cfg, profile: bool = False):
         self.cfg = cfg
-        self.ac = aircraft_table(setup, cfg.dt_isa)
-        self.co = setup.coef.table()
+        # (a row per distinct coefficient record, not per aircraft: the rows a step reads stay in cache)
+        self.co, co_row = distinct_rows(setup.coef.table())
+        self.ac = aircraft_table(setup, cfg.dt_isa, co_row)
         self.gv = cfg.glob.table()
         self.route = route_table(setup)
         self.rwy = runway_table(setup)
