@@ -4,11 +4,13 @@ result once, whoever flew it; a worker's failure named; one process alone when a
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
 import pytest
 
 from viz_sim.errors import VizSimError
-from viz_sim.jobs.processes import run_shared, usable_cores
+from viz_sim.jobs.processes import run_shared
 
 # (eval: a builtin, so a worker can unpickle it without this test module on its path)
 SLOW_PID = "__import__('time').sleep({s}) or (__import__('os').getpid(), {k} * {k})"
@@ -39,7 +41,27 @@ def test_a_failure_in_a_worker_is_named():
 def test_a_failure_here_raises_as_it_would_alone():
     with pytest.raises(ZeroDivisionError):
         run_shared(eval, [(0, ("1 / 0",)), (1, ("1",))], 1)
+    # (shared with a worker: a task this process flies fails as it would alone, and the workers stop)
+    me = os.getpid()
+    expr = "__import__('time').sleep(0.4) or (1 / 0 if __import__('os').getpid() == {me} else {k})"
+    with pytest.raises(ZeroDivisionError):
+        run_shared(eval, [(k, (expr.format(me=me, k=k),)) for k in range(6)], 2)
 
 
-def test_usable_cores_is_at_least_one():
-    assert usable_cores() >= 1
+def test_here_flies_this_process_s_tasks_and_fn_the_workers():
+    """``here`` replaces ``fn`` in this process only (what it holds already is not pickled)."""
+    tasks = [(k, (SLOW_PID.format(s=0.4, k=k),)) for k in range(8)]
+    got = run_shared(eval, tasks, 2, here=lambda expr: ("here", eval(expr)))
+    mine = [v for v in got.values() if v[0] == "here"]
+    theirs = [v for v in got.values() if v[0] != "here"]
+    assert mine and theirs and all(pid == os.getpid() for _h, (pid, _sq) in mine)
+    assert all(pid != os.getpid() for pid, _sq in theirs)
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="no CPU affinity on this OS")
+def test_usable_cores_are_the_affinity_not_the_machine():
+    """A process pinned to one core counts one, whatever os.cpu_count() says."""
+    code = ("import os; os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]}); "
+            "from viz_sim.jobs.processes import usable_cores; print(usable_cores())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "1"

@@ -412,12 +412,12 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False, 
     sim_s = res["duration_s"]
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     row = {"runs": runs, "sim_s": sim_s, "flights_per_run": res["flights_per_run"], "workers": workers,
-           "processes": res["timing"].get("processes"),
+           "processes": res["timing"]["processes"],
            "wall_s": round(wall, 3), "runs_per_s": round(runs / wall, 1),
            "aircraft_steps": res["timing"]["aircraft_steps"],
            "aircraft_steps_per_s": round(res["timing"]["aircraft_steps"] / wall, 1), "peak_rss_mb": round(rss_mb, 1),
            "child_peak_rss_mb": round(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0, 1)
-           if workers is None and (res["timing"].get("processes") or 1) > 1 else 0.0}
+           if res["timing"]["processes"] > 1 else 0.0}
     if not as_json:
         where = (f"{workers} Dask workers" if workers is not None else
                  f"{row['processes']} process{'es' if row['processes'] != 1 else ''}")

@@ -6,8 +6,9 @@ shorten its kernel, and its per-step Python (the separation monitor, the tallies
 whatever the thread count. Two processes of one thread each fly two chunks in about the time two
 threads fly one. So :func:`run_shared` flies tasks in this process (its numba threads set to one
 meanwhile) and in ``n - 1`` worker processes: this process starts on the first task at once while
-the workers import viz-sim and load the compiled kernels from numba's disk cache (2-3 s), and
-whoever is free takes the next task, so the load evens out.
+the workers import viz-sim and load the compiled kernels from numba's disk cache (1.4 s
+measured, 0.6-0.8 s of it the imports), and whoever is free takes the next task, so the load evens
+out.
 
 A task is ``(key, args)`` for one module-level function ``fn(*args)``; results must not depend on
 who flew them (the study's replications draw from their own streams). A worker is
@@ -83,7 +84,7 @@ class _Worker:
         self.proc.stdout.close()
 
 
-def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bool = False) -> dict:
+def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bool = False, here=None) -> dict:
     """``{key: fn(*args)}`` for the ``(key, args)`` of ``tasks``, flown by this process and up to
     ``n - 1`` worker processes (none when ``n <= 1`` or there is one task: this process alone, with
     all its threads). ``done(key)`` is called in this process as each result arrives (a progress bar;
@@ -91,13 +92,16 @@ def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bo
     fails in a worker stops the run with a :class:`VizSimError` naming it (``label(key)``, default
     ``task KEY``); one that fails here raises as it would alone. ``workers_after_first``: start the
     workers once this process has flown its first task (numba's cache is cold: this process compiles
-    and caches the kernels alone, and the workers then load them instead of compiling them too)."""
+    and caches the kernels alone, and the workers then load them instead of compiling them too).
+    ``here``: what this process calls instead of ``fn`` (the same result from what it holds already,
+    e.g. a weather grid read once; never pickled); None: ``fn``."""
+    here = fn if here is None else here
     tasks = list(tasks)
     n = min(int(n), len(tasks))
     results: dict = {}
     if n <= 1:
         for key, args in tasks:
-            results[key] = fn(*args)
+            results[key] = here(*args)
             if done is not None:
                 done(key)
         return results
@@ -135,7 +139,7 @@ def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bo
                 if not todo:
                     break
                 key, args = todo.popleft()
-            out = fn(*args)
+            out = here(*args)
             with lock:
                 results[key] = out
             if done is not None:

@@ -299,17 +299,14 @@ def summarise(rows, name=None) -> dict:
 
 
 #: the smallest study (replications x flights x steps) spread over processes by default: a spawned
-#: process needs 2-3 s to start, about what this process flies 10 million aircraft slot-steps in
+#: process needs 1.4 s to start, and this process flies 10 million aircraft slot-steps in 2-3 s (a
+#: 250-replication chunk of arrivals.yaml, 12 million, in 2.7-3.4 s on one thread)
 SPREAD_MIN_SLOT_STEPS = 10e6
 
-#: the weather this process read for the study it runs (see _chunk)
-_READ_WEATHER: dict = {}
-
-
-def _chunk(source, bada_dir, seed: int, start: int, count: int, mix=None):
-    """:func:`run_chunk` with the weather this process has read already for the study (a spawned
-    process reads its own)."""
-    return run_chunk(source, bada_dir, seed, start, count, mix, _READ_WEATHER.get((source, str(bada_dir))))
+def _spread_chunk(chunk: int, runs: int, n: int) -> int:
+    """The chunk size that gives each of ``n`` workers or processes at least two chunks, so every one
+    has work (results do not depend on it)."""
+    return max(1, min(chunk, math.ceil(runs / (2 * n))))
 
 
 def _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, weather, processes) -> list:
@@ -320,16 +317,12 @@ def _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, weather, p
     sizes = dict(parts)
     names = [name for name, _mix in named]
     tasks = [((m, s), (source, bada_dir, seed, s, c, mix)) for m, (_n, mix) in enumerate(named) for s, c in parts]
-    _READ_WEATHER.clear()
-    _READ_WEATHER[(source, str(bada_dir))] = weather
-    try:
-        results = run_shared(_chunk, tasks, processes,
-                             done=None if bar is None else lambda key: bar.update(sizes[key[1]]),
-                             label=lambda key: f"replications {key[1]}-{key[1] + sizes[key[1]] - 1}"
-                             + (f" of mix {names[key[0]]}" if names[key[0]] else ""),
-                             workers_after_first=not warm.cached())
-    finally:
-        _READ_WEATHER.clear()
+    # (this process flies with the weather it read already; a spawned process reads its own)
+    results = run_shared(run_chunk, tasks, processes,
+                         done=None if bar is None else lambda key: bar.update(sizes[key[1]]),
+                         label=lambda key: f"replications {key[1]}-{key[1] + sizes[key[1]] - 1}"
+                         + (f" of mix {names[key[0]]}" if names[key[0]] else ""),
+                         workers_after_first=not warm.cached(), here=lambda *args: run_chunk(*args, weather))
     return [{s: results[(m, s)] for s, _c in parts} for m in range(len(named))]
 
 
@@ -440,9 +433,8 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
                                    dashboard_address=None, host="127.0.0.1",
                                    env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
             client = Client(cluster)
-        # at least two chunks per worker, so every worker has work (results do not depend on it)
         n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
-        chunk = max(1, min(chunk, math.ceil(runs / (2 * n_workers))))
+        chunk = _spread_chunk(chunk, runs, n_workers)
     else:
         if processes is None:  # (a small study: starting a process would cost more than it saves)
             work = runs * len(named) * len(scn.flights) * scn.duration_s / scn.dt_s
@@ -450,8 +442,8 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
         processes = int(processes)
         if processes < 1:
             raise VizSimError(f"expected at least one process, got {processes}", field="--processes")
-        if processes > 1:  # (as with Dask workers: at least two chunks per process)
-            chunk = max(1, min(chunk, math.ceil(runs / (2 * processes))))
+        if processes > 1:
+            chunk = _spread_chunk(chunk, runs, processes)
     t0 = time.perf_counter()
     all_rows, all_events, steps = [], [], 0
     bar = progress_bar(runs * len(named), progress, Path(path).name, unit="run")

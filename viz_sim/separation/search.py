@@ -817,6 +817,12 @@ def _empty_open():
     return dict(zip(_OPEN_COLUMNS, (_EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F), strict=True))
 
 
+@njit(cache=True, inline="always")
+def pair_key_s(a, b):
+    """The key of the pair of aircraft ids (a, b) in either order: ``min << 31 | max``."""
+    return (min(a, b) << _ID_BITS) | max(a, b)
+
+
 @njit(cache=True)
 def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, otmin):
     """One :meth:`EventTracker.update` on sorted open events, in one call: the pairs (i, j) (indices
@@ -828,10 +834,9 @@ def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, ot
     key = np.empty(m, dtype=np.int64)
     for q in range(m):
         a, b = (ids[i[q]], ids[j[q]]) if mapped else (i[q], j[q])
-        lo, hi = min(a, b), max(a, b)
-        if lo < 0 or hi >= 1 << _ID_BITS:
+        if min(a, b) < 0 or max(a, b) >= 1 << _ID_BITS:
             raise ValueError("aircraft ids must lie in [0, 2**31)")
-        key[q] = (lo << _ID_BITS) | hi
+        key[q] = pair_key_s(a, b)
     order = np.argsort(key)
     # unique keys, minimum distances of duplicates
     uk = np.empty(m, dtype=np.int64)

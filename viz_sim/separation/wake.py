@@ -26,7 +26,7 @@ from numba import njit
 
 from viz_sim.physics.geodesy import ground_ecef
 from viz_sim.physics.jit import elementwise, jit
-from viz_sim.separation.search import _ID_BITS, TOL_M
+from viz_sim.separation.search import _ID_BITS, TOL_M, pair_key_s
 
 #: the follower may be at most this far below the leader (m): ICAO's 1,000 ft
 WAKE_BELOW_M = 304.8
@@ -146,10 +146,10 @@ def _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, 
         if on_final[i] and rwy[i] >= 0 and scheme[rwy[i]] >= 0:
             idx[n] = i
             n += 1
-    to_go = np.zeros(n_all)
-    if n < 2:
+    if n < 2:  # (no pair on any final: most steps before the first arrivals)
         none_i, none_f = np.empty(0, np.int64), np.empty(0, np.float64)
         return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
+    to_go = np.zeros(n_all)
     rising = True
     for k in range(n):
         i = idx[k]
@@ -196,18 +196,13 @@ def _wake_of_state(rec, active, approach, time_based, rep, x, y, z, h, cat, sche
     on_final = np.zeros(n, np.bool_)
     rwy = np.empty(n, np.int64)
     ratio = np.ones(n)
-    count = 0
     for i in range(n):
         r = rec[i].rwy
         rwy[i] = r
         if active[i] and rec[i].phase == approach:
             on_final[i] = True
-            count += 1
             if r >= 0 and time_based[r] and rec[i].tas > 0.0:
                 ratio[i] = rec[i].gs / rec[i].tas
-    if count < 2:  # (no pair on any final: most steps before the first arrivals)
-        none_i, none_f = np.empty(0, np.int64), np.empty(0, np.float64)
-        return none_i, none_i.copy(), none_f, none_f.copy(), none_f.copy()
     return _wake_pass(rep, rwy, on_final, x, y, z, h, cat, scheme, minimum_m, thr_xyz, course_xyz, below_m, ratio)
 
 
@@ -223,7 +218,7 @@ def _unseen(known, ids, lead, foll):
     for q in range(m):
         a, b = ids[lead[q]], ids[foll[q]]
         lead_id[q], foll_id[q] = a, b
-        k = (min(a, b) << _ID_BITS) | max(a, b)
+        k = pair_key_s(a, b)
         key[q] = k
         pos = np.searchsorted(known, k)
         new[q] = pos == known.size or known[pos] != k
@@ -287,13 +282,12 @@ class WakeCheck:
         self.cat = np.ascontiguousarray(cat, np.int64)
         self.time_based = np.zeros(len(np.atleast_1d(scheme)), bool) if time_based is None else \
             np.asarray(time_based, bool)
-        self.scheme = np.asarray(scheme, np.int64)
-        self.minimum_m = np.asarray(minimum_m, np.float64)
-        self.thr_xyz, self.course_xyz = runway_axes(rwy_lat, rwy_lon, rwy_course_true)
+        # (contiguous, as the compiled pass takes them every step: no copies then)
+        self.scheme = np.ascontiguousarray(scheme, np.int64)
+        self.minimum_m = np.ascontiguousarray(minimum_m, np.float64)
+        self.thr_xyz, self.course_xyz = (np.ascontiguousarray(a) for a in runway_axes(rwy_lat, rwy_lon,
+                                                                                      rwy_course_true))
         self.approach = int(approach_phase)
-        self.minimum_m = np.ascontiguousarray(self.minimum_m)
-        self.thr_xyz, self.course_xyz = np.ascontiguousarray(self.thr_xyz), np.ascontiguousarray(self.course_xyz)
-        self.scheme = np.ascontiguousarray(self.scheme)
         self._key = np.zeros(0, np.int64)  # sorted pair keys (min id << 31 | max id) seen so far
         self._lead = np.zeros(0, np.int64)  # their leader's and follower's ids, required minimum (m)
         self._foll = np.zeros(0, np.int64)

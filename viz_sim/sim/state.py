@@ -252,15 +252,15 @@ RUNWAY_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("elev", np.f
                          ("cos_crs", np.float64), ("tan_glide", np.float64)], align=True)
 
 
-def aircraft_table(setup: FleetSetup, dt_isa, co_row=None) -> np.ndarray:
-    """``co_row``: each aircraft's row of the coefficient table the step is given (None: its own,
-    ``setup.coef.table()``; see :func:`distinct_rows`)."""
+def aircraft_table(setup: FleetSetup, dt_isa, co_row) -> np.ndarray:
+    """``co_row``: each aircraft's row of the coefficient table the step is given
+    (:func:`distinct_rows`)."""
     return _table(AIRCRAFT_DTYPE, len(setup), mass=setup.mass, spawn_t=setup.spawn_t, leave_t=setup.leave_t,
                   app_rwy=setup.app_rwy,
                   bank_nom=setup.bank_nom,
                   bank_nom_low=setup.bank_nom_low, roll_rate=setup.roll_rate, av_cmd=setup.av_cmd,
                   acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float),
-                  co_row=np.arange(len(setup)) if co_row is None else co_row)
+                  co_row=co_row)
 
 
 def distinct_rows(table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -668,6 +668,7 @@ def initial_kernel(t, si, so, ac, co, gva, rwy_tab, wx, cfg):
 def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     so[i] = si[i]
     h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
+    ci = ac[i].co_row  # (its row of the coefficient table)
     p = atm.pressure_s(h)
     w_n, w_e = cfg.wind_n, cfg.wind_e
     if cfg.weather:
@@ -678,16 +679,16 @@ def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     ph = min(phase, DESCENT)
     ias = si[i].ias
     if math.isnan(ias):
-        held, sched_cas = scheduled_cas_s(co, gv, i, ph, h, mass, dti)
-        ias = speed_target_s(co, gv, i, phase, h, 1e9, sched_cas, held, np.nan, False, h, mass, dti)[0]
+        held, sched_cas = scheduled_cas_s(co, gv, ci, ph, h, mass, dti)
+        ias = speed_target_s(co, gv, ci, phase, h, 1e9, sched_cas, held, np.nan, False, h, mass, dti)[0]
     tas, dtas, d2tas, _ = cas_hold_s(ias, h, dti, cfg.paper, p)
     h_ground = 0.0
     if phase == APPROACH and si[i].rwy >= 0:
         h_ground = rwy_tab[si[i].rwy].elev
-    vv, av, thrust, _d, config, _f = vertical_s(co, gv, i, ph, h, tas, dtas, d2tas, ias, p, 0.0, h_ground, mass, dti,
+    vv, av, thrust, _d, config, _f = vertical_s(co, gv, ci, ph, h, tas, dtas, d2tas, ias, p, 0.0, h_ground, mass, dti,
                                                 -1)
     so[i].mass, so[i].fuel_burnt = mass, 0.0
-    so[i].fuel_flow = fuel_flow_s(co, i, ph, config, h, tas, thrust)
+    so[i].fuel_flow = fuel_flow_s(co, ci, ph, config, h, tas, thrust)
     if not ((phase == CLIMB or phase == DESCENT) and cfg.bada_vertical):
         vv, av = 0.0, 0.0
     v_n = tas * math.cos(si[i].hdg_true) + w_n
@@ -700,6 +701,7 @@ def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
 def initialise(state: FleetState, setup, cfg) -> FleetState:
     """:func:`initial_kernel` for a built fleet (the scenario's state at t = 0)."""
     out = records(STATE_DTYPE, len(state.lat))
-    initial_kernel(state.t, state.records(), out, aircraft_table(setup, cfg.dt_isa), setup.coef.table(),
-                   cfg.glob.table(), runway_table(setup), weather_table(cfg), step_settings(cfg))
+    co, co_row = distinct_rows(setup.coef.table())
+    initial_kernel(state.t, state.records(), out, aircraft_table(setup, cfg.dt_isa, co_row), co, cfg.glob.table(),
+                   runway_table(setup), weather_table(cfg), step_settings(cfg))
     return FleetState.from_records(state.t, out)
