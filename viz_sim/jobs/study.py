@@ -177,7 +177,8 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
         from viz_sim.sim.arrival_manager import Crossings
 
         crossings = Crossings(sim, list(scn.runways).index(plan.runway))
-    res = run(sim, observers=[tally, gate, *([crossings] if crossings else [])])
+    # (the observers keep no state but the last: the step may leave its idle aircraft unwritten)
+    res = run(sim, observers=[tally, gate, *([crossings] if crossings else [])], reuse=True)
     if res.interrupted:
         raise KeyboardInterrupt
     n = sim.n_per_rep

@@ -52,12 +52,12 @@ def n_steps(sim: Simulation) -> int:
     return int(round(sim.scenario.duration_s / sim.config.dt))
 
 
-def stepper_for(sim: Simulation, profile: bool = False):
+def stepper_for(sim: Simulation, profile: bool = False, reuse: bool = False):
     """The step of this simulation (:class:`viz_sim.sim.step.Stepper`; ``profile``: counting its
-    stages' cycles)."""
+    stages' cycles; ``reuse``: its states written into two buffers in turn)."""
     from viz_sim.sim.step import Stepper
 
-    return Stepper(sim.setup, sim.config, profile)
+    return Stepper(sim.setup, sim.config, profile, reuse)
 
 
 #: the run loop's parts that ``timings`` (see :func:`run`) holds, wall seconds summed over the steps
@@ -147,7 +147,7 @@ class _DeferredInterrupt:
 
 
 def run(sim: Simulation, observers=(), progress=None, separation=True, predict=True, until=None,
-        timings: dict | None = None) -> RunResult:
+        timings: dict | None = None, reuse: bool = False) -> RunResult:
     """Fly the scenario to its end. ``progress`` is a tqdm-like object (``update(n)``) or None;
     ``until(state)``: True ends the run there, after the observers saw that state (None: never).
     ``timings`` (a dict, or None): filled with the wall seconds of each of LOOP_PARTS (the separation
@@ -155,6 +155,11 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     of the loop: counting, progress), ``stepper``: the step, counting its stages' cycles
     (:class:`viz_sim.sim.step.Stepper`: ``cycles``, ``kernel_s``), and ``separation``: the monitor's
     parts (:attr:`SeparationMonitor.timings`).
+
+    ``reuse``: the step writes its states into two buffers in turn and leaves the quiet aircraft
+    (not spawned yet, landed) unwritten (:class:`viz_sim.sim.step.Stepper`), so a state is valid
+    only until two steps later: for observers that keep nothing of a state but its last one (the
+    result's ``state`` is the last, whole).
 
     Ctrl-C (SIGINT) stops the loop cleanly between two steps, so the monitor and every observer
     hold whole steps: the result holds what was simulated, marked ``interrupted`` so the caller can
@@ -164,7 +169,7 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
     monitor = SeparationMonitor(sim.scenario.separation, sim.setup.rep, sim.setup.ac_id,
                                 sim.n_reps, predict, wake=wake_check(sim)) if separation else None
     state, table, dt = sim.state, sim.commands, sim.config.dt
-    advance = stepper_for(sim, profile=timings is not None)
+    advance = stepper_for(sim, profile=timings is not None, reuse=reuse)
     if monitor is not None and timings is not None:
         monitor.timings = {}
     clock = time.perf_counter

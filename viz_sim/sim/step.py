@@ -279,13 +279,22 @@ def vertical_flip_flop_s(phase, h, vv, vv_bada, av_bada, vv_cmd, vv_set, h_tgt, 
 
 
 @jit(parallel=True)
-def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof):
+def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof, quiet, skip):
     """Advance every aircraft by ``cfg.dt``: read the state ``si``, write the new one to ``so`` and
-    the monitor's input to ``ground``; returns ``(left, at_min_mass, outside_weather)``: how many
-    aircraft left the declination grid, how many reached BADA's minimum mass in this step, and how
-    many flew outside the weather grid (``wx``, read when ``cfg.weather``) on its edge values.
+    the monitor's input to ``ground``; returns ``(left, at_min_mass, outside_weather, skipped)``: how
+    many aircraft left the declination grid, how many reached BADA's minimum mass in this step, how
+    many flew outside the weather grid (``wx``, read when ``cfg.weather``) on its edge values, and
+    how many quiet aircraft were not written (``skip``).
     ``prof``: (N, len(STAGES)) int64, each stage's cycles added per aircraft when ``cfg.profile``
     (else unread: any shape).
+
+    ``quiet`` (N float64, kept by the caller between steps): for an aircraft not flying whose last
+    step left its record and monitor input as they were, the time bound of that: +inf landed, its
+    spawn time not yet spawned; -inf otherwise (:func:`idle_s` sets it every step). ``skip``: ``so``
+    and ``ground`` already hold the state and monitor input of the step before ``si`` (buffers used
+    in turn, both steps' inputs their own outputs), so an aircraft still quiet in this step
+    (``t + dt + SPAWN_TOL_S < quiet``) is left as it is there: its new record is that one, byte for
+    byte.
 
     (The body is a function called once per chunk of aircraft, so its arguments are passed once a
     chunk, not once an aircraft.)"""
@@ -294,17 +303,20 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nod
     bad = 0
     hits = 0
     outside = 0
+    skipped = 0
     for c in prange(n_chunks):
-        b, m, o = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route, rwy_tab,
-                             dec, wx, cfg, cache, nodes, ground, prof)
+        b, m, o, q = step_range(c * n // n_chunks, (c + 1) * n // n_chunks, t, si, so, ac, co, gva, route,
+                                rwy_tab, dec, wx, cfg, cache, nodes, ground, prof, quiet, skip)
         bad += b
         hits += m
         outside += o
-    return bad, hits, outside
+        skipped += q
+    return bad, hits, outside, skipped
 
 
 @jit
-def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof):
+def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nodes, ground, prof, quiet,
+               skip):
     """Aircraft lo..hi-1 (one call per chunk: the structures are passed once, not per aircraft);
     ``gva``: the GPF record as a one-element array (a record cannot cross into a parallel loop)."""
     gv = gva[0]
@@ -313,18 +325,24 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
     bad = 0
     hits = 0
     outside = 0
+    skipped = 0
+    t_next = t + cfg.dt + SPAWN_TOL_S  # (idle_s's test of a spawn in this step)
     for i in range(lo, hi):
+        if skip and t_next < quiet[i]:  # quiet, and stays so: its record in so is already this one
+            skipped += 1
+            continue
         c = cycles() if cfg.profile else 0
-        if idle_s(i, t, cfg.dt, si, so, ac, cache, ground):  # (not flying: no air, no call)
+        if idle_s(i, t, cfg.dt, si, so, ac, cache, ground, quiet):  # (not flying: no air, no call)
             _lap(cfg.profile, prof, i, S_IDLE, c)
             continue
+        quiet[i] = -np.inf
         air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
         c = _lap(cfg.profile, prof, i, S_AIR, c)
         r = step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, ground, prof, c)
         bad += r & 1
         hits += (r >> 1) & 1
         outside += r >> 2
-    return bad, hits, outside
+    return bad, hits, outside, skipped
 
 
 @jit(inline="always")
@@ -357,12 +375,14 @@ def air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, weather):
 
 
 @jit(inline="always")
-def idle_s(i, t, dt, si, so, ac, cache, ground):
+def idle_s(i, t, dt, si, so, ac, cache, ground, quiet):
     """Aircraft i's record copied into ``so``, spawned and roll rate of the step set; if it is not
     flying (not yet spawned, landed, or leaving the traffic now) its frozen state finished as the
-    monitor's input, and True (else False: :func:`step_aircraft` flies it)."""
+    monitor's input, ``quiet[i]`` set (see :func:`step_kernel`), and True (else False:
+    :func:`step_aircraft` flies it)."""
     so[i] = si[i]
-    so[i].spawned = si[i].spawned or ac[i].spawn_t <= t + dt + SPAWN_TOL_S
+    spawn_t = ac[i].spawn_t
+    so[i].spawned = si[i].spawned or spawn_t <= t + dt + SPAWN_TOL_S
     so[i].roll_rate = 0.0
     phase = si[i].phase
     if si[i].spawned and phase != LANDED and ac[i].leave_t <= t + SPAWN_TOL_S:  # it leaves the traffic
@@ -372,8 +392,19 @@ def idle_s(i, t, dt, si, so, ac, cache, ground):
             so[i].fuel_flow = 0.0
         _write_idle(ground, cache, i, si[i].lat, si[i].lon, si[i].track_true, si[i].gs)
         _write_monitored(ground, so, i)
+        # quiet: nothing written differs from what it was, to the bit (its monitor input is a function
+        # of the fields copied: an idle aircraft's last step before this was idle too, or its touchdown)
+        same = (so[i].spawned == si[i].spawned and phase == si[i].phase and _plus_zero(si[i].roll_rate)
+                and (phase != LANDED or _plus_zero(si[i].fuel_flow)))
+        quiet[i] = (np.inf if phase == LANDED else spawn_t) if same else -np.inf
         return True
     return False
+
+
+@jit(inline="always")
+def _plus_zero(x):
+    """x is +0.0 (what :func:`idle_s` writes), not -0.0 nor anything else."""
+    return x == 0.0 and math.copysign(1.0, x) > 0.0
 
 
 @jit
@@ -596,10 +627,25 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
 
 class Stepper:
     """The step for one built fleet: the kernel's tables gathered once; call it with a state to get
-    the next (``ground_ecef``: the new state and the monitor's ECEF input of its position)."""
+    the next (``ground_ecef``: the new state and the monitor's ECEF input of its position).
 
-    def __init__(self, setup, cfg, profile: bool = False):
+    ``reuse``: the new states are written into two buffers in turn, and the aircraft that stay
+    quiet (not spawned yet, or landed, their record unchanged) are not written at all: a state it
+    returned is then valid until two steps later, when its buffer holds a new state. For a caller
+    that keeps no state beyond the next step (a Monte Carlo chunk, whose slots are mostly idle);
+    the states are the same, byte for byte."""
+
+    def __init__(self, setup, cfg, profile: bool = False, reuse: bool = False):
         self.cfg = cfg
+        self.reuse = bool(reuse)
+        n = len(setup)
+        self.quiet = np.full(n, -np.inf)  # (see step_kernel)
+        self._buffers = (self._outputs(n), self._outputs(n)) if self.reuse else None
+        self._turn = 0  # (the buffer the next step writes)
+        self._last_out = None  # (the records the last step wrote, and if its input was its own too)
+        self._last_own = False
+        #: quiet aircraft left unwritten, summed over the steps (``reuse``)
+        self.skipped = 0
         # (a row per distinct coefficient record, not per aircraft: the rows a step reads stay in cache)
         self.co, co_row = distinct_rows(setup.coef.table())
         self.ac = aircraft_table(setup, cfg.dt_isa, co_row)
@@ -619,11 +665,11 @@ class Stepper:
         self.min_mass_hits = 0  # aircraft that reached the minimum mass in the last step
         self.weather_outside = 0  # aircraft-steps flown outside the weather grid (on its edge values), so far
 
-    def _args(self, state: FleetState, out: np.ndarray, ground: np.ndarray) -> tuple:
+    def _args(self, state: FleetState, out: np.ndarray, ground: np.ndarray, skip: bool = False) -> tuple:
         """:func:`step_kernel`'s arguments for ``state``, writing the new state to ``out`` and the
-        monitor's input to ``ground``."""
+        monitor's input to ``ground`` (``skip``: the quiet aircraft are there already)."""
         return (state.t, state.records(), out, self.ac, self.co, self.gv, self.route, self.rwy, self.dec, self.wx,
-                self.settings, self.cache, self.nodes, ground, self.cycles)
+                self.settings, self.cache, self.nodes, ground, self.cycles, self.quiet, skip)
 
     @staticmethod
     def _outputs(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -640,9 +686,20 @@ class Stepper:
             step_kernel.compile(tuple(typeof(a) for a in args))
 
     def __call__(self, state: FleetState) -> FleetState:
-        out, ground = self._outputs(len(state.lat))
+        skip = False
+        if self.reuse:
+            # the buffer written now holds the state before ``state``: a quiet aircraft's record there
+            # is its new one only if this state and the one before came out of this stepper unchanged
+            own = self._last_out is not None and state.records() is self._last_out
+            skip, self._last_own = own and self._last_own, own
+            out, ground = self._buffers[self._turn]
+            self._turn ^= 1
+            self._last_out = out
+        else:
+            out, ground = self._outputs(len(state.lat))
         t0 = time.perf_counter() if self.settings.profile else 0.0
-        bad, self.min_mass_hits, outside = step_kernel(*self._args(state, out, ground))
+        bad, self.min_mass_hits, outside, skipped = step_kernel(*self._args(state, out, ground, skip))
+        self.skipped += skipped
         if self.settings.profile:
             self.kernel_s += time.perf_counter() - t0
         self.weather_outside += outside

@@ -1,0 +1,99 @@
+"""The step writing into two buffers in turn and leaving quiet aircraft unwritten (``reuse``): every
+state and every monitor input byte for byte those of the step that writes every aircraft into a new
+array, through spawns, a leave, a landing, commands (before and after a spawn) and a Monte Carlo
+chunk's results."""
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from viz_sim.jobs import study
+from viz_sim.jobs.bench import ARRIVALS
+from viz_sim.performance.bada3 import load_bada_dir
+from viz_sim.scenario.loader import load_scenario_text
+from viz_sim.sim.build import build
+from viz_sim.sim.loop import run
+
+TEXT = """name: reuse
+start: 2026-06-01T12:00:00Z
+duration_s: 90
+dt_s: 1
+origin: {lat_deg: 50, lon_deg: 5}
+flights:
+  - callsign: LEAVES
+    type: A320
+    phase: cruise
+    position: {lat_deg: 50.0, lon_deg: 5.0, alt_ft: 30000}
+    heading_mag_deg: 90
+    ias_kt: 250
+    leave_s: 20
+  - callsign: LATE
+    type: B738
+    phase: cruise
+    position: {lat_deg: 50.1, lon_deg: 5.0, alt_ft: 31000}
+    heading_mag_deg: 270
+    ias_kt: 260
+    spawn_s: 45
+    commands:
+      - {t_s: 10, heading_mag_deg: 300}
+      - {t_s: 60, alt_ft: 29000}
+  - callsign: EARLY
+    type: E190
+    phase: cruise
+    position: {lat_deg: 50.05, lon_deg: 5.1, alt_ft: 30000}
+    heading_mag_deg: 180
+    ias_kt: 240
+    spawn_s: 3
+    commands:
+      - {t_s: 30, ias_kt: 230}
+"""
+
+
+def _flown(sim, reuse, monkeypatch):
+    """Each observed state's records and monitor input as digests, the result and the stepper."""
+    import viz_sim.sim.loop as loop
+
+    steppers, seen = [], []
+    make = loop.stepper_for
+    monkeypatch.setattr(loop, "stepper_for", lambda *a, **k: steppers.append(make(*a, **k)) or steppers[-1])
+
+    def obs(state, monitor):
+        ground = getattr(steppers[0], "ground_ecef", None)
+        cols = b"".join(np.ascontiguousarray(c).tobytes() for c in ground[1]) if ground else b""
+        seen.append(hashlib.sha1(state.records().tobytes() + cols).hexdigest())
+
+    res = run(sim, observers=[obs], reuse=reuse)
+    return seen, res, steppers[0]
+
+
+@pytest.fixture(scope="module")
+def bada():
+    return load_bada_dir()
+
+
+def test_reuse_gives_the_same_states_and_monitor_inputs(bada, monkeypatch):
+    scn = load_scenario_text(TEXT, "reuse.yaml", bada)
+    off = _flown(build(scn, bada), False, monkeypatch)
+    on = _flown(build(scn, bada), True, monkeypatch)
+    assert len(off[0]) == len(on[0]) == 91
+    assert [k for k, (a, b) in enumerate(zip(off[0], on[0], strict=True)) if a != b] == []
+    assert off[1].state.records().tobytes() == on[1].state.records().tobytes()
+    assert off[1].events.tobytes() == on[1].events.tobytes()
+    # it did leave aircraft unwritten: LATE before its spawn, LEAVES after it left
+    assert off[2].skipped == 0
+    assert on[2].skipped > 40 + 60
+
+
+def test_reuse_in_a_monte_carlo_chunk():
+    src = study.Source.read(ARRIVALS)
+    scn, bada = src.load(None)
+    scn, _plan = study.planned_with_plan(scn, bada)
+    got = {}
+    for reuse in (False, True):
+        sim = study.perturbed(build(scn, bada, n_reps=6), scn.stochastic, 3, range(6))
+        seen = []
+        res = run(sim, observers=[lambda s, m, seen=seen: seen.append(hashlib.sha1(s.records().tobytes()).digest())],
+                  reuse=reuse)
+        got[reuse] = (seen, res.events.tobytes(), res.min_h_m.tobytes(), res.state.records().tobytes())
+    assert got[False] == got[True]
