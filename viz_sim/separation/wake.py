@@ -194,12 +194,12 @@ def _wake_of_state(rec, active, approach, time_based, rep, x, y, z, h, cat, sche
     so a step pays one dispatch and no numpy passes over the records' strided fields."""
     n = rec.shape[0]
     on_final = np.zeros(n, np.bool_)
-    rwy = np.empty(n, np.int64)
+    rwy = np.full(n, -1, np.int64)  # (the pass reads the runways of the aircraft on a final only)
     ratio = np.ones(n)
     for i in range(n):
-        r = rec[i].rwy
-        rwy[i] = r
-        if active[i] and rec[i].phase == approach:
+        if active[i] and rec[i].phase == approach:  # (only flying aircraft's records read: most slots idle)
+            r = rec[i].rwy
+            rwy[i] = r
             on_final[i] = True
             if r >= 0 and time_based[r] and rec[i].tas > 0.0:
                 ratio[i] = rec[i].gs / rec[i].tas
