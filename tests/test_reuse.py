@@ -1,7 +1,8 @@
 """The step writing into two buffers in turn and leaving quiet aircraft unwritten (``reuse``): every
 state and every monitor input byte for byte those of the step that writes every aircraft into a new
 array, through spawns, a leave, a landing, commands (before and after a spawn) and a Monte Carlo
-chunk's results."""
+chunk's results. (Records are compared field by field: the bytes that align them are never
+written nor read.)"""
 
 import hashlib
 
@@ -14,6 +15,11 @@ from viz_sim.performance.bada3 import load_bada_dir
 from viz_sim.scenario.loader import load_scenario_text
 from viz_sim.sim.build import build
 from viz_sim.sim.loop import run
+from viz_sim.sim.state import STATE_DTYPE
+
+
+def _bytes(rec) -> bytes:
+    return b"".join(np.ascontiguousarray(rec[k]).tobytes() for k in STATE_DTYPE.names)
 
 TEXT = """name: reuse
 start: 2026-06-01T12:00:00Z
@@ -61,7 +67,7 @@ def _flown(sim, reuse, monkeypatch):
     def obs(state, monitor):
         ground = getattr(steppers[0], "ground_ecef", None)
         cols = b"".join(np.ascontiguousarray(c).tobytes() for c in ground[1]) if ground else b""
-        seen.append(hashlib.sha1(state.records().tobytes() + cols).hexdigest())
+        seen.append(hashlib.sha1(_bytes(state.records()) + cols).hexdigest())
 
     res = run(sim, observers=[obs], reuse=reuse)
     return seen, res, steppers[0]
@@ -78,7 +84,7 @@ def test_reuse_gives_the_same_states_and_monitor_inputs(bada, monkeypatch):
     on = _flown(build(scn, bada), True, monkeypatch)
     assert len(off[0]) == len(on[0]) == 91
     assert [k for k, (a, b) in enumerate(zip(off[0], on[0], strict=True)) if a != b] == []
-    assert off[1].state.records().tobytes() == on[1].state.records().tobytes()
+    assert _bytes(off[1].state.records()) == _bytes(on[1].state.records())
     assert off[1].events.tobytes() == on[1].events.tobytes()
     # it did leave aircraft unwritten: LATE before its spawn, LEAVES after it left
     assert off[2].skipped == 0
@@ -93,7 +99,39 @@ def test_reuse_in_a_monte_carlo_chunk():
     for reuse in (False, True):
         sim = study.perturbed(build(scn, bada, n_reps=6), scn.stochastic, 3, range(6))
         seen = []
-        res = run(sim, observers=[lambda s, m, seen=seen: seen.append(hashlib.sha1(s.records().tobytes()).digest())],
+        res = run(sim, observers=[lambda s, m, seen=seen: seen.append(hashlib.sha1(_bytes(s.records())).digest())],
                   reuse=reuse)
-        got[reuse] = (seen, res.events.tobytes(), res.min_h_m.tobytes(), res.state.records().tobytes())
+        got[reuse] = (seen, res.events.tobytes(), res.min_h_m.tobytes(), _bytes(res.state.records()))
     assert got[False] == got[True]
+
+
+def test_a_command_on_a_quiet_aircraft_is_written(bada):
+    """A command that changes an aircraft not flying (here LATE's cleared altitude before its spawn,
+    by hand: the loader defers such commands to the spawn) is in the next states, though the
+    stepper leaves the other quiet aircraft unwritten (told by ``touched``); as the stepper that
+    writes every aircraft has it."""
+    from viz_sim.sim.step import Stepper
+
+    scn = load_scenario_text(TEXT, "reuse.yaml", bada)
+    sim = build(scn, bada)
+    late = sim.callsigns.index("LATE")
+    out = {}
+    for reuse in (False, True):
+        step = Stepper(sim.setup, sim.config, reuse=reuse)
+        state = sim.state
+        seen = [_bytes(state.records())]  # (as they come: a state of the reusing stepper lasts two steps)
+        for _ in range(3):
+            state = step(state)
+            seen.append(_bytes(state.records()))
+        alt = state.alt_cmd.copy()
+        alt[late] = 9000.0  # (it had no clearance: NaN)
+        state = state.replace(alt_cmd=alt)
+        step.touched([late])
+        for _ in range(4):
+            state = step(state)
+            seen.append(_bytes(state.records()))
+            assert state.alt_cmd[late] == 9000.0
+        out[reuse] = seen
+        skipped = step.skipped
+    assert out[False] == out[True]
+    assert skipped > 0

@@ -208,7 +208,9 @@ def run(sim: Simulation, observers=(), progress=None, separation=True, predict=T
             c4 = clock()
             if getattr(advance, "min_mass_hits", 0):
                 mass_events.append(min_mass_events(before, state, mass_min))
-            state = commands.apply(state, table, state.t - dt, state.t)
+            stepped, state = state, commands.apply(state, table, state.t - dt, state.t)
+            if reuse and state is not stepped:  # (the step may still leave the others unwritten)
+                advance.touched(table.ac[table.due(state.t - dt, state.t)])
             c5 = clock()
             if k == 0:
                 first_s, first_ac = time.perf_counter() - t0, ac_steps

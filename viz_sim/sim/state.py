@@ -172,6 +172,12 @@ class FleetState:
             for f in fields(self)
         })
 
+    def packed_from(self) -> np.ndarray | None:
+        """The records this state's packing (:meth:`records`) starts from: those of the state it was
+        made from by :meth:`replace` (a chain of them), its fields not changed since; None if none."""
+        source = self.__dict__.get("_source")
+        return None if source is None else source[0]
+
     def records(self) -> np.ndarray:
         """The state as the step kernel takes it: one structured array, a record per aircraft with
         these fields (:data:`STATE_DTYPE`). A state the step returned is its own records (its fields

@@ -644,6 +644,7 @@ class Stepper:
         self._turn = 0  # (the buffer the next step writes)
         self._last_out = None  # (the records the last step wrote, and if its input was its own too)
         self._last_own = False
+        self._touched = None  # (the aircraft a command changed since the last step: see touched())
         #: quiet aircraft left unwritten, summed over the steps (``reuse``)
         self.skipped = 0
         # (a row per distinct coefficient record, not per aircraft: the rows a step reads stay in cache)
@@ -685,12 +686,25 @@ class Stepper:
             args = self._args(state, *self._outputs(len(state.lat)))
             step_kernel.compile(tuple(typeof(a) for a in args))
 
+    def touched(self, index) -> None:
+        """With ``reuse``: the aircraft ``index`` of the next state were changed (by commands) after
+        this stepper returned the state that one was made from (:meth:`FleetState.replace`). The
+        others' records are that state's, byte for byte, so they may stay unwritten; these are
+        written in the next two steps (the buffers hold their records from before the change)."""
+        if self.reuse:
+            self._touched = np.asarray(index, np.int64)
+            self.quiet[self._touched] = -np.inf
+
     def __call__(self, state: FleetState) -> FleetState:
         skip = False
+        touched, self._touched = self._touched, None
         if self.reuse:
             # the buffer written now holds the state before ``state``: a quiet aircraft's record there
             # is its new one only if this state and the one before came out of this stepper unchanged
-            own = self._last_out is not None and state.records() is self._last_out
+            # (or changed only where touched() said)
+            last = self._last_out
+            own = last is not None and (state.records() is last
+                                        or (touched is not None and state.packed_from() is last))
             skip, self._last_own = own and self._last_own, own
             out, ground = self._buffers[self._turn]
             self._turn ^= 1
@@ -700,6 +714,8 @@ class Stepper:
         t0 = time.perf_counter() if self.settings.profile else 0.0
         bad, self.min_mass_hits, outside, skipped = step_kernel(*self._args(state, out, ground, skip))
         self.skipped += skipped
+        if touched is not None:  # (its quiet bound of this step compares its new record with a changed one)
+            self.quiet[touched] = -np.inf
         if self.settings.profile:
             self.kernel_s += time.perf_counter() - t0
         self.weather_outside += outside
