@@ -293,8 +293,8 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nod
     spawn time not yet spawned; -inf otherwise (:func:`idle_s` sets it every step). ``skip``: ``so``
     and ``ground`` already hold the state and monitor input of the step before ``si`` (buffers used
     in turn, both steps' inputs their own outputs), so an aircraft still quiet in this step
-    (``t + dt + SPAWN_TOL_S < quiet``) is left as it is there: its new record is that one, byte for
-    byte.
+    (``t + dt + SPAWN_TOL_S < quiet``) is left as it is there: its new record is that one, field for
+    field (the bytes that align a record are never read).
 
     (The body is a function called once per chunk of aircraft, so its arguments are passed once a
     chunk, not once an aircraft.)"""
@@ -633,7 +633,7 @@ class Stepper:
     quiet (not spawned yet, or landed, their record unchanged) are not written at all: a state it
     returned is then valid until two steps later, when its buffer holds a new state. For a caller
     that keeps no state beyond the next step (a Monte Carlo chunk, whose slots are mostly idle);
-    the states are the same, byte for byte."""
+    the states are the same, field for field."""
 
     def __init__(self, setup, cfg, profile: bool = False, reuse: bool = False):
         self.cfg = cfg
@@ -689,7 +689,7 @@ class Stepper:
     def touched(self, index) -> None:
         """With ``reuse``: the aircraft ``index`` of the next state were changed (by commands) after
         this stepper returned the state that one was made from (:meth:`FleetState.replace`). The
-        others' records are that state's, byte for byte, so they may stay unwritten; these are
+        others' records are that state's, field for field, so they may stay unwritten; these are
         written in the next two steps (the buffers hold their records from before the change)."""
         if self.reuse:
             self._touched = np.asarray(index, np.int64)
