@@ -21,6 +21,7 @@ from viz_sim.sim.state import STATE_DTYPE
 def _bytes(rec) -> bytes:
     return b"".join(np.ascontiguousarray(rec[k]).tobytes() for k in STATE_DTYPE.names)
 
+
 TEXT = """name: reuse
 start: 2026-06-01T12:00:00Z
 duration_s: 90
