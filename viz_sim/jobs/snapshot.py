@@ -48,6 +48,18 @@ def _bring_to_front(viewer, view: str) -> None:
                                  mode="partial")
 
 
+#: screenshots asked of the viewer before giving up, when the view it was given is not found
+SCREENSHOT_TRIES = 3
+
+
+def _view_id(state, view: str, rrd: Path):
+    """The id of the view named ``view`` in the viewer's ``state``."""
+    ids = {v.name: v.view_id for v in state.views}
+    if view not in ids:
+        raise VizSimError(f"no view named {view!r}; expected one of {sorted(ids)}", file=str(rrd), field="--view")
+    return ids[view]
+
+
 def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600x1000",
              timeout_s: float = 90.0) -> Path:
     """Render ``rrd`` at ``time_s`` (on ``sim_time``) to ``png``: the whole viewer, or one view
@@ -79,19 +91,25 @@ def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600
                 raise VizSimError("the viewer did not finish loading the recording", file=str(rrd),
                                   field="snapshot")
             time.sleep(0.2)
-        view_id = None
         if view is not None:
-            ids = {v.name: v.view_id for v in state.views}
-            if view not in ids:
-                raise VizSimError(f"no view named {view!r}; expected one of {sorted(ids)}", file=str(rrd),
-                                  field="--view")
-            view_id = ids[view]
+            _view_id(state, view, rrd)  # (a name the recording does not have: said before any waiting)
             _bring_to_front(viewer, view)
         viewer.set_time(TIMELINE, duration=float(time_s), play_state="paused")
         time.sleep(0.5)  # let the viewer paint the new time before the screenshot
         png = Path(png).resolve()
         with atomic_path(png, suffix=".png") as tmp:
-            viewer.save_screenshot(str(tmp), view_id=view_id)
+            for attempt in range(SCREENSHOT_TRIES):
+                # (the view's id read now: the viewer may have rebuilt its views since the recording
+                # loaded, e.g. once the recording's own blueprint replaced its default one)
+                view_id = None if view is None else _view_id(viewer.get_state(), view, rrd)
+                try:
+                    viewer.save_screenshot(str(tmp), view_id=view_id)
+                    break
+                except ConnectionError as exc:
+                    if "not found" not in str(exc).lower() or attempt == SCREENSHOT_TRIES - 1:
+                        raise VizSimError(f"the viewer took no screenshot ({str(exc).splitlines()[0]})",
+                                          file=str(png), field="--png") from exc
+                    time.sleep(0.5)
             if not tmp.exists() or tmp.stat().st_size == 0:
                 raise VizSimError("the viewer wrote no screenshot", file=str(png), field="--png")
         return png
