@@ -1,14 +1,15 @@
 """The step writing into two buffers in turn and leaving quiet aircraft unwritten (``reuse``): every
-state and every monitor input byte for byte those of the step that writes every aircraft into a new
-array, through spawns, a leave, a landing, commands (before and after a spawn) and a Monte Carlo
-chunk's results. (Records are compared field by field: the bytes that align them are never
-written nor read.)"""
+state and every monitor input field for field those of the step that writes every aircraft into a
+new array, through spawns, a leave and commands (before and after a spawn), a command on a quiet
+aircraft, and a Monte Carlo chunk with its landings. (Records are compared field by field: the
+bytes that align them are never written nor read.)"""
 
 import hashlib
 
 import numpy as np
 import pytest
 
+from tests.test_stepper import flight, header
 from viz_sim.jobs import study
 from viz_sim.jobs.bench import ARRIVALS
 from viz_sim.performance.bada3 import load_bada_dir
@@ -22,39 +23,13 @@ def _bytes(rec) -> bytes:
     return b"".join(np.ascontiguousarray(rec[k]).tobytes() for k in STATE_DTYPE.names)
 
 
-TEXT = """name: reuse
-start: 2026-06-01T12:00:00Z
-duration_s: 90
-dt_s: 1
-origin: {lat_deg: 50, lon_deg: 5}
-flights:
-  - callsign: LEAVES
-    type: A320
-    phase: cruise
-    position: {lat_deg: 50.0, lon_deg: 5.0, alt_ft: 30000}
-    heading_mag_deg: 90
-    ias_kt: 250
-    leave_s: 20
-  - callsign: LATE
-    type: B738
-    phase: cruise
-    position: {lat_deg: 50.1, lon_deg: 5.0, alt_ft: 31000}
-    heading_mag_deg: 270
-    ias_kt: 260
-    spawn_s: 45
-    commands:
-      - {t_s: 10, heading_mag_deg: 300}
-      - {t_s: 60, alt_ft: 29000}
-  - callsign: EARLY
-    type: E190
-    phase: cruise
-    position: {lat_deg: 50.05, lon_deg: 5.1, alt_ft: 30000}
-    heading_mag_deg: 180
-    ias_kt: 240
-    spawn_s: 3
-    commands:
-      - {t_s: 30, ias_kt: 230}
-"""
+# (through the stepper tests' scenario helpers: three flights; one leaves, one spawns late with a
+# command due before its spawn, one spawns early with a command while it flies)
+TEXT = (header(90)
+        + flight("LEAVES", 50.0, 5.0, 30000, 90, extra="leave_s: 20")
+        + flight("LATE", 50.1, 5.0, 31000, 270, ias=260, extra="spawn_s: 45",
+                 commands=("{t_s: 10, heading_mag_deg: 300}", "{t_s: 60, alt_ft: 29000}"))
+        + flight("EARLY", 50.05, 5.1, 30000, 180, ias=240, extra="spawn_s: 3", commands=("{t_s: 30, ias_kt: 230}",)))
 
 
 def _flown(sim, reuse, monkeypatch):
