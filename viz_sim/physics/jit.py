@@ -36,14 +36,20 @@ def record_view(a: np.ndarray) -> np.ndarray:
     return a.view(np.recarray) if config.DISABLE_JIT else a.view(np.ndarray)
 
 
-def jit(fn=None, *, inline: str = "never", parallel: bool = False):
+def jit(fn=None, *, inline: str = "never", parallel: bool = False, nrt: bool = False):
     """``njit`` with the project's options: cached, numpy's error model (x/0 -> inf, no exception),
     FAST math. ``inline="always"`` inlines a small function into its callers' IR; ``parallel``: a
-    ``prange`` loop over the threads."""
+    ``prange`` loop over the threads.
+
+    ``nrt``: numba's reference counting of arrays, needed only by a function that makes an array.
+    Without it (the default: a formula reads arrays but makes none) the function holds the arrays it
+    is handed without counting them. Counted, every call of a function that takes arrays adds one to
+    each array's count on entry and takes it off on exit, atomic operations that are 40 ns of the
+    80 ns of a declination (its table is four arrays), and that the step's threads contend for."""
     def wrap(f):
         if parallel:  # (njit rejects inline with parallel; a parallel loop is never inlined)
             return njit(cache=True, error_model="numpy", fastmath=set(FAST), parallel=True)(f)
-        return njit(cache=True, error_model="numpy", fastmath=set(FAST), inline=inline)(f)
+        return njit(cache=True, error_model="numpy", fastmath=set(FAST), inline=inline, _nrt=nrt)(f)
     return wrap(fn) if fn is not None else wrap
 
 

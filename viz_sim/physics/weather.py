@@ -215,7 +215,7 @@ def weather_s(g, d, lat, lon, it, wt, k, wk, nodes):
     return u, v, dti, out
 
 
-@jit
+@jit(nrt=True)  # (makes an array)
 def _weather_loop(lat, lon, h, t, wx, out):
     g, t_axis, lnp_axis, data = wx.grid, wx.t, wx.lnp, wx.data
     nodes = np.empty(N_NODES)

@@ -737,7 +737,7 @@ def initial_kernel(t, si, so, ac, co, gva, rwy_tab, wx, cfg):
         initial_aircraft(i, t, si, so, ac, co, gva[0], rwy_tab, wx.grid, wx.t, wx.lnp, wx.data, cfg)
 
 
-@jit
+@jit(nrt=True)  # (makes an array)
 def initial_aircraft(i, t, si, so, ac, co, gv, rwy_tab, wg, wt, wl, wd, cfg):
     so[i] = si[i]
     h, phase, mass, dti = si[i].h, si[i].phase, ac[i].mass, ac[i].dt_isa
