@@ -124,6 +124,41 @@ def test_a_mix_study_on_two_processes_is_the_one_in_process(stream_mc, monkeypat
     assert "replications 0-3 of mix single" in labels and "replications 3-3 of mix mixed" in labels
 
 
+def test_a_chunk_flies_the_same_with_its_draws_made_elsewhere(stream_mc):
+    """A worker is handed its chunk's draws (chunk_draws, made where scipy is loaded): the chunk is
+    the one that draws its own, with and without a mix, and for a managed arrival stream."""
+    arrivals = Path(__file__).resolve().parents[1] / "scenarios" / "arrivals.yaml"
+    for source, mix in ((stream_mc, None), (stream_mc, {"A320": 0.5, "B77W": 0.5}), (arrivals, None)):
+        src = mc.Source.read(source)
+        if mix is not None:
+            mix = mc.named_mixes([f"m={','.join(f'{k}:{v}' for k, v in mix.items())}"])[0][1]
+        draws = mc.chunk_draws(src, None, 7, 2, 3, mix)
+        assert set(draws) == set(QUANTITIES) and all(v.shape[0] == 3 for v in draws.values())
+        with_draws = mc.run_chunk(src, None, 7, 2, 3, mix, None, draws)
+        own = mc.run_chunk(src, None, 7, 2, 3, mix)
+        # (as JSON: NaN != NaN)
+        assert json.dumps(with_draws[:2]) == json.dumps(own[:2]) and with_draws[2] == own[2]
+        assert len({r["min_separation_nm"] for r in own[0]}) > 1  # (the replications differ)
+
+
+def test_a_worker_handed_its_draws_does_not_load_scipy_distributions(stream_mc):
+    """(scipy.stats is half a second of a worker's start, on the study's critical path)"""
+    import pickle
+    import subprocess
+    import sys
+
+    src = mc.Source.read(stream_mc)
+    p = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE)
+    pickle.dump((mc.run_chunk, (src, None, 7, 1, 2, None, None, mc.chunk_draws(src, None, 7, 1, 2))), p.stdin)
+    pickle.dump((eval, ("'scipy.stats' in __import__('sys').modules",)), p.stdin)
+    p.stdin.close()
+    (ok, got), (ok2, loaded) = pickle.load(p.stdout), pickle.load(p.stdout)
+    assert p.wait(timeout=120) == 0 and ok and ok2
+    assert json.dumps(got[0]) == json.dumps(mc.run_chunk(src, None, 7, 1, 2)[0])
+    assert loaded is False
+
+
 def test_a_failing_replication_is_reported_not_dropped(stream_mc, monkeypatch, tmp_path):
     distributed = pytest.importorskip("distributed")
     log = tmp_path / "calls.txt"  # (the task is pickled: count its calls in a file, not a list)

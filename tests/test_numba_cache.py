@@ -54,3 +54,32 @@ def test_an_array_wrappers_loop_compiles_once_not_once_a_process(tmp_path):
             .stdout.split() for _ in range(2)]
     assert runs == [["0", "101325"], ["1", "101325"]]
     assert len(list((tmp_path / "numba" / numba_cache.source_key() / "loops").glob("loop_*.py"))) == 1
+
+
+RACE = r"""
+import threading
+from viz_sim.physics import atmosphere as atm, jit
+errors = []
+for r in range(6):  # (each round a new loop module: a new text)
+    barrier = threading.Barrier(8)
+    def go():
+        barrier.wait()
+        try:
+            jit._compiled_loop(atm.pressure_s, f"def loop(a0, o0):  # round {r}\n    for i in range(a0.size):\n"
+                                               "        o0[i] = fn(a0[i])\n")
+        except Exception as exc:
+            errors.append(repr(exc))
+    threads = [threading.Thread(target=go) for _ in range(8)]
+    [t.start() for t in threads]
+    [t.join() for t in threads]
+print(len(errors), errors[:1])
+"""
+
+
+def test_threads_writing_one_generated_loop_at_once_all_get_it(tmp_path):
+    """A Monte Carlo study builds a worker's draws in a thread while this process builds its own
+    chunk: both may write the same generated loop module (each through its own temporary file)."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["VIZ_SIM_CACHE_DIR"] = str(tmp_path)
+    out = subprocess.run([sys.executable, "-c", RACE], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[0] == "0", out.stdout

@@ -65,3 +65,36 @@ def test_usable_cores_are_the_affinity_not_the_machine():
             "from viz_sim.jobs.processes import usable_cores; print(usable_cores())")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "1"
+
+
+def test_prepare_makes_the_arguments_a_worker_is_sent():
+    """``prepare`` runs here for the workers' tasks only; this process flies ``args`` as they are."""
+    tasks = [(k, (SLOW_PID.format(s=0.4, k=k),)) for k in range(8)]
+    got = run_shared(eval, tasks, 2, prepare=lambda args: (args[0].replace(" * ", " * -"),))
+    mine = {k: v for k, v in got.items() if v[0] == os.getpid()}
+    theirs = {k: v for k, v in got.items() if v[0] != os.getpid()}
+    assert mine and theirs
+    assert all(sq == k * k for k, (_p, sq) in mine.items())
+    assert all(sq == -k * k for k, (_p, sq) in theirs.items())
+
+
+def test_a_failing_prepare_is_named():
+    def bad(args):
+        raise KeyError("no draws")
+    with pytest.raises(VizSimError, match=r"task [0-9] failed in a worker process: KeyError: 'no draws'"):
+        run_shared(eval, [(k, (SLOW_PID.format(s=0.4, k=k),)) for k in range(6)], 2, prepare=bad)
+
+
+def test_a_worker_answers_every_task_then_leaves_cleanly():
+    """Its replies are all there, and it exits with 0 when its input closes (at once: it skips the
+    interpreter's teardown, see _serve)."""
+    import pickle
+
+    p = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE)
+    for k in range(3):
+        pickle.dump((eval, (f"{k} * {k}",)), p.stdin)
+    p.stdin.close()
+    replies = [pickle.load(p.stdout) for _ in range(3)]
+    assert replies == [(True, 0), (True, 1), (True, 4)]
+    assert p.stdout.read() == b"" and p.wait(timeout=60) == 0

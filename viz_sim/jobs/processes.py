@@ -8,7 +8,8 @@ threads fly one. So :func:`run_shared` flies tasks in this process (its numba th
 meanwhile) and in ``n - 1`` worker processes: this process starts on the first task at once while
 the workers import viz-sim and load the compiled kernels from numba's disk cache (1.4 s
 measured, 0.6-0.8 s of it the imports), and whoever is free takes the next task, so the load evens
-out.
+out. What is cheap here and slow to start there is made here (``prepare``: a Monte Carlo chunk's
+draws, which would have a worker import scipy's distributions first).
 
 A task is ``(key, args)`` for one module-level function ``fn(*args)``; results must not depend on
 who flew them (the study's replications draw from their own streams). A worker is
@@ -41,12 +42,13 @@ def usable_cores() -> int:
 class _Worker:
     """One worker process and the thread here that feeds it tasks from the shared queue."""
 
-    def __init__(self, fn, todo: deque, lock, results: dict, failures: list, done):
+    def __init__(self, fn, todo: deque, lock, results: dict, failures: list, done, prepare=None):
         env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
         self.proc = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], env=env,
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE)
         self.fn, self.todo, self.lock = fn, todo, lock
         self.results, self.failures, self.done = results, failures, done
+        self.prepare = prepare
         self.thread = threading.Thread(target=self._feed, daemon=True)
         self.thread.start()
 
@@ -57,6 +59,13 @@ class _Worker:
                     if not self.todo or self.failures:
                         break
                     key, args = self.todo.popleft()
+                if self.prepare is not None:
+                    try:
+                        args = self.prepare(args)
+                    except Exception as exc:  # noqa: BLE001 (reported as the task's failure)
+                        with self.lock:
+                            self.failures.append((key, f"{type(exc).__name__}: {exc}"))
+                        break
                 pickle.dump((self.fn, args), self.proc.stdin, pickle.HIGHEST_PROTOCOL)
                 self.proc.stdin.flush()
                 ok, out = pickle.load(self.proc.stdout)
@@ -84,7 +93,8 @@ class _Worker:
         self.proc.stdout.close()
 
 
-def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bool = False, here=None) -> dict:
+def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bool = False, here=None,
+               prepare=None) -> dict:
     """``{key: fn(*args)}`` for the ``(key, args)`` of ``tasks``, flown by this process and up to
     ``n - 1`` worker processes (none when ``n <= 1`` or there is one task: this process alone, with
     all its threads). ``done(key)`` is called in this process as each result arrives (a progress bar;
@@ -94,7 +104,9 @@ def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bo
     workers once this process has flown its first task (numba's cache is cold: this process compiles
     and caches the kernels alone, and the workers then load them instead of compiling them too).
     ``here``: what this process calls instead of ``fn`` (the same result from what it holds already,
-    e.g. a weather grid read once; never pickled); None: ``fn``."""
+    e.g. a weather grid read once; never pickled); None: ``fn``. ``prepare(args)``: the arguments a
+    worker is sent for a task instead of ``args`` (made in this process as it is sent, by the thread
+    that feeds the worker; the same result), e.g. with what is cheap here and slow to start there."""
     here = fn if here is None else here
     tasks = list(tasks)
     n = min(int(n), len(tasks))
@@ -112,7 +124,7 @@ def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bo
     workers: list = []
 
     def start() -> None:
-        workers.extend(_Worker(fn, todo, lock, results, failures, arrived) for _ in range(n - 1))
+        workers.extend(_Worker(fn, todo, lock, results, failures, arrived, prepare) for _ in range(n - 1))
 
     threads = numba.get_num_threads()
     if not workers_after_first:
@@ -163,7 +175,9 @@ def run_shared(fn, tasks, n: int, done=None, label=None, workers_after_first: bo
 
 def _serve() -> None:
     """A worker: ``(fn, args)`` pickles in on stdin, ``(ok, result or reason)`` pickles out on stdout
-    (print output goes to stderr, so it cannot corrupt the stream), until stdin closes."""
+    (print output goes to stderr, so it cannot corrupt the stream), until stdin closes. Then it
+    leaves at once: the interpreter's teardown (numba's and LLVM's among it) took 0.45-0.53 s,
+    which the caller, waiting for its workers, spent idle at the end of every study."""
     inp = sys.stdin.buffer
     out = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
     os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
@@ -171,7 +185,9 @@ def _serve() -> None:
         try:
             fn, args = pickle.load(inp)
         except EOFError:
-            return
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(0)  # (every reply is flushed; nothing else is left to write)
         try:
             reply = (True, fn(*args))
         except KeyboardInterrupt:  # (Ctrl-C reaches the whole process group: the caller stops too)

@@ -101,12 +101,15 @@ def draw(spec: StochasticSpec, sim, seed: int, reps) -> dict:
     return out
 
 
-def perturbed(sim, spec: StochasticSpec, seed: int, reps):
-    """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied."""
+def perturbed(sim, spec: StochasticSpec, seed: int, reps, draws=None):
+    """``sim`` (built with ``len(reps)`` replications) with replication r's draws applied (``draws``:
+    :func:`draw`'s of the same replications, made elsewhere; None: made here)."""
     n, R = sim.n_per_rep, len(reps)
     if len(sim.setup.spawn_t) != R * n:
         raise ValueError(f"the simulation holds {len(sim.setup.spawn_t) // n} replications, not {R}")
-    d = {q: v.reshape(-1) for q, v in draw(spec, sim, seed, reps).items()}  # flat: rep-major
+    if draws is None:
+        draws = draw(spec, sim, seed, reps)
+    d = {q: v.reshape(-1) for q, v in draws.items()}  # flat: rep-major
     st, su = sim.state, sim.setup
 
     spawn = np.maximum(su.spawn_t + np.nan_to_num(d["spawn_offset_s"]), 0.0)
@@ -153,23 +156,54 @@ def planned_with_plan(scn, bada):
 _PLANNED: dict = {}
 
 
-def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, weather=None):
-    """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
-    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task).
-    ``weather``: the scenario's weather file as read already (in-process; a Dask task reads it)."""
-    source = source if isinstance(source, Source) else Source.read(source)
+def _chunk_scenario(source, bada_dir, mix):
+    """(the scenario of a chunk, with its mix and its arrivals plan; BADA; the plan or None)."""
     scn, bada = source.load(bada_dir)
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
-    if scn.arrivals is not None:  # (planned once per process and mix: every chunk's plan is the same)
-        key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
-        if key not in _PLANNED:
-            _PLANNED.clear()
-            _PLANNED[key] = planned_with_plan(scn, bada)
-        scn, plan = _PLANNED[key]
-    else:
-        plan = None
-    sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count))
+    if scn.arrivals is None:
+        return scn, bada, None
+    # (planned once per process and mix: every chunk's plan is the same; read into a local, as the
+    # thread that makes a worker's draws may plan another mix meanwhile)
+    key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+    got = _PLANNED.get(key)
+    if got is None:
+        got = planned_with_plan(scn, bada)
+        _PLANNED.clear()
+        _PLANNED[key] = got
+    scn, plan = got
+    return scn, bada, plan
+
+
+#: the one-replication fleet of the last chunk scenario whose draws this process made (chunk_draws)
+_DRAWN: dict = {}
+
+
+def chunk_draws(source, bada_dir, seed: int, start: int, count: int, mix=None) -> dict:
+    """:func:`draw` of replications ``start .. start + count - 1`` of :func:`run_chunk`'s scenario,
+    as ``run_chunk`` would make them: for a process that hands the chunk to another with its draws,
+    so that one need not import scipy's distributions (half a second of a worker's start)."""
+    source = source if isinstance(source, Source) else Source.read(source)
+    key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+    got = _DRAWN.get(key)
+    if got is None:
+        scn, bada, _plan = _chunk_scenario(source, bada_dir, mix)
+        got = (scn.stochastic, build(scn, bada, n_reps=1))  # (the draws read its flights, not its states)
+        _DRAWN.clear()
+        _DRAWN[key] = got
+    spec, sim = got
+    return draw(spec, sim, seed, range(start, start + count))
+
+
+def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, weather=None, draws=None):
+    """Replications ``start .. start + count - 1`` of ``source`` (a :class:`Source` or a path):
+    (runs rows, events rows, aircraft-steps). A pure function of its arguments (a Dask task).
+    ``weather``: the scenario's weather file as read already (in-process; a Dask task reads it).
+    ``draws``: the chunk's :func:`draw` (:func:`chunk_draws`), made by the caller; None: made here."""
+    source = source if isinstance(source, Source) else Source.read(source)
+    scn, bada, plan = _chunk_scenario(source, bada_dir, mix)
+    sim = perturbed(build(scn, bada, n_reps=count, weather=weather), scn.stochastic, seed, range(start, start + count),
+                    draws)
     tally = FlightTally(sim)
     gate = ApproachGate(sim)
     crossings = None
@@ -323,7 +357,9 @@ def _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, weather, p
                          done=None if bar is None else lambda key: bar.update(sizes[key[1]]),
                          label=lambda key: f"replications {key[1]}-{key[1] + sizes[key[1]] - 1}"
                          + (f" of mix {names[key[0]]}" if names[key[0]] else ""),
-                         workers_after_first=not warm.cached(), here=lambda *args: run_chunk(*args, weather))
+                         workers_after_first=not warm.cached(), here=lambda *args: run_chunk(*args, weather),
+                         # (a worker is handed its chunk's draws: they are cheap here, where scipy is loaded)
+                         prepare=lambda args: (*args, None, chunk_draws(*args)))
     return [{s: results[(m, s)] for s, _c in parts} for m in range(len(named))]
 
 
@@ -473,5 +509,6 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
                  processes=1 if client is not None else processes)
 
 
-__all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "binomial_ci", "chunks", "draw", "mean_ci",
+__all__ = ["ARRIVAL_RUN_COLUMNS", "RUN_COLUMNS", "Source", "Study", "binomial_ci", "chunk_draws", "chunks", "draw",
+           "mean_ci",
            "perturbed", "poisson_rate_ci", "run_chunk", "run_study", "summarise"]
