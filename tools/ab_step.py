@@ -71,6 +71,12 @@ def main(argv=None) -> int:
     ap.add_argument("--bada-dir", type=Path, default=None, help="one fleet for both (default: the old tree's bada/)")
     a = ap.parse_args(argv)
     bada = a.bada_dir or a.old / "bada"
+    half_deg = (a.n * 250.0) ** 0.5 / 60.0 / 2.0
+    if 50.0 + half_deg > 89.0:  # (the square around 50 N would reach the pole: no scenario to fly)
+        most = int((39.0 * 2.0 * 60.0) ** 2 / 250.0)
+        print(f"ab_step.py: --n {a.n}: its square of 250 NM^2 per aircraft around 50 N reaches "
+              f"{50.0 + half_deg:.1f} deg N; at most {most:,} aircraft", file=sys.stderr)
+        return 2
     with tempfile.TemporaryDirectory() as tmp:
         scn = Path(tmp) / "ab.yaml"
         scn.write_text(scenario(a.n, a.sim_s))
@@ -79,7 +85,11 @@ def main(argv=None) -> int:
             for side, tree in (("old", a.old), ("new", a.new)):
                 env = {**os.environ, "PYTHONPATH": str(tree.resolve())}
                 out = subprocess.run([sys.executable, "-c", FLY, str(scn), str(a.n), str(bada)], env=env,
-                                     capture_output=True, text=True, check=True, cwd=tmp)
+                                     capture_output=True, text=True, check=False, cwd=tmp)
+                if out.returncode != 0:
+                    last = (out.stderr.strip().splitlines() or ["(no output)"])[-1]
+                    print(f"ab_step.py: the {side} tree ({tree}) failed: {last}", file=sys.stderr)
+                    return 2
                 r = json.loads(out.stdout.strip().splitlines()[-1])
                 rate = r["aircraft_steps"] / r["wall_s"]
                 rates[side].append(rate)
