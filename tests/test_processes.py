@@ -86,8 +86,8 @@ def test_a_failing_prepare_is_named():
 
 
 def test_a_worker_answers_every_task_then_leaves_cleanly():
-    """Its replies are all there, and it exits with 0 when its input closes (at once: it skips the
-    interpreter's teardown, see _serve)."""
+    """Its replies are all there, and it exits with 0 when its input closes (it leaves by os._exit,
+    skipping the interpreter's teardown, see _serve: nothing it wrote may be lost by that)."""
     import pickle
 
     p = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], stdin=subprocess.PIPE,

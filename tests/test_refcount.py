@@ -1,8 +1,9 @@
 """The scalar physics is compiled without numba's reference counting (``viz_sim.physics.jit``:
 ``nrt=False`` unless a function makes an array): counted, every call of a function that is handed
-arrays adds one to each array's count and takes it off again, atomic operations that cost the step
-as much as the arithmetic of a declination. Checked in the compiled code itself (LLVM IR of a fresh
-compile in a subprocess, with an empty cache, since code loaded from the cache has no IR)."""
+arrays adds one to each array's count and takes it off again, atomic operations that cost a
+declination more than its arithmetic (77-93 ns a call counted, 37 ns uncounted). Checked in the
+compiled code itself (LLVM IR of a fresh compile in a subprocess, with an empty cache, since code
+loaded from the cache has no IR)."""
 
 import json
 import os
@@ -11,8 +12,8 @@ import sys
 
 from viz_sim.sim import step
 
-# (BADA's vertical model of one aircraft, which reads the coefficient table: an array, and with
-# numba's counting ten atomic operations a call)
+# (BADA's vertical model of one aircraft, which reads the coefficient table, an array: counted, its
+# compiled body held 12 counting calls and its array loop 43)
 PROBE = r"""
 import json, re
 import numpy as np

@@ -49,9 +49,13 @@ print(json.dumps({"wall_s": wall, "aircraft_steps": res.aircraft_steps}))
 """
 
 
+def square_deg(n: int) -> float:
+    """The side (deg of latitude) of the square that holds n aircraft at 250 NM^2 each."""
+    return (n * 250.0) ** 0.5 / 60.0
+
+
 def scenario(n: int, sim_s: float) -> str:
-    side_nm = (n * 250.0) ** 0.5
-    dlat = side_nm / 60.0
+    dlat = square_deg(n)
     dlon = dlat / 0.6427876  # cos 50 deg
     return (f"name: ab {n}\nstart: 2026-06-01T12:00:00Z\nduration_s: {sim_s}\ndt_s: 1\n"
             f"origin: {{lat_deg: 50.0, lon_deg: 8.0}}\nseed: 0\nfleet:\n  count: {n}\n  mix: {MIX}\n"
@@ -71,9 +75,9 @@ def main(argv=None) -> int:
     ap.add_argument("--bada-dir", type=Path, default=None, help="one fleet for both (default: the old tree's bada/)")
     a = ap.parse_args(argv)
     bada = a.bada_dir or a.old / "bada"
-    half_deg = (a.n * 250.0) ** 0.5 / 60.0 / 2.0
+    half_deg = square_deg(a.n) / 2.0
     if 50.0 + half_deg > 89.0:  # (the square around 50 N would reach the pole: no scenario to fly)
-        most = int((39.0 * 2.0 * 60.0) ** 2 / 250.0)
+        most = int((39.0 * 2.0 * 60.0) ** 2 / 250.0)  # (square_deg(most) / 2 = 39 deg)
         print(f"ab_step.py: --n {a.n}: its square of 250 NM^2 per aircraft around 50 N reaches "
               f"{50.0 + half_deg:.1f} deg N; at most {most:,} aircraft", file=sys.stderr)
         return 2

@@ -156,6 +156,11 @@ def planned_with_plan(scn, bada):
 _PLANNED: dict = {}
 
 
+def _chunk_key(source, bada_dir, mix) -> tuple:
+    """What a chunk's scenario is a function of (the keys of this process's caches of it)."""
+    return (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+
+
 def _chunk_scenario(source, bada_dir, mix):
     """(the scenario of a chunk, with its mix and its arrivals plan; BADA; the plan or None)."""
     scn, bada = source.load(bada_dir)
@@ -165,7 +170,7 @@ def _chunk_scenario(source, bada_dir, mix):
         return scn, bada, None
     # (planned once per process and mix: every chunk's plan is the same; read into a local, as the
     # thread that makes a worker's draws may plan another mix meanwhile)
-    key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+    key = _chunk_key(source, bada_dir, mix)
     got = _PLANNED.get(key)
     if got is None:
         got = planned_with_plan(scn, bada)
@@ -184,7 +189,7 @@ def chunk_draws(source, bada_dir, seed: int, start: int, count: int, mix=None) -
     as ``run_chunk`` would make them: for a process that hands the chunk to another with its draws,
     so that one need not import scipy's distributions (half a second of a worker's start)."""
     source = source if isinstance(source, Source) else Source.read(source)
-    key = (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
+    key = _chunk_key(source, bada_dir, mix)
     got = _DRAWN.get(key)
     if got is None:
         scn, bada, _plan = _chunk_scenario(source, bada_dir, mix)

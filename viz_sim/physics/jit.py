@@ -45,8 +45,8 @@ def jit(fn=None, *, inline: str = "never", parallel: bool = False, nrt: bool = F
     ``nrt``: numba's reference counting of arrays, needed only by a function that makes an array.
     Without it (the default: a formula reads arrays but makes none) the function holds the arrays it
     is handed without counting them. Counted, every call of a function that takes arrays adds one to
-    each array's count on entry and takes it off on exit, atomic operations that are 40 ns of the
-    80 ns of a declination (its table is four arrays), and that the step's threads contend for."""
+    each array's count on entry and takes it off on exit: atomic operations, 40-56 ns of the 77-93 ns
+    a declination cost counted (its table is four arrays; 37 ns uncounted)."""
     def wrap(f):
         if parallel:  # (njit rejects inline with parallel; a parallel loop is never inlined)
             return njit(cache=True, error_model="numpy", fastmath=set(FAST), parallel=True)(f)
