@@ -134,3 +134,19 @@ def test_the_step_reads_one_coefficient_row_per_distinct_type(bada):
         np.testing.assert_array_equal(np.asarray(rows[k])[index], np.asarray(full[k]), err_msg=k)
     step = Stepper(sim.setup, sim.config)
     assert step.co.size == rows.size and np.array_equal(np.asarray(step.ac["co_row"]), index)
+
+
+def test_the_aircraft_table_holds_the_tangents_of_the_nominal_banks(bada):
+    """The route guidance's turn radius takes tan(bank_nom) from the aircraft table (once a run, not
+    every step): it is the tangent CPython's libm gives, to the bit, for a flight's own bank too."""
+    import math
+
+    text = (SCENARIOS / "arrivals.yaml").read_text()
+    text = text.replace("    ias_kt: 250\n", "    ias_kt: 250\n    bank_nom_deg: 22\n", 1)  # (the first flight's own)
+    scn = load_scenario_text(text, "arrivals.yaml", bada)
+    sim = build(scn, bada)
+    ac = Stepper(sim.setup, sim.config).ac
+    for col, bank in (("tan_bank_nom", sim.setup.bank_nom), ("tan_bank_nom_low", sim.setup.bank_nom_low)):
+        assert [float(v) for v in ac[col]] == [math.tan(b) for b in bank], col
+    banks_deg = np.degrees(sorted(set(np.asarray(sim.setup.bank_nom).tolist())))
+    assert banks_deg.round(9).tolist() == [22.0, 30.0]  # (the flight's and BADA's)

@@ -14,7 +14,7 @@ import math
 
 from viz_sim.physics.atmosphere import G0
 from viz_sim.physics.geodesy import TWO_PI, mod_s, wrap_pi_s
-from viz_sim.physics.jit import jit
+from viz_sim.physics.jit import elementwise, jit
 
 CAPTURE_TOL_RAD = 1e-4  # heading error and bank below which the heading is captured
 
@@ -27,7 +27,23 @@ def sign_s(x):
 @jit
 def turn_radius_s(tas, bank):
     """Radius of a coordinated level turn, m: V^2 / (g tan(bank))."""
-    return tas * tas / (G0 * math.tan(bank))
+    return turn_radius_tan_s(tas, math.tan(bank))
+
+
+@jit(inline="always")
+def turn_radius_tan_s(tas, tan_bank):
+    """:func:`turn_radius_s` given tan(bank): the step's route guidance takes the tangent of an
+    aircraft's nominal bank from its table (:func:`tan_s`, once a run) instead of every step."""
+    return tas * tas / (G0 * tan_bank)
+
+
+@jit
+def tan_s(x):
+    """tan(x) as the compiled step computes it (for the constants a table holds for it)."""
+    return math.tan(x)
+
+
+tan = elementwise(tan_s)
 
 
 @jit

@@ -27,7 +27,7 @@ from viz_sim.physics.geodesy import (
     wrap_pi_s,
 )
 from viz_sim.physics.jit import elementwise, jit
-from viz_sim.physics.lateral import turn_radius_s
+from viz_sim.physics.lateral import turn_radius_tan_s
 
 #: Approach intercept: desired track = course - atan(xte / L); L sets how sharply it intercepts.
 INTERCEPT_LENGTH_M = 2500.0
@@ -109,13 +109,15 @@ def route_constants(route):
 
 
 @jit
-def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, route, dt, leg_lat, leg_lon):
+def route_track_s(lat, lon, track, gs, bank_nom, tan_bank_nom, roll_rate, wp_next, wp_end, route, dt, leg_lat,
+                  leg_lon):
     """Desired true track along the route and the next waypoint after fly-by sequencing:
     ``(track, wp_next, passed)``. On the way to the waypoint the track is :func:`leg_track_s`'s on
     the leg from (leg_lat, leg_lon) (the waypoint passed before; NaN: none, direct to it).
 
     A waypoint is passed once the aircraft is within the turn anticipation distance
-    R tan(|turn|/2) + GS T/2, with R = GS^2 / (g tan(bank_nom)) and T = bank_nom / roll_rate the
+    R tan(|turn|/2) + GS T/2, with R = GS^2 / (g tan(bank_nom)) (``tan_bank_nom``: the aircraft's
+    constant) and T = bank_nom / roll_rate the
     time to roll in (the heading turns as if the full-rate turn began T/2 after the roll began, and
     the roll-out ends it T/2 late) and half a step (the switch comes at the start of a step), so the
     turn flies the arc of radius R tangent to both legs; or
@@ -130,7 +132,7 @@ def route_track_s(lat, lon, track, gs, bank_nom, roll_rate, wp_next, wp_end, rou
     has_next = k + 1 < wp_end
     brg2 = route[k].brg_next  # (to waypoint k + 1: route_constants)
     turn = abs(wrap_pi_s(brg2 - brg)) if has_next else 0.0
-    radius = turn_radius_s(gs, bank_nom)
+    radius = turn_radius_tan_s(gs, tan_bank_nom)
     lead = radius * math.tan(0.5 * min(turn, MAX_ANTICIPATED_TURN_RAD))
     if turn > 0.0:  # (+ half a step: the switch comes at a step's start, on average half a step late)
         lead += 0.5 * gs * (bank_nom / max(roll_rate, 1e-3) + dt)
@@ -217,6 +219,10 @@ def approach_vv_s(h, elev, to_go, xte, gs, track, course, tan_glide, mode):
 @jit
 def wind_correction_s(track, tas, wind_n, wind_e):
     """True heading that makes good ``track`` in a wind blowing toward (wind_n, wind_e)."""
+    if wind_n == 0.0 and wind_e == 0.0 and track != 0.0:
+        # (calm: the cross wind below is +-0, so is its asin, and track - (+-0) is track itself for
+        # every track but +-0: the same heading, bit for bit, without a cos, a sin and an asin)
+        return mod_s(track, TWO_PI)
     cross = wind_e * math.cos(track) - wind_n * math.sin(track)  # wind to the right of track
     return mod_s(track - math.asin(min(max(cross / max(tas, 1.0), -1.0), 1.0)), TWO_PI)
 

@@ -21,6 +21,7 @@ import numpy as np
 from viz_sim.performance.codes import APPROACH, CLIMB, CRUISE, DESCENT, LANDED, PHASE_NAMES, Phase
 from viz_sim.performance.coefficients import Coefficients, GlobalValues
 from viz_sim.physics.jit import record_view
+from viz_sim.physics.lateral import tan
 
 __all__ = ["APPROACH", "BADA", "CLIMB", "CRUISE", "DESCENT", "HDG", "KINEMATIC", "LANDED", "LOC", "PHASE_NAMES",
            "ROUTE", "VSRC_NAMES", "FleetSetup", "FleetState", "LateralMode", "Phase", "StepConfig",
@@ -236,10 +237,12 @@ def _table(dtype, n, **columns) -> np.ndarray:
 
 
 #: per-aircraft constants of :class:`FleetSetup` the step reads (``mass``: at spawn), plus the
-#: step's dT_ISA (K) and the aircraft's row of the step's coefficient table (``co_row``)
+#: step's dT_ISA (K), the aircraft's row of the step's coefficient table (``co_row``) and the
+#: tangents of its nominal banks (the route guidance's turn radius)
 AIRCRAFT_DTYPE = np.dtype([(k, np.float64) for k in ("mass", "spawn_t", "leave_t", "app_rwy", "bank_nom",
                                                      "bank_nom_low", "roll_rate", "av_cmd", "acc_long", "dt_isa")]
-                          + [("co_row", np.int64)], align=True)
+                          + [("co_row", np.int64), ("tan_bank_nom", np.float64), ("tan_bank_nom_low", np.float64)],
+                          align=True)
 #: a waypoint of the flat route table (rad, m, m/s; NaN: no constraint)
 ROUTE_DTYPE = np.dtype([("lat", np.float64), ("lon", np.float64), ("alt", np.float64), ("ias", np.float64),
                         # constants of the geometry, which the guidance read instead of computing them
@@ -266,7 +269,7 @@ def aircraft_table(setup: FleetSetup, dt_isa, co_row) -> np.ndarray:
                   bank_nom=setup.bank_nom,
                   bank_nom_low=setup.bank_nom_low, roll_rate=setup.roll_rate, av_cmd=setup.av_cmd,
                   acc_long=setup.acc_long, dt_isa=np.asarray(dt_isa, dtype=float),
-                  co_row=co_row)
+                  co_row=co_row, tan_bank_nom=tan(setup.bank_nom), tan_bank_nom_low=tan(setup.bank_nom_low))
 
 
 def distinct_rows(table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -449,14 +449,16 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     c = _lap(on, prof, i, S_AIR, c)
     gs0 = max(si[i].gs, 1.0)
     config = si[i].config
-    bank_nom = ac[i].bank_nom_low if (config == TO or config == LD) else ac[i].bank_nom
+    low = config == TO or config == LD
+    bank_nom = ac[i].bank_nom_low if low else ac[i].bank_nom
     # ---- lateral guidance -> commanded magnetic heading
     flying_route = lat_mode == ROUTE and wp_next < si[i].wp_end
     passed = False
     track_cmd = 0.0
     wp_new = wp_next
     if flying_route:
-        track_cmd, wp_new, passed = route_track_s(lat, lon, si[i].track_true, gs0, bank_nom, ac[i].roll_rate,
+        tan_bank = ac[i].tan_bank_nom_low if low else ac[i].tan_bank_nom
+        track_cmd, wp_new, passed = route_track_s(lat, lon, si[i].track_true, gs0, bank_nom, tan_bank, ac[i].roll_rate,
                                                   wp_next, si[i].wp_end, route, dt, si[i].leg_lat, si[i].leg_lon)
         if passed:  # (the waypoint passed starts the next leg)
             kp = min(wp_next, n_wp - 1)
