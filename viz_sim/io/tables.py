@@ -7,8 +7,6 @@ import json
 from typing import NamedTuple
 
 import numpy as np
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from viz_sim import units
 from viz_sim.io.atomic import atomic_path, atomic_text
@@ -48,6 +46,8 @@ class TrajectoryWriter:
     streamed to Parquet in row groups so memory stays bounded; renamed into place on close."""
 
     def __init__(self, path, sim, every: int = 1, rows_per_group: int = 500_000):
+        import pyarrow as pa  # (here, not at the module's top: a Monte Carlo worker never writes one)
+
         self.path, self.every, self.rows_per_group = path, max(int(every), 1), rows_per_group
         self.sim = sim
         n = sim.n_per_rep
@@ -113,6 +113,9 @@ class TrajectoryWriter:
             self._flush()
 
     def _flush(self) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         if not self.buf:
             return
         cat = {k: np.concatenate([b[k] for b in self.buf]) for k in TRAJECTORY_COLUMNS}
@@ -133,6 +136,9 @@ class TrajectoryWriter:
 
     def close(self) -> None:
         """Write what is buffered and move the file into place."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         self._flush()
         if self._writer is None:  # no rows at all: still a valid, empty table
             schema = pa.schema([(k, pa.float64()) for k in TRAJECTORY_COLUMNS])
@@ -146,19 +152,27 @@ class TrajectoryWriter:
         self._ctx.__exit__(RuntimeError, RuntimeError("aborted"), None)
 
 
-def alert_rows(events, sim) -> list[AlertRow]:
-    """Events as rows of ``alerts.csv`` (aviation units), sorted by run, start time, kind, pair."""
+def alert_columns(events, sim) -> dict[str, list]:
+    """Events as the columns of ``alerts.csv`` (:data:`ALERT_COLUMNS`, aviation units, plain Python
+    values), sorted by run, start time, kind, pair (stably: events equal in all five keep their
+    order). Converted as arrays: a Monte Carlo chunk's 11,000 events took 109 ms one at a time."""
     n = sim.n_per_rep
-    rows = []
-    for e in events:
-        a, b = int(e["a"]), int(e["b"])
-        rows.append(AlertRow(run=a // n, kind=str(e["kind"]), callsign_a=sim.callsigns[a % n],
-                             callsign_b=sim.callsigns[b % n] if b >= 0 else "", start_s=float(e["start_s"]),
-                             end_s=float(e["end_s"]), min_h_nm=float(e["min_h_m"]) / units.NM,
-                             min_v_ft=float(e["min_v_m"]) / units.FT, t_min_s=float(e["t_min_s"]),
-                             required_nm=float(e["required_m"]) / units.NM))
-    rows.sort(key=lambda r: (r.run, r.start_s, r.kind, r.callsign_a, r.callsign_b))
-    return rows
+    a, b = np.asarray(events["a"], np.int64), np.asarray(events["b"], np.int64)
+    callsigns = np.asarray(list(sim.callsigns) or [""], dtype=str)
+    run, kind = a // n, np.asarray(events["kind"], dtype=str)
+    cs_a = callsigns[a % n]
+    cs_b = np.where(b >= 0, callsigns[np.maximum(b, 0) % n], "")
+    start = np.asarray(events["start_s"], np.float64)
+    order = np.lexsort((cs_b, cs_a, kind, start, run))  # (the last key first)
+    cols = (run, kind, cs_a, cs_b, start, np.asarray(events["end_s"], np.float64),
+            np.asarray(events["min_h_m"], np.float64) / units.NM, np.asarray(events["min_v_m"], np.float64) / units.FT,
+            np.asarray(events["t_min_s"], np.float64), np.asarray(events["required_m"], np.float64) / units.NM)
+    return {k: c[order].tolist() for k, c in zip(ALERT_COLUMNS, cols, strict=True)}
+
+
+def alert_rows(events, sim) -> list[AlertRow]:
+    """:func:`alert_columns` as rows."""
+    return list(map(AlertRow._make, zip(*alert_columns(events, sim).values(), strict=True)))
 
 
 def write_alerts(path, rows: list[AlertRow]) -> None:

@@ -27,7 +27,7 @@ import numpy as np
 
 from viz_sim import units
 from viz_sim.errors import VizSimError
-from viz_sim.io.tables import alert_rows
+from viz_sim.io.tables import ALERT_COLUMNS, alert_columns
 from viz_sim.jobs.common import progress_bar
 from viz_sim.jobs.processes import run_shared, usable_cores
 from viz_sim.performance.fuel import co2_kg
@@ -247,8 +247,10 @@ def run_chunk(source, bada_dir, seed: int, start: int, count: int, mix=None, wea
                      **_arrival_figures(sim, plan, crossings, r),
                      "approaches": int(approaches[r]), "unstable_approaches": int(unstable[r])})
     # the rows of alerts.csv (callsigns, NM, ft), their run being the replication within the chunk
-    events = [{"replication": start + a.run, **{k: v for k, v in a._asdict().items() if k != "run"}}
-              for a in alert_rows(ev, sim)]
+    cols = alert_columns(ev, sim)
+    names = ("replication", *ALERT_COLUMNS[1:])
+    events = [dict(zip(names, row, strict=True))
+              for row in zip([start + r for r in cols.pop("run")], *cols.values(), strict=True)]
     return rows, events, int(res.aircraft_steps)
 
 
