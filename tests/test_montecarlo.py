@@ -402,3 +402,21 @@ def test_unstable_approaches_are_counted_per_replication(tmp_path):
     s = mc.summarise(rows)["unstable_approaches"]
     k = sum(r["unstable_approaches"] for r in rows)
     assert s["count"] == k and s["share"] == pytest.approx(k / s["approaches"])
+
+
+def test_a_process_reads_a_chunks_scenario_once(stream_mc, monkeypatch):
+    """Every chunk of a study has the same scenario text and BADA files: a process reads them once
+    (they took 60-80 ms a chunk), and again for another text; the chunk is the same either way."""
+    import dataclasses
+
+    calls = []
+    load = mc.Source.load
+    monkeypatch.setattr(mc.Source, "load", lambda self, bada_dir=None: calls.append(self.text) or load(self, bada_dir))
+    monkeypatch.setattr(mc, "_LOADED", {})
+    src = mc.Source.read(stream_mc)
+    first = mc.run_chunk(src, None, 7, 0, 2)
+    mc.run_chunk(src, None, 7, 2, 2)
+    assert len(calls) == 1
+    other = dataclasses.replace(src, text=src.text + "\n# the same scenario, another text\n")
+    assert json.dumps(mc.run_chunk(other, None, 7, 0, 2)[:2]) == json.dumps(first[:2])
+    assert len(calls) == 2 and calls[1] == other.text

@@ -161,9 +161,22 @@ def _chunk_key(source, bada_dir, mix) -> tuple:
     return (source.text, source.name, source.base_dir, source.weather, str(bada_dir), repr(mix))
 
 
+#: the last scenario and BADA directory this process loaded for chunks, by their source (see _chunk_scenario)
+_LOADED: dict = {}
+
+
 def _chunk_scenario(source, bada_dir, mix):
     """(the scenario of a chunk, with its mix and its arrivals plan; BADA; the plan or None)."""
-    scn, bada = source.load(bada_dir)
+    # (read once per process: every chunk's scenario text and BADA files are the same, and parsing
+    # them took 60-80 ms a chunk; read into a local, as the thread that makes a worker's draws may
+    # load meanwhile)
+    key = _chunk_key(source, bada_dir, None)
+    got = _LOADED.get(key)
+    if got is None:
+        got = source.load(bada_dir)
+        _LOADED.clear()
+        _LOADED[key] = got
+    scn, bada = got
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
     if scn.arrivals is None:
