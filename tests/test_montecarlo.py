@@ -143,21 +143,25 @@ def test_a_chunk_flies_the_same_with_its_draws_made_elsewhere(stream_mc):
 
 def test_a_worker_handed_its_draws_does_not_load_scipy_distributions(stream_mc):
     """(scipy.stats is half a second of a worker's start, on the study's critical path; pyarrow,
-    which a worker does not write with, 50-80 ms of it)"""
+    which a worker does not write with, 50-80 ms of it; pyproj, which only a generated fleet needs,
+    some 60 ms: the arrival stream's flights are written out, the stream fixture's are generated)"""
     import pickle
     import subprocess
     import sys
 
-    src = mc.Source.read(stream_mc)
-    p = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], stdin=subprocess.PIPE,
-                         stdout=subprocess.PIPE)
-    pickle.dump((mc.run_chunk, (src, None, 7, 1, 2, None, None, mc.chunk_draws(src, None, 7, 1, 2))), p.stdin)
-    pickle.dump((eval, ("[m in __import__('sys').modules for m in ('scipy.stats', 'pyarrow')]",)), p.stdin)
-    p.stdin.close()
-    (ok, got), (ok2, loaded) = pickle.load(p.stdout), pickle.load(p.stdout)
-    assert p.wait(timeout=120) == 0 and ok and ok2
-    assert json.dumps(got[0]) == json.dumps(mc.run_chunk(src, None, 7, 1, 2)[0])
-    assert loaded == [False, False]
+    arrivals = Path(__file__).resolve().parents[1] / "scenarios" / "arrivals.yaml"
+    for path, generated in ((stream_mc, True), (arrivals, False)):
+        src = mc.Source.read(path)
+        p = subprocess.Popen([sys.executable, "-m", "viz_sim.jobs.processes"], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE)
+        pickle.dump((mc.run_chunk, (src, None, 7, 1, 2, None, None, mc.chunk_draws(src, None, 7, 1, 2))), p.stdin)
+        pickle.dump((eval, ("[m in __import__('sys').modules for m in ('scipy.stats', 'pyarrow', 'pyproj')]",)),
+                    p.stdin)
+        p.stdin.close()
+        (ok, got), (ok2, loaded) = pickle.load(p.stdout), pickle.load(p.stdout)
+        assert p.wait(timeout=120) == 0 and ok and ok2
+        assert json.dumps(got[0]) == json.dumps(mc.run_chunk(src, None, 7, 1, 2)[0])
+        assert loaded == [False, False, generated], path.name
 
 
 def test_a_failing_replication_is_reported_not_dropped(stream_mc, monkeypatch, tmp_path):

@@ -20,14 +20,23 @@ at least three digits.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
-from pyproj import Geod
 
 from viz_sim.scenario.schema import DEFAULTS, Command, Fix, FleetSpec, Flight, Runway, Waypoint
 from viz_sim.units import DEG, FPM_S
 
-#: the WGS-84 ellipsoid's geodesics (PROJ's implementation of Karney's algorithms)
-WGS84 = Geod(ellps="WGS84")
+
+@functools.cache
+def wgs84():
+    """The WGS-84 ellipsoid's geodesics (PROJ's implementation of Karney's algorithms), made at
+    first use: importing pyproj is some 60 ms of every start, and a Monte Carlo worker flying
+    scenarios without a generated fleet never needs it."""
+    from pyproj import Geod
+
+    return Geod(ellps="WGS84")
+
 
 _DEFAULT_ROLL_RATE_DEG_S = DEFAULTS["roll_rate_deg_s"]
 _DEFAULT_AV_CMD_FPM_S = DEFAULTS["av_cmd_fpm_s"]
@@ -62,7 +71,7 @@ def initial_bearing_rad(lat1_deg, lon1_deg, lat2_deg, lon2_deg) -> np.ndarray:
     forward azimuth), radians in [0, 2 pi); the arguments broadcast against each other."""
     lat1, lon1, lat2, lon2 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
                                                    (lat1_deg, lon1_deg, lat2_deg, lon2_deg)))
-    az12, _az21, _dist = WGS84.inv(lon1.ravel(), lat1.ravel(), lon2.ravel(), lat2.ravel())
+    az12, _az21, _dist = wgs84().inv(lon1.ravel(), lat1.ravel(), lon2.ravel(), lat2.ravel())
     return np.mod(np.radians(np.asarray(az12, dtype=float)), 2 * np.pi).reshape(lat1.shape)
 
 
