@@ -49,17 +49,29 @@ print(json.dumps({"wall_s": wall, "aircraft_steps": res.aircraft_steps}))
 """
 
 
+#: the fleet's square: its centre's latitude and the farthest north a scenario's points may lie (deg)
+LAT0_DEG, LAT_MAX_DEG = 50.0, 89.0
+#: NM^2 of the square per aircraft
+AREA_NM2 = 250.0
+
+
 def square_deg(n: int) -> float:
-    """The side (deg of latitude) of the square that holds n aircraft at 250 NM^2 each."""
-    return (n * 250.0) ** 0.5 / 60.0
+    """The side (deg of latitude) of the square that holds n aircraft at AREA_NM2 each."""
+    return (n * AREA_NM2) ** 0.5 / 60.0
+
+
+def most_aircraft() -> int:
+    """The largest fleet whose square around LAT0_DEG stays south of LAT_MAX_DEG (square_deg's inverse)."""
+    return int((2.0 * (LAT_MAX_DEG - LAT0_DEG) * 60.0) ** 2 / AREA_NM2)
 
 
 def scenario(n: int, sim_s: float) -> str:
     dlat = square_deg(n)
-    dlon = dlat / 0.6427876  # cos 50 deg
+    dlon = dlat / 0.6427876  # cos LAT0_DEG (to seven digits, as every A/B so far flew it)
     return (f"name: ab {n}\nstart: 2026-06-01T12:00:00Z\nduration_s: {sim_s}\ndt_s: 1\n"
-            f"origin: {{lat_deg: 50.0, lon_deg: 8.0}}\nseed: 0\nfleet:\n  count: {n}\n  mix: {MIX}\n"
-            f"  spawn_window_s: [0, 0]\n  region: {{lat_min_deg: {50 - dlat / 2:.4f}, lat_max_deg: {50 + dlat / 2:.4f},"
+            f"origin: {{lat_deg: {LAT0_DEG}, lon_deg: 8.0}}\nseed: 0\nfleet:\n  count: {n}\n  mix: {MIX}\n"
+            f"  spawn_window_s: [0, 0]\n  region: {{lat_min_deg: {LAT0_DEG - dlat / 2:.4f}, "
+            f"lat_max_deg: {LAT0_DEG + dlat / 2:.4f},"
             f" lon_min_deg: {8 - dlon / 2:.4f}, lon_max_deg: {8 + dlon / 2:.4f}}}\n"
             f"  alt_ft: [3000, 39000]\n  phase: cruise\n  heading: {{heading_mag_deg: [0, 360]}}\n"
             f"  mass_fraction: [0.2, 0.8]\n")
@@ -75,11 +87,10 @@ def main(argv=None) -> int:
     ap.add_argument("--bada-dir", type=Path, default=None, help="one fleet for both (default: the old tree's bada/)")
     a = ap.parse_args(argv)
     bada = a.bada_dir or a.old / "bada"
-    half_deg = square_deg(a.n) / 2.0
-    if 50.0 + half_deg > 89.0:  # (the square around 50 N would reach the pole: no scenario to fly)
-        most = int((39.0 * 2.0 * 60.0) ** 2 / 250.0)  # (square_deg(most) / 2 = 39 deg)
-        print(f"ab_step.py: --n {a.n}: its square of 250 NM^2 per aircraft around 50 N reaches "
-              f"{50.0 + half_deg:.1f} deg N; at most {most:,} aircraft", file=sys.stderr)
+    north = LAT0_DEG + square_deg(a.n) / 2.0
+    if north > LAT_MAX_DEG:  # (the square would reach the pole: no scenario to fly)
+        print(f"ab_step.py: --n {a.n}: its square of {AREA_NM2:g} NM^2 per aircraft around {LAT0_DEG:g} N reaches "
+              f"{north:.1f} deg N; at most {most_aircraft():,} aircraft", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as tmp:
         scn = Path(tmp) / "ab.yaml"

@@ -152,6 +152,18 @@ def planned_with_plan(scn, bada):
     return managed(scn, bada, echo=lambda *_a: None)
 
 
+def _last(store: dict, key, make):
+    """``make()``, kept in ``store`` under ``key`` as the one entry this process remembers (every
+    chunk of a study asks for the same one). Read into a local: the thread that makes a worker's
+    draws may replace it meanwhile."""
+    got = store.get(key)
+    if got is None:
+        got = make()
+        store.clear()
+        store[key] = got
+    return got
+
+
 #: the last planned scenario of this process, by its source and mix (see run_chunk)
 _PLANNED: dict = {}
 
@@ -168,28 +180,14 @@ _LOADED: dict = {}
 def _chunk_scenario(source, bada_dir, mix):
     """(the scenario of a chunk, with its mix and its arrivals plan; BADA; the plan or None)."""
     # (read once per process: every chunk's scenario text and BADA files are the same, and parsing
-    # them took 60-80 ms a chunk; read into a local, as the thread that makes a worker's draws may
-    # load meanwhile)
-    key = _chunk_key(source, bada_dir, None)
-    got = _LOADED.get(key)
-    if got is None:
-        got = source.load(bada_dir)
-        _LOADED.clear()
-        _LOADED[key] = got
-    scn, bada = got
+    # them took 60-80 ms a chunk)
+    scn, bada = _last(_LOADED, _chunk_key(source, bada_dir, None), lambda: source.load(bada_dir))
     if mix is not None:
         scn = scenario_with_mix(scn, bada, mix)
     if scn.arrivals is None:
         return scn, bada, None
-    # (planned once per process and mix: every chunk's plan is the same; read into a local, as the
-    # thread that makes a worker's draws may plan another mix meanwhile)
-    key = _chunk_key(source, bada_dir, mix)
-    got = _PLANNED.get(key)
-    if got is None:
-        got = planned_with_plan(scn, bada)
-        _PLANNED.clear()
-        _PLANNED[key] = got
-    scn, plan = got
+    # (planned once per process and mix: every chunk's plan is the same)
+    scn, plan = _last(_PLANNED, _chunk_key(source, bada_dir, mix), lambda: planned_with_plan(scn, bada))
     return scn, bada, plan
 
 
@@ -202,14 +200,12 @@ def chunk_draws(source, bada_dir, seed: int, start: int, count: int, mix=None) -
     as ``run_chunk`` would make them: for a process that hands the chunk to another with its draws,
     so that one need not import scipy's distributions (half a second of a worker's start)."""
     source = source if isinstance(source, Source) else Source.read(source)
-    key = _chunk_key(source, bada_dir, mix)
-    got = _DRAWN.get(key)
-    if got is None:
+
+    def make():
         scn, bada, _plan = _chunk_scenario(source, bada_dir, mix)
-        got = (scn.stochastic, build(scn, bada, n_reps=1))  # (the draws read its flights, not its states)
-        _DRAWN.clear()
-        _DRAWN[key] = got
-    spec, sim = got
+        return scn.stochastic, build(scn, bada, n_reps=1)  # (the draws read its flights, not its states)
+
+    spec, sim = _last(_DRAWN, _chunk_key(source, bada_dir, mix), make)
     return draw(spec, sim, seed, range(start, start + count))
 
 
