@@ -107,7 +107,7 @@ def wake_check(sim: Simulation) -> WakeCheck | None:
 
 
 def _same(a, b, names) -> bool:
-    return all(getattr(a, k) is getattr(b, k) for k in names)
+    return a is b or all(getattr(a, k) is getattr(b, k) for k in names)
 
 
 def monitor_input(ground, state):

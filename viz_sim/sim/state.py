@@ -203,11 +203,24 @@ class FleetState:
 
     @classmethod
     def from_records(cls, t: float, rec: np.ndarray) -> FleetState:
-        """The state whose fields are views of ``rec`` (what the step wrote)."""
-        plain = rec.view(np.ndarray)  # (field views through ndarray's C path, not recarray's Python one)
-        state = cls(t, *(plain[k] for k in STATE_DTYPE.names))
+        """The state whose fields are views of ``rec`` (what the step wrote), each made when first
+        read (:meth:`__getattr__`): a step's state is read mostly through its records (the kernel,
+        the tallies, the wake check), and 36 views made every step were 25 us of a small fleet's
+        step, a tenth of it."""
+        state = object.__new__(cls)
+        object.__setattr__(state, "t", t)
         object.__setattr__(state, "_records", rec)  # (replace() makes a new state, without it)
         return state
+
+    def __getattr__(self, name: str):
+        """A field of a state made by :meth:`from_records` not read yet: its view of the records
+        (then kept, as a field is). Called only where ordinary lookup fails."""
+        rec = self.__dict__.get("_records") if name in _FIELD_NAMES else None
+        if rec is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        view = rec.view(np.ndarray)[name]  # (ndarray's C path, not recarray's Python one)
+        object.__setattr__(self, name, view)
+        return view
 
 
 _INT8 = ("phase", "vsrc", "config", "lat_mode")
