@@ -36,6 +36,7 @@ degrees over the box) are replaced by the disc's.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import json
 import math
@@ -54,6 +55,7 @@ from viz_sim import units
 from viz_sim.errors import VizSimError
 from viz_sim.performance.bada3 import load_bada_dir
 from viz_sim.physics.geodesy import EARTH_MEAN_RADIUS_M
+from viz_sim.physics.jit import one_core
 from viz_sim.scenario.loader import load_scenario_text
 from viz_sim.sim.build import Simulation, build
 from viz_sim.sim.loop import run
@@ -398,14 +400,19 @@ ARRIVALS = packaged_scenario("arrivals.yaml")
 def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False, processes=None) -> dict:
     """``runs`` replications of the example arrival stream (20 flights, 40 min at 1 s) on this machine
     (``processes``: as :func:`viz_sim.jobs.study.run_study` chooses by default), or on ``workers`` local
-    Dask workers: wall time, runs/s and aircraft-steps/s. The timing holds the start of the spawned
-    processes (they load the kernels this process compiled)."""
+    Dask workers: wall time, runs/s and aircraft-steps/s. The timing holds the start of the worker
+    processes: forked from this one where they can be (:func:`viz_sim.jobs.processes.can_fork`;
+    they start with what it loaded), else spawned (they load the kernels this process compiled).
+    The warm-up flies the kernels the study will: on one core when it shares its chunks between
+    processes (numba's threads unstarted, so it can fork), with all threads when it flies alone."""
     if not ARRIVALS.is_file():
         raise VizSimError(f"the example scenario {ARRIVALS.name} is not installed with viz_sim (no {ARRIVALS})",
                           field="--montecarlo")
-    from viz_sim.jobs.study import run_study
+    from viz_sim.jobs.study import Source, default_processes, run_study
 
-    run_study(ARRIVALS, 2, progress=False, processes=1)  # compile / warm outside the timing
+    shared = workers is None and (processes or default_processes(Source.read(ARRIVALS).load(None)[0], runs)) > 1
+    with one_core() if shared else contextlib.nullcontext():  # compile / warm outside the timing
+        run_study(ARRIVALS, 2, progress=False, processes=1)
     t0 = time.perf_counter()
     res = run_study(ARRIVALS, runs, workers=workers, progress=False, processes=processes).report()
     wall = time.perf_counter() - t0
@@ -424,7 +431,7 @@ def bench_montecarlo(runs: int = 1000, workers=None, echo=print, as_json=False, 
         echo(f"{runs} replications of {ARRIVALS.name} ({row['flights_per_run']} flights, {sim_s:g} s at 1 s): "
              f"{wall:.2f} s, {row['runs_per_s']:.0f} runs/s, {row['aircraft_steps_per_s']:,.0f} aircraft-steps/s, "
              f"on {where}, peak RSS {rss_mb:.0f} MB"
-             + (f" (a spawned process: {row['child_peak_rss_mb']:.0f} MB)" if row["child_peak_rss_mb"] else ""))
+             + (f" (a worker process: {row['child_peak_rss_mb']:.0f} MB)" if row["child_peak_rss_mb"] else ""))
     return row
 
 

@@ -354,6 +354,14 @@ def summarise(rows, name=None) -> dict:
 #: 250-replication chunk of arrivals.yaml, 12 million, in 2.7-3.4 s on one thread)
 SPREAD_MIN_SLOT_STEPS = 10e6
 
+def default_processes(scn, runs: int) -> int:
+    """The processes a study of ``runs`` replications of ``scn`` (over all its mixes) flies on by
+    default: this machine's cores, or one for a small study (starting a process would cost more
+    than it saves)."""
+    work = runs * len(scn.flights) * scn.duration_s / scn.dt_s
+    return usable_cores() if work >= SPREAD_MIN_SLOT_STEPS else 1
+
+
 def _spread_chunk(chunk: int, runs: int, n: int) -> int:
     """The chunk size that gives each of ``n`` workers or processes at least two chunks, so every one
     has work (results do not depend on it)."""
@@ -368,7 +376,7 @@ def _on_this_machine(source, bada_dir, seed, runs, chunk, named, bar, weather, p
     sizes = dict(parts)
     names = [name for name, _mix in named]
     tasks = [((m, s), (source, bada_dir, seed, s, c, mix)) for m, (_n, mix) in enumerate(named) for s, c in parts]
-    # (this process flies with the weather it read already; a spawned process reads its own)
+    # (this process flies with the weather it read already; a worker reads its own)
     results = run_shared(run_chunk, tasks, processes,
                          done=None if bar is None else lambda key: bar.update(sizes[key[1]]),
                          label=lambda key: f"replications {key[1]}-{key[1] + sizes[key[1]] - 1}"
@@ -460,7 +468,7 @@ class Study:
 def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=None, chunk: int = 250,
               bada_dir=None, progress=True, weather=None, processes=None) -> Study:
     """R = ``runs`` replications of the scenario file ``path`` (under each of ``mixes``, NAME=TYPE:FRACTION
-    strings, if given), on this machine (``processes``: this process and spawned ones, one per usable
+    strings, if given), on this machine (``processes``: this process and worker ones, one per usable
     core by default; 1: this process alone), on ``workers`` local Dask workers or on the Dask
     ``scheduler``. ``seed``: default the scenario's. Every mix is checked before the first flies."""
     if runs < 1:
@@ -489,9 +497,8 @@ def run_study(path, runs: int, *, seed=None, mixes=(), workers=None, scheduler=N
         n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
         chunk = _spread_chunk(chunk, runs, n_workers)
     else:
-        if processes is None:  # (a small study: starting a process would cost more than it saves)
-            work = runs * len(named) * len(scn.flights) * scn.duration_s / scn.dt_s
-            processes = usable_cores() if work >= SPREAD_MIN_SLOT_STEPS else 1
+        if processes is None:
+            processes = default_processes(scn, runs * len(named))
         processes = int(processes)
         if processes < 1:
             raise VizSimError(f"expected at least one process, got {processes}", field="--processes")

@@ -10,11 +10,13 @@ debugger): :func:`jit` then returns the function itself and :func:`elementwise` 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
 import sys
 import threading
+import types
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +54,42 @@ def jit(fn=None, *, inline: str = "never", parallel: bool = False, nrt: bool = F
             return njit(cache=True, error_model="numpy", fastmath=set(FAST), parallel=True)(f)
         return njit(cache=True, error_model="numpy", fastmath=set(FAST), inline=inline, _nrt=nrt)(f)
     return wrap(fn) if fn is not None else wrap
+
+
+#: whether this process flies on one core without numba's threads (:func:`one_core`)
+_ONE_CORE = [False]
+
+
+def on_one_core() -> bool:
+    """Whether the parallel kernels' one-core twins (:func:`one_core_twin`) are to be called now."""
+    return _ONE_CORE[0]
+
+
+@contextlib.contextmanager
+def one_core():
+    """While inside: this process flies on one core and calls the parallel kernels' one-core twins,
+    so numba's OpenMP threads never start here. A process whose OpenMP has started cannot be forked
+    (numba ends the child), and a study that shares its chunks with forked workers flies its own
+    chunks this way (:mod:`viz_sim.jobs.processes`); numba's own thread count cannot be set to one
+    without starting them. Process-wide, as numba's thread count is."""
+    before, _ONE_CORE[0] = _ONE_CORE[0], True
+    try:
+        yield
+    finally:
+        _ONE_CORE[0] = before
+
+
+def one_core_twin(kernel):
+    """The parallel ``kernel`` compiled once more without threads (its ``prange`` loops run as
+    ``range``): the same code, the same options, cached under its own name (``<name>_one_core``) so
+    the two never share numba's cache entries. Plain Python under ``NUMBA_DISABLE_JIT``."""
+    f = getattr(kernel, "py_func", None)
+    if f is None or config.DISABLE_JIT:
+        return kernel
+    twin = types.FunctionType(f.__code__, f.__globals__, f.__name__ + "_one_core", f.__defaults__, f.__closure__)
+    twin.__qualname__, twin.__module__, twin.__doc__ = f.__qualname__ + "_one_core", f.__module__, f.__doc__
+    options = {k: v for k, v in kernel.targetoptions.items() if k not in ("parallel", "nopython")}
+    return njit(cache=True, **options)(twin)
 
 
 _LOOPS: dict = {}

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from viz_sim.physics.jit import on_one_core
 from viz_sim.separation import search as sep
 from viz_sim.separation.search import _EMPTY_F, _EMPTY_I, TOL_M
 
@@ -224,6 +225,6 @@ class PairList:
         if ci.size == 0:
             return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
         h, v = self.reach_h - TOL_M, self.reach_v - TOL_M
-        if ci.size <= SERIAL_PAIRS:
+        if ci.size <= SERIAL_PAIRS or on_one_core():
             return _near_serial(ci, cj, x, y, z, alt, active, h * h, v)
         return _near(ci, cj, x, y, z, alt, active, h * h, v)
