@@ -16,7 +16,7 @@ OpenMP threads have not started in this process, the workers are forked from it
 (:func:`can_fork`, :class:`_Forked`): they start at once with everything it imported and compiled,
 and both fly on one core without numba's threads (:func:`viz_sim.physics.jit.one_core`: the
 parallel kernels' one-core twins), so the threads never start here. Timed in a 1,000-replication
-study, a spawned worker's first chunk came back 0.7-1.6 s after this process's (0.45 s of
+study, a spawned worker's first chunk came back 0.7-1.7 s after this process's (0.45 s of
 imports, then numba's first-use imports and the cached kernels). Elsewhere, or once the threads
 have started (numba ends a child forked after that), or with ``VIZ_SIM_WORKERS=spawn``, a worker is
 ``python -m viz_sim.jobs.processes`` talking pickles over its stdin and stdout, not a
