@@ -16,7 +16,7 @@ OpenMP threads have not started in this process, the workers are forked from it
 (:func:`can_fork`, :class:`_Forked`): they start at once with everything it imported and compiled,
 and both fly on one core without numba's threads (:func:`viz_sim.physics.jit.one_core`: the
 parallel kernels' one-core twins), so the threads never start here. Timed in a 1,000-replication
-study, a spawned worker's first chunk came back 0.7-1.7 s after this process's (0.45 s of
+study, a spawned worker's first chunk came back 0.7-1.7 s after this process's (0.44 s of
 imports, then numba's first-use imports and the cached kernels). Elsewhere, or once the threads
 have started (numba ends a child forked after that), or with ``VIZ_SIM_WORKERS=spawn``, a worker is
 ``python -m viz_sim.jobs.processes`` talking pickles over its stdin and stdout, not a
@@ -119,7 +119,8 @@ class _Forked:
     """A worker forked from this process, with the interface :class:`_Worker` uses of a spawned
     one's ``Popen`` (``stdin``, ``stdout``, ``poll``, ``kill``, ``wait``): pipes for its tasks and
     replies. It starts with everything this process has imported and compiled (a spawned worker
-    spends some 1.5 s importing viz-sim and loading the compiled kernels), and flies on one core as
+    spent 0.9-1.5 s importing viz-sim and loading the compiled kernels: 0.44 s of imports, then
+    0.5-1.1 s more in its first chunk), and flies on one core as
     this process does meanwhile (:func:`viz_sim.physics.jit.one_core`). ``inherited``: file
     descriptors of the workers forked before it, which it closes (else a worker would hold another's
     task pipe open and that one would never see the end of its tasks)."""

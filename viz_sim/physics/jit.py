@@ -92,6 +92,20 @@ def one_core_twin(kernel):
     return njit(cache=True, **options)(twin)
 
 
+_TWINS: dict = {}
+
+
+def for_cores(kernel):
+    """The parallel ``kernel`` as this process flies now: itself, or inside :func:`one_core` its
+    one-core twin (:func:`one_core_twin`, made at its first use)."""
+    if not _ONE_CORE[0]:
+        return kernel
+    twin = _TWINS.get(kernel)
+    if twin is None:
+        twin = _TWINS[kernel] = one_core_twin(kernel)
+    return twin
+
+
 _LOOPS: dict = {}
 
 

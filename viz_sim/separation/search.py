@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from viz_sim.physics.jit import on_one_core, one_core_twin
+from viz_sim.physics.jit import for_cores, on_one_core
 
 #: Tolerance (m) subtracted from both separation minima before the strict comparison.
 TOL_M = 1e-6
@@ -475,11 +475,6 @@ def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, 
     return ra, rb, rt, rd2, rdv
 
 
-#: the two kernels without threads (:func:`viz_sim.physics.jit.one_core`)
-_losses_kernel_one_core = one_core_twin(_losses_kernel)
-_predicted_kernel_one_core = one_core_twin(_predicted_kernel)
-
-
 # ----------------------------------------------------------------------------------------------
 # numpy fallback: the same candidate pairs, generated in vectorised chunks
 # ----------------------------------------------------------------------------------------------
@@ -649,8 +644,7 @@ def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=Non
     cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, alt)]
     offs = _forward_offsets(nz, nyz)
     if fast:
-        kernel = _losses_kernel_one_core if on_one_core() else _losses_kernel
-        a, b, d2, dv = kernel(ks, *cols, offs, h * h, v, _n_span(idx.size))
+        a, b, d2, dv = for_cores(_losses_kernel)(ks, *cols, offs, h * h, v, _n_span(idx.size))
     else:
         a, b, d2, dv = _losses_numpy(ks, *cols, offs, h * h, v)
     return idx[a], idx[b], d2, dv
@@ -787,9 +781,8 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     else:
         cols = [c[idx] for c in (x, y, z, *vel, alt, vv)]
     if fast:
-        kernel = _predicted_kernel_one_core if on_one_core() else _predicted_kernel
-        a, b, t, d2, dv = kernel(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T, bool(exclude_los),
-                                 _n_span(idx.size))
+        a, b, t, d2, dv = for_cores(_predicted_kernel)(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
+                                                       bool(exclude_los), _n_span(idx.size))
     else:
         a, b, t, d2, dv = _predicted_numpy(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
                                            bool(exclude_los))

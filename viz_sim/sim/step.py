@@ -61,7 +61,7 @@ from viz_sim.physics.geodesy import (
     sin_cos_add_s,
     wrap_pi_s,
 )
-from viz_sim.physics.jit import jit, on_one_core, one_core_twin
+from viz_sim.physics.jit import for_cores, jit
 from viz_sim.physics.lateral import lateral_step_s, sign_s
 from viz_sim.physics.magnetic import declination_s
 from viz_sim.physics.tas_model import cas_hold_s, mach_hold_s
@@ -312,10 +312,6 @@ def step_kernel(t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cache, nod
         outside += o
         skipped += q
     return bad, hits, outside, skipped
-
-
-#: :func:`step_kernel` without threads, for a process flying on one core (:func:`viz_sim.physics.jit.one_core`)
-step_kernel_one_core = one_core_twin(step_kernel)
 
 
 @jit
@@ -690,7 +686,7 @@ class Stepper:
             from numba import typeof
 
             args = self._args(state, *self._outputs(len(state.lat)))
-            (step_kernel_one_core if on_one_core() else step_kernel).compile(tuple(typeof(a) for a in args))
+            for_cores(step_kernel).compile(tuple(typeof(a) for a in args))
 
     def touched(self, index) -> None:
         """With ``reuse``: the aircraft ``index`` of the next state were changed (by commands) after
@@ -718,8 +714,7 @@ class Stepper:
         else:
             out, ground = self._outputs(len(state.lat))
         t0 = time.perf_counter() if self.settings.profile else 0.0
-        kernel = step_kernel_one_core if on_one_core() else step_kernel
-        bad, self.min_mass_hits, outside, skipped = kernel(*self._args(state, out, ground, skip))
+        bad, self.min_mass_hits, outside, skipped = for_cores(step_kernel)(*self._args(state, out, ground, skip))
         self.skipped += skipped
         if touched is not None:  # (its quiet bound of this step compares its new record with a changed one)
             self.quiet[touched] = -np.inf
