@@ -226,3 +226,35 @@ def test_runway_constants_give_the_threshold_s_tangent_frame_bit_for_bit():
         dn, de = geodesy.local_offset_s(rwy.lat[0], rwy.lon[0], *p)
         assert runway_offset_s(*p, rwy[0]) == (-(de * math.sin(crs) + dn * math.cos(crs)),
                                                de * math.cos(crs) - dn * math.sin(crs))
+
+
+def test_mod_s_is_the_formula_bit_for_bit_and_python_modulo_inside_the_period():
+    """mod_s returns an x inside (0, 0.999 m) unchanged, without dividing: the same bits as the
+    formula x - m floor(x / m) everywhere (computed here by numpy; zeros by value, their sign being
+    free under the step's fast-math flags), and as Python's exact % inside. (Not beyond |x / m| of
+    2**63: numba's floor is an int64 there, as it always was.)"""
+    from numba import njit
+
+    @njit
+    def loop(xs, m, out):
+        for k in range(xs.size):
+            out[k] = geodesy.mod_s(xs[k], m)
+
+    rng = np.random.default_rng(7)
+    for m in (2.0 * np.pi, 360.0, 1.0):
+        edge = np.array([0.999 * m, m, 0.0, -0.0, 5e-324, -5e-324])
+        near = np.concatenate([np.nextafter(edge, -np.inf), edge, np.nextafter(edge, np.inf)])
+        xs = np.concatenate([rng.uniform(-3 * m, 4 * m, 20_000), rng.uniform(0.99 * m, 1.01 * m, 5_000),
+                             rng.uniform(-1e-9, 1e-9, 1_000), near, [1e15, -1e15, np.nan]])
+        out = np.empty_like(xs)
+        loop(xs, m, out)
+        with np.errstate(invalid="ignore"):
+            formula = xs - m * np.floor(xs / m)
+        nan = np.isnan(formula)
+        assert np.isnan(out[nan]).all()
+        nonzero = ~nan & (formula != 0.0)
+        assert np.array_equal(out.view(np.int64)[nonzero], formula.view(np.int64)[nonzero])
+        assert (out[~nan & ~nonzero] == 0.0).all()
+        inside = (xs > 0) & (xs < 0.999 * m)
+        assert inside.sum() > 5_000
+        assert all(o == x % m == x for o, x in zip(out[inside].tolist(), xs[inside].tolist(), strict=True))

@@ -23,7 +23,11 @@ EARTH_MEAN_RADIUS_M = 6371008.8  # m, IUGG mean radius (R1 = (2a + b) / 3): the 
 
 @jit
 def mod_s(x, m):
-    """Python's x % m for m > 0, without the slow generic float modulo."""
+    """Python's x % m for m > 0, without the slow generic float modulo. An x already in
+    (0, 0.999 m), as most angles the step wraps are, comes back as it is without the division:
+    there x / m < 1 in floating point, so the formula's floor is 0 and it gives x - m * 0 = x."""
+    if 0.0 < x < 0.999 * m:
+        return x
     return x - m * math.floor(x / m)
 
 
