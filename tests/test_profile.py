@@ -50,7 +50,8 @@ def test_every_stage_of_a_landing_stream_is_counted(runs):
 
 
 def test_the_table_splits_the_kernel_by_cycles():
-    m = {"wall_s": 10.0, "kernel_s": 4.0, "stage_cycles": dict(zip(STAGES, [1, 1, 2, 0, 0, 0, 0], strict=True)),
+    cycles = {**dict.fromkeys(STAGES, 0), "air": 1, "guidance": 1, "speed": 2}
+    m = {"wall_s": 10.0, "kernel_s": 4.0, "stage_cycles": cycles,
          "loop_s": {"monitor": 3.0, "observers": 0.5, "step": 4.5, "commands": 0.25, "loop": 0.25},
          "separation_s": {"losses": 1.0, "events": 0.5, "wake": 0.25, "predicted": 1.0}}
     rows = {name: (s, share) for name, s, share in profile_rows(m)}

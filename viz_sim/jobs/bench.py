@@ -258,12 +258,16 @@ def profile_one(n: int, sim_s: float, record_every: int = 0) -> dict:
 
 #: ``bench --profile``'s rows: (name, what it holds)
 PROFILE_ROWS = (
-    ("step: air", "pressure, weather, declination, air data"),
+    ("step: record copy", "a flying aircraft's record into the new state"),
+    ("step: air", "pressure, weather, air data"),
+    ("step: reads", "its fields and tables first read (memory), the phase"),
+    ("step: declination", "the magnetic variation at the aircraft"),
     ("step: guidance", "route, approach geometry, commanded heading"),
     ("step: speed", "schedule and target CAS"),
     ("step: vertical", "BADA Vv/av, kinematic, flip-flop"),
     ("step: fuel", "BADA 3.9 fuel flow, mass"),
-    ("step: position", "roll, turn, position, touchdown, new state"),
+    ("step: roll, turn", "bank command, roll, heading (the lateral law)"),
+    ("step: position", "the move on the ellipsoid, touchdown, new state"),
     ("step: not flying", "unspawned and landed aircraft"),
     ("step: Python", "the step's wrapper: state records in and out"),
     ("sep: losses", "candidate pairs kept by skin, the closest approaches"),

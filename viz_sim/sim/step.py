@@ -135,11 +135,16 @@ def step_settings(cfg, profile: bool = False) -> StepSettings:
 
 
 #: the step's stages as ``bench --profile`` counts them (columns of the per-aircraft cycle counts):
-#: the air (pressure, weather, declination, air data), lateral guidance, the target speed, the
-#: vertical model (BADA and kinematic, the flip-flop), fuel, the position (roll, turn, position,
-#: touchdown, the new state and the monitor's input), and the aircraft not flying (unspawned, landed)
-STAGES = ("air", "guidance", "speed", "vertical", "fuel", "position", "not_flying")
-S_AIR, S_GUIDANCE, S_SPEED, S_VERTICAL, S_FUEL, S_POSITION, S_IDLE = range(len(STAGES))
+#: a flying aircraft's record copied into the new state (and the test that it flies), the air
+#: (pressure, weather, air data), the reads of its fields and tables that start its step (most of
+#: them its memory's first touch in the step), the declination, lateral guidance, the target speed,
+#: the vertical model (BADA and kinematic, the flip-flop), fuel, the roll and turn (the lateral
+#: law), the position (the move on the ellipsoid, touchdown, the new state and the monitor's
+#: input), and the aircraft not flying (unspawned, landed)
+STAGES = ("copy", "air", "reads", "declination", "guidance", "speed", "vertical", "fuel", "turn", "position",
+          "not_flying")
+(S_COPY, S_AIR, S_READS, S_DECL, S_GUIDANCE, S_SPEED, S_VERTICAL, S_FUEL, S_TURN, S_POSITION,
+ S_IDLE) = range(len(STAGES))
 
 
 @jit(inline="always")  # (a few instructions, called with constants)
@@ -335,6 +340,7 @@ def step_range(lo, hi, t, si, so, ac, co, gva, route, rwy_tab, dec, wx, cfg, cac
         if idle_s(i, t, cfg.dt, si, so, ac, cache, ground, quiet):  # (not flying: no air, no call)
             _lap(cfg.profile, prof, i, S_IDLE, c)
             continue
+        c = _lap(cfg.profile, prof, i, S_COPY, c)
         quiet[i] = -np.inf
         air = air_s(i, si, cache, nodes, wg, wl, wd, it, wt, out_t, cfg.weather)
         c = _lap(cfg.profile, prof, i, S_AIR, c)
@@ -427,10 +433,12 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     hdg_cmd, alt_cmd, spd_cmd, spd_mach = si[i].hdg_cmd, si[i].alt_cmd, si[i].spd_cmd, si[i].spd_cmd_mach
     lat_mode, wp_next, rwy = si[i].lat_mode, si[i].wp_next, si[i].rwy
     phase = phase_after_clearance_s(phase, h, alt_cmd)
+    c = _lap(on, prof, i, S_READS, c)
     decl = declination_s(lat, lon, h, dec)
     if math.isnan(decl):
         bad += 1
         decl = 0.0
+    c = _lap(on, prof, i, S_DECL, c)
     # ---- the air: the wind and dT_ISA (the weather grid's at the start of the step, else the uniform
     # ones), the air data (kept while h, CAS and dT_ISA are unchanged)
     p_h, w_e, w_n, dev, out_wx = air
@@ -555,6 +563,7 @@ def step_aircraft(i, si, so, ac, co, gv, route, rwy_tab, dec, air, cfg, cache, g
     # ---- roll, turn, position
     bank_cmd, bank_new, hdg_new, hdg_mid = lateral_step_s(hdg, bank, hdg_cmd, tas0, bank_nom, ac[i].roll_rate,
                                                           dt)
+    c = _lap(on, prof, i, S_TURN, c)
     ias_new = ias + a_cas * dt
     # TAS at mid-step, first order in the (small) CAS and altitude changes
     tas_mid = tas0 + 0.5 * (dtas_dcas * (ias_new - ias) + dtas0 * (h_new - h))
