@@ -63,3 +63,21 @@ def test_the_table_splits_the_kernel_by_cycles():
     assert rows["sep: other"] == pytest.approx((0.25, 0.025))
     assert rows["unaccounted"] == pytest.approx((1.5, 0.15))
     assert sum(s for s, _ in rows.values()) == pytest.approx(10.0)
+
+
+def test_each_stage_of_the_step_has_its_own_row():
+    """The kernel's stages and the table's step rows pair by position: every stage, with a count of
+    its own, lands in the row named for it."""
+    row_of = {"copy": "step: record copy", "air": "step: air", "reads": "step: reads",
+              "declination": "step: declination", "guidance": "step: guidance", "speed": "step: speed",
+              "vertical": "step: vertical", "fuel": "step: fuel", "turn": "step: roll, turn",
+              "position": "step: position", "not_flying": "step: not flying"}
+    assert set(row_of) == set(STAGES)
+    cycles = {k: 2.0 ** q for q, k in enumerate(STAGES)}
+    total = sum(cycles.values())
+    m = {"wall_s": 2.0 * total, "kernel_s": total, "stage_cycles": cycles,
+         "loop_s": {"monitor": 0.0, "observers": 0.0, "step": total, "commands": 0.0, "loop": 0.0},
+         "separation_s": {}}
+    rows = {name: s for name, s, _share in profile_rows(m)}
+    for stage, c in cycles.items():
+        assert rows[row_of[stage]] == pytest.approx(c), stage
