@@ -354,6 +354,7 @@ def summarise(rows, name=None) -> dict:
 #: 250-replication chunk of arrivals.yaml, 12 million, in 2.7-3.4 s on one thread)
 SPREAD_MIN_SLOT_STEPS = 10e6
 
+
 def default_processes(scn, runs: int) -> int:
     """The processes a study of ``runs`` replications of ``scn`` (over all its mixes) flies on by
     default: this machine's cores, or one for a small study (starting a process would cost more
