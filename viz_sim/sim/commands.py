@@ -13,7 +13,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, DESCENT, HDG, KINEMATIC, LOC, ROUTE, FleetState
+from viz_sim.physics.jit import jit
+from viz_sim.sim.state import (
+    APPROACH,
+    CLIMB,
+    CRUISE,
+    DESCENT,
+    HDG,
+    KINEMATIC,
+    LANDED,
+    LOC,
+    ROUTE,
+    STATE_DTYPE,
+    FleetState,
+    records,
+)
 
 HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD, HEADING_TRUE, MACH = range(8)
 
@@ -44,42 +58,60 @@ class CommandTable:
                      int(np.searchsorted(self.t, t1, "right")))
 
 
+#: the fields a command may change (:func:`apply_s`)
+CHANGED = frozenset(("hdg_cmd", "lat_mode", "spd_cmd", "spd_cmd_mach", "alt_cmd", "vv_cmd", "vv_cmd_set", "phase",
+                     "vsrc", "wp_next", "wp_end", "rwy", "leg_lat", "leg_lon"))
+
+
 def apply(state: FleetState, table: CommandTable, t0: float, t1: float) -> FleetState:
-    """Apply the commands due in (t0, t1]; returns a new state (no change if none are due)."""
+    """Apply the commands due in (t0, t1]; returns a new state (no change if none are due): a byte
+    copy of the state's records with the commands written over it (:func:`apply_s`), which
+    remembers the records it was copied from and the fields a command may have changed
+    (:meth:`FleetState.packed_from`, :meth:`FleetState.holds`)."""
     s = table.due(t0, t1)
     if s.start == s.stop:
         return state
-    ch = {k: getattr(state, k).copy() for k in (
-        "hdg_cmd", "lat_mode", "spd_cmd", "spd_cmd_mach", "alt_cmd", "vv_cmd", "vv_cmd_set",
-        "phase", "vsrc", "wp_next", "wp_end", "rwy", "leg_lat", "leg_lon")}
-    for i in range(s.start, s.stop):  # loop over due commands (events), not over aircraft
-        a, kind, val = table.ac[i], table.kind[i], table.value[i]
-        if ch["phase"][a] == 4:  # landed
+    # (a copy of every field of a Monte Carlo chunk's 5,000 records, changed by a few dozen commands,
+    # field by field in numpy then packed back into records: 0.5 ms a step that had commands)
+    src = state.records()
+    out = records(STATE_DTYPE, len(src), zero=False)
+    out.view(np.uint8)[:] = src.view(np.uint8)
+    apply_s(out, s.start, s.stop, table.ac, table.kind, table.value, table.value2)
+    return FleetState.from_records(state.t, out, packed_from=src, changed=CHANGED)
+
+
+@jit
+def apply_s(rec, lo, hi, ac, kind, value, value2):
+    """The table's commands ``lo .. hi - 1`` (its columns ``ac``, ``kind``, ``value``, ``value2``)
+    applied to the records ``rec`` (:data:`STATE_DTYPE`) in place, in table order; a landed aircraft
+    takes none."""
+    for q in range(lo, hi):
+        a, k, val = ac[q], kind[q], value[q]
+        if rec[a].phase == LANDED:
             continue
-        if kind == HEADING:
-            ch["hdg_cmd"][a], ch["lat_mode"][a] = val, HDG
-        elif kind == HEADING_TRUE:
-            decl = state.hdg_true[a] - state.hdg_mag[a]
-            ch["hdg_cmd"][a], ch["lat_mode"][a] = np.mod(val - decl, 2 * np.pi), HDG
-        elif kind == IAS:
-            ch["spd_cmd"][a], ch["spd_cmd_mach"][a] = val, False
-        elif kind == MACH:
-            ch["spd_cmd"][a], ch["spd_cmd_mach"][a] = val, True
-        elif kind == ALTITUDE:
+        phase = rec[a].phase
+        if k == HEADING:
+            rec[a].hdg_cmd, rec[a].lat_mode = val, HDG
+        elif k == HEADING_TRUE:
+            decl = rec[a].hdg_true - rec[a].hdg_mag
+            rec[a].hdg_cmd, rec[a].lat_mode = np.mod(val - decl, 2 * np.pi), HDG
+        elif k == IAS:
+            rec[a].spd_cmd, rec[a].spd_cmd_mach = val, False
+        elif k == MACH:
+            rec[a].spd_cmd, rec[a].spd_cmd_mach = val, True
+        elif k == ALTITUDE:
             # (a new clearance is flown at the phase's own rate, unless a rate comes with it: the
             # build puts that VV entry after this one)
-            ch["alt_cmd"][a], ch["vv_cmd_set"][a] = val, False
-            if ch["phase"][a] in (CLIMB, CRUISE, DESCENT):
-                up = val > state.h[a]
-                ch["phase"][a] = CLIMB if up else DESCENT
-        elif kind == VV:
-            ch["vv_cmd"][a], ch["vv_cmd_set"][a], ch["vsrc"][a] = val, True, KINEMATIC
-            if ch["phase"][a] in (CLIMB, CRUISE, DESCENT):
-                ch["phase"][a] = CLIMB if val > 0 else DESCENT
-        elif kind == DIRECT_TO:
-            ch["wp_next"][a], ch["wp_end"][a], ch["lat_mode"][a] = int(val), int(table.value2[i]), ROUTE
-            ch["leg_lat"][a] = ch["leg_lon"][a] = np.nan  # (direct to it: no leg)
-        elif kind == APPROACH_CMD:
-            ch["rwy"][a], ch["lat_mode"][a] = int(val), LOC
-            ch["phase"][a], ch["vsrc"][a], ch["vv_cmd_set"][a] = APPROACH, KINEMATIC, False
-    return state.replace(**ch)
+            rec[a].alt_cmd, rec[a].vv_cmd_set = val, False
+            if phase == CLIMB or phase == CRUISE or phase == DESCENT:
+                rec[a].phase = CLIMB if val > rec[a].h else DESCENT
+        elif k == VV:
+            rec[a].vv_cmd, rec[a].vv_cmd_set, rec[a].vsrc = val, True, KINEMATIC
+            if phase == CLIMB or phase == CRUISE or phase == DESCENT:
+                rec[a].phase = CLIMB if val > 0 else DESCENT
+        elif k == DIRECT_TO:
+            rec[a].wp_next, rec[a].wp_end, rec[a].lat_mode = int(val), int(value2[q]), ROUTE
+            rec[a].leg_lat = rec[a].leg_lon = np.nan  # (direct to it: no leg)
+        elif k == APPROACH_CMD:
+            rec[a].rwy, rec[a].lat_mode = int(val), LOC
+            rec[a].phase, rec[a].vsrc, rec[a].vv_cmd_set = APPROACH, KINEMATIC, False

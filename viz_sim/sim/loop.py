@@ -106,10 +106,6 @@ def wake_check(sim: Simulation) -> WakeCheck | None:
                      time_based=[rw.spacing == "time" for rw in runways])
 
 
-def _same(a, b, names) -> bool:
-    return a is b or all(getattr(a, k) is getattr(b, k) for k in names)
-
-
 def monitor_input(ground, state):
     """The monitor's input for ``state`` from the stepper's last output ``ground`` = (its state,
     (x, y, z, vx, vy, vz, h, vv, active)): each part as long as no command has replaced the state
@@ -118,9 +114,9 @@ def monitor_input(ground, state):
     if not ground:
         return None
     last, cols = ground
-    if not _same(last, state, ("lat", "lon", "gs", "track_true")):
+    if not state.holds(last, ("lat", "lon", "gs", "track_true")):
         return None
-    if _same(last, state, ("h", "vv", "spawned", "phase")):
+    if state.holds(last, ("h", "vv", "spawned", "phase")):
         return cols
     return (*cols[:6], state.h, state.vv, state.active)
 

@@ -202,15 +202,30 @@ class FleetState:
         return rec
 
     @classmethod
-    def from_records(cls, t: float, rec: np.ndarray) -> FleetState:
+    def from_records(cls, t: float, rec: np.ndarray, packed_from: np.ndarray | None = None,
+                     changed: frozenset = frozenset()) -> FleetState:
         """The state whose fields are views of ``rec`` (what the step wrote), each made when first
         read (:meth:`__getattr__`): a step's state is read mostly through its records (the kernel,
         the tallies, the wake check), and 36 views made every step were 25 us of a small fleet's
-        step, a tenth of it."""
+        step, a tenth of it. ``packed_from``: the records ``rec`` are a copy of, the fields
+        ``changed`` since (:meth:`packed_from`, :meth:`holds`; the commands')."""
         state = object.__new__(cls)
         object.__setattr__(state, "t", t)
         object.__setattr__(state, "_records", rec)  # (replace() makes a new state, without it)
+        if packed_from is not None:
+            object.__setattr__(state, "_source", (packed_from, frozenset(changed)))
         return state
+
+    def holds(self, other: FleetState, names) -> bool:
+        """Whether this state's fields ``names`` are ``other``'s, known without reading them: the
+        same arrays, or this state made from other's records (:meth:`replace`,
+        :meth:`from_records`) with none of them changed since."""
+        if self is other:
+            return True
+        source, rec = self.__dict__.get("_source"), other.__dict__.get("_records")
+        if source is not None and rec is not None and source[0] is rec:
+            return source[1].isdisjoint(names)
+        return all(getattr(self, k) is getattr(other, k) for k in names)
 
     def __getattr__(self, name: str):
         """A field of a state made by :meth:`from_records` not read yet: its view of the records
