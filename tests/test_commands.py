@@ -89,3 +89,16 @@ def test_nothing_due_is_the_same_state(state):
     table = _table([(10.0, 0, HEADING, 1.0, 0.0)])
     assert commands.apply(state, table, 10.0, 20.0) is state
     assert commands.apply(state, table, 0.0, 9.0) is state
+
+
+def test_the_copy_holds_the_fields_no_command_changes(state):
+    """FleetState.holds, which the monitor's input asks (the ECEF positions the step computed stay
+    good while no command changed lat, lon, gs or the track): true of the fields no command
+    changes, false of those a command may change, of another state's, and after a replace."""
+    new = commands.apply(state, _table([(10.0, 0, IAS, 120.0, 0.0)]), 5.0, 10.0)
+    assert new.holds(state, ("lat", "lon", "gs", "track_true", "h", "vv", "spawned"))
+    assert not new.holds(state, ("phase",)) and not new.holds(state, ("lat", "spd_cmd"))
+    moved = new.replace(lat=np.asarray(new.lat) + 1e-6)
+    assert not moved.holds(new, ("lat",)) and moved.holds(new, ("lon", "gs"))
+    other = commands.apply(state, _table([(10.0, 0, IAS, 120.0, 0.0)]), 5.0, 10.0)
+    assert not new.holds(other, ("lat",))

@@ -15,20 +15,29 @@ from viz_sim.sim.state import APPROACH, CLIMB, CRUISE, LANDED, PHASE_NAMES
 
 
 @jit
-def _tally_s(t, dt, rec, leave_t, t_cruise, t_landed, flown, time_flown):
+def _tally_s(t, dt, rec, live, n_live, leave_t, t_cruise, t_landed, flown, time_flown):
     """One state's tally (:meth:`FlightTally.__call__`) from its records ``rec``, in place: one pass
     over the records instead of a dozen numpy passes over strided fields, which a Monte Carlo chunk's
-    few thousand aircraft paid every step (250 replications of arrivals.yaml: 45 -> 36 us a step)."""
-    for k in range(rec.shape[0]):
+    few thousand aircraft paid every step (250 replications of arrivals.yaml: 45 -> 36 us a step).
+    Only the first ``n_live`` aircraft of ``live`` are read, those not seen landed yet (nothing of a
+    landed aircraft changes any more); they are kept at its front, in order, and their number
+    returned."""
+    m = 0
+    for q in range(n_live):
+        k = live[q]
         phase, spawned = rec[k].phase, rec[k].spawned
         if spawned and phase == CRUISE and math.isnan(t_cruise[k]):
             t_cruise[k] = t
-        # (frozen at its leave_s is no landing: end_state "left")
+        # (frozen at its leave_t is no landing: end_state "left")
         if phase == LANDED and math.isnan(t_landed[k]) and t < leave_t[k]:
             t_landed[k] = t
         if spawned and phase != LANDED:
             flown[k] += rec[k].gs * dt
             time_flown[k] += dt
+        if phase != LANDED:  # (landing is for good: a landed aircraft is read no more)
+            live[m] = k
+            m += 1
+    return m
 
 
 class FlightTally:
@@ -46,10 +55,11 @@ class FlightTally:
         self.flown = np.zeros(n)  # m
         self.time_flown = np.zeros(n)  # s
         self.last = sim.state
+        self._live, self._n_live = np.arange(n), n  # (the aircraft not seen landed: _tally_s)
 
     def __call__(self, state, monitor=None) -> None:
-        _tally_s(float(state.t), self.dt, state.records(), self.leave_t, self.t_cruise, self.t_landed, self.flown,
-                 self.time_flown)
+        self._n_live = _tally_s(float(state.t), self.dt, state.records(), self._live, self._n_live, self.leave_t,
+                                self.t_cruise, self.t_landed, self.flown, self.time_flown)
         self.last = state
 
     def records(self, sim) -> dict[str, np.ndarray]:

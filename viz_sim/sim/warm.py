@@ -119,8 +119,8 @@ def main() -> int:
     # (and the per-flight tallies every run keeps: one pass over the records each)
     from viz_sim.sim import flights
 
-    flights._tally_s(0.0, 1.0, rec, np.full(n, np.inf), *(np.full(n, np.nan) for _ in range(2)), np.zeros(n),
-                     np.zeros(n))
+    flights._tally_s(0.0, 1.0, rec, np.arange(n), n, np.full(n, np.inf), *(np.full(n, np.nan) for _ in range(2)),
+                     np.zeros(n), np.zeros(n))
     flights._gate_s(rec, np.zeros(1), np.full(n, np.nan))
     from numba import config
 
