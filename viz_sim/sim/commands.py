@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from viz_sim.physics.geodesy import TWO_PI
 from viz_sim.physics.jit import jit
 from viz_sim.sim.state import (
     APPROACH,
@@ -71,8 +72,8 @@ def apply(state: FleetState, table: CommandTable, t0: float, t1: float) -> Fleet
     s = table.due(t0, t1)
     if s.start == s.stop:
         return state
-    # (a copy of every field of a Monte Carlo chunk's 5,000 records, changed by a few dozen commands,
-    # field by field in numpy then packed back into records: 0.5 ms a step that had commands)
+    # (the 14 fields copied one by one into numpy arrays and packed back into records took 0.5 ms a
+    # step with commands in a Monte Carlo chunk of 5,000 slots)
     src = state.records()
     out = records(STATE_DTYPE, len(src), zero=False)
     out.view(np.uint8)[:] = src.view(np.uint8)
@@ -87,14 +88,15 @@ def apply_s(rec, lo, hi, ac, kind, value, value2):
     takes none."""
     for q in range(lo, hi):
         a, k, val = ac[q], kind[q], value[q]
-        if rec[a].phase == LANDED:
-            continue
         phase = rec[a].phase
+        if phase == LANDED:
+            continue
         if k == HEADING:
             rec[a].hdg_cmd, rec[a].lat_mode = val, HDG
         elif k == HEADING_TRUE:
             decl = rec[a].hdg_true - rec[a].hdg_mag
-            rec[a].hdg_cmd, rec[a].lat_mode = np.mod(val - decl, 2 * np.pi), HDG
+            # (numpy's modulo, not mod_s: the two may differ in the last bit, and these headings fly as before)
+            rec[a].hdg_cmd, rec[a].lat_mode = np.mod(val - decl, TWO_PI), HDG
         elif k == IAS:
             rec[a].spd_cmd, rec[a].spd_cmd_mach = val, False
         elif k == MACH:
