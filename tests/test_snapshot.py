@@ -50,7 +50,9 @@ def rrd(tmp_path, monkeypatch):
 
     path = tmp_path / "a.rrd"
     path.write_bytes(b"rrd")
-    monkeypatch.setattr(snap.time, "sleep", lambda s: None)
+    clock = [0.0]  # (a clock the sleeps advance: the waits are counted, not waited)
+    monkeypatch.setattr(snap.time, "sleep", lambda s: clock.__setitem__(0, clock[0] + s))
+    monkeypatch.setattr(snap.time, "monotonic", lambda: clock[0])
     monkeypatch.setattr("viz_sim.io.rerun_out.rerun_executable", lambda: "rerun")
     return path, rr, monkeypatch
 
@@ -64,11 +66,21 @@ def test_a_view_rebuilt_after_loading_is_shot_by_its_new_id(rrd, tmp_path):
     assert len(viewer.shots) == 2 and viewer.shots[0] != viewer.shots[1]
 
 
+def test_a_view_found_only_after_seconds_is_still_shot(rrd, tmp_path):
+    # (a busy machine rendering without a GPU: the views rebuilt for 15 s, not the 1.5 s of three tries)
+    path, rr, monkeypatch = rrd
+    viewer = _Viewer(fail_times=30)
+    monkeypatch.setattr(rr.Viewer, "spawn", staticmethod(lambda **kw: viewer))
+    png = snap.snapshot(path, 60.0, tmp_path / "plan.png", view="Plan (top-down)")
+    assert png.read_bytes() == b"png" and len(viewer.shots) == 31
+
+
 def test_a_view_never_found_is_a_clear_error_and_no_file(rrd, tmp_path):
     path, rr, monkeypatch = rrd
-    viewer = _Viewer(fail_times=snap.SCREENSHOT_TRIES)
+    viewer = _Viewer(fail_times=10**9)
     monkeypatch.setattr(rr.Viewer, "spawn", staticmethod(lambda **kw: viewer))
     with pytest.raises(VizSimError, match="took no screenshot"):
         snap.snapshot(path, 60.0, tmp_path / "plan.png", view="Plan (top-down)")
-    assert len(viewer.shots) == snap.SCREENSHOT_TRIES
+    # (asked every half second for SCREENSHOT_WAIT_S, then given up)
+    assert len(viewer.shots) == pytest.approx(snap.SCREENSHOT_WAIT_S / 0.5, abs=2)
     assert not (tmp_path / "plan.png").exists()

@@ -48,8 +48,10 @@ def _bring_to_front(viewer, view: str) -> None:
                                  mode="partial")
 
 
-#: screenshots asked of the viewer before giving up, when the view it was given is not found
-SCREENSHOT_TRIES = 3
+#: how long (s) a screenshot is asked again while the viewer answers that the view is not found: it
+#: rebuilds its views after loading, and on a busy machine rendering without a GPU that outlasted
+#: three tries half a second apart (CI, with a second job on both cores)
+SCREENSHOT_WAIT_S = 30.0
 
 
 def _view_id(state, view: str, rrd: Path):
@@ -98,7 +100,8 @@ def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600
         time.sleep(0.5)  # let the viewer paint the new time before the screenshot
         png = Path(png).resolve()
         with atomic_path(png, suffix=".png") as tmp:
-            for attempt in range(SCREENSHOT_TRIES):
+            give_up = time.monotonic() + SCREENSHOT_WAIT_S
+            while True:
                 # (the view's id read now: the viewer may have rebuilt its views since the recording
                 # loaded, e.g. once the recording's own blueprint replaced its default one)
                 view_id = None if view is None else _view_id(viewer.get_state(), view, rrd)
@@ -106,7 +109,7 @@ def snapshot(rrd, time_s: float, png, view: str | None = None, size: str = "1600
                     viewer.save_screenshot(str(tmp), view_id=view_id)
                     break
                 except ConnectionError as exc:
-                    if "not found" not in str(exc).lower() or attempt == SCREENSHOT_TRIES - 1:
+                    if "not found" not in str(exc).lower() or time.monotonic() >= give_up:
                         raise VizSimError(f"the viewer took no screenshot ({str(exc).splitlines()[0]})",
                                           file=str(png), field="--png") from exc
                     time.sleep(0.5)
