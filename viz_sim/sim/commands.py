@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viz_sim.physics.geodesy import TWO_PI
+from viz_sim.physics.geodesy import TWO_PI, mod_s
 from viz_sim.physics.jit import jit
 from viz_sim.sim.state import (
     APPROACH,
@@ -25,9 +25,8 @@ from viz_sim.sim.state import (
     LANDED,
     LOC,
     ROUTE,
-    STATE_DTYPE,
     FleetState,
-    records,
+    copy_records,
 )
 
 HEADING, IAS, ALTITUDE, VV, DIRECT_TO, APPROACH_CMD, HEADING_TRUE, MACH = range(8)
@@ -75,8 +74,7 @@ def apply(state: FleetState, table: CommandTable, t0: float, t1: float) -> Fleet
     # (the 14 fields copied one by one into numpy arrays and packed back into records took 0.5 ms a
     # step with commands in a Monte Carlo chunk of 5,000 slots)
     src = state.records()
-    out = records(STATE_DTYPE, len(src), zero=False)
-    out.view(np.uint8)[:] = src.view(np.uint8)
+    out = copy_records(src)
     apply_s(out, s.start, s.stop, table.ac, table.kind, table.value, table.value2)
     return FleetState.from_records(state.t, out, packed_from=src, changed=CHANGED)
 
@@ -95,8 +93,7 @@ def apply_s(rec, lo, hi, ac, kind, value, value2):
             rec[a].hdg_cmd, rec[a].lat_mode = val, HDG
         elif k == HEADING_TRUE:
             decl = rec[a].hdg_true - rec[a].hdg_mag
-            # (numpy's modulo, not mod_s: the two may differ in the last bit, and these headings fly as before)
-            rec[a].hdg_cmd, rec[a].lat_mode = np.mod(val - decl, TWO_PI), HDG
+            rec[a].hdg_cmd, rec[a].lat_mode = mod_s(val - decl, TWO_PI), HDG
         elif k == IAS:
             rec[a].spd_cmd, rec[a].spd_cmd_mach = val, False
         elif k == MACH:

@@ -186,14 +186,14 @@ class FleetState:
         rec = self.__dict__.get("_records")
         if rec is not None:
             return rec
-        rec = records(STATE_DTYPE, len(self.lat), zero=False)
         source = self.__dict__.get("_source")
         if source is None or not source[0].flags.c_contiguous:
+            rec = records(STATE_DTYPE, len(self.lat), zero=False)
             for k in STATE_DTYPE.names:
                 rec[k] = getattr(self, k)
         else:  # (the fields not changed since those records are theirs: a state never changes)
             old, changed = source
-            rec.view(np.uint8)[:] = old.view(np.uint8)
+            rec = copy_records(old)
             for k in changed & _FIELD_NAMES:
                 rec[k] = getattr(self, k)
         # (kept: a state never changes, and the step and the observers that read records then share one
@@ -255,6 +255,14 @@ def records(dtype, n: int, zero: bool = True) -> np.ndarray:
     plain, or a recarray under ``NUMBA_DISABLE_JIT``); compiled code reads ``a[i].field``, Python
     ``a["field"]``. ``zero=False``: uninitialised, for outputs the step writes whole."""
     return record_view((np.zeros if zero else np.empty)(n, dtype=dtype))
+
+
+def copy_records(rec: np.ndarray) -> np.ndarray:
+    """A copy of the contiguous records ``rec``, byte for byte (numpy copies a structured array
+    field by field: 16x slower, and without its padding)."""
+    out = records(rec.dtype, rec.shape[0], zero=False)
+    out.view(np.uint8)[:] = rec.view(np.uint8)
+    return out
 
 
 def _table(dtype, n, **columns) -> np.ndarray:
