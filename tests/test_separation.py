@@ -211,6 +211,47 @@ def test_numpy_chunks(monkeypatch):
         np.testing.assert_array_equal(a, b)
 
 
+def test_probe_from_its_last_order_finds_what_a_fresh_probe_finds():
+    """A probe kept between calls (``cache``) starts its sort from the last call's key order. Over a
+    run of probes in which the aircraft fly on, some appear and some leave, it must give, bit for
+    bit, the rows of a probe without a cache, and the pairs of the brute force."""
+    pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(400, n_rep=2, region_m=80 * NM, seed=13)
+    rng = np.random.default_rng(3)
+    cache = {}
+    T = 120.0
+    sorted_orders = 0
+    for call in range(12):
+        args = (*pos, *vel, alt, vv, rep, active, H_SEP, V_SEP, T, vmax)
+        kept = sep.predicted(*args, cache=cache)
+        fresh = sep.predicted(*args)
+        for a, b in zip(kept, fresh, strict=True):
+            np.testing.assert_array_equal(a, b)
+        ref = _brute_predicted(pos, vel, alt, vv, rep, active, H_SEP, V_SEP, T)
+        assert set(_as_dict(kept)) == set(ref)
+        order = cache["probe order"]
+        assert np.array_equal(np.sort(order), np.flatnonzero(active))  # the active aircraft, each once
+        sorted_orders += call > 0
+        pos = pos + vel * 20.0  # (20 s on: a few cross a cell)
+        flip = rng.random(active.size) < 0.03  # a few appear, a few leave
+        active = active ^ flip
+    assert sorted_orders == 11
+
+
+def test_sort_keys_far_from_sorted_and_nearly_sorted():
+    """:func:`_sort_keys` sorts any order: a reversed one (past its insertion budget: numba's argsort)
+    and nearly sorted ones (insertions), with each key kept with its aircraft."""
+    rng = np.random.default_rng(0)
+    keys = rng.integers(0, 50, 3000) * 10_000 + rng.permutation(3000)  # (unique: the lowest must come first)
+    seq = np.arange(3000) * 7
+    nearly = np.argsort(keys + rng.random(3000) * 300)
+    late = np.concatenate((nearly[5:], nearly[:5]))  # (as new aircraft come: at the end, keys the lowest)
+    for order in (np.argsort(-keys, kind="stable"), nearly, late):
+        ks, sq = sep._sort_keys(keys[order], seq[order])
+        assert np.all(np.diff(ks) >= 0)
+        np.testing.assert_array_equal(ks, keys[sq // 7])
+        np.testing.assert_array_equal(np.sort(sq), seq)
+
+
 def test_v_max_too_small_is_safe():
     """An understated v_max does not lose conflicts (the actual maximum speed is used)."""
     pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(300, n_rep=1, region_m=150 * NM, seed=5)

@@ -325,3 +325,27 @@ def test_the_pairs_not_seen_yet_are_those_numpy_isin_does_not_find():
         np.testing.assert_array_equal(lead_id, ids[lead])
         np.testing.assert_array_equal(foll_id, ids[foll])
         np.testing.assert_array_equal(new, ~np.isin(want_key, known))
+
+
+def test_the_new_pairs_merge_into_the_kept_ones_as_numpy_unique_and_a_sort_would():
+    """wake._merged (the pairs kept for the labels): the new keys, each at its first place, merged
+    into the sorted kept ones with their leaders, followers and minima, against np.unique's first
+    index and a stable argsort of the concatenation."""
+    from viz_sim.separation.wake import _merged
+
+    rng = np.random.default_rng(11)
+    k0 = np.unique(rng.integers(0, 5_000, 300)).astype(np.int64)
+    lead0, foll0, req0 = rng.integers(0, 99, k0.size), rng.integers(0, 99, k0.size), rng.random(k0.size)
+    for m in (0, 1, 40, 400):
+        key = rng.integers(0, 5_000, m).astype(np.int64)
+        key[: m // 2] = key[m // 4: m // 4 + m // 2]  # (keys new more than once)
+        lead, foll, req = rng.integers(0, 99, m), rng.integers(0, 99, m), rng.random(m)
+        new = ~np.isin(key, k0)
+        got = _merged(k0, lead0, foll0, req0, key, lead, foll, req, new)
+        u_key, u = np.unique(key[new], return_index=True)
+        k = np.concatenate([k0, u_key])
+        o = np.argsort(k, kind="stable")
+        want = (k[o], np.concatenate([lead0, lead[new][u]])[o], np.concatenate([foll0, foll[new][u]])[o],
+                np.concatenate([req0, req[new][u]])[o])
+        for a, b in zip(got, want, strict=True):
+            np.testing.assert_array_equal(a, b)

@@ -77,7 +77,8 @@ def _frame(x, y, z, alt, active, alt_scale):
 
 @njit(cache=True)
 def _frame_nb(x, y, z, alt, active, alt_scale):
-    """:func:`_frame` in two passes over the aircraft (the numpy one makes a dozen)."""
+    """:func:`_frame` in two passes over the aircraft (the numpy one makes a dozen), for the active
+    ones: the others' entries are left unset (the hash reads only the active aircraft's)."""
     n = x.shape[0]
     cx = cy = cz = 0.0
     m = 0
@@ -97,6 +98,8 @@ def _frame_nb(x, y, z, alt, active, alt_scale):
     nn = np.empty(n)
     a = np.empty(n)
     for k in range(n):
+        if not active[k]:
+            continue
         e[k] = -sl * x[k] + cl * y[k]
         nn[k] = -sp * cl * x[k] - sp * sl * y[k] + cp * z[k]
         a[k] = alt[k] * alt_scale
@@ -719,8 +722,27 @@ def predicted(
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
     i, j, t, d2, dv = _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los,
                              fast, cache)
+    if fast:
+        return _ordered_conflicts(i, j, t, d2, dv)
     i, j, t, d2, dv = _order_pairs(i, j, t, d2, dv)
     return i, j, t, np.sqrt(d2), dv
+
+
+@njit(cache=True)
+def _ordered_conflicts(ia, ib, t, d2, dv):
+    """:func:`_order_pairs` of the probe's conflicts, and their horizontal distances: in one call.
+    (Each pair is found once, so its key (:func:`pair_key_s`) is unique and any sort of the keys
+    gives the same rows.)"""
+    m = ia.shape[0]
+    keys = np.empty(m, np.int64)
+    for k in range(m):
+        keys[k] = pair_key_s(ia[k], ib[k])
+    o = np.argsort(keys)
+    i, j = np.empty(m, np.int64), np.empty(m, np.int64)
+    for q in range(m):
+        k = o[q]
+        i[q], j[q] = min(ia[k], ib[k]), max(ia[k], ib[k])
+    return i, j, t[o], np.sqrt(d2[o]), dv[o]
 
 
 @njit(cache=True)
@@ -740,17 +762,89 @@ def _speed_bounds(vx, vy, vz, vv, active):
 
 
 @njit(cache=True)
-def _midpoints(x, y, z, vx, vy, vz, alt, vv, half):
-    """Each aircraft's straight-line path over the look-ahead by its middle: ``p + vel half``,
-    ``alt + vv half`` (``half`` = T / 2)."""
+def _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half):
+    """Each active aircraft's straight-line path over the look-ahead by its middle: ``p + vel half``,
+    ``alt + vv half`` (``half`` = T / 2; the others' entries are left unset, as in :func:`_frame_nb`)."""
     n = x.shape[0]
     mx, my, mz, ma = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
+        if not active[k]:
+            continue
         mx[k] = x[k] + vx[k] * half
         my[k] = y[k] + vy[k] * half
         mz[k] = z[k] + vz[k] * half
         ma[k] = alt[k] + vv[k] * half
     return mx, my, mz, ma
+
+
+#: insertion-sort moves per aircraft that :func:`_sort_keys` spends on an order before it sorts afresh
+SORT_MOVES_PER_AIRCRAFT = 16
+
+
+@njit(cache=True)
+def _resumed(prev, active):
+    """The active aircraft, those of ``prev`` (the last key order) first and in its order, then the
+    others in index order: a nearly sorted start for :func:`_sort_keys` when the aircraft moved a
+    little and a few appeared or left since."""
+    n = active.shape[0]
+    m = 0
+    for k in range(n):
+        if active[k]:
+            m += 1
+    out = np.empty(m, np.int64)
+    taken = np.zeros(n, np.bool_)
+    c = 0
+    for q in range(prev.shape[0]):
+        k = prev[q]
+        if 0 <= k < n and active[k] and not taken[k]:
+            out[c] = k
+            taken[k] = True
+            c += 1
+    for k in range(n):
+        if active[k] and not taken[k]:
+            out[c] = k
+            c += 1
+    return out
+
+
+@njit(cache=True)
+def _sort_keys(keys, seq):
+    """``(keys, seq)`` sorted by key: an insertion sort (O(N) for the nearly sorted order of
+    :func:`_resumed`), or numba's argsort once it has cost more than
+    :data:`SORT_MOVES_PER_AIRCRAFT` moves per aircraft (far from sorted: the first call)."""
+    m = keys.shape[0]
+    ks = keys.copy()
+    sq = seq.copy()
+    budget = SORT_MOVES_PER_AIRCRAFT * m + 64
+    moves = 0
+    for p in range(1, m):
+        k, s = ks[p], sq[p]
+        q = p
+        while q > 0 and ks[q - 1] > k:
+            ks[q], sq[q] = ks[q - 1], sq[q - 1]
+            q -= 1
+        ks[q], sq[q] = k, s
+        moves += p - q
+        if moves > budget:
+            o = np.argsort(keys)
+            return keys[o], seq[o]
+    return ks, sq
+
+
+@njit(cache=True)
+def _probe_hash(x, y, z, vx, vy, vz, alt, vv, rep, active, half, inv_cell, alt_scale, prev):
+    """The probe's hash in one call: the paths' middles (:func:`_midpoints`), their frame
+    (:func:`_frame_nb`), the keys (:func:`_hash_keys`) of the active aircraft sorted from the last
+    probe's order ``prev`` (:func:`_resumed`, :func:`_sort_keys`), and the eight columns in that
+    order (:func:`_gather_probe`). Returns ``(idx, keys, nz, nyz, columns)``, as :func:`_hash`
+    and :func:`_gather_probe` would. (Which order equal keys take does not change a conflict found:
+    a pair's test gives the same bits with its two aircraft swapped, every difference negated.)"""
+    mx, my, mz, ma = _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half)
+    hx, hy, hz = _frame_nb(mx, my, mz, ma, active, alt_scale)
+    seq = _resumed(prev, active)
+    keys, nz, nyz = _hash_keys(hx, hy, hz, rep, seq, inv_cell)
+    ks, idx = _sort_keys(keys, seq)
+    return idx, ks, nz, nyz, _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv)
 
 
 def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
@@ -768,18 +862,21 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     half = 0.5 * T
     cell = float(h_sep_m) + vmax * T
     v_reach = float(v_sep_m) + vvmax * T
-    if fast:
-        mx, my, mz, malt = _midpoints(x, y, z, *vel, alt, vv, half)
+    if fast:  # (in one compiled call: the probe runs every probe_s on a few thousand aircraft)
+        if not cell > 0 or not np.isfinite(cell):
+            raise ValueError(f"cell size must be positive and finite, got {cell}")
+        prev = _EMPTY_I if cache is None else cache.get("probe order", _EMPTY_I)
+        idx, ks, nz, nyz, cols = _probe_hash(x, y, z, *vel, alt, vv, np.ascontiguousarray(rep, dtype=np.int64), active,
+                                             half, 1.0 / cell, cell / v_reach, prev)
+        if cache is not None:
+            cache["probe order"] = idx
     else:
         mx, my, mz, malt = (c + d * half for c, d in ((x, vel[0]), (y, vel[1]), (z, vel[2]), (alt, vv)))
-    hx, hy, hz = _frame_for(fast)(mx, my, mz, malt, active, cell / v_reach)
-    idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
+        hx, hy, hz = _frame(mx, my, mz, malt, active, cell / v_reach)
+        idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
+        cols = [c[idx] for c in (x, y, z, *vel, alt, vv)]
     if idx.size < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
-    if fast:
-        cols = _gather_probe(idx, x, y, z, *vel, alt, vv)
-    else:
-        cols = [c[idx] for c in (x, y, z, *vel, alt, vv)]
     if fast:
         a, b, t, d2, dv = for_cores(_predicted_kernel)(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
                                                        bool(exclude_los), _n_span(idx.size))

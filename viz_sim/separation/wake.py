@@ -225,6 +225,32 @@ def _unseen(known, ids, lead, foll):
     return key, lead_id, foll_id, new
 
 
+@njit(cache=True)
+def _merged(k0, lead0, foll0, req0, key, lead, foll, req, new):
+    """The kept pairs (sorted by key ``k0``, with their leaders, followers and minima) and the pairs
+    ``new`` marks (keys not in ``k0``), merged in key order; a key new more than once is taken at its
+    first place."""
+    sel = np.flatnonzero(new)
+    o = sel[np.argsort(key[sel], kind="mergesort")]  # (stable: the first of equal keys first)
+    m = 0
+    for q in range(o.size):  # (keep the first of each key)
+        if q == 0 or key[o[q]] != key[o[q - 1]]:
+            o[m] = o[q]
+            m += 1
+    n = k0.size + m
+    k, ld, fl, rq = np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
+    a = b = 0
+    for p in range(n):
+        if b == m or (a < k0.size and k0[a] < key[o[b]]):
+            k[p], ld[p], fl[p], rq[p] = k0[a], lead0[a], foll0[a], req0[a]
+            a += 1
+        else:
+            c = o[b]
+            k[p], ld[p], fl[p], rq[p] = key[c], lead[c], foll[c], req[c]
+            b += 1
+    return k, ld, fl, rq
+
+
 @njit(cache=True, inline="always")
 def _before(a, b, rep, rwy, to_go):
     """Whether aircraft a comes before b by (replication, runway, distance to go, index): the order
@@ -309,14 +335,9 @@ class WakeCheck:
 
     def _remember(self, key, lead, foll, new, req):
         """Keep the pairs ``new`` marks (their keys not kept yet: :func:`_unseen`), each once."""
-        if new.any():  # (rare: a pair is new at its first step only)
-            key, u = np.unique(key[new], return_index=True)
-            k = np.concatenate([self._key, key])
-            o = np.argsort(k, kind="stable")
-            self._key = k[o]
-            self._lead = np.concatenate([self._lead, lead[new][u]])[o]
-            self._foll = np.concatenate([self._foll, foll[new][u]])[o]
-            self._req = np.concatenate([self._req, req[new][u]])[o]
+        if new.any():  # (a pair is new at its first step only; in a Monte Carlo chunk, most steps)
+            self._key, self._lead, self._foll, self._req = _merged(self._key, self._lead, self._foll, self._req,
+                                                                   key, lead, foll, req, new)
 
     def label(self, events) -> None:
         """Write leader (``a``), follower (``b``) and the required minimum (``required_m``) into

@@ -9,7 +9,9 @@ a Mach number. Several commands due in one step are applied in table order.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -52,10 +54,15 @@ class CommandTable:
                    np.asarray(kind, dtype=np.int8)[order], np.asarray(value, dtype=float)[order],
                    value2[order])
 
+    @cached_property
+    def _t_list(self) -> list:
+        return self.t.tolist()
+
     def due(self, t0: float, t1: float) -> slice:
-        """Commands with t0 < t <= t1."""
-        return slice(int(np.searchsorted(self.t, t0, "right")),
-                     int(np.searchsorted(self.t, t1, "right")))
+        """Commands with t0 < t <= t1 (``searchsorted(t, .., "right")``, by ``bisect`` on the times as
+        a list: asked every step, and numpy's call costs ten times the search)."""
+        t = self._t_list
+        return slice(bisect_right(t, t0), bisect_right(t, t1))
 
 
 #: the fields a command may change (:func:`apply_s`)
