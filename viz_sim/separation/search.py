@@ -909,12 +909,14 @@ EVENT_DTYPE = np.dtype(
 )
 
 
-#: an open event's columns in :class:`EventTracker` (the order :func:`_track` takes and returns them)
-_OPEN_COLUMNS = ("key", "start", "last", "min_h", "min_v", "t_min")
+#: an open event's values in :class:`EventTracker`: the rows of its (5, n) array (beside its keys)
+_OPEN_ROWS = ("start", "last", "min_h", "min_v", "t_min")
+_START, _LAST, _MIN_H, _MIN_V, _T_MIN = range(len(_OPEN_ROWS))
+_N_OPEN_ROWS = len(_OPEN_ROWS)
 
 
 def _empty_open():
-    return dict(zip(_OPEN_COLUMNS, (_EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F, _EMPTY_F), strict=True))
+    return _EMPTY_I, np.empty((len(_OPEN_ROWS), 0))
 
 
 @njit(cache=True, inline="always")
@@ -924,12 +926,13 @@ def pair_key_s(a, b):
 
 
 @njit(cache=True)
-def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, otmin):
+def _track(t, i, j, ids, mapped, d_h, d_v, okey, oval):
     """One :meth:`EventTracker.update` on sorted open events, in one call: the pairs (i, j) (indices
     into ``ids`` when ``mapped``, else ids) packed into keys ``min << 31 | max``, merged with the
-    open events' keys. Returns the new open columns (key, start, last, min_h, min_v, t_min), sorted
-    by key, then the same six columns of the open events that closed (their pair is absent now).
-    Duplicate pairs in the input keep the smallest distances."""
+    open events' keys ``okey`` (their values ``oval``: the rows :data:`_OPEN_ROWS`). Returns the new
+    open events' keys and values, sorted by key, then the keys and values of the open events that
+    closed (their pair is absent now). Duplicate pairs in the input keep the smallest distances.
+    (Two arrays for the open events, not six: a call's arguments and results cost their count.)"""
     m = i.shape[0]
     key = np.empty(m, dtype=np.int64)
     for q in range(m):
@@ -954,11 +957,7 @@ def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, ot
     no = okey.shape[0]
     cap = no + nu
     nk = np.empty(cap, dtype=np.int64)
-    ns = np.empty(cap, dtype=np.float64)
-    nl = np.empty(cap, dtype=np.float64)
-    nh = np.empty(cap, dtype=np.float64)
-    nv = np.empty(cap, dtype=np.float64)
-    nt = np.empty(cap, dtype=np.float64)
+    nval = np.empty((_N_OPEN_ROWS, cap), dtype=np.float64)
     gone = np.empty(no, dtype=np.int64)
     ng = 0
     p = q = c = 0
@@ -969,20 +968,23 @@ def _track(t, i, j, ids, mapped, d_h, d_v, okey, ostart, olast, ominh, ominv, ot
             p += 1
             continue
         if p >= no or uk[q] < okey[p]:  # new event
-            nk[c], ns[c], nl[c], nh[c], nv[c], nt[c] = uk[q], t, t, uh[q], uv[q], t
+            nk[c] = uk[q]
+            nval[_START, c], nval[_LAST, c], nval[_MIN_H, c], nval[_MIN_V, c], nval[_T_MIN, c] = t, t, uh[q], uv[q], t
         else:  # continues
-            nk[c], ns[c], nl[c] = okey[p], ostart[p], t
-            if uh[q] < ominh[p]:
-                nh[c], nt[c] = uh[q], t
+            nk[c], nval[_START, c], nval[_LAST, c] = okey[p], oval[_START, p], t
+            if uh[q] < oval[_MIN_H, p]:
+                nval[_MIN_H, c], nval[_T_MIN, c] = uh[q], t
             else:
-                nh[c], nt[c] = ominh[p], otmin[p]
-            nv[c] = min(ominv[p], uv[q])
+                nval[_MIN_H, c], nval[_T_MIN, c] = oval[_MIN_H, p], oval[_T_MIN, p]
+            nval[_MIN_V, c] = min(oval[_MIN_V, p], uv[q])
             p += 1
         q += 1
         c += 1
-    g = gone[:ng]
-    return (nk[:c], ns[:c], nl[:c], nh[:c], nv[:c], nt[:c],
-            okey[g], ostart[g], olast[g], ominh[g], ominv[g], otmin[g])
+    gval = np.empty((_N_OPEN_ROWS, ng), dtype=np.float64)
+    for r in range(_N_OPEN_ROWS):
+        for g in range(ng):
+            gval[r, g] = oval[r, gone[g]]
+    return nk[:c], np.ascontiguousarray(nval[:, :c]), okey[gone[:ng]], gval
 
 
 class EventTracker:
@@ -1017,7 +1019,7 @@ class EventTracker:
     def n_open(self, kind=None):
         """Number of open events (of one kind, or of all)."""
         kinds = EVENT_KINDS if kind is None else (self._check_kind(kind),)
-        return sum(self._open[k]["key"].size for k in kinds)
+        return sum(self._open[k][0].size for k in kinds)
 
     @staticmethod
     def _check_kind(kind):
@@ -1042,29 +1044,29 @@ class EventTracker:
         if t < self._last_t[kind]:
             raise ValueError(f"time went backwards for {kind!r}: {t} < {self._last_t[kind]}")
         self._last_t[kind] = t
-        o = self._open[kind]
-        if len(i) == 0 and o["key"].size == 0:  # (most steps: no pair now, none open; nothing changes)
+        okey, oval = self._open[kind]
+        if len(i) == 0 and okey.size == 0:  # (most steps: no pair now, none open; nothing changes)
             return
         c = np.ascontiguousarray  # (no copies of the searches' arrays; one compiled specialisation)
-        cols = _track(t, c(i, np.int64), c(j, np.int64), _EMPTY_I if ids is None else c(ids, np.int64),
-                      ids is not None, c(d_h, np.float64), c(d_v, np.float64), *o.values())
-        if cols[6].size:  # the events whose pair is absent now
-            self._emit(kind, dict(zip(_OPEN_COLUMNS, cols[6:], strict=True)), censored=False)
-        self._open[kind] = dict(zip(_OPEN_COLUMNS, cols[:6], strict=True))
+        nk, nval, gk, gval = _track(t, c(i, np.int64), c(j, np.int64), _EMPTY_I if ids is None else c(ids, np.int64),
+                                    ids is not None, c(d_h, np.float64), c(d_v, np.float64), okey, oval)
+        if gk.size:  # the events whose pair is absent now
+            self._emit(kind, gk, gval, censored=False)
+        self._open[kind] = nk, nval
 
-    def _emit(self, kind, o, censored):
-        n = o["key"].size
+    def _emit(self, kind, key, val, censored):
+        n = key.size
         if n == 0:
             return
         rec = np.empty(n, dtype=EVENT_DTYPE)
         rec["kind"] = kind
-        rec["a"] = o["key"] >> _ID_BITS
-        rec["b"] = o["key"] & ((1 << _ID_BITS) - 1)
-        rec["start_s"] = o["start"]
-        rec["end_s"] = o["last"]
-        rec["min_h_m"] = o["min_h"]
-        rec["min_v_m"] = o["min_v"]
-        rec["t_min_s"] = o["t_min"]
+        rec["a"] = key >> _ID_BITS
+        rec["b"] = key & ((1 << _ID_BITS) - 1)
+        rec["start_s"] = val[_START]
+        rec["end_s"] = val[_LAST]
+        rec["min_h_m"] = val[_MIN_H]
+        rec["min_v_m"] = val[_MIN_V]
+        rec["t_min_s"] = val[_T_MIN]
         rec["censored"] = censored
         rec["required_m"] = np.nan
         self._closed.append(rec)
@@ -1082,7 +1084,7 @@ class EventTracker:
         for kind in EVENT_KINDS:
             if t < self._last_t[kind]:
                 raise ValueError(f"close_all time {t} precedes the last {kind!r} update {self._last_t[kind]}")
-            self._emit(kind, self._open[kind], censored=True)
+            self._emit(kind, *self._open[kind], censored=True)
             self._open[kind] = _empty_open()
 
     def events(self):
