@@ -237,19 +237,23 @@ def test_probe_from_its_last_order_finds_what_a_fresh_probe_finds():
     assert sorted_orders == 11
 
 
-def test_sort_keys_far_from_sorted_and_nearly_sorted():
-    """:func:`_sort_keys` sorts any order: a reversed one (past its insertion budget: numba's argsort)
-    and nearly sorted ones (insertions), with each key kept with its aircraft."""
+def test_insertion_sort_of_nearly_sorted_keys_and_its_budget():
+    """:func:`_insertion_sorted` sorts nearly sorted orders, each key kept with its aircraft, and
+    gives up on a reversed one (past its budget of moves) with a permutation of what it was given."""
     rng = np.random.default_rng(0)
     keys = rng.integers(0, 50, 3000) * 10_000 + rng.permutation(3000)  # (unique: the lowest must come first)
     seq = np.arange(3000) * 7
     nearly = np.argsort(keys + rng.random(3000) * 300)
     late = np.concatenate((nearly[5:], nearly[:5]))  # (as new aircraft come: at the end, keys the lowest)
-    for order in (np.argsort(-keys, kind="stable"), nearly, late):
-        ks, sq = sep._sort_keys(keys[order], seq[order])
-        assert np.all(np.diff(ks) >= 0)
+    for order in (nearly, late):
+        ks, sq, done = sep._insertion_sorted(keys[order], seq[order])
+        assert done
+        assert np.all(np.diff(ks) > 0)
         np.testing.assert_array_equal(ks, keys[sq // 7])
-        np.testing.assert_array_equal(np.sort(sq), seq)
+    ks, sq, done = sep._insertion_sorted(keys[::-1], seq[::-1])
+    assert not done
+    np.testing.assert_array_equal(ks, keys[sq // 7])
+    np.testing.assert_array_equal(np.sort(sq), seq)
 
 
 def test_v_max_too_small_is_safe():

@@ -777,14 +777,15 @@ def _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half):
     return mx, my, mz, ma
 
 
-#: insertion-sort moves per aircraft that :func:`_sort_keys` spends on an order before it sorts afresh
+#: insertion-sort moves per aircraft that :func:`_insertion_sorted` spends on an order before numpy's
+#: argsort takes over
 SORT_MOVES_PER_AIRCRAFT = 16
 
 
 @njit(cache=True)
 def _resumed(prev, active):
     """The active aircraft, those of ``prev`` (the last key order) first and in its order, then the
-    others in index order: a nearly sorted start for :func:`_sort_keys` when the aircraft moved a
+    others in index order: a nearly sorted start for :func:`_insertion_sorted` when the aircraft moved a
     little and a few appeared or left since."""
     n = active.shape[0]
     m = 0
@@ -808,10 +809,11 @@ def _resumed(prev, active):
 
 
 @njit(cache=True)
-def _sort_keys(keys, seq):
-    """``(keys, seq)`` sorted by key: an insertion sort (O(N) for the nearly sorted order of
-    :func:`_resumed`), or numba's argsort once it has cost more than
-    :data:`SORT_MOVES_PER_AIRCRAFT` moves per aircraft (far from sorted: the first call)."""
+def _insertion_sorted(keys, seq):
+    """``(keys, seq, sorted)``: ``(keys, seq)`` sorted by key by insertion (O(N) for the nearly
+    sorted order of :func:`_resumed`), unless that has cost more than
+    :data:`SORT_MOVES_PER_AIRCRAFT` moves per aircraft (far from sorted, as on the first probe):
+    then ``sorted`` is False and the two are a permutation of what was given, partly sorted."""
     m = keys.shape[0]
     ks = keys.copy()
     sq = seq.copy()
@@ -826,25 +828,24 @@ def _sort_keys(keys, seq):
         ks[q], sq[q] = k, s
         moves += p - q
         if moves > budget:
-            o = np.argsort(keys)
-            return keys[o], seq[o]
-    return ks, sq
+            return ks, sq, False
+    return ks, sq, True
 
 
 @njit(cache=True)
-def _probe_hash(x, y, z, vx, vy, vz, alt, vv, rep, active, half, inv_cell, alt_scale, prev):
-    """The probe's hash in one call: the paths' middles (:func:`_midpoints`), their frame
-    (:func:`_frame_nb`), the keys (:func:`_hash_keys`) of the active aircraft sorted from the last
-    probe's order ``prev`` (:func:`_resumed`, :func:`_sort_keys`), and the eight columns in that
-    order (:func:`_gather_probe`). Returns ``(idx, keys, nz, nyz, columns)``, as :func:`_hash`
-    and :func:`_gather_probe` would. (Which order equal keys take does not change a conflict found:
-    a pair's test gives the same bits with its two aircraft swapped, every difference negated.)"""
+def _probe_keys(x, y, z, vx, vy, vz, alt, vv, rep, active, half, inv_cell, alt_scale, prev):
+    """The probe's hash keys in one call: the paths' middles (:func:`_midpoints`), their frame
+    (:func:`_frame_nb`), the keys (:func:`_hash_keys`) of the active aircraft in the last probe's
+    order ``prev`` (:func:`_resumed`), sorted from there by insertion (:func:`_insertion_sorted`).
+    Returns ``(keys, idx, sorted, nz, nyz)``. (Which order equal keys take does not change a
+    conflict found: a pair's test gives the same bits with its two aircraft swapped, every
+    difference negated.)"""
     mx, my, mz, ma = _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half)
     hx, hy, hz = _frame_nb(mx, my, mz, ma, active, alt_scale)
     seq = _resumed(prev, active)
     keys, nz, nyz = _hash_keys(hx, hy, hz, rep, seq, inv_cell)
-    ks, idx = _sort_keys(keys, seq)
-    return idx, ks, nz, nyz, _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv)
+    ks, idx, done = _insertion_sorted(keys, seq)
+    return ks, idx, done, nz, nyz
 
 
 def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
@@ -866,10 +867,14 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
         if not cell > 0 or not np.isfinite(cell):
             raise ValueError(f"cell size must be positive and finite, got {cell}")
         prev = _EMPTY_I if cache is None else cache.get("probe order", _EMPTY_I)
-        idx, ks, nz, nyz, cols = _probe_hash(x, y, z, *vel, alt, vv, np.ascontiguousarray(rep, dtype=np.int64), active,
+        ks, idx, done, nz, nyz = _probe_keys(x, y, z, *vel, alt, vv, np.ascontiguousarray(rep, dtype=np.int64), active,
                                              half, 1.0 / cell, cell / v_reach, prev)
+        if not done:  # (far from sorted, as on the first probe: numpy's argsort, which takes a sixth of
+            o = np.argsort(ks)  # the time of numba's on 10,000 keys, 108 against 602 us)
+            ks, idx = ks[o], idx[o]
         if cache is not None:
             cache["probe order"] = idx
+        cols = _gather_probe(idx, x, y, z, *vel, alt, vv)
     else:
         mx, my, mz, malt = (c + d * half for c, d in ((x, vel[0]), (y, vel[1]), (z, vel[2]), (alt, vv)))
         hx, hy, hz = _frame(mx, my, mz, malt, active, cell / v_reach)
