@@ -219,8 +219,7 @@ def test_probe_from_its_last_order_finds_what_a_fresh_probe_finds():
     rng = np.random.default_rng(3)
     cache = {}
     T = 120.0
-    sorted_orders = 0
-    for call in range(12):
+    for _call in range(12):
         args = (*pos, *vel, alt, vv, rep, active, H_SEP, V_SEP, T, vmax)
         kept = sep.predicted(*args, cache=cache)
         fresh = sep.predicted(*args)
@@ -230,11 +229,9 @@ def test_probe_from_its_last_order_finds_what_a_fresh_probe_finds():
         assert set(_as_dict(kept)) == set(ref)
         order = cache["probe order"]
         assert np.array_equal(np.sort(order), np.flatnonzero(active))  # the active aircraft, each once
-        sorted_orders += call > 0
         pos = pos + vel * 20.0  # (20 s on: a few cross a cell)
         flip = rng.random(active.size) < 0.03  # a few appear, a few leave
         active = active ^ flip
-    assert sorted_orders == 11
 
 
 def test_insertion_sort_of_nearly_sorted_keys_and_its_budget():

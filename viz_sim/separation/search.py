@@ -863,7 +863,7 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     half = 0.5 * T
     cell = float(h_sep_m) + vmax * T
     v_reach = float(v_sep_m) + vvmax * T
-    if fast:  # (in one compiled call: the probe runs every probe_s on a few thousand aircraft)
+    if fast:  # (the keys in one compiled call, the columns in a second: it runs every probe_s)
         if not cell > 0 or not np.isfinite(cell):
             raise ValueError(f"cell size must be positive and finite, got {cell}")
         prev = _EMPTY_I if cache is None else cache.get("probe order", _EMPTY_I)
