@@ -234,6 +234,24 @@ def test_probe_from_its_last_order_finds_what_a_fresh_probe_finds():
         active = active ^ flip
 
 
+def test_losses_from_the_last_order_find_what_a_fresh_search_finds():
+    """The losses' search kept between calls (``cache``, as a pair list's rebuilds keep it) sorts
+    from the last call's order: over calls in which the aircraft fly on, appear and leave, the
+    same rows, bit for bit, as a search without a cache, and the brute force's pairs."""
+    pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(400, n_rep=3, region_m=50 * NM, seed=17)
+    rng = np.random.default_rng(5)
+    cache = {}
+    for _call in range(10):
+        kept = sep.losses(*pos, alt, rep, active, H_SEP, V_SEP, cache=cache)
+        fresh = sep.losses(*pos, alt, rep, active, H_SEP, V_SEP)
+        for a, b in zip(kept, fresh, strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert set(_as_dict(kept)) == set(_brute_losses(pos, alt, rep, active, H_SEP, V_SEP))
+        assert np.array_equal(np.sort(cache["hash order"]), np.flatnonzero(active))
+        pos = pos + vel * 15.0
+        active = active ^ (rng.random(active.size) < 0.03)
+
+
 def test_insertion_sort_of_nearly_sorted_keys_and_its_budget():
     """:func:`_insertion_sorted` sorts nearly sorted orders, each key kept with its aircraft, and
     gives up on a reversed one (past its budget of moves) with a permutation of what it was given."""

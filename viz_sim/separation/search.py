@@ -106,10 +106,6 @@ def _frame_nb(x, y, z, alt, active, alt_scale):
     return e, nn, a
 
 
-def _frame_for(fast):
-    return _frame_nb if fast else _frame
-
-
 @njit(cache=True)
 def _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv):
     """The probe's eight columns in key order, in one pass."""
@@ -122,34 +118,29 @@ def _gather_probe(idx, x, y, z, vx, vy, vz, alt, vv):
     return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
 
 
-def _hash(x, y, z, rep, active, cell, cache=None, fast=True):
-    """Sort the active aircraft by spatial-hash key.
+def _check_cell(cell):
+    if not cell > 0 or not np.isfinite(cell):
+        raise ValueError(f"cell size must be positive and finite, got {cell}")
+
+
+def _hash(x, y, z, rep, active, cell):
+    """Sort the active aircraft by spatial-hash key (the numpy backend's; the compiled one is
+    :func:`_hash_resumed`).
 
     Returns ``(idx, keys, nz, nyz)``: ``idx`` the original indices of the active aircraft in key
     order, ``keys`` their sorted int64 keys, and the key strides of one y and one x cell. Cell
     indices are offset by one inside a padded box, so ``key + dx * nyz + dy * nz + dz`` is the key
     of the neighbour cell (dx, dy, dz) in {-1, 0, 1}^3 and never aliases another cell or replication.
-
-    ``cache``: an optional dict the caller keeps between calls of one kind of search (e.g. one per
-    step). It holds the last key order; aircraft move little between calls, so that order is nearly
-    sorted for the new keys and a stable (tim)sort of it costs O(N) instead of O(N log N). Any key
-    order gives the same pairs (the order within a cell is irrelevant: outputs are sorted by (i, j)).
+    Any key order gives the same pairs (the order within a cell is irrelevant: outputs are sorted by
+    (i, j)).
     """
-    if not cell > 0 or not np.isfinite(cell):
-        raise ValueError(f"cell size must be positive and finite, got {cell}")
+    _check_cell(cell)
     idx = np.flatnonzero(active)
     if idx.size == 0:
         return idx, _EMPTY_I, 1, 1
     x, y, z = (np.asarray(c, dtype=np.float64) for c in (x, y, z))
-    rep = np.asarray(rep, dtype=np.int64)
-    keys, nz, nyz = (_hash_keys if fast else _hash_keys_numpy)(x, y, z, rep, idx, 1.0 / cell)
-    prev = cache.get("order") if cache is not None else None
-    if prev is not None and np.array_equal(prev[0], idx):  # same aircraft: reuse the last order
-        order = prev[1][np.argsort(keys[prev[1]], kind="stable")]
-    else:
-        order = np.argsort(keys)
-    if cache is not None:
-        cache["order"] = (idx, order)
+    keys, nz, nyz = _hash_keys_numpy(x, y, z, np.asarray(rep, dtype=np.int64), idx, 1.0 / cell)
+    order = np.argsort(keys)
     return idx[order], keys[order], nz, nyz
 
 
@@ -614,7 +605,7 @@ def losses(x, y, z, alt, rep, active, h_sep_m, v_sep_m, *, backend=None, cache=N
     h_sep_m, v_sep_m : horizontal and vertical minima (m).
     backend : None or ``"numba"`` (the compiled search) or ``"numpy"`` (the same, vectorised).
     cache : optional dict kept by the caller between calls (one per kind of search), to speed up
-        the sort of the spatial hash; it does not change the results (see :func:`_hash`).
+        the sort of the compiled spatial hash; it does not change the results (see :func:`_hash_resumed`).
 
     Returns
     -------
@@ -635,13 +626,21 @@ def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=Non
     h = float(h_m) - TOL_M
     v = float(v_m) - TOL_M
     fast = _use_numba(backend)
-    x, y, z, alt = (np.asarray(c, dtype=np.float64) for c in (x, y, z, alt))
+    x, y, z, alt = (np.ascontiguousarray(c, dtype=np.float64) for c in (x, y, z, alt))
+    act = np.ascontiguousarray(active, dtype=np.bool_)
     if h > 0.0 and v > 0.0:
-        hx, hy, hz = _frame_for(fast)(x, y, z, alt, np.ascontiguousarray(active, dtype=np.bool_),
-                                      float(h_m) / float(v_m))
+        hx, hy, hz = (_frame_nb if fast else _frame)(x, y, z, alt, act, float(h_m) / float(v_m))
     else:
         hx, hy, hz = x, y, z
-    idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, float(h_m), cache, fast)
+    if fast:  # (the keys in one compiled call, sorted from the last call's order: a pair list's rebuild)
+        cell = float(h_m)
+        _check_cell(cell)
+        prev = _EMPTY_I if cache is None else cache.get("hash order", _EMPTY_I)
+        ks, idx, done, nz, nyz = _hash_resumed(hx, hy, hz, np.ascontiguousarray(rep, dtype=np.int64), act, 1.0 / cell,
+                                               prev)
+        ks, idx = _sorted_keys(ks, idx, done, cache, "hash order")
+    else:
+        idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, float(h_m))
     if idx.size < 2 or h <= 0.0 or v <= 0.0:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F
     cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, alt)]
@@ -833,19 +832,39 @@ def _insertion_sorted(keys, seq):
 
 
 @njit(cache=True)
-def _probe_keys(x, y, z, vx, vy, vz, alt, vv, rep, active, half, inv_cell, alt_scale, prev):
-    """The probe's hash keys in one call: the paths' middles (:func:`_midpoints`), their frame
-    (:func:`_frame_nb`), the keys (:func:`_hash_keys`) of the active aircraft in the last probe's
-    order ``prev`` (:func:`_resumed`), sorted from there by insertion (:func:`_insertion_sorted`).
-    Returns ``(keys, idx, sorted, nz, nyz)``. (Which order equal keys take does not change a
-    conflict found: a pair's test gives the same bits with its two aircraft swapped, every
-    difference negated.)"""
-    mx, my, mz, ma = _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half)
-    hx, hy, hz = _frame_nb(mx, my, mz, ma, active, alt_scale)
+def _hash_resumed(hx, hy, hz, rep, active, inv_cell, prev):
+    """:func:`_hash` of the active aircraft taken in the last call's key order ``prev``
+    (:func:`_resumed`) and sorted from there by insertion (:func:`_insertion_sorted`): returns
+    ``(keys, idx, sorted, nz, nyz)``; :func:`_sorted_keys` finishes an order left unsorted. (Which
+    order equal keys take changes no pair found, nor its values: a pair's test gives the same bits
+    with its two aircraft swapped, every difference negated.)"""
     seq = _resumed(prev, active)
+    if seq.size == 0:
+        return seq, seq, True, 1, 1
     keys, nz, nyz = _hash_keys(hx, hy, hz, rep, seq, inv_cell)
     ks, idx, done = _insertion_sorted(keys, seq)
     return ks, idx, done, nz, nyz
+
+
+def _sorted_keys(ks, idx, done, cache, name):
+    """The keys and aircraft of :func:`_hash_resumed` sorted (by numpy's argsort where insertion
+    gave up: it takes a sixth of the time of numba's on 10,000 keys, 108 against 602 us), and their
+    order kept in ``cache[name]`` for the next call."""
+    if not done:
+        o = np.argsort(ks)
+        ks, idx = ks[o], idx[o]
+    if cache is not None:
+        cache[name] = idx
+    return ks, idx
+
+
+@njit(cache=True)
+def _probe_keys(x, y, z, vx, vy, vz, alt, vv, rep, active, half, inv_cell, alt_scale, prev):
+    """The probe's hash in one call: the paths' middles (:func:`_midpoints`), their frame
+    (:func:`_frame_nb`) and :func:`_hash_resumed` of them."""
+    mx, my, mz, ma = _midpoints(x, y, z, vx, vy, vz, alt, vv, active, half)
+    hx, hy, hz = _frame_nb(mx, my, mz, ma, active, alt_scale)
+    return _hash_resumed(hx, hy, hz, rep, active, inv_cell, prev)
 
 
 def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax, exclude_los, fast, cache):
@@ -864,21 +883,16 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
     cell = float(h_sep_m) + vmax * T
     v_reach = float(v_sep_m) + vvmax * T
     if fast:  # (the keys in one compiled call, the columns in a second: it runs every probe_s)
-        if not cell > 0 or not np.isfinite(cell):
-            raise ValueError(f"cell size must be positive and finite, got {cell}")
+        _check_cell(cell)
         prev = _EMPTY_I if cache is None else cache.get("probe order", _EMPTY_I)
         ks, idx, done, nz, nyz = _probe_keys(x, y, z, *vel, alt, vv, np.ascontiguousarray(rep, dtype=np.int64), active,
                                              half, 1.0 / cell, cell / v_reach, prev)
-        if not done:  # (far from sorted, as on the first probe: numpy's argsort, which takes a sixth of
-            o = np.argsort(ks)  # the time of numba's on 10,000 keys, 108 against 602 us)
-            ks, idx = ks[o], idx[o]
-        if cache is not None:
-            cache["probe order"] = idx
+        ks, idx = _sorted_keys(ks, idx, done, cache, "probe order")
         cols = _gather_probe(idx, x, y, z, *vel, alt, vv)
     else:
         mx, my, mz, malt = (c + d * half for c, d in ((x, vel[0]), (y, vel[1]), (z, vel[2]), (alt, vv)))
         hx, hy, hz = _frame(mx, my, mz, malt, active, cell / v_reach)
-        idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell, cache, fast)
+        idx, ks, nz, nyz = _hash(hx, hy, hz, rep, active, cell)
         cols = [c[idx] for c in (x, y, z, *vel, alt, vv)]
     if idx.size < 2:
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
