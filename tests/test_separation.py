@@ -252,6 +252,34 @@ def test_losses_from_the_last_order_find_what_a_fresh_search_finds():
         active = active ^ (rng.random(active.size) < 0.03)
 
 
+@pytest.mark.parametrize("n_rep", [1, 3, 40])
+def test_probe_by_the_cells_table_and_by_the_walk_are_the_same(monkeypatch, n_rep):
+    """The probe takes its cells' neighbour runs from a table (:func:`_cell_starts`) where it fits,
+    else by walking the sorted keys: the two give the same rows, bit for bit, and the brute
+    force's pairs (with many replications the table does not fit: then both are the walk)."""
+    pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(400, n_rep=n_rep, region_m=100 * NM, seed=19)
+    args = (*pos, *vel, alt, vv, rep, active, H_SEP, V_SEP, 120.0, vmax)
+    with_table = sep.predicted(*args)
+    monkeypatch.setattr(sep, "CELL_TABLE_PER_AIRCRAFT", 0)
+    walked = sep.predicted(*args)
+    for a, b in zip(with_table, walked, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert set(_as_dict(walked)) == set(_brute_predicted(pos, vel, alt, vv, rep, active, H_SEP, V_SEP, 120.0))
+
+
+def test_cells_table_holds_each_keys_first_position():
+    """:func:`_cell_starts` against numpy's searchsorted: entry e is the first position whose key is
+    at least ks[0] + e, up to the last key a neighbour run names; empty past its size limit."""
+    rng = np.random.default_rng(2)
+    ks = np.sort(rng.integers(100, 900, 500)).astype(np.int64)
+    offs = sep._forward_offsets(7, 70)
+    cs = sep._cell_starts(ks, offs, 10_000)
+    e = np.arange(cs.size)
+    assert cs.size == ks[-1] - ks[0] + offs[3, 1] + 3
+    np.testing.assert_array_equal(cs, np.searchsorted(ks, ks[0] + e, side="left"))
+    assert sep._cell_starts(ks, offs, cs.size - 1).size == 0
+
+
 def test_insertion_sort_of_nearly_sorted_keys_and_its_budget():
     """:func:`_insertion_sorted` sorts nearly sorted orders, each key kept with its aircraft, and
     gives up on a reversed one (past its budget of moves) with a permutation of what it was given."""

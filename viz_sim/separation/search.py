@@ -389,18 +389,54 @@ def _conflict(dpx, dpy, dpz, dvx, dvy, dvz, dz, dvv, h2, v, T, exclude_los):
     return True, t, ex * ex + ey * ey + ez * ez, abs(dz + dvv * t)
 
 
+#: the cells' table of :func:`_cell_starts` is built when it has at most this many entries per aircraft
+CELL_TABLE_PER_AIRCRAFT = 16
+
+
 @njit(cache=True)
-def _predicted_span(ks, p0, p1, offs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2, v, T, exclude_los,
+def _cell_starts(ks, offs, max_size):
+    """For sorted keys ``ks``, the first position whose key is at least ``ks[0] + e``, for every
+    ``e`` from 0 to the last key a cell's neighbour runs name (:func:`_next_runs`): the runs' ends
+    then come from the table, not from nine pointers advanced cell by cell (on a probe of the
+    10,000-aircraft bench fleet, some 8,200 cells, the kernel took 556-651 us instead of 876-1,035).
+    Empty when the table would hold more than ``max_size`` entries (sparse keys, as a Monte Carlo
+    chunk's replications make them; :data:`CELL_TABLE_PER_AIRCRAFT`), or there are no keys."""
+    n = ks.shape[0]
+    if n == 0:
+        return np.empty(0, np.int64)
+    size = ks[n - 1] - ks[0] + offs[3, 1] + 3
+    if size > max_size:
+        return np.empty(0, np.int64)
+    cs = np.full(size, n, np.int64)
+    k0 = ks[0]
+    for p in range(n - 1, -1, -1):
+        cs[ks[p] - k0] = p
+    for e in range(size - 2, -1, -1):
+        cs[e] = min(cs[e], cs[e + 1])
+    return cs
+
+
+@njit(cache=True)
+def _predicted_span(ks, p0, p1, offs, cs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2, v, T, exclude_los,
                     oa, ob, ot, od2, odv):
-    """Predicted conflicts of the aircraft at positions p0:p1 (as :func:`_losses_span`)."""
+    """Predicted conflicts of the aircraft at positions p0:p1 (as :func:`_losses_span`); the runs
+    from the table ``cs`` (:func:`_cell_starts`) when it is not empty, the same positions."""
     cap = oa.shape[0]
     cnt = 0
     runs = (p0, p0, p0, p0, p0, p0, p0, p0, p0)
+    table = cs.shape[0] > 0
+    k0 = ks[0]
     p = p0
     while p < p1:
         k = ks[p]
-        q = _adv(ks, p, k + 1)
-        runs = _next_runs(ks, k, offs, runs)
+        if table:
+            c = k - k0
+            q = cs[c + 1]
+            runs = (cs[c + 2], cs[c + offs[0, 0]], cs[c + offs[0, 1] + 1], cs[c + offs[1, 0]], cs[c + offs[1, 1] + 1],
+                    cs[c + offs[2, 0]], cs[c + offs[2, 1] + 1], cs[c + offs[3, 0]], cs[c + offs[3, 1] + 1])
+        else:
+            q = _adv(ks, p, k + 1)
+            runs = _next_runs(ks, k, offs, runs)
         e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
         for a in range(p, q):
             for b0, b1 in ((a + 1, e0), (s1, e1), (s2, e2), (s3, e3), (s4, e4)):
@@ -434,9 +470,10 @@ def _predicted_span(ks, p0, p1, offs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2, 
 
 @njit(cache=True, parallel=True)
 def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, exclude_los,
-                      n_span):
+                      n_span, max_table):
     """Predicted conflicts among aircraft sorted by key; returns positions (a, b), t, d_h^2, d_v.
-    Parallel over spans of cells, as :func:`_losses_kernel`."""
+    Parallel over spans of cells, as :func:`_losses_kernel`; the cells' runs from a table of at most
+    ``max_table`` entries (:func:`_cell_starts`) where it fits."""
     n = ks.shape[0]
     pb = _spans(ks, n_span)
     cap = 64 + n // n_span
@@ -446,8 +483,9 @@ def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, 
     od2 = np.empty((n_span, cap), dtype=np.float64)
     odv = np.empty((n_span, cap), dtype=np.float64)
     cnt = np.zeros(n_span, dtype=np.int64)
+    cs = _cell_starts(ks, offs, max_table)
     for r in prange(n_span):
-        cnt[r] = _predicted_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, vxs, vys, vzs, alts, vvs,
+        cnt[r] = _predicted_span(ks, pb[r], pb[r + 1], offs, cs, xs, ys, zs, vxs, vys, vzs, alts, vvs,
                                  h2, v, T, exclude_los, oa[r], ob[r], ot[r], od2[r], odv[r])
     tot = cnt.sum()
     ra = np.empty(tot, dtype=np.int64)
@@ -462,7 +500,7 @@ def _predicted_kernel(ks, xs, ys, zs, vxs, vys, vzs, alts, vvs, offs, h2, v, T, 
             ra[k:k + m], rb[k:k + m], rt[k:k + m] = oa[r, :m], ob[r, :m], ot[r, :m]
             rd2[k:k + m], rdv[k:k + m] = od2[r, :m], odv[r, :m]
         else:  # overflow: this span again, straight into the result
-            _predicted_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2,
+            _predicted_span(ks, pb[r], pb[r + 1], offs, cs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2,
                             v, T, exclude_los, ra[k:k + m], rb[k:k + m], rt[k:k + m],
                             rd2[k:k + m], rdv[k:k + m])
         k += m
@@ -898,7 +936,8 @@ def _probe(x, y, z, vel, alt, vv, rep, active, h_sep_m, v_sep_m, T, vmax, vvmax,
         return _EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_F, _EMPTY_F
     if fast:
         a, b, t, d2, dv = for_cores(_predicted_kernel)(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
-                                                       bool(exclude_los), _n_span(idx.size))
+                                                       bool(exclude_los), _n_span(idx.size),
+                                                       CELL_TABLE_PER_AIRCRAFT * idx.size)
     else:
         a, b, t, d2, dv = _predicted_numpy(ks, *cols, _forward_offsets(nz, nyz), h * h, v, T,
                                            bool(exclude_los))
