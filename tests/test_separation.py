@@ -267,6 +267,18 @@ def test_probe_by_the_cells_table_and_by_the_walk_are_the_same(monkeypatch, n_re
     assert set(_as_dict(walked)) == set(_brute_predicted(pos, vel, alt, vv, rep, active, H_SEP, V_SEP, 120.0))
 
 
+@pytest.mark.parametrize("n_rep", [1, 40])
+def test_losses_by_the_cells_table_and_by_the_walk_are_the_same(monkeypatch, n_rep):
+    """The losses' search (a pair list's rebuild) as the probe: table and walk give the same rows."""
+    pos, vel, alt, vv, rep, active, vmax = _sphere_fleet(400, n_rep=n_rep, region_m=50 * NM, seed=23)
+    with_table = sep.losses(*pos, alt, rep, active, H_SEP, V_SEP)
+    monkeypatch.setattr(sep, "CELL_TABLE_PER_AIRCRAFT", 0)
+    walked = sep.losses(*pos, alt, rep, active, H_SEP, V_SEP)
+    for a, b in zip(with_table, walked, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert set(_as_dict(walked)) == set(_brute_losses(pos, alt, rep, active, H_SEP, V_SEP))
+
+
 def test_cells_table_holds_each_keys_first_position():
     """:func:`_cell_starts` against numpy's searchsorted: entry e is the first position whose key is
     at least ks[0] + e, up to the last key a neighbour run names; empty past its size limit."""

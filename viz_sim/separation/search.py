@@ -240,6 +240,48 @@ def _next_runs(ks, k, offs, runs):
     return e0, s1, e1, s2, e2, s3, e3, s4, e4
 
 
+@njit(cache=True, inline="always")
+def _cell_runs(ks, p, offs, cs, runs):
+    """The cell that starts at position ``p`` and its candidate ranges: ``(q, runs)``, the cell
+    being ``p:q`` and ``runs`` as :func:`_next_runs` gives them, from the table ``cs`` of each key's
+    first position (:func:`_cell_starts`) when it is not empty, else by :func:`_next_runs` from the
+    previous cell's ``runs``. The same positions either way."""
+    k = ks[p]
+    if cs.shape[0] == 0:
+        return _adv(ks, p, k + 1), _next_runs(ks, k, offs, runs)
+    c = k - ks[0]
+    return cs[c + 1], (cs[c + 2], cs[c + offs[0, 0]], cs[c + offs[0, 1] + 1], cs[c + offs[1, 0]],
+                       cs[c + offs[1, 1] + 1], cs[c + offs[2, 0]], cs[c + offs[2, 1] + 1], cs[c + offs[3, 0]],
+                       cs[c + offs[3, 1] + 1])
+
+
+#: the cells' table of :func:`_cell_starts` is built when it has at most this many entries per aircraft
+CELL_TABLE_PER_AIRCRAFT = 16
+
+
+@njit(cache=True)
+def _cell_starts(ks, offs, max_size):
+    """For sorted keys ``ks``, the first position whose key is at least ``ks[0] + e``, for every
+    ``e`` from 0 to the last key a cell's neighbour runs name (:func:`_next_runs`): the runs' ends
+    then come from the table, not from nine pointers advanced cell by cell (on a probe of the
+    10,000-aircraft bench fleet, some 8,200 cells, the kernel took 556-651 us instead of 876-1,035).
+    Empty when the table would hold more than ``max_size`` entries (sparse keys, as a Monte Carlo
+    chunk's replications make them; :data:`CELL_TABLE_PER_AIRCRAFT`), or there are no keys."""
+    n = ks.shape[0]
+    if n == 0:
+        return np.empty(0, np.int64)
+    size = ks[n - 1] - ks[0] + offs[3, 1] + 3
+    if size > max_size:
+        return np.empty(0, np.int64)
+    cs = np.full(size, n, np.int64)
+    k0 = ks[0]
+    for p in range(n - 1, -1, -1):
+        cs[ks[p] - k0] = p
+    for e in range(size - 2, -1, -1):
+        cs[e] = min(cs[e], cs[e + 1])
+    return cs
+
+
 @njit(cache=True)
 def _spans(ks, n_span):
     """Split the sorted positions into ``n_span`` runs of whole cells, of about equal size, for the
@@ -260,17 +302,16 @@ def _n_span(n):
 
 
 @njit(cache=True)
-def _losses_span(ks, p0, p1, offs, xs, ys, zs, alts, h2, v, oa, ob, od2, odv):
+def _losses_span(ks, p0, p1, offs, cs, xs, ys, zs, alts, h2, v, oa, ob, od2, odv):
     """Loss pairs of the aircraft at positions p0:p1 (whole cells) into oa.. (as many as fit);
-    returns how many there are (more than fit: call again with larger outputs)."""
+    returns how many there are (more than fit: call again with larger outputs). The cells' runs
+    from ``cs`` (:func:`_cell_runs`)."""
     cap = oa.shape[0]
     cnt = 0
     runs = (p0, p0, p0, p0, p0, p0, p0, p0, p0)  # lower bounds of every range
     p = p0
     while p < p1:
-        k = ks[p]
-        q = _adv(ks, p, k + 1)  # the cell is p:q
-        runs = _next_runs(ks, k, offs, runs)
+        q, runs = _cell_runs(ks, p, offs, cs, runs)  # the cell is p:q
         e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
         for a in range(p, q):
             xa = xs[a]
@@ -299,9 +340,10 @@ def _losses_span(ks, p0, p1, offs, xs, ys, zs, alts, h2, v, oa, ob, od2, odv):
 
 
 @njit(cache=True, parallel=True)
-def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span):
+def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span, max_table):
     """Loss pairs among aircraft sorted by key; returns sorted positions (a, b) and d2, dv.
-    Spans of cells in parallel, each into its own outputs (run again if they overflow)."""
+    Spans of cells in parallel, each into its own outputs (run again if they overflow); the cells'
+    runs from a table of at most ``max_table`` entries (:func:`_cell_starts`) where it fits."""
     n = ks.shape[0]
     pb = _spans(ks, n_span)
     cap = 64 + n // n_span
@@ -310,8 +352,9 @@ def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span):
     od2 = np.empty((n_span, cap), dtype=np.float64)
     odv = np.empty((n_span, cap), dtype=np.float64)
     cnt = np.zeros(n_span, dtype=np.int64)
+    cs = _cell_starts(ks, offs, max_table)
     for r in prange(n_span):
-        cnt[r] = _losses_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, alts, h2, v,
+        cnt[r] = _losses_span(ks, pb[r], pb[r + 1], offs, cs, xs, ys, zs, alts, h2, v,
                               oa[r], ob[r], od2[r], odv[r])
     tot = cnt.sum()
     ra = np.empty(tot, dtype=np.int64)
@@ -324,7 +367,7 @@ def _losses_kernel(ks, xs, ys, zs, alts, offs, h2, v, n_span):
         if m <= cap:
             ra[k:k + m], rb[k:k + m], rd2[k:k + m], rdv[k:k + m] = oa[r, :m], ob[r, :m], od2[r, :m], odv[r, :m]
         else:  # overflow: this span again, straight into the result
-            _losses_span(ks, pb[r], pb[r + 1], offs, xs, ys, zs, alts, h2, v,
+            _losses_span(ks, pb[r], pb[r + 1], offs, cs, xs, ys, zs, alts, h2, v,
                          ra[k:k + m], rb[k:k + m], rd2[k:k + m], rdv[k:k + m])
         k += m
     return ra, rb, rd2, rdv
@@ -389,33 +432,6 @@ def _conflict(dpx, dpy, dpz, dvx, dvy, dvz, dz, dvv, h2, v, T, exclude_los):
     return True, t, ex * ex + ey * ey + ez * ez, abs(dz + dvv * t)
 
 
-#: the cells' table of :func:`_cell_starts` is built when it has at most this many entries per aircraft
-CELL_TABLE_PER_AIRCRAFT = 16
-
-
-@njit(cache=True)
-def _cell_starts(ks, offs, max_size):
-    """For sorted keys ``ks``, the first position whose key is at least ``ks[0] + e``, for every
-    ``e`` from 0 to the last key a cell's neighbour runs name (:func:`_next_runs`): the runs' ends
-    then come from the table, not from nine pointers advanced cell by cell (on a probe of the
-    10,000-aircraft bench fleet, some 8,200 cells, the kernel took 556-651 us instead of 876-1,035).
-    Empty when the table would hold more than ``max_size`` entries (sparse keys, as a Monte Carlo
-    chunk's replications make them; :data:`CELL_TABLE_PER_AIRCRAFT`), or there are no keys."""
-    n = ks.shape[0]
-    if n == 0:
-        return np.empty(0, np.int64)
-    size = ks[n - 1] - ks[0] + offs[3, 1] + 3
-    if size > max_size:
-        return np.empty(0, np.int64)
-    cs = np.full(size, n, np.int64)
-    k0 = ks[0]
-    for p in range(n - 1, -1, -1):
-        cs[ks[p] - k0] = p
-    for e in range(size - 2, -1, -1):
-        cs[e] = min(cs[e], cs[e + 1])
-    return cs
-
-
 @njit(cache=True)
 def _predicted_span(ks, p0, p1, offs, cs, xs, ys, zs, vxs, vys, vzs, alts, vvs, h2, v, T, exclude_los,
                     oa, ob, ot, od2, odv):
@@ -424,19 +440,9 @@ def _predicted_span(ks, p0, p1, offs, cs, xs, ys, zs, vxs, vys, vzs, alts, vvs, 
     cap = oa.shape[0]
     cnt = 0
     runs = (p0, p0, p0, p0, p0, p0, p0, p0, p0)
-    table = cs.shape[0] > 0
-    k0 = ks[0]
     p = p0
     while p < p1:
-        k = ks[p]
-        if table:
-            c = k - k0
-            q = cs[c + 1]
-            runs = (cs[c + 2], cs[c + offs[0, 0]], cs[c + offs[0, 1] + 1], cs[c + offs[1, 0]], cs[c + offs[1, 1] + 1],
-                    cs[c + offs[2, 0]], cs[c + offs[2, 1] + 1], cs[c + offs[3, 0]], cs[c + offs[3, 1] + 1])
-        else:
-            q = _adv(ks, p, k + 1)
-            runs = _next_runs(ks, k, offs, runs)
+        q, runs = _cell_runs(ks, p, offs, cs, runs)
         e0, s1, e1, s2, e2, s3, e3, s4, e4 = runs
         for a in range(p, q):
             for b0, b1 in ((a + 1, e0), (s1, e1), (s2, e2), (s3, e3), (s4, e4)):
@@ -684,7 +690,8 @@ def pairs_within(x, y, z, alt, rep, active, h_m, v_m, *, backend=None, cache=Non
     cols = [np.asarray(c, dtype=np.float64)[idx] for c in (x, y, z, alt)]
     offs = _forward_offsets(nz, nyz)
     if fast:
-        a, b, d2, dv = for_cores(_losses_kernel)(ks, *cols, offs, h * h, v, _n_span(idx.size))
+        a, b, d2, dv = for_cores(_losses_kernel)(ks, *cols, offs, h * h, v, _n_span(idx.size),
+                                                 CELL_TABLE_PER_AIRCRAFT * idx.size)
     else:
         a, b, d2, dv = _losses_numpy(ks, *cols, offs, h * h, v)
     return idx[a], idx[b], d2, dv
