@@ -17,8 +17,8 @@ from viz_sim.separation.pairlist import PairList
 PROXIMITY_FACTOR = 3.0
 #: Skins of the kept pair lists, in multiples of the minima: larger means fewer rebuilds but longer
 #: lists (see :mod:`viz_sim.separation.pairlist`; the pairs found do not depend on them). The
-#: vertical skin of two minima: with one, a climber at 15 m/s forced a rebuild every 10 s (70 builds in
-#: 600 s of the 1,000-aircraft bench fleet; 36 with two, for a list 1.4 times as long).
+#: vertical skin of two minima: half a skin of one, 152 m, is 10 s of a 15 m/s climb (70 builds in
+#: 600 s of the 1,000-aircraft bench fleet with one; 36 with two, for a list 1.4 times as long).
 SKIN_H, SKIN_V = 1.0, 2.0
 
 

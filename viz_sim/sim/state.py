@@ -259,7 +259,8 @@ def records(dtype, n: int, zero: bool = True) -> np.ndarray:
 
 def copy_records(rec: np.ndarray) -> np.ndarray:
     """A copy of the contiguous records ``rec``, byte for byte (numpy copies a structured array
-    field by field: 16x slower, and without its padding)."""
+    field by field, and without its padding: 131 against 9 us for 1,000 state records, 623 against
+    29 us for 5,000)."""
     out = records(rec.dtype, rec.shape[0], zero=False)
     out.view(np.uint8)[:] = rec.view(np.uint8)
     return out
